@@ -1,0 +1,38 @@
+#pragma once
+// Reads TOML job configs into Jobs. Every problem in every file is collected
+// before anything runs, and each names the file, line and key with the reason.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "strata/error.hpp"
+#include "strata/job.hpp"
+
+namespace strata {
+
+// Command-line values that replace the configs' own.
+struct Overrides {
+  std::optional<std::uint64_t> seed;
+  std::optional<std::uint64_t> samples;
+};
+
+constexpr int kMaxDims = 1024;
+constexpr std::uint64_t kMaxBatch = std::uint64_t{1} << 31;
+constexpr std::uint64_t kDefaultBatch = std::uint64_t{1} << 20;
+
+// Parses one config's text; appends problems to `issues` and returns the jobs
+// that were valid.
+std::vector<Job> parse_config(std::string_view text, const std::string& file,
+                              const Overrides& overrides, std::vector<ConfigIssue>& issues);
+
+// Reads and parses every file (a directory stands for the *.toml files in it,
+// in name order), checks names are unique across them, and throws ConfigError
+// listing every problem if there is any.
+std::vector<Job> load_configs(const std::vector<std::string>& paths, const Overrides& overrides);
+
+// The known key closest to `key` (edit distance), or "" if none is close.
+std::string closest_key(std::string_view key, const std::vector<std::string>& known);
+
+}  // namespace strata

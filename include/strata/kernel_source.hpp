@@ -1,0 +1,30 @@
+#pragma once
+// Turns a Job into OpenCL C: a few #defines, the embedded kernels/*.cl files,
+// and the user's integrand wrapped as `real strata_integrand(const real *x)`
+// behind a #line directive, so compiler messages name the config file and
+// the integrand's own lines.
+#include <string>
+#include <string_view>
+
+#include "strata/job.hpp"
+
+namespace strata {
+
+// Samples per work-item chunk: the unit the kernel reduces before the host
+// merges. Fixed, so results never depend on how work-items are grouped.
+constexpr unsigned kChunk = 1024;
+
+// The text of an embedded kernel file (e.g. "philox.cl"); throws if unknown.
+std::string_view kernel_file(const std::string& name);
+
+// width 1: scalar work-items; 16 (single) or 8 (double): vector lanes.
+std::string integrate_source(const Job& job, int width);
+int vector_width(Precision p);
+// Build options for every strata program.
+std::string build_options();
+
+// True when the integrand text is a body (has a return statement) rather
+// than a bare expression.
+bool integrand_is_body(std::string_view text);
+
+}  // namespace strata

@@ -1,0 +1,45 @@
+#pragma once
+// Merges batch moments, in batch order, into an estimate with an honest
+// standard error. Two accumulators run side by side:
+//  - `samples`: every sample's moments (Chan merge of the batches' own
+//    moments); gives the estimate and, for i.i.d. samplers, the variance.
+//  - `batches`: each batch's mean as one point weighted by its sample count;
+//    gives the error of samplers whose samples are not independent
+//    (stratified), whose within-batch spread overstates the error.
+// With equal batches of size B and b batches, the between-batch estimate is
+// stderr^2 = sum_b B (m_b - m)^2 / (N (b - 1)), the textbook variance of the
+// batch means divided by b.
+#include <cstdint>
+
+#include "strata/job.hpp"
+#include "strata/moments.hpp"
+
+namespace strata {
+
+struct Estimate {
+  double estimate = 0;
+  double stderr_ = 0;
+  double variance = 0;  // of the per-sample estimator (volume included)
+  double ci95_lo = 0, ci95_hi = 0;
+  std::uint64_t used = 0;  // finite samples that went into the estimate
+  std::uint64_t nonfinite = 0;
+  std::uint64_t batches = 0;
+};
+
+class Reducer {
+ public:
+  void add_batch(const Moments& m, std::uint64_t nonfinite);
+  // `volume` scales the unit-cube mean to the integral over the domain.
+  Estimate finish(Sampler sampler, double volume) const;
+
+  const Moments& samples() const { return samples_; }
+  const Moments& batches() const { return batches_; }
+
+ private:
+  Moments samples_, batches_;
+  std::uint64_t nonfinite_ = 0;
+  std::uint64_t count_ = 0;
+  std::uint64_t nonempty_ = 0;  // batches with at least one finite sample
+};
+
+}  // namespace strata

@@ -1,0 +1,166 @@
+// integrate: one work-item computes the moments of one chunk of
+// STRATA_CHUNK consecutive samples of a batch and writes (mean, M2, n,
+// nonfinite). The host merges chunks and then batches in index order, so the
+// result depends on the chunk size (fixed) and never on the work-group size.
+//
+// Defined by the host before lanes.cl: DIMS, STRATA_STREAM, STRATA_CHUNK,
+// STRATA_STRATIFIED, STRATA_UNIT_BOX (and strata_lower/strata_width if not),
+// and strata_integrand(), the user's code.
+
+#define STRATA_ITERS (STRATA_CHUNK / STRATA_WIDTH)
+
+// Random words to uniforms in the open interval (0, 1), as the midpoints
+// (k + 1/2) 2^-b: b = 23 bits of one word in single precision, b = 52 bits
+// of two words in double (one bit fewer than the mantissa, so the top
+// midpoint does not round up to 1). Same as include/strata/philox.hpp.
+#if STRATA_DOUBLE
+#define STRATA_DIMS_PER_BLOCK 2
+STRATA_INLINE real strata_u01(STRATA_ULANE a, STRATA_ULANE b) {
+  return STRATA_CONVERT(double, a >> 6) * 0x1p-26 + STRATA_CONVERT(double, b >> 6) * 0x1p-52 +
+         0x1p-53;
+}
+#define STRATA_ONE_BELOW 0x1.fffffffffffffp-1
+#else
+#define STRATA_DIMS_PER_BLOCK 4
+STRATA_INLINE real strata_u01(STRATA_ULANE a) {
+  return STRATA_CONVERT(float, a >> 9) * 0x1p-23f + 0x1p-24f;
+}
+#define STRATA_ONE_BELOW 0x1.fffffep-1f
+#endif
+#define STRATA_BLOCKS ((DIMS + STRATA_DIMS_PER_BLOCK - 1) / STRATA_DIMS_PER_BLOCK)
+
+// The uniforms of one sample are Philox(counter = (index lo, index hi, block,
+// stream), key = seed): a pure function of the global sample index.
+STRATA_INLINE void strata_uniforms(real* x, STRATA_ULANE lo, STRATA_ULANE hi, uint k0, uint k1) {
+#if DIMS <= 64
+#pragma unroll
+#endif
+  for (int b = 0; b < STRATA_BLOCKS; ++b) {
+    STRATA_ULANE c0 = lo, c1 = hi, c2 = (STRATA_ULANE)((uint)b), c3 = (STRATA_ULANE)(STRATA_STREAM);
+    strata_philox4x32_10(&c0, &c1, &c2, &c3, k0, k1);
+#if STRATA_DOUBLE
+    x[2 * b] = strata_u01(c0, c1);
+    if (2 * b + 1 < DIMS) x[2 * b + 1] = strata_u01(c2, c3);
+#else
+    x[4 * b] = strata_u01(c0);
+    if (4 * b + 1 < DIMS) x[4 * b + 1] = strata_u01(c1);
+    if (4 * b + 2 < DIMS) x[4 * b + 2] = strata_u01(c2);
+    if (4 * b + 3 < DIMS) x[4 * b + 3] = strata_u01(c3);
+#endif
+  }
+}
+
+// strata_layout: [0] stratified axes k, [1] strata S = prod radix, [2] samples
+// that fall in a stratum (n*S; the rest of the batch is drawn uniformly),
+// [3 .. 3+k) radix per axis. strata_inv[a] = 1 / radix[a].
+__kernel void strata_integrate(ulong first_sample, uint batch_size, uint chunks_per_batch,
+                               uint chunks, uint key0, uint key1,
+                               __constant uint* strata_layout, __constant double* strata_inv,
+                               __global double* out_moments, __global uint* out_counts) {
+  const uint gid = get_global_id(0);
+  if (gid >= chunks) return;
+  const uint batch = gid / chunks_per_batch;
+  const uint j0 = (gid - batch * chunks_per_batch) * STRATA_CHUNK;
+  const ulong g0 = first_sample + (ulong)batch * batch_size + j0;
+  const STRATA_ULANE iota = STRATA_IOTA;
+
+#if STRATA_STRATIFIED
+  const uint axes = strata_layout[0];
+  const uint n_strata = strata_layout[1];
+  const uint n_stratified = strata_layout[2];
+  uint s_base = axes > 0 ? j0 % n_strata : 0;
+#endif
+
+  STRATA_DLANE shift = 0, s1 = 0, s2 = 0;
+  STRATA_ILANE count = 0, nonfinite = 0;
+  for (uint it = 0; it < STRATA_ITERS; ++it) {
+    const uint jb = j0 + it * STRATA_WIDTH;
+    const STRATA_ILANE valid = STRATA_MASK(jb + iota < batch_size);
+    const ulong g = g0 + it * STRATA_WIDTH;
+    const STRATA_ULANE lo = (uint)g + iota;
+    // Carry into the high word when the low word wraps inside the vector.
+    const STRATA_ULANE hi = (uint)(g >> 32) - STRATA_AS(uint, STRATA_MASK(lo < (uint)g));
+
+    real x[DIMS];
+    strata_uniforms(x, lo, hi, key0, key1);
+
+#if STRATA_STRATIFIED
+    if (axes > 0) {
+      // Sample j sits in stratum j mod S; its digits in the mixed radix
+      // (radix[0], radix[1], ...) are its cell on each stratified axis, and
+      // the uniform already in x[a] is the jitter inside the cell.
+      STRATA_ULANE s = s_base + iota;
+      while (STRATA_ANY(s >= n_strata)) s = select(s, s - n_strata, s >= n_strata);
+      const STRATA_ILANE inside = STRATA_MASK(jb + iota < n_stratified);
+#if DIMS <= 64
+#pragma unroll
+#endif
+      for (int a = 0; a < DIMS; ++a) {
+        if (a < (int)axes) {
+          const uint m = strata_layout[3 + a];
+          const double inv = strata_inv[a];
+          // Exact s / m for s < 2^24 through a float reciprocal: the
+          // quotient is off by at most one, which the remainder corrects.
+          STRATA_ULANE q = STRATA_CONVERT(uint, STRATA_CONVERT(float, s) * (float)inv);
+          const STRATA_ILANE r = STRATA_AS(int, s - q * m);
+          q = q - STRATA_AS(uint, STRATA_MASK(r >= (int)m)) + STRATA_AS(uint, STRATA_MASK(r < 0));
+          const STRATA_ULANE digit = s - q * m;
+          const real cell =
+              fmin((STRATA_CONVERT(STRATA_REAL_T, digit) + x[a]) * (strata_scalar)inv,
+                   (real)STRATA_ONE_BELOW);
+          x[a] = STRATA_RSELECT(x[a], cell, inside);
+          s = q;
+        }
+      }
+      s_base += STRATA_WIDTH;
+      while (s_base >= n_strata) s_base -= n_strata;
+    }
+#endif
+
+#if !STRATA_UNIT_BOX
+#if DIMS <= 64
+#pragma unroll
+#endif
+    for (int i = 0; i < DIMS; ++i) x[i] = strata_lower[i] + strata_width[i] * x[i];
+#endif
+
+    const real v = strata_integrand(x);
+    const STRATA_DLANE dv = STRATA_CONVERT(double, v);
+    const STRATA_ILANE finite = STRATA_MASK(isfinite(v)) & valid;
+    nonfinite -= valid & ~finite;
+    count -= finite;
+    // Shifted sums: accumulating v - K with K a sample of the same lane keeps
+    // M2 = S2 - S1^2/n free of cancellation when the mean dwarfs the spread.
+    if (it == 0) shift = STRATA_DSELECT((STRATA_DLANE)0.0, dv, finite);
+    const STRATA_DLANE d = STRATA_DSELECT((STRATA_DLANE)0.0, dv - shift, finite);
+    s1 += d;
+    s2 = fma(d, d, s2);
+  }
+
+  // Merge the lanes in lane order (Chan et al.).
+  double k_l[STRATA_WIDTH], s1_l[STRATA_WIDTH], s2_l[STRATA_WIDTH];
+  int n_l[STRATA_WIDTH], bad_l[STRATA_WIDTH];
+  STRATA_STORE(shift, k_l);
+  STRATA_STORE(s1, s1_l);
+  STRATA_STORE(s2, s2_l);
+  STRATA_STORE(count, n_l);
+  STRATA_STORE(nonfinite, bad_l);
+  double n = 0, mean = 0, m2 = 0;
+  uint bad = 0;
+  for (int l = 0; l < STRATA_WIDTH; ++l) {
+    bad += (uint)bad_l[l];
+    const double nb = (double)n_l[l];
+    if (nb == 0) continue;
+    const double mb = k_l[l] + s1_l[l] / nb;
+    const double m2b = fmax(s2_l[l] - s1_l[l] * s1_l[l] / nb, 0.0);
+    const double total = n + nb;
+    const double delta = mb - mean;
+    mean += delta * (nb / total);
+    m2 += m2b + delta * delta * (n * (nb / total));
+    n = total;
+  }
+  out_moments[2 * gid] = mean;
+  out_moments[2 * gid + 1] = m2;
+  out_counts[2 * gid] = (uint)n;
+  out_counts[2 * gid + 1] = bad;
+}

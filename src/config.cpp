@@ -1,0 +1,467 @@
+#include "strata/config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+namespace strata {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::vector<std::string> kJobKeys = {
+    "name",      "type",    "dims",    "lower",     "upper", "integrand", "params",
+    "samples",   "batch",   "sampler", "precision", "seed",  "exact"};
+
+// Names the integrand may not take for a parameter: the ones strata defines
+// itself around the integrand, and C keywords.
+const std::set<std::string> kReserved = {
+    "DIMS", "x",     "real",   "int",   "float", "double", "uint",   "long",  "char",
+    "void", "const", "return", "if",    "else",  "for",    "while",  "do",    "break",
+    "continue", "switch", "case", "default", "struct", "typedef", "sizeof", "static",
+    "unsigned", "signed", "short", "bool", "half", "true", "false", "goto", "inline"};
+
+int line_of(const toml::node& n) { return static_cast<int>(n.source().begin.line); }
+
+struct Ctx {
+  const std::string& file;
+  std::vector<ConfigIssue>& issues;
+  bool ok = true;
+  void error(int line, std::string key, std::string reason) {
+    issues.push_back({file, line, std::move(key), std::move(reason)});
+    ok = false;
+  }
+};
+
+std::string type_name(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::table: return "a table";
+    default: return "a date or time";
+  }
+}
+
+std::optional<double> as_number(const toml::node& n) {
+  if (auto i = n.as_integer()) return static_cast<double>(i->get());
+  if (auto f = n.as_floating_point()) return f->get();
+  return std::nullopt;
+}
+
+// A positive count: a TOML integer, or a float that is a whole number (so
+// "1e8" works as users write it).
+std::optional<std::uint64_t> as_count(Ctx& c, const toml::node& n, const std::string& key) {
+  if (auto i = n.as_integer()) {
+    if (i->get() < 1) {
+      c.error(line_of(n), key, "must be at least 1, got " + std::to_string(i->get()));
+      return std::nullopt;
+    }
+    return static_cast<std::uint64_t>(i->get());
+  }
+  if (auto f = n.as_floating_point()) {
+    double v = f->get();
+    if (!(v >= 1) || v > 9.0e18 || std::floor(v) != v) {
+      std::ostringstream os;
+      os << "must be a whole number of at least 1, got " << v;
+      c.error(line_of(n), key, os.str());
+      return std::nullopt;
+    }
+    return static_cast<std::uint64_t>(v);
+  }
+  c.error(line_of(n), key, "must be an integer, got " + type_name(n));
+  return std::nullopt;
+}
+
+// Where the integrand's text begins in the file, so that compiler messages
+// can point at the user's own lines. toml++ gives the position of the opening
+// quote; a multi-line string drops a newline right after its delimiter.
+void locate_integrand(std::string_view text, const toml::node& n, Job& job) {
+  const int line = line_of(n);
+  const int col = static_cast<int>(n.source().begin.column);
+  std::string_view rest = text;
+  for (int l = 1; l < line && !rest.empty(); ++l) {
+    auto nl = rest.find('\n');
+    rest = nl == std::string_view::npos ? std::string_view{} : rest.substr(nl + 1);
+  }
+  std::string_view this_line = rest.substr(0, rest.find('\n'));
+  std::size_t at = static_cast<std::size_t>(std::max(col - 1, 0));
+  std::size_t delim = 1;
+  if (this_line.substr(at, 3) == "\"\"\"" || this_line.substr(at, 3) == "'''") delim = 3;
+  std::string_view after = at + delim <= this_line.size() ? this_line.substr(at + delim) : "";
+  // TOML trims only a newline that follows the delimiter at once.
+  const bool newline_after = delim == 3 && (after.empty() || after == "\r");
+  if (newline_after) {
+    job.integrand_line = line + 1;
+    job.integrand_column = 1;
+  } else {
+    job.integrand_line = line;
+    job.integrand_column = col + static_cast<int>(delim);
+  }
+}
+
+std::vector<double> bounds(Ctx& c, const toml::node* n, const std::string& key, int dims,
+                           double dflt, bool dims_ok) {
+  if (!n) return std::vector<double>(static_cast<std::size_t>(std::max(dims, 0)), dflt);
+  if (auto v = as_number(*n)) {
+    if (!std::isfinite(*v)) c.error(line_of(*n), key, "must be a finite number");
+    return std::vector<double>(static_cast<std::size_t>(std::max(dims, 0)), *v);
+  }
+  if (auto a = n->as_array()) {
+    std::vector<double> out;
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      auto v = as_number(*a->get(i));
+      if (!v || !std::isfinite(*v)) {
+        c.error(line_of(*a->get(i)), key + "[" + std::to_string(i) + "]",
+                "must be a finite number, got " + type_name(*a->get(i)));
+        return {};
+      }
+      out.push_back(*v);
+    }
+    if (dims_ok && static_cast<int>(out.size()) != dims) {
+      c.error(line_of(*n), key,
+              "has " + std::to_string(out.size()) + " values but dims = " + std::to_string(dims) +
+                  "; give one number for all axes or exactly dims numbers");
+      return {};
+    }
+    return out;
+  }
+  c.error(line_of(*n), key, "must be a number or an array of numbers, got " + type_name(*n));
+  return {};
+}
+
+std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t, std::size_t index,
+                             const Overrides& ov) {
+  Job job;
+  job.file = c.file;
+  job.line = static_cast<int>(t.source().begin.line);
+  const std::string where = "job[" + std::to_string(index) + "]";
+  const bool ok_before = c.ok;
+  c.ok = true;
+
+  for (auto&& [k, v] : t) {
+    if (std::find(kJobKeys.begin(), kJobKeys.end(), k.str()) == kJobKeys.end()) {
+      std::string hint = closest_key(k.str(), kJobKeys);
+      c.error(static_cast<int>(k.source().begin.line), where + "." + std::string(k.str()),
+              "unknown key" + (hint.empty() ? std::string("") : "; did you mean '" + hint + "'?"));
+    }
+  }
+
+  auto key = [&](const char* k) { return where + "." + k; };
+  auto get_string = [&](const char* k) -> std::optional<std::string> {
+    const toml::node* n = t.get(k);
+    if (!n) return std::nullopt;
+    if (auto s = n->as_string()) return s->get();
+    c.error(line_of(*n), key(k), "must be a string, got " + type_name(*n));
+    return std::nullopt;
+  };
+
+  // name
+  if (const toml::node* n = t.get("name")) {
+    if (auto s = get_string("name")) {
+      static const std::regex re("[A-Za-z0-9_.-]+");
+      if (!std::regex_match(*s, re) || *s == "." || *s == "..")
+        c.error(line_of(*n), key("name"),
+                "'" + *s +
+                    "' is not a valid job name: use letters, digits, '_', '.' and '-' only "
+                    "(it names the result file inside the out dir)");
+      else
+        job.name = *s;
+    }
+  } else {
+    c.error(job.line, key("name"), "is missing; every job needs a name (it names its result file)");
+  }
+
+  // type
+  if (auto s = get_string("type")) {
+    if (*s != "integrate")
+      c.error(line_of(*t.get("type")), key("type"),
+              "unknown job type '" + *s + "'; expected \"integrate\"");
+  }
+
+  // dims
+  bool dims_ok = false;
+  if (const toml::node* n = t.get("dims")) {
+    if (auto i = n->as_integer()) {
+      if (i->get() < 1 || i->get() > kMaxDims)
+        c.error(line_of(*n), key("dims"),
+                "must be between 1 and " + std::to_string(kMaxDims) + ", got " +
+                    std::to_string(i->get()));
+      else {
+        job.dims = static_cast<int>(i->get());
+        dims_ok = true;
+      }
+    } else {
+      c.error(line_of(*n), key("dims"), "must be an integer, got " + type_name(*n));
+    }
+  } else {
+    c.error(job.line, key("dims"), "is missing; say how many dimensions the integral has");
+  }
+
+  // lower / upper
+  job.lower = bounds(c, t.get("lower"), key("lower"), job.dims, 0.0, dims_ok);
+  job.upper = bounds(c, t.get("upper"), key("upper"), job.dims, 1.0, dims_ok);
+  if (dims_ok && job.lower.size() == job.upper.size()) {
+    for (std::size_t i = 0; i < job.lower.size(); ++i) {
+      if (!(job.lower[i] < job.upper[i])) {
+        std::ostringstream os;
+        os << "lower must be below upper on every axis; on axis " << i << " lower = "
+           << job.lower[i] << " and upper = " << job.upper[i];
+        const toml::node* n = t.get("upper") ? t.get("upper") : t.get("lower");
+        c.error(n ? line_of(*n) : job.line, key("upper"), os.str());
+        break;
+      }
+    }
+  }
+
+  // integrand
+  if (const toml::node* n = t.get("integrand")) {
+    if (auto s = get_string("integrand")) {
+      if (s->find_first_not_of(" \t\r\n") == std::string::npos)
+        c.error(line_of(*n), key("integrand"), "is empty; write an OpenCL C expression or body");
+      job.integrand = *s;
+      locate_integrand(text, *n, job);
+    }
+  } else {
+    c.error(job.line, key("integrand"),
+            "is missing; give the body of `real f(const real *x)` or an expression in x");
+  }
+
+  // params
+  if (const toml::node* n = t.get("params")) {
+    if (auto pt = n->as_table()) {
+      static const std::regex ident("[A-Za-z_][A-Za-z0-9_]*");
+      for (auto&& [pk, pv] : *pt) {
+        std::string name(pk.str());
+        std::string pkey = key("params") + "." + name;
+        if (!std::regex_match(name, ident) || kReserved.count(name) ||
+            name.rfind("strata_", 0) == 0 || name.rfind("STRATA_", 0) == 0) {
+          c.error(static_cast<int>(pk.source().begin.line), pkey,
+                  "'" + name +
+                      "' cannot name a parameter: use a C identifier that is not a keyword, "
+                      "DIMS, x, real, or starts with strata_");
+          continue;
+        }
+        Param p;
+        p.name = name;
+        if (auto i = pv.as_integer()) {
+          p.is_integer = true;
+          p.integer = i->get();
+          p.real = static_cast<double>(i->get());
+        } else if (auto f = pv.as_floating_point()) {
+          p.real = f->get();
+          if (!std::isfinite(p.real)) {
+            c.error(line_of(pv), pkey, "must be a finite number");
+            continue;
+          }
+        } else if (auto b = pv.as_boolean()) {
+          p.is_integer = true;
+          p.integer = b->get() ? 1 : 0;
+          p.real = static_cast<double>(p.integer);
+        } else {
+          c.error(line_of(pv), pkey, "must be a number, got " + type_name(pv));
+          continue;
+        }
+        job.params.push_back(p);
+      }
+      std::sort(job.params.begin(), job.params.end(),
+                [](const Param& a, const Param& b) { return a.name < b.name; });
+    } else {
+      c.error(line_of(*n), key("params"),
+              "must be a table of named numbers, e.g. params = { A = 5.0 }");
+    }
+  }
+
+  // samples, batch
+  if (const toml::node* n = t.get("samples")) {
+    if (auto v = as_count(c, *n, key("samples"))) job.samples = *v;
+  } else if (!ov.samples) {
+    c.error(job.line, key("samples"), "is missing; say how many samples to draw");
+  }
+  if (ov.samples) job.samples = *ov.samples;
+  if (const toml::node* n = t.get("batch")) {
+    if (auto v = as_count(c, *n, key("batch"))) {
+      if (*v > kMaxBatch)
+        c.error(line_of(*n), key("batch"),
+                "must be at most 2^31 = " + std::to_string(kMaxBatch) + ", got " +
+                    std::to_string(*v));
+      else
+        job.batch = *v;
+    }
+  } else if (job.samples > 0) {
+    // Default: 2^20, or fewer so that there are at least 16 batches to
+    // estimate the error from.
+    job.batch = std::max<std::uint64_t>(1, std::min(kDefaultBatch, job.samples / 16));
+  }
+
+  // sampler
+  if (auto s = get_string("sampler")) {
+    if (*s == "plain")
+      job.sampler = Sampler::Plain;
+    else if (*s == "stratified")
+      job.sampler = Sampler::Stratified;
+    else {
+      std::string hint = closest_key(*s, {"plain", "stratified"});
+      c.error(line_of(*t.get("sampler")), key("sampler"),
+              "unknown sampler '" + *s + "'; expected \"plain\" or \"stratified\"" +
+                  (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
+    }
+  }
+
+  // precision
+  if (auto s = get_string("precision")) {
+    if (*s == "single")
+      job.precision = Precision::Single;
+    else if (*s == "double")
+      job.precision = Precision::Double;
+    else
+      c.error(line_of(*t.get("precision")), key("precision"),
+              "unknown precision '" + *s + "'; expected \"single\" or \"double\"");
+  }
+
+  // seed
+  if (const toml::node* n = t.get("seed")) {
+    if (auto i = n->as_integer(); i && i->get() >= 0)
+      job.seed = static_cast<std::uint64_t>(i->get());
+    else
+      c.error(line_of(*n), key("seed"), "must be a non-negative integer");
+  }
+  if (ov.seed) job.seed = *ov.seed;
+
+  // exact
+  if (const toml::node* n = t.get("exact")) {
+    if (auto v = as_number(*n); v && std::isfinite(*v))
+      job.exact = *v;
+    else
+      c.error(line_of(*n), key("exact"), "must be a finite number, got " + type_name(*n));
+  }
+
+  if (c.ok && job.sampler == Sampler::Stratified && job.batches() < 2) {
+    const toml::node* n = t.get("batch");
+    c.error(n ? line_of(*n) : job.line, key("batch"),
+            "a stratified job needs at least 2 batches to estimate its error from their spread "
+            "(samples = " +
+                std::to_string(job.samples) + ", batch = " + std::to_string(job.batch) +
+                "); lower batch or raise samples");
+  }
+
+  const bool ok = c.ok;
+  c.ok = ok_before && ok;
+  if (!ok) return std::nullopt;
+  return job;
+}
+
+}  // namespace
+
+std::string closest_key(std::string_view key, const std::vector<std::string>& known) {
+  std::string best;
+  std::size_t best_d = std::string::npos;
+  for (const auto& k : known) {
+    // Levenshtein distance, two rows.
+    std::vector<std::size_t> prev(k.size() + 1), cur(k.size() + 1);
+    for (std::size_t j = 0; j <= k.size(); ++j) prev[j] = j;
+    for (std::size_t i = 1; i <= key.size(); ++i) {
+      cur[0] = i;
+      for (std::size_t j = 1; j <= k.size(); ++j) {
+        std::size_t sub = prev[j - 1] + (std::tolower(key[i - 1]) == std::tolower(k[j - 1]) ? 0 : 1);
+        cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
+      }
+      std::swap(prev, cur);
+    }
+    if (prev[k.size()] < best_d) {
+      best_d = prev[k.size()];
+      best = k;
+    }
+  }
+  // Close means: at most a third of the longer word changed.
+  if (best_d == std::string::npos || best_d * 3 > std::max(key.size(), best.size())) return "";
+  return best;
+}
+
+std::vector<Job> parse_config(std::string_view text, const std::string& file,
+                              const Overrides& overrides, std::vector<ConfigIssue>& issues) {
+  Ctx c{file, issues};
+  toml::table root;
+  try {
+    root = toml::parse(text, file);
+  } catch (const toml::parse_error& e) {
+    c.error(static_cast<int>(e.source().begin.line), "", std::string(e.description()));
+    return {};
+  }
+  for (auto&& [k, v] : root) {
+    if (k.str() != "job") {
+      std::string hint = closest_key(k.str(), {"job"});
+      c.error(static_cast<int>(k.source().begin.line), std::string(k.str()),
+              "unknown top-level key; a config holds [[job]] tables" +
+                  (hint.empty() ? std::string("") : " (did you mean '[[job]]'?)"));
+    }
+  }
+  std::vector<Job> jobs;
+  const toml::node* jn = root.get("job");
+  if (!jn) {
+    if (c.ok) c.error(0, "job", "no [[job]] tables; nothing to run");
+    return jobs;
+  }
+  const toml::array* arr = jn->as_array();
+  if (!arr || !arr->is_array_of_tables()) {
+    c.error(line_of(*jn), "job", "must be an array of tables: write each job under [[job]]");
+    return jobs;
+  }
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    if (auto j = parse_job(text, c, *arr->get(i)->as_table(), i, overrides))
+      jobs.push_back(std::move(*j));
+  }
+  return jobs;
+}
+
+std::vector<Job> load_configs(const std::vector<std::string>& paths, const Overrides& overrides) {
+  std::vector<ConfigIssue> issues;
+  std::vector<Job> jobs;
+  std::vector<std::string> files;
+  for (const auto& p : paths) {
+    std::error_code ec;
+    if (fs::is_directory(p, ec)) {
+      std::vector<std::string> found;
+      for (const auto& e : fs::directory_iterator(p, ec))
+        if (e.path().extension() == ".toml") found.push_back(e.path().string());
+      std::sort(found.begin(), found.end());
+      if (found.empty()) issues.push_back({p, 0, "", "directory holds no *.toml configs"});
+      files.insert(files.end(), found.begin(), found.end());
+    } else {
+      files.push_back(p);
+    }
+  }
+  for (const auto& f : files) {
+    std::ifstream in(f, std::ios::binary);
+    if (!in) {
+      issues.push_back({f, 0, "", "cannot read the config file (does it exist?)"});
+      continue;
+    }
+    std::stringstream ss;
+    ss << in.rdbuf();
+    auto parsed = parse_config(ss.str(), f, overrides, issues);
+    jobs.insert(jobs.end(), parsed.begin(), parsed.end());
+  }
+  std::map<std::string, const Job*> seen;
+  for (const auto& j : jobs) {
+    auto [it, fresh] = seen.emplace(j.name, &j);
+    if (!fresh)
+      issues.push_back({j.file, j.line, "name",
+                        "job name '" + j.name + "' is also used at " + it->second->file + ":" +
+                            std::to_string(it->second->line) +
+                            "; both would write the same result file"});
+  }
+  if (!issues.empty()) throw ConfigError(std::move(issues));
+  return jobs;
+}
+
+}  // namespace strata

@@ -1,0 +1,100 @@
+#include "strata/error.hpp"
+
+#include <CL/cl.h>
+#include <CL/cl_ext.h>
+
+#include <sstream>
+
+namespace strata {
+
+std::string ConfigIssue::str() const {
+  std::ostringstream s;
+  s << file;
+  if (line > 0) s << ":" << line;
+  s << ": ";
+  if (!key.empty()) s << key << ": ";
+  s << reason;
+  return s.str();
+}
+
+static std::string join_issues(const std::vector<ConfigIssue>& issues) {
+  std::ostringstream s;
+  for (std::size_t i = 0; i < issues.size(); ++i) s << (i ? "\n" : "") << issues[i].str();
+  return s.str();
+}
+
+ConfigError::ConfigError(std::vector<ConfigIssue> issues)
+    : std::runtime_error(join_issues(issues)), issues_(std::move(issues)) {}
+
+ClError::ClError(std::string call, int code)
+    : std::runtime_error(call + " failed: " + cl_error_name(code) + " (" + std::to_string(code) +
+                         ")"),
+      code_(code) {}
+
+const char* cl_error_name(int code) {
+  switch (code) {
+#define STRATA_CL_CASE(c) \
+  case c:                 \
+    return #c;
+    STRATA_CL_CASE(CL_SUCCESS)
+    STRATA_CL_CASE(CL_DEVICE_NOT_FOUND)
+    STRATA_CL_CASE(CL_DEVICE_NOT_AVAILABLE)
+    STRATA_CL_CASE(CL_COMPILER_NOT_AVAILABLE)
+    STRATA_CL_CASE(CL_MEM_OBJECT_ALLOCATION_FAILURE)
+    STRATA_CL_CASE(CL_OUT_OF_RESOURCES)
+    STRATA_CL_CASE(CL_OUT_OF_HOST_MEMORY)
+    STRATA_CL_CASE(CL_PROFILING_INFO_NOT_AVAILABLE)
+    STRATA_CL_CASE(CL_MEM_COPY_OVERLAP)
+    STRATA_CL_CASE(CL_IMAGE_FORMAT_MISMATCH)
+    STRATA_CL_CASE(CL_IMAGE_FORMAT_NOT_SUPPORTED)
+    STRATA_CL_CASE(CL_BUILD_PROGRAM_FAILURE)
+    STRATA_CL_CASE(CL_MAP_FAILURE)
+    STRATA_CL_CASE(CL_MISALIGNED_SUB_BUFFER_OFFSET)
+    STRATA_CL_CASE(CL_EXEC_STATUS_ERROR_FOR_EVENTS_IN_WAIT_LIST)
+    STRATA_CL_CASE(CL_COMPILE_PROGRAM_FAILURE)
+    STRATA_CL_CASE(CL_LINKER_NOT_AVAILABLE)
+    STRATA_CL_CASE(CL_LINK_PROGRAM_FAILURE)
+    STRATA_CL_CASE(CL_DEVICE_PARTITION_FAILED)
+    STRATA_CL_CASE(CL_KERNEL_ARG_INFO_NOT_AVAILABLE)
+    STRATA_CL_CASE(CL_INVALID_VALUE)
+    STRATA_CL_CASE(CL_INVALID_DEVICE_TYPE)
+    STRATA_CL_CASE(CL_INVALID_PLATFORM)
+    STRATA_CL_CASE(CL_INVALID_DEVICE)
+    STRATA_CL_CASE(CL_INVALID_CONTEXT)
+    STRATA_CL_CASE(CL_INVALID_QUEUE_PROPERTIES)
+    STRATA_CL_CASE(CL_INVALID_COMMAND_QUEUE)
+    STRATA_CL_CASE(CL_INVALID_HOST_PTR)
+    STRATA_CL_CASE(CL_INVALID_MEM_OBJECT)
+    STRATA_CL_CASE(CL_INVALID_IMAGE_FORMAT_DESCRIPTOR)
+    STRATA_CL_CASE(CL_INVALID_IMAGE_SIZE)
+    STRATA_CL_CASE(CL_INVALID_SAMPLER)
+    STRATA_CL_CASE(CL_INVALID_BINARY)
+    STRATA_CL_CASE(CL_INVALID_BUILD_OPTIONS)
+    STRATA_CL_CASE(CL_INVALID_PROGRAM)
+    STRATA_CL_CASE(CL_INVALID_PROGRAM_EXECUTABLE)
+    STRATA_CL_CASE(CL_INVALID_KERNEL_NAME)
+    STRATA_CL_CASE(CL_INVALID_KERNEL_DEFINITION)
+    STRATA_CL_CASE(CL_INVALID_KERNEL)
+    STRATA_CL_CASE(CL_INVALID_ARG_INDEX)
+    STRATA_CL_CASE(CL_INVALID_ARG_VALUE)
+    STRATA_CL_CASE(CL_INVALID_ARG_SIZE)
+    STRATA_CL_CASE(CL_INVALID_KERNEL_ARGS)
+    STRATA_CL_CASE(CL_INVALID_WORK_DIMENSION)
+    STRATA_CL_CASE(CL_INVALID_WORK_GROUP_SIZE)
+    STRATA_CL_CASE(CL_INVALID_WORK_ITEM_SIZE)
+    STRATA_CL_CASE(CL_INVALID_GLOBAL_OFFSET)
+    STRATA_CL_CASE(CL_INVALID_EVENT_WAIT_LIST)
+    STRATA_CL_CASE(CL_INVALID_EVENT)
+    STRATA_CL_CASE(CL_INVALID_OPERATION)
+    STRATA_CL_CASE(CL_INVALID_GL_OBJECT)
+    STRATA_CL_CASE(CL_INVALID_BUFFER_SIZE)
+    STRATA_CL_CASE(CL_INVALID_GLOBAL_WORK_SIZE)
+    STRATA_CL_CASE(CL_INVALID_PROPERTY)
+    STRATA_CL_CASE(CL_PLATFORM_NOT_FOUND_KHR)
+#undef STRATA_CL_CASE
+    default:
+      return "unknown OpenCL error";
+  }
+}
+
+}  // namespace strata

@@ -1,0 +1,223 @@
+// End-to-end runs of build/strata: exit statuses, messages, and that a
+// refused run writes nothing and leaves earlier results alone.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Proc {
+  int status = -1;
+  std::string out, err;
+};
+
+Proc strata(const std::string& args) {
+  // Per process: ctest runs tests in parallel.
+  const fs::path tmp = fs::path(::testing::TempDir()) / ("strata_cli_io_" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  const std::string o = (tmp / "out.txt").string(), e = (tmp / "err.txt").string();
+  const std::string cmd = std::string(STRATA_BINARY) + " " + args + " >" + o + " 2>" + e;
+  const int rc = std::system(cmd.c_str());
+  Proc r;
+  r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  std::ifstream fo(o), fe(e);
+  std::stringstream so, se;
+  so << fo.rdbuf();
+  se << fe.rdbuf();
+  r.out = so.str();
+  r.err = se.str();
+  return r;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir = fs::path(::testing::TempDir()) /
+          ("strata_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    out = dir / "out";
+  }
+  fs::path write(const std::string& name, const std::string& text) {
+    const fs::path p = dir / name;
+    std::ofstream(p) << text;
+    return p;
+  }
+  std::size_t files_in_out() const {
+    if (!fs::exists(out)) return 0;
+    return static_cast<std::size_t>(std::distance(fs::directory_iterator(out), fs::directory_iterator{}));
+  }
+  fs::path dir, out;
+};
+
+const char* kSmall = R"([[job]]
+name = "small"
+dims = 2
+integrand = "x[0] * x[1]"
+samples = 100000
+batch = 10000
+exact = 0.25
+)";
+
+TEST_F(Cli, VersionAndHelp) {
+  Proc v = strata("--version");
+  EXPECT_EQ(v.status, 0);
+  EXPECT_NE(v.out.find("strata "), std::string::npos);
+  Proc h = strata("--help");
+  EXPECT_EQ(h.status, 0);
+  EXPECT_NE(h.out.find("run"), std::string::npos);
+}
+
+TEST_F(Cli, DevicesListsAnOpenClDevice) {
+  Proc r = strata("devices");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("0:0"), std::string::npos);
+}
+
+TEST_F(Cli, RunWritesAResult) {
+  auto cfg = write("a.toml", kSmall);
+  Proc r = strata("run " + cfg.string() + " --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::ifstream in(out / "small.json");
+  ASSERT_TRUE(in);
+  auto j = nlohmann::json::parse(in);
+  for (const char* k : {"name", "type", "sampler", "dims", "samples", "batches", "estimate",
+                        "stderr", "variance", "ci95", "exact", "error", "nonfinite", "seconds",
+                        "samples_per_second", "kernel_build_seconds", "device", "seed",
+                        "strata_version", "config_hash"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_LT(std::abs(j["estimate"].get<double>() - 0.25), 4 * j["stderr"].get<double>());
+  EXPECT_EQ(j["samples"], 100000);
+  EXPECT_EQ(j["batches"], 10);
+  EXPECT_EQ(files_in_out(), 1u) << "no temporary files left behind";
+}
+
+TEST_F(Cli, SeedAndSamplesOverrides) {
+  auto cfg = write("a.toml", kSmall);
+  ASSERT_EQ(strata("run " + cfg.string() + " --quiet --seed 7 --samples 2e5 --out " + out.string()).status, 0);
+  std::ifstream in(out / "small.json");
+  auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["seed"], 7);
+  EXPECT_EQ(j["samples"], 200000);
+}
+
+TEST_F(Cli, CheckRunsNothing) {
+  auto cfg = write("a.toml", kSmall);
+  Proc r = strata("check " + cfg.string());
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("small: ok"), std::string::npos);
+  EXPECT_FALSE(fs::exists("results/small.json"));
+}
+
+// Every bad-input case: exit 2, a message naming the key, nothing written,
+// and an earlier result in the out dir untouched.
+struct Bad {
+  const char* what;
+  std::string toml;
+  const char* expect;  // text the message must contain
+};
+
+class BadInput : public Cli, public ::testing::WithParamInterface<Bad> {};
+
+TEST_P(BadInput, ExitsTwoAndWritesNothing) {
+  const Bad& b = GetParam();
+  fs::create_directories(out);
+  std::ofstream(out / "small.json") << "earlier result\n";
+  auto cfg = write("bad.toml", b.toml);
+  auto good = write("good.toml", std::string(kSmall));
+  Proc r = strata("run " + good.string() + " " + cfg.string() + " --out " + out.string());
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find(b.expect), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("bad.toml"), std::string::npos) << r.err;
+  EXPECT_EQ(files_in_out(), 1u);
+  std::ifstream in(out / "small.json");
+  std::string s;
+  std::getline(in, s);
+  EXPECT_EQ(s, "earlier result") << "the earlier result was touched";
+}
+
+const std::string kHead = "[[job]]\nname = \"b\"\n";
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BadInput,
+    ::testing::Values(
+        Bad{"syntax", kHead + "dims = = 2\n", "bad.toml:3"},
+        Bad{"unknown_key", kHead + "dims = 1\nintegrand = \"1\"\nsamples = 10\nsampels = 3\n",
+            "did you mean 'samples'"},
+        Bad{"wrong_type", kHead + "dims = \"two\"\nintegrand = \"1\"\nsamples = 10\n",
+            "job[0].dims: must be an integer"},
+        Bad{"dims_small", kHead + "dims = 0\nintegrand = \"1\"\nsamples = 10\n", "job[0].dims"},
+        Bad{"dims_large", kHead + "dims = 5000\nintegrand = \"1\"\nsamples = 10\n", "job[0].dims"},
+        Bad{"lower_upper", kHead + "dims = 1\nlower = 2\nupper = 1\nintegrand = \"1\"\nsamples = 10\n",
+            "job[0].upper"},
+        Bad{"samples", kHead + "dims = 1\nintegrand = \"1\"\nsamples = 0\n", "job[0].samples"},
+        Bad{"batch", kHead + "dims = 1\nintegrand = \"1\"\nsamples = 10\nbatch = 0\n", "job[0].batch"},
+        Bad{"sampler", kHead + "dims = 1\nintegrand = \"1\"\nsamples = 10\nsampler = \"sobolx\"\n",
+            "job[0].sampler"},
+        Bad{"name_escape",
+            "[[job]]\nname = \"../x\"\ndims = 1\nintegrand = \"1\"\nsamples = 10\n", "job[0].name"},
+        Bad{"no_compile", kHead + "dims = 1\nintegrand = \"\"\"\n  return x[0] +* 2;\n\"\"\"\nsamples = 100\n",
+            "bad.toml:5:"}),
+    [](const auto& info) { return std::string(info.param.what); });
+
+TEST_F(Cli, AllErrorsAreListed) {
+  auto a = write("a.toml", kHead + "dims = 0\nintegrand = \"1\"\nsamples = 10\n");
+  auto b = write("b.toml", "[[job]]\nname = \"c\"\ndims = 1\nintegrand = \"1\"\nsamples = -1\n");
+  Proc r = strata("run " + a.string() + " " + b.string() + " --out " + out.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("a.toml:3"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("b.toml:5"), std::string::npos) << r.err;
+  EXPECT_EQ(files_in_out(), 0u);
+}
+
+TEST_F(Cli, UsageErrorsExitTwo) {
+  EXPECT_EQ(strata("run").status, 2);
+  EXPECT_EQ(strata("frobnicate").status, 2);
+  auto cfg = write("a.toml", kSmall);
+  EXPECT_EQ(strata("run " + cfg.string() + " --samples lots").status, 2);
+  Proc r = strata("run " + cfg.string() + " --device no-such-device --out " + out.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("no OpenCL device matches"), std::string::npos) << r.err;
+  EXPECT_EQ(files_in_out(), 0u);
+}
+
+TEST_F(Cli, AFailingJobExitsOneAndTheOthersStillRun) {
+  auto cfg = write("a.toml", std::string(kSmall) +
+                                 "\n[[job]]\nname = \"all-nan\"\ndims = 1\nintegrand = \"NAN\"\n"
+                                 "samples = 1000\nsampler = \"plain\"\n");
+  Proc r = strata("run " + cfg.string() + " --out " + out.string());
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("all-nan"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "small.json"));
+  EXPECT_FALSE(fs::exists(out / "all-nan.json"));
+}
+
+// Every config shipped in configs/ runs end to end (with fewer samples).
+TEST_F(Cli, ShippedConfigsRun) {
+  const fs::path configs = fs::path(STRATA_SOURCE_DIR) / "configs";
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(configs)) {
+    if (e.path().extension() != ".toml") continue;
+    ++n;
+    Proc r = strata("run " + e.path().string() + " --samples 1e7 --out " + out.string());
+    EXPECT_EQ(r.status, 0) << e.path() << "\n" << r.err;
+  }
+  EXPECT_GE(n, 1);
+  ASSERT_TRUE(fs::exists(out));
+  for (const auto& e : fs::directory_iterator(out)) {
+    std::ifstream in(e.path());
+    auto j = nlohmann::json::parse(in);
+    if (j.contains("exact"))
+      EXPECT_LT(std::abs(j["error"].get<double>()), 4 * j["stderr"].get<double>()) << e.path();
+  }
+}
+
+}  // namespace

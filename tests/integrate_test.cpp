@@ -1,0 +1,224 @@
+// Integrate jobs on the device: analytic integrals within 4 standard errors,
+// for several families and dimensions, both samplers and both precisions;
+// honest error bars; bit-identical results whatever the work-group size.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <numbers>
+#include <sstream>
+#include <tuple>
+
+#include "strata/error.hpp"
+#include "test_support.hpp"
+
+namespace strata {
+namespace {
+
+using test::integrate;
+using test::job_from_toml;
+using test::z_score;
+
+struct Family {
+  const char* name;
+  int dims;
+  const char* bounds;  // extra TOML lines
+  const char* integrand;
+  const char* params;
+  double exact;
+};
+
+// Genz's oscillatory family: cos(2 pi u + a.x) over [0,1]^d, exact from
+// prod (e^{i a_k} - 1) / (i a_k).
+double genz_oscillatory(double u, const std::vector<double>& a) {
+  std::complex<double> p = std::exp(std::complex<double>(0, 2 * std::numbers::pi * u));
+  for (double ak : a) p *= (std::exp(std::complex<double>(0, ak)) - 1.0) / std::complex<double>(0, ak);
+  return p.real();
+}
+
+// Genz's product peak: prod 1 / (c^-2 + (x - w)^2), exact prod c (atan(c(1-w)) + atan(c w)).
+double genz_product_peak(double c, double w, int d) {
+  return std::pow(c * (std::atan(c * (1 - w)) + std::atan(c * w)), d);
+}
+
+const Family kFamilies[] = {
+    {"poly3", 3, "", "x[0] + x[1] * x[1] + x[2] * x[2] * x[2]", "", 13.0 / 12.0},
+    {"gauss2-box", 2, "lower = -1.0\nupper = 2.0\n", "exp(-x[0] * x[0] - x[1] * x[1])", "",
+     std::pow(std::sqrt(std::numbers::pi) / 2 * (std::erf(2.0) + std::erf(1.0)), 2)},
+    {"sin1", 1, "upper = 3.141592653589793\n", "sin(x[0])", "", 2.0},
+    {"oscillatory5", 5, "",
+     "real s = 0;\n  for (int i = 0; i < DIMS; ++i) s += (real)(0.5 + 0.25 * i) * x[i];\n  "
+     "return cos(2 * M_PI_F * U + s);",
+     "params = { U = 0.3 }\n", genz_oscillatory(0.3, {0.5, 0.75, 1.0, 1.25, 1.5})},
+    {"productpeak4", 4, "",
+     "real p = 1;\n  for (int i = 0; i < DIMS; ++i) { real t = x[i] - W; p *= 1 / (1 / (C * C) + t * t); }\n  return p;",
+     "params = { C = 3.0, W = 0.4 }\n", genz_product_peak(3.0, 0.4, 4)},
+};
+
+std::string family_toml(const Family& f, const char* sampler, const char* precision,
+                        std::uint64_t samples, std::uint64_t batch, std::uint64_t seed,
+                        const std::string& suffix = "") {
+  std::ostringstream s;
+  s << "[[job]]\nname = \"" << f.name << "-" << sampler << "-" << precision << suffix
+    << "\"\ndims = " << f.dims << "\n"
+    << f.bounds << "integrand = \"\"\"\n  " << f.integrand << "\n\"\"\"\n"
+    << f.params << "samples = " << samples << "\nbatch = " << batch << "\nsampler = \"" << sampler
+    << "\"\nprecision = \"" << precision << "\"\nseed = " << seed << "\n";
+  return s.str();
+}
+
+using Case = std::tuple<int, const char*, const char*>;
+class Analytic : public ::testing::TestWithParam<Case> {};
+
+TEST_P(Analytic, WithinFourSigma) {
+  const auto& [fi, sampler, precision] = GetParam();
+  const Family& f = kFamilies[fi];
+  Job job = job_from_toml(family_toml(f, sampler, precision, 1u << 21, 1u << 16, 1));
+  Estimate e = integrate(job);
+  EXPECT_EQ(e.used, job.samples);
+  EXPECT_EQ(e.nonfinite, 0u);
+  EXPECT_GT(e.stderr_, 0);
+  EXPECT_LT(z_score(e, f.exact), 4.0)
+      << f.name << ": estimate " << e.estimate << " exact " << f.exact << " stderr " << e.stderr_;
+  // The interval is the estimate +- 1.96 stderr.
+  EXPECT_NEAR(e.ci95_hi - e.estimate, 1.959964 * e.stderr_, 1e-6 * e.stderr_);
+}
+
+INSTANTIATE_TEST_SUITE_P(Families, Analytic,
+                         ::testing::Combine(::testing::Range(0, 5),
+                                            ::testing::Values("plain", "stratified"),
+                                            ::testing::Values("single", "double")),
+                         [](const auto& info) {
+                           std::string n = std::string(kFamilies[std::get<0>(info.param)].name) +
+                                           "_" + std::get<1>(info.param) + "_" +
+                                           std::get<2>(info.param);
+                           for (char& c : n)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return n;
+                         });
+
+// The reported error must match the real spread: over independent seeds the
+// mean of z^2 should be near 1 (a chi-square with K degrees of freedom over
+// K), and the spread of the estimates should match the mean reported sigma.
+class HonestSigma : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(HonestSigma, SpreadOverSeedsMatchesReportedError) {
+  const Family& f = kFamilies[1];  // a smooth 2-d Gaussian over a box
+  constexpr int K = 32;
+  double sum_z2 = 0, sum_sigma = 0, sum = 0, sum2 = 0;
+  for (int seed = 1; seed <= K; ++seed) {
+    Job job = job_from_toml(family_toml(f, GetParam(), "double", 1u << 16, 1u << 12, seed, "-honest"));
+    Estimate e = integrate(job);
+    const double z = (e.estimate - f.exact) / e.stderr_;
+    sum_z2 += z * z;
+    sum_sigma += e.stderr_;
+    sum += e.estimate;
+    sum2 += e.estimate * e.estimate;
+  }
+  const double mean_z2 = sum_z2 / K;
+  // chi2_32 / 32 lies in [0.5, 1.6] with probability above 99.5%.
+  EXPECT_GT(mean_z2, 0.5);
+  EXPECT_LT(mean_z2, 1.6);
+  const double spread = std::sqrt((sum2 - sum * sum / K) / (K - 1));
+  const double ratio = spread / (sum_sigma / K);
+  EXPECT_GT(ratio, 0.7) << "reported sigma too large";
+  EXPECT_LT(ratio, 1.3) << "reported sigma too small";
+}
+
+INSTANTIATE_TEST_SUITE_P(Samplers, HonestSigma, ::testing::Values("plain", "stratified"));
+
+TEST(Stratified, BeatsPlainOnASmooth2dIntegrand) {
+  const Family& f = kFamilies[1];
+  Estimate p = integrate(job_from_toml(family_toml(f, "plain", "double", 1u << 20, 1u << 16, 5, "-cmp")));
+  Estimate s = integrate(job_from_toml(family_toml(f, "stratified", "double", 1u << 20, 1u << 16, 5, "-cmp")));
+  EXPECT_LT(s.stderr_ * 10, p.stderr_) << "plain " << p.stderr_ << " stratified " << s.stderr_;
+  EXPECT_LT(z_score(s, f.exact), 4.0);
+}
+
+TEST(Determinism, BitIdenticalAcrossWorkGroupSizesAndReruns) {
+  for (const char* sampler : {"plain", "stratified"}) {
+    // A batch that is not a multiple of the chunk and a short last batch.
+    Job job = job_from_toml(family_toml(kFamilies[3], sampler, "single", 300007, 20011, 9, "-det"));
+    Estimate ref = integrate(job);
+    for (std::size_t wg : {0, 1, 3, 16, 64, 0}) {
+      Estimate e = integrate(job, wg);
+      EXPECT_EQ(e.estimate, ref.estimate) << sampler << " wg " << wg;
+      EXPECT_EQ(e.stderr_, ref.stderr_) << sampler << " wg " << wg;
+      EXPECT_EQ(e.used, ref.used);
+    }
+  }
+}
+
+TEST(Determinism, SeedsAndNamesGiveIndependentStreams) {
+  const Family& f = kFamilies[0];
+  Estimate a = integrate(job_from_toml(family_toml(f, "plain", "double", 1u << 14, 1u << 10, 1, "-s")));
+  Estimate b = integrate(job_from_toml(family_toml(f, "plain", "double", 1u << 14, 1u << 10, 2, "-s")));
+  Estimate c = integrate(job_from_toml(family_toml(f, "plain", "double", 1u << 14, 1u << 10, 1, "-t")));
+  EXPECT_NE(a.estimate, b.estimate);
+  EXPECT_NE(a.estimate, c.estimate);
+}
+
+TEST(Integrate, TailBatchAndTinyBatches) {
+  const Family& f = kFamilies[2];
+  Estimate e = integrate(job_from_toml(family_toml(f, "stratified", "double", 100003, 10000, 3, "-tail")));
+  EXPECT_EQ(e.used, 100003u);
+  EXPECT_EQ(e.batches, 11u);
+  EXPECT_LT(z_score(e, f.exact), 4.0);
+  Estimate t = integrate(job_from_toml(family_toml(f, "plain", "double", 1000, 7, 3, "-tiny")));
+  EXPECT_EQ(t.used, 1000u);
+  EXPECT_LT(z_score(t, f.exact), 4.0);
+}
+
+TEST(Integrate, NonFiniteSamplesAreCountedAndLeftOut) {
+  // A branch on x does not compile with vector lanes: this also exercises the
+  // scalar fallback.
+  Job job = job_from_toml(R"([[job]]
+name = "nan-quarter"
+dims = 1
+integrand = """
+  if (x[0] < 0.25) return NAN;
+  if (x[0] > 0.875) return INFINITY;
+  return 2;
+"""
+samples = 1000000
+batch = 65536
+sampler = "plain"
+)");
+  PreparedJob p = prepare(test::device(), test::cache(), job);
+  EXPECT_EQ(p.width, 1);
+  Estimate e = run_integrate(test::device(), p, RunOptions{}).estimate;
+  const double n = 1e6, q = 0.375;
+  EXPECT_LT(std::abs(static_cast<double>(e.nonfinite) - n * q), 4 * std::sqrt(n * q * (1 - q)));
+  EXPECT_EQ(e.used + e.nonfinite, 1000000u);
+  EXPECT_EQ(e.estimate, 2.0);
+  EXPECT_EQ(e.stderr_, 0.0);
+}
+
+TEST(Integrate, ScalarLookingIntegrandsGetVectorLanes) {
+  Job job = job_from_toml(family_toml(kFamilies[4], "plain", "single", 1u << 14, 1u << 10, 1, "-lanes"));
+  EXPECT_EQ(prepare(test::device(), test::cache(), job).width, 16);
+  job.precision = Precision::Double;
+  EXPECT_EQ(prepare(test::device(), test::cache(), job).width, 8);
+}
+
+TEST(Integrate, CompileErrorsPointIntoTheConfig) {
+  Job job = job_from_toml(R"([[job]]
+name = "broken"
+dims = 2
+integrand = """
+  real s = x[0];
+  return s + undefined_thing;
+"""
+samples = 1000
+)");
+  try {
+    prepare(test::device(), test::cache(), job);
+    FAIL() << "expected a BuildError";
+  } catch (const BuildError& e) {
+    EXPECT_NE(e.log().find("test.toml:6:"), std::string::npos) << e.log();
+    EXPECT_NE(e.log().find("undefined_thing"), std::string::npos) << e.log();
+  }
+}
+
+}  // namespace
+}  // namespace strata

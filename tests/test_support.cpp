@@ -1,0 +1,49 @@
+#include "test_support.hpp"
+
+#include <cmath>
+#include <cstdlib>
+
+namespace strata::test {
+
+Device& device() {
+  static Device d = [] {
+    try {
+      return Device::open(std::getenv("STRATA_TEST_DEVICE") ? std::getenv("STRATA_TEST_DEVICE")
+                                                            : "");
+    } catch (const std::exception& e) {
+      // No device is a failure: CI has PoCL, and skipping would hide it.
+      std::fprintf(stderr, "FATAL: no OpenCL device for the tests: %s\n", e.what());
+      std::abort();
+    }
+  }();
+  return d;
+}
+
+ProgramCache& cache() {
+  static ProgramCache c{ProgramCache::default_dir()};
+  return c;
+}
+
+Job job_from_toml(const std::string& toml) {
+  std::vector<ConfigIssue> issues;
+  auto jobs = parse_config(toml, "test.toml", Overrides{}, issues);
+  for (const auto& i : issues) ADD_FAILURE() << i.str();
+  if (jobs.size() != 1) {
+    ADD_FAILURE() << "expected one job, got " << jobs.size();
+    return Job{};
+  }
+  return jobs[0];
+}
+
+Estimate integrate(const Job& job, std::size_t work_group_size) {
+  PreparedJob p = prepare(device(), cache(), job);
+  RunOptions o;
+  o.work_group_size = work_group_size;
+  return run_integrate(device(), p, o).estimate;
+}
+
+double z_score(const Estimate& e, double exact) {
+  return std::abs(e.estimate - exact) / e.stderr_;
+}
+
+}  // namespace strata::test
