@@ -50,6 +50,80 @@ STRATA_INLINE void strata_uniforms(real* x, STRATA_ULANE lo, STRATA_ULANE hi, ui
   }
 }
 
+// The integrand at the STRATA_WIDTH samples jb .. jb+W-1 of a batch whose
+// sample 0 has global index g - jb. *s_base is jb's stratum (j mod S),
+// advanced here for the next step.
+STRATA_INLINE real strata_eval(uint jb, ulong g, uint key0, uint key1,
+                               __constant uint* strata_layout, __constant double* strata_inv,
+                               uint* s_base) {
+  const STRATA_ULANE iota = STRATA_IOTA;
+  const STRATA_ULANE lo = (uint)g + iota;
+  // Carry into the high word when the low word wraps inside the vector.
+  const STRATA_ULANE hi = (uint)(g >> 32) - STRATA_AS(uint, STRATA_MASK(lo < (uint)g));
+
+  real x[DIMS];
+  strata_uniforms(x, lo, hi, key0, key1);
+
+#if STRATA_STRATIFIED
+  const uint axes = strata_layout[0];
+  if (axes > 0) {
+    const uint n_strata = strata_layout[1];
+    const uint n_stratified = strata_layout[2];
+    // Sample j sits in stratum j mod S; its digits in the mixed radix
+    // (radix[0], radix[1], ...) are its cell on each stratified axis, and
+    // the uniform already in x[a] is the jitter inside the cell.
+    STRATA_ULANE s = *s_base + iota;
+    while (STRATA_ANY(s >= n_strata)) s = select(s, s - n_strata, s >= n_strata);
+    const STRATA_ILANE inside = STRATA_MASK(jb + iota < n_stratified);
+#if DIMS <= 64
+#pragma unroll
+#endif
+    for (int a = 0; a < DIMS; ++a) {
+      if (a < (int)axes) {
+        const uint m = strata_layout[3 + a];
+        const double inv = strata_inv[a];
+        // Exact s / m for s < 2^24 through a float reciprocal: the
+        // quotient is off by at most one, which the remainder corrects.
+        STRATA_ULANE q = STRATA_CONVERT(uint, STRATA_CONVERT(float, s) * (float)inv);
+        const STRATA_ILANE r = STRATA_AS(int, s - q * m);
+        q = q - STRATA_AS(uint, STRATA_MASK(r >= (int)m)) + STRATA_AS(uint, STRATA_MASK(r < 0));
+        const STRATA_ULANE digit = s - q * m;
+        const real cell = fmin((STRATA_CONVERT(STRATA_REAL_T, digit) + x[a]) * (strata_scalar)inv,
+                               (real)STRATA_ONE_BELOW);
+        x[a] = STRATA_RSELECT(x[a], cell, inside);
+        s = q;
+      }
+    }
+    *s_base += STRATA_WIDTH;
+    while (*s_base >= n_strata) *s_base -= n_strata;
+  }
+#endif
+
+#if !STRATA_UNIT_BOX
+#if DIMS <= 64
+#pragma unroll
+#endif
+  for (int i = 0; i < DIMS; ++i) x[i] = strata_lower[i] + strata_width[i] * x[i];
+#endif
+  return strata_integrand(x);
+}
+
+// Lane-wise accumulation of one step. Shifted sums: accumulating v - K with K
+// the lane's first value keeps M2 = S2 - S1^2/n free of cancellation when the
+// mean dwarfs the spread.
+#define STRATA_ACCUMULATE(v, jb, first)                                          \
+  do {                                                                           \
+    const STRATA_ILANE valid_ = STRATA_MASK((jb) + iota < batch_size);           \
+    const STRATA_DLANE dv_ = STRATA_CONVERT(double, v);                          \
+    const STRATA_ILANE finite_ = STRATA_MASK(isfinite(v)) & valid_;              \
+    nonfinite -= valid_ & ~finite_;                                              \
+    count -= finite_;                                                            \
+    if (first) shift = STRATA_DSELECT((STRATA_DLANE)0.0, dv_, finite_);          \
+    const STRATA_DLANE d_ = STRATA_DSELECT((STRATA_DLANE)0.0, dv_ - shift, finite_); \
+    s1 += d_;                                                                    \
+    s2 = fma(d_, d_, s2);                                                        \
+  } while (0)
+
 // strata_layout: [0] stratified axes k, [1] strata S = prod radix, [2] samples
 // that fall in a stratum (n*S; the rest of the batch is drawn uniformly),
 // [3 .. 3+k) radix per axis. strata_inv[a] = 1 / radix[a].
@@ -63,78 +137,23 @@ __kernel void strata_integrate(ulong first_sample, uint batch_size, uint chunks_
   const uint j0 = (gid - batch * chunks_per_batch) * STRATA_CHUNK;
   const ulong g0 = first_sample + (ulong)batch * batch_size + j0;
   const STRATA_ULANE iota = STRATA_IOTA;
-
+  uint s_base = 0;
 #if STRATA_STRATIFIED
-  const uint axes = strata_layout[0];
-  const uint n_strata = strata_layout[1];
-  const uint n_stratified = strata_layout[2];
-  uint s_base = axes > 0 ? j0 % n_strata : 0;
+  if (strata_layout[0] > 0) s_base = j0 % strata_layout[1];
 #endif
 
   STRATA_DLANE shift = 0, s1 = 0, s2 = 0;
   STRATA_ILANE count = 0, nonfinite = 0;
-  for (uint it = 0; it < STRATA_ITERS; ++it) {
-    const uint jb = j0 + it * STRATA_WIDTH;
-    const STRATA_ILANE valid = STRATA_MASK(jb + iota < batch_size);
-    const ulong g = g0 + it * STRATA_WIDTH;
-    const STRATA_ULANE lo = (uint)g + iota;
-    // Carry into the high word when the low word wraps inside the vector.
-    const STRATA_ULANE hi = (uint)(g >> 32) - STRATA_AS(uint, STRATA_MASK(lo < (uint)g));
-
-    real x[DIMS];
-    strata_uniforms(x, lo, hi, key0, key1);
-
-#if STRATA_STRATIFIED
-    if (axes > 0) {
-      // Sample j sits in stratum j mod S; its digits in the mixed radix
-      // (radix[0], radix[1], ...) are its cell on each stratified axis, and
-      // the uniform already in x[a] is the jitter inside the cell.
-      STRATA_ULANE s = s_base + iota;
-      while (STRATA_ANY(s >= n_strata)) s = select(s, s - n_strata, s >= n_strata);
-      const STRATA_ILANE inside = STRATA_MASK(jb + iota < n_stratified);
-#if DIMS <= 64
-#pragma unroll
-#endif
-      for (int a = 0; a < DIMS; ++a) {
-        if (a < (int)axes) {
-          const uint m = strata_layout[3 + a];
-          const double inv = strata_inv[a];
-          // Exact s / m for s < 2^24 through a float reciprocal: the
-          // quotient is off by at most one, which the remainder corrects.
-          STRATA_ULANE q = STRATA_CONVERT(uint, STRATA_CONVERT(float, s) * (float)inv);
-          const STRATA_ILANE r = STRATA_AS(int, s - q * m);
-          q = q - STRATA_AS(uint, STRATA_MASK(r >= (int)m)) + STRATA_AS(uint, STRATA_MASK(r < 0));
-          const STRATA_ULANE digit = s - q * m;
-          const real cell =
-              fmin((STRATA_CONVERT(STRATA_REAL_T, digit) + x[a]) * (strata_scalar)inv,
-                   (real)STRATA_ONE_BELOW);
-          x[a] = STRATA_RSELECT(x[a], cell, inside);
-          s = q;
-        }
-      }
-      s_base += STRATA_WIDTH;
-      while (s_base >= n_strata) s_base -= n_strata;
-    }
-#endif
-
-#if !STRATA_UNIT_BOX
-#if DIMS <= 64
-#pragma unroll
-#endif
-    for (int i = 0; i < DIMS; ++i) x[i] = strata_lower[i] + strata_width[i] * x[i];
-#endif
-
-    const real v = strata_integrand(x);
-    const STRATA_DLANE dv = STRATA_CONVERT(double, v);
-    const STRATA_ILANE finite = STRATA_MASK(isfinite(v)) & valid;
-    nonfinite -= valid & ~finite;
-    count -= finite;
-    // Shifted sums: accumulating v - K with K a sample of the same lane keeps
-    // M2 = S2 - S1^2/n free of cancellation when the mean dwarfs the spread.
-    if (it == 0) shift = STRATA_DSELECT((STRATA_DLANE)0.0, dv, finite);
-    const STRATA_DLANE d = STRATA_DSELECT((STRATA_DLANE)0.0, dv - shift, finite);
-    s1 += d;
-    s2 = fma(d, d, s2);
+  // Two steps per trip: their Philox and integrand work is independent, so
+  // the compiler can interleave them; the sums still run in sample order.
+  for (uint it = 0; it < STRATA_ITERS; it += 2) {
+    const uint ja = j0 + it * STRATA_WIDTH, jb = ja + STRATA_WIDTH;
+    const ulong ga = g0 + it * STRATA_WIDTH;
+    const real va = strata_eval(ja, ga, key0, key1, strata_layout, strata_inv, &s_base);
+    const real vb =
+        strata_eval(jb, ga + STRATA_WIDTH, key0, key1, strata_layout, strata_inv, &s_base);
+    STRATA_ACCUMULATE(va, ja, it == 0);
+    STRATA_ACCUMULATE(vb, jb, 0);
   }
 
   // Merge the lanes in lane order (Chan et al.).

@@ -18,7 +18,7 @@ double since(Clock::time_point t0) {
 
 // Samples per launch: big enough that launch overhead vanishes, small enough
 // for a lively progress bar and two launches in flight.
-constexpr std::uint64_t kLaunchSamples = std::uint64_t{1} << 23;
+constexpr std::uint64_t kLaunchSamples = std::uint64_t{1} << 25;
 
 struct LayoutBuffers {
   cl::Buffer ints, inv;
