@@ -144,16 +144,54 @@ __kernel void strata_integrate(ulong first_sample, uint batch_size, uint chunks_
 
   STRATA_DLANE shift = 0, s1 = 0, s2 = 0;
   STRATA_ILANE count = 0, nonfinite = 0;
-  // Two steps per trip: their Philox and integrand work is independent, so
-  // the compiler can interleave them; the sums still run in sample order.
-  for (uint it = 0; it < STRATA_ITERS; it += 2) {
-    const uint ja = j0 + it * STRATA_WIDTH, jb = ja + STRATA_WIDTH;
-    const ulong ga = g0 + it * STRATA_WIDTH;
-    const real va = strata_eval(ja, ga, key0, key1, strata_layout, strata_inv, &s_base);
-    const real vb =
-        strata_eval(jb, ga + STRATA_WIDTH, key0, key1, strata_layout, strata_inv, &s_base);
-    STRATA_ACCUMULATE(va, ja, it == 0);
-    STRATA_ACCUMULATE(vb, jb, 0);
+  // Fast path, for a chunk that lies inside its batch: no lane masks and no
+  // per-sample NaN test. If a NaN or Inf did occur, the lane sums show it at
+  // the end, and the careful path below redoes the chunk. Without one, both
+  // paths do the same arithmetic, so the result bits do not depend on which
+  // path ran.
+  bool careful = j0 + STRATA_CHUNK > batch_size;
+  if (!careful) {
+    const uint s_start = s_base;
+    // Two steps per trip: their Philox and integrand work is independent, so
+    // the compiler can interleave them; the sums still run in sample order.
+    for (uint it = 0; it < STRATA_ITERS; it += 2) {
+      const uint ja = j0 + it * STRATA_WIDTH, jb = ja + STRATA_WIDTH;
+      const ulong ga = g0 + it * STRATA_WIDTH;
+      const real va = strata_eval(ja, ga, key0, key1, strata_layout, strata_inv, &s_base);
+      const real vb =
+          strata_eval(jb, ga + STRATA_WIDTH, key0, key1, strata_layout, strata_inv, &s_base);
+      const STRATA_DLANE da = STRATA_CONVERT(double, va), db = STRATA_CONVERT(double, vb);
+      if (it == 0) shift = da;
+      const STRATA_DLANE ea = da - shift, eb = db - shift;
+      s1 += ea;
+      s2 = fma(ea, ea, s2);
+      s1 += eb;
+      s2 = fma(eb, eb, s2);
+    }
+    count = (STRATA_ILANE)(STRATA_ITERS);
+    careful = STRATA_ANY(STRATA_MASK(!isfinite(s1 + s2)));
+    if (careful) {
+      s_base = s_start;
+      shift = 0;
+      s1 = 0;
+      s2 = 0;
+      count = 0;
+    }
+  }
+  if (careful) {
+    // Only as many steps as the batch still has samples (a short last chunk,
+    // or a batch smaller than a chunk), rounded up to whole trips.
+    const uint left = min(batch_size - j0, (uint)STRATA_CHUNK);
+    const uint steps = (left + 2 * STRATA_WIDTH - 1) / (2 * STRATA_WIDTH) * 2;
+    for (uint it = 0; it < steps; it += 2) {
+      const uint ja = j0 + it * STRATA_WIDTH, jb = ja + STRATA_WIDTH;
+      const ulong ga = g0 + it * STRATA_WIDTH;
+      const real va = strata_eval(ja, ga, key0, key1, strata_layout, strata_inv, &s_base);
+      const real vb =
+          strata_eval(jb, ga + STRATA_WIDTH, key0, key1, strata_layout, strata_inv, &s_base);
+      STRATA_ACCUMULATE(va, ja, it == 0);
+      STRATA_ACCUMULATE(vb, jb, 0);
+    }
   }
 
   // Merge the lanes in lane order (Chan et al.).

@@ -43,6 +43,13 @@ LayoutBuffers upload_layout(Device& d, std::uint64_t batch, int dims) {
   return b;
 }
 
+// The work-group size when the user sets none. On PoCL's CPU device small
+// groups measured about 5% faster than the driver's own choice, and they keep
+// PoCL's per-group context (private arrays times the group size) small.
+std::size_t default_work_group_size(const Device& d) {
+  return d.info().type == "cpu" ? 32 : 0;
+}
+
 struct Launch {
   std::uint64_t first_batch = 0;
   std::uint64_t batches = 0;
@@ -79,6 +86,33 @@ PreparedJob prepare(Device& device, ProgramCache& cache, const Job& job) {
     return p;
   }
   throw BuildError("the integrand of job '" + job.name + "' does not compile", log);
+}
+
+void warm_up(Device& device, PreparedJob& p, std::size_t work_group_size) {
+  // Some drivers (PoCL) finish compiling for a work-group size at the first
+  // launch; an empty launch here keeps that out of the sampling time.
+  const auto t0 = Clock::now();
+  try {
+    cl::Kernel kernel(p.program, "strata_integrate");
+    cl::Buffer dummy(device.context(), CL_MEM_READ_WRITE, 64);
+    kernel.setArg(0, cl_ulong{0});
+    kernel.setArg(1, cl_uint{1});
+    kernel.setArg(2, cl_uint{1});
+    kernel.setArg(3, cl_uint{0});  // no chunks: every work-item returns at once
+    kernel.setArg(4, cl_uint{0});
+    kernel.setArg(5, cl_uint{0});
+    kernel.setArg(6, dummy);
+    kernel.setArg(7, dummy);
+    kernel.setArg(8, dummy);
+    kernel.setArg(9, dummy);
+    const std::size_t wg = work_group_size ? work_group_size : default_work_group_size(device);
+    device.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(wg ? wg : 1),
+                                        wg ? cl::NDRange(wg) : cl::NullRange);
+    device.queue().finish();
+  } catch (const cl::Error& e) {
+    throw ClError(e.what(), e.err());
+  }
+  p.build_seconds += since(t0);
 }
 
 IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunOptions& opts) {
@@ -145,6 +179,8 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
       if (opts.progress) opts.progress(done_samples, job.samples);
     };
 
+    const std::size_t wg =
+        opts.work_group_size ? opts.work_group_size : default_work_group_size(device);
     auto& q = device.queue();
     for (std::size_t i = 0; i < launches.size(); ++i) {
       Slot& s = slots[i % 2];
@@ -165,9 +201,9 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
       kernel.setArg(9, s.counts);
       cl::NDRange local = cl::NullRange;
       std::uint64_t global = chunks;
-      if (opts.work_group_size > 0) {
-        local = cl::NDRange(opts.work_group_size);
-        global = (chunks + opts.work_group_size - 1) / opts.work_group_size * opts.work_group_size;
+      if (wg > 0) {
+        local = cl::NDRange(wg);
+        global = (chunks + wg - 1) / wg * wg;
       }
       q.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(global), local);
       q.enqueueReadBuffer(s.moments, CL_FALSE, 0, chunks * 2 * sizeof(double),

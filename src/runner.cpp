@@ -56,6 +56,7 @@ bool prepare_all(const RunRequest& req, ProgramCache& cache, Prepared& p, std::o
   for (const auto& j : jobs) {
     try {
       p.jobs.push_back(prepare(*p.device, cache, j));
+      warm_up(*p.device, p.jobs.back(), req.work_group_size);
     } catch (const BuildError& e) {
       ++failed;
       err << "error: " << j.file << ":" << j.integrand_line << ": job[" << j.name

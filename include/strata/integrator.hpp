@@ -25,8 +25,14 @@ struct PreparedJob {
 // say). Throws BuildError with the scalar build's log if neither compiles.
 PreparedJob prepare(Device& device, ProgramCache& cache, const Job& job);
 
+// Launches the job's kernel once with no work, so that a driver that compiles
+// per work-group size (PoCL) does so now and not inside the sampling time.
+// Adds its time to build_seconds.
+void warm_up(Device& device, PreparedJob& job, std::size_t work_group_size = 0);
+
 struct RunOptions {
-  // 0: let the driver choose. The result does not depend on it.
+  // 0: strata's default (32 on CPU devices, else the driver's choice). The
+  // result does not depend on it.
   std::size_t work_group_size = 0;
   // Called after each launch with samples done so far.
   std::function<void(std::uint64_t done, std::uint64_t total)> progress;

@@ -12,7 +12,7 @@ namespace strata {
 
 // Samples per work-item chunk: the unit the kernel reduces before the host
 // merges. Fixed, so results never depend on how work-items are grouped.
-constexpr unsigned kChunk = 1024;
+constexpr unsigned kChunk = 4096;
 
 // The text of an embedded kernel file (e.g. "philox.cl"); throws if unknown.
 std::string_view kernel_file(const std::string& name);
