@@ -30,22 +30,26 @@ STRATA_INLINE real strata_u01(STRATA_ULANE a) {
 #define STRATA_BLOCKS ((DIMS + STRATA_DIMS_PER_BLOCK - 1) / STRATA_DIMS_PER_BLOCK)
 
 // The uniforms of one sample are Philox(counter = (index lo, index hi, block,
-// stream), key = seed): a pure function of the global sample index.
-STRATA_INLINE void strata_uniforms(real* x, STRATA_ULANE lo, STRATA_ULANE hi, uint k0, uint k1) {
+// stream), key = seed): a pure function of the global sample index. The
+// counter words live in 64-bit lanes, as the rounds want them.
+STRATA_INLINE void strata_uniforms(real* x, STRATA_WLANE index, uint k0, uint k1) {
 #if DIMS <= 64
 #pragma unroll
 #endif
   for (int b = 0; b < STRATA_BLOCKS; ++b) {
-    STRATA_ULANE c0 = lo, c1 = hi, c2 = (STRATA_ULANE)((uint)b), c3 = (STRATA_ULANE)(STRATA_STREAM);
-    strata_philox4x32_10(&c0, &c1, &c2, &c3, k0, k1);
+    STRATA_WLANE c0 = index & 0xffffffffUL, c1 = index >> 32;
+    STRATA_WLANE c2 = (STRATA_WLANE)((ulong)b), c3 = (STRATA_WLANE)((ulong)STRATA_STREAM);
+    strata_philox4x32_10_wide(&c0, &c1, &c2, &c3, k0, k1);
+    const STRATA_ULANE w0 = STRATA_CONVERT(uint, c0), w1 = STRATA_CONVERT(uint, c1);
+    const STRATA_ULANE w2 = STRATA_CONVERT(uint, c2), w3 = STRATA_CONVERT(uint, c3);
 #if STRATA_DOUBLE
-    x[2 * b] = strata_u01(c0, c1);
-    if (2 * b + 1 < DIMS) x[2 * b + 1] = strata_u01(c2, c3);
+    x[2 * b] = strata_u01(w0, w1);
+    if (2 * b + 1 < DIMS) x[2 * b + 1] = strata_u01(w2, w3);
 #else
-    x[4 * b] = strata_u01(c0);
-    if (4 * b + 1 < DIMS) x[4 * b + 1] = strata_u01(c1);
-    if (4 * b + 2 < DIMS) x[4 * b + 2] = strata_u01(c2);
-    if (4 * b + 3 < DIMS) x[4 * b + 3] = strata_u01(c3);
+    x[4 * b] = strata_u01(w0);
+    if (4 * b + 1 < DIMS) x[4 * b + 1] = strata_u01(w1);
+    if (4 * b + 2 < DIMS) x[4 * b + 2] = strata_u01(w2);
+    if (4 * b + 3 < DIMS) x[4 * b + 3] = strata_u01(w3);
 #endif
   }
 }
@@ -57,12 +61,8 @@ STRATA_INLINE real strata_eval(uint jb, ulong g, uint key0, uint key1,
                                __constant uint* strata_layout, __constant double* strata_inv,
                                uint* s_base) {
   const STRATA_ULANE iota = STRATA_IOTA;
-  const STRATA_ULANE lo = (uint)g + iota;
-  // Carry into the high word when the low word wraps inside the vector.
-  const STRATA_ULANE hi = (uint)(g >> 32) - STRATA_AS(uint, STRATA_MASK(lo < (uint)g));
-
   real x[DIMS];
-  strata_uniforms(x, lo, hi, key0, key1);
+  strata_uniforms(x, g + STRATA_CONVERT(ulong, iota), key0, key1);
 
 #if STRATA_STRATIFIED
   const uint axes = strata_layout[0];
