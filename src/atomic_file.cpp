@@ -34,9 +34,16 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
     p += w;
     left -= static_cast<std::size_t>(w);
   }
-  ::fchmod(fd, 0644);
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    int e = errno;
+  // mkstemp makes the file 0600; results are meant to be shared like any
+  // file the user writes, so honour the umask.
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
+  ::fchmod(fd, 0666 & ~mask);
+  const bool synced = ::fsync(fd) == 0;
+  const int sync_errno = errno;
+  const bool closed = ::close(fd) == 0;
+  if (!synced || !closed) {
+    int e = synced ? errno : sync_errno;
     ::unlink(tmpl.c_str());
     throw std::runtime_error("cannot flush " + tmpl + ": " + std::strerror(e));
   }

@@ -144,6 +144,7 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
   Job job;
   job.file = c.file;
   job.line = static_cast<int>(t.source().begin.line);
+  job.index = static_cast<int>(index);
   const std::string where = "job[" + std::to_string(index) + "]";
   const bool ok_before = c.ok;
   c.ok = true;
@@ -169,7 +170,9 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
   if (const toml::node* n = t.get("name")) {
     if (auto s = get_string("name")) {
       static const std::regex re("[A-Za-z0-9_.-]+");
-      if (!std::regex_match(*s, re) || *s == "." || *s == "..")
+      if (s->size() > 200)
+        c.error(line_of(*n), key("name"), "is longer than 200 characters");
+      else if (!std::regex_match(*s, re) || *s == "." || *s == "..")
         c.error(line_of(*n), key("name"),
                 "'" + *s +
                     "' is not a valid job name: use letters, digits, '_', '.' and '-' only "
@@ -455,7 +458,7 @@ std::vector<Job> load_configs(const std::vector<std::string>& paths, const Overr
   for (const auto& j : jobs) {
     auto [it, fresh] = seen.emplace(j.name, &j);
     if (!fresh)
-      issues.push_back({j.file, j.line, "name",
+      issues.push_back({j.file, j.line, "job[" + std::to_string(j.index) + "].name",
                         "job name '" + j.name + "' is also used at " + it->second->file + ":" +
                             std::to_string(it->second->line) +
                             "; both would write the same result file"});

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <regex>
 #include <stdexcept>
 
 #include "strata/error.hpp"
@@ -106,7 +107,7 @@ Device Device::open(const std::string& spec) {
         pick = &f;
         break;
       }
-  } else if (s.find(':') != std::string::npos) {
+  } else if (std::regex_match(s, std::regex("[0-9]+:[0-9]+"))) {
     for (const auto& f : all)
       if (f.info.id() == s) pick = &f;
   } else {

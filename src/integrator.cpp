@@ -63,9 +63,10 @@ PreparedJob prepare(Device& device, ProgramCache& cache, const Job& job) {
   const auto t0 = Clock::now();
   PreparedJob p;
   p.job = job;
-  if (job.precision == Precision::Double && !device.info().fp64)
+  if (!device.info().fp64)
     throw std::runtime_error("device " + device.info().name +
-                             " has no double precision; use precision = \"single\"");
+                             " has no double precision (cl_khr_fp64), which strata needs to "
+                             "accumulate moments; pick another device with --device");
   const std::string opts = build_options();
   const int vw = vector_width(job.precision);
   std::string log;
@@ -223,6 +224,12 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
     out.seconds = since(t0);
     return out;
   } catch (const cl::Error& e) {
+    // Reads may still be writing into the host buffers: let them land
+    // before the buffers go away.
+    try {
+      device.queue().finish();
+    } catch (const cl::Error&) {
+    }
     throw ClError(e.what(), e.err());
   }
 }

@@ -14,6 +14,11 @@ std::uint64_t parse_count(const std::string& text) {
   std::string s;
   for (char c : text)
     if (c != '_') s += c;
+  if (!s.empty() && s.find_first_not_of("0123456789") == std::string::npos && s.size() < 19) {
+    const std::uint64_t n = std::stoull(s);
+    if (n < 1) throw CLI::ValidationError("--samples", "must be at least 1");
+    return n;
+  }
   std::size_t used = 0;
   double v = 0;
   try {
@@ -21,7 +26,7 @@ std::uint64_t parse_count(const std::string& text) {
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used == 0 || used != s.size() || !(v >= 1) || v > 9.0e18 || std::floor(v) != v)
+  if (used == 0 || used != s.size() || s.find_first_of("xX") != std::string::npos || !(v >= 1) || v > 9.0e18 || std::floor(v) != v)
     throw CLI::ValidationError("--samples", "'" + text + "' is not a whole number of at least 1");
   return static_cast<std::uint64_t>(v);
 }

@@ -36,7 +36,7 @@ bool decode(const std::string& data, const std::string& key, bool* ok, std::stri
   in.read(magic.data(), static_cast<std::streamsize>(magic.size()));
   if (magic != kMagic) return false;
   std::size_t n = 0;
-  if (!(in >> n) || in.get() != '\n') return false;
+  if (!(in >> n) || in.get() != '\n' || n > data.size()) return false;
   std::string k(n, '\0');
   in.read(k.data(), static_cast<std::streamsize>(n));
   if (!in || k != key) return false;
@@ -44,7 +44,7 @@ bool decode(const std::string& data, const std::string& key, bool* ok, std::stri
   if (!std::getline(in, status)) return false;
   if (status != "ok" && status != "fail") return false;
   *ok = status == "ok";
-  if (!(in >> n) || in.get() != '\n') return false;
+  if (!(in >> n) || in.get() != '\n' || n > data.size()) return false;
   payload->assign(n, '\0');
   in.read(payload->data(), static_cast<std::streamsize>(n));
   return static_cast<bool>(in);
@@ -140,8 +140,14 @@ std::optional<cl::Program> ProgramCache::try_build(Device& device, const std::st
 
   // Compile.
   ++stats_.compiles;
-  cl::Program p(device.context(), source);
+  cl::Program p;
+  try {
+    p = cl::Program(device.context(), source);
+  } catch (const cl::Error& e) {
+    throw ClError(e.what(), e.err());
+  }
   bool ok = true;
+  bool cacheable = true;  // only a genuine compile error is remembered
   std::string text;
   try {
     // Some drivers (PoCL among them) also print compiler diagnostics to
@@ -156,14 +162,19 @@ std::optional<cl::Program> ProgramCache::try_build(Device& device, const std::st
     if (e.err() != CL_BUILD_PROGRAM_FAILURE && e.err() != CL_INVALID_BUILD_OPTIONS)
       throw ClError(e.what(), e.err());
     ok = false;
+    cacheable = e.err() == CL_BUILD_PROGRAM_FAILURE;
     text = build_log(p, device.device());
   }
   std::string payload = text;
   if (ok) {
-    auto bins = p.getInfo<CL_PROGRAM_BINARIES>();
-    payload.assign(bins.at(0).begin(), bins.at(0).end());
+    try {
+      auto bins = p.getInfo<CL_PROGRAM_BINARIES>();
+      payload.assign(bins.at(0).begin(), bins.at(0).end());
+    } catch (const cl::Error& e) {
+      throw ClError(e.what(), e.err());
+    }
   }
-  if (!file.empty()) {
+  if (!file.empty() && cacheable) {
     try {
       write_file_atomic(file, encode(key, ok, payload));
     } catch (const std::exception& e) {

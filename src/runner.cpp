@@ -1,6 +1,9 @@
 #include "strata/runner.hpp"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 
@@ -33,7 +36,7 @@ struct Prepared {
 };
 
 bool prepare_all(const RunRequest& req, ProgramCache& cache, Prepared& p, std::ostream& out,
-                 std::ostream& err, int* status) {
+                 std::ostream& err, int* status, bool warm) {
   std::vector<Job> jobs;
   try {
     jobs = load_configs(req.configs, req.overrides);
@@ -56,10 +59,10 @@ bool prepare_all(const RunRequest& req, ProgramCache& cache, Prepared& p, std::o
   for (const auto& j : jobs) {
     try {
       p.jobs.push_back(prepare(*p.device, cache, j));
-      warm_up(*p.device, p.jobs.back(), req.work_group_size);
+      if (warm) warm_up(*p.device, p.jobs.back(), req.work_group_size);
     } catch (const BuildError& e) {
       ++failed;
-      err << "error: " << j.file << ":" << j.integrand_line << ": job[" << j.name
+      err << "error: " << j.file << ":" << j.integrand_line << ": job[" << j.index
           << "].integrand: " << e.what() << "; the compiler said:\n"
           << e.log() << "\n";
     } catch (const std::exception& e) {
@@ -82,7 +85,20 @@ int run_command(const RunRequest& req, std::ostream& out, std::ostream& err) {
   ProgramCache cache = make_cache(req);
   Prepared p;
   int status = kExitOk;
-  if (!prepare_all(req, cache, p, out, err, &status)) return status;
+  if (!prepare_all(req, cache, p, out, err, &status, true)) return status;
+  // The out dir must take files before anything runs.
+  try {
+    std::filesystem::create_directories(req.out_dir);
+    const auto probe = req.out_dir / ".strata-write-test";
+    std::FILE* f = std::fopen(probe.c_str(), "w");
+    if (!f) throw std::runtime_error(std::strerror(errno));
+    std::fclose(f);
+    std::filesystem::remove(probe);
+  } catch (const std::exception& e) {
+    err << "error: cannot write results to " << req.out_dir.string() << ": " << e.what()
+        << "; nothing was run\n";
+    return kExitUsage;
+  }
   for (const auto& pj : p.jobs) {
     try {
       ProgressBar bar(pj.job.name, req.progress && !req.quiet);
@@ -118,7 +134,7 @@ int check_command(const RunRequest& req, std::ostream& out, std::ostream& err) {
   ProgramCache cache = make_cache(req);
   Prepared p;
   int status = kExitOk;
-  if (!prepare_all(req, cache, p, out, err, &status)) return status;
+  if (!prepare_all(req, cache, p, out, err, &status, false)) return status;
   for (const auto& pj : p.jobs)
     out << pj.job.name << ": ok (" << pj.job.samples << " samples in " << pj.job.batches()
         << " batches, " << to_string(pj.job.sampler) << ", " << to_string(pj.job.precision)

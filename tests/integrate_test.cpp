@@ -10,6 +10,9 @@
 #include <tuple>
 
 #include "strata/error.hpp"
+#include "strata/moments.hpp"
+#include "strata/philox.hpp"
+#include "strata/reducer.hpp"
 #include "test_support.hpp"
 
 namespace strata {
@@ -80,8 +83,11 @@ TEST_P(Analytic, WithinFourSigma) {
   EXPECT_GT(e.stderr_, 0);
   EXPECT_LT(z_score(e, f.exact), 4.0)
       << f.name << ": estimate " << e.estimate << " exact " << f.exact << " stderr " << e.stderr_;
-  // The interval is the estimate +- 1.96 stderr.
-  EXPECT_NEAR(e.ci95_hi - e.estimate, 1.959964 * e.stderr_, 1e-6 * e.stderr_);
+  // The interval is the estimate +- t(0.975, dof) stderr, with dof the
+  // batches less one when the error comes from their spread.
+  const double dof = std::string(sampler) == "plain" ? e.used - 1.0 : e.batches - 1.0;
+  EXPECT_DOUBLE_EQ(e.ci95_factor, t975(dof));
+  EXPECT_NEAR(e.ci95_hi - e.estimate, e.ci95_factor * e.stderr_, 1e-12 * std::abs(e.estimate));
 }
 
 INSTANTIATE_TEST_SUITE_P(Families, Analytic,
@@ -127,6 +133,17 @@ TEST_P(HonestSigma, SpreadOverSeedsMatchesReportedError) {
 
 INSTANTIATE_TEST_SUITE_P(Samplers, HonestSigma, ::testing::Values("plain", "stratified"));
 
+TEST(Reducer, StudentQuantiles) {
+  // Reference values of the 97.5% quantile of Student's t (standard tables).
+  EXPECT_NEAR(t975(1), 12.7062, 1e-4);
+  EXPECT_NEAR(t975(2), 4.3027, 1e-4);
+  EXPECT_NEAR(t975(3), 3.1824, 2e-3);
+  EXPECT_NEAR(t975(5), 2.5706, 1e-3);
+  EXPECT_NEAR(t975(10), 2.2281, 1e-4);
+  EXPECT_NEAR(t975(31), 2.0395, 1e-4);
+  EXPECT_NEAR(t975(1e9), 1.959964, 1e-6);
+}
+
 TEST(Stratified, BeatsPlainOnASmooth2dIntegrand) {
   const Family& f = kFamilies[1];
   Estimate p = integrate(job_from_toml(family_toml(f, "plain", "double", 1u << 20, 1u << 16, 5, "-cmp")));
@@ -147,6 +164,75 @@ TEST(Determinism, BitIdenticalAcrossWorkGroupSizesAndReruns) {
       EXPECT_EQ(e.used, ref.used);
     }
   }
+}
+
+TEST(Determinism, ScalarBuildAndDoublePrecisionToo) {
+  const std::string branchy = R"([[job]]
+name = "det-branchy"
+dims = 3
+integrand = """
+  if (x[0] < 0.5) return x[1] * x[2];
+  return x[1] + x[2];
+"""
+samples = 250003
+batch = 16411
+sampler = "stratified"
+precision = "double"
+)";
+  Job job = job_from_toml(branchy);
+  EXPECT_EQ(prepare(test::device(), test::cache(), job).width, 1);
+  Estimate ref = integrate(job);
+  EXPECT_LT(z_score(ref, 0.5 * 0.25 + 0.5 * 1.0), 4.0);
+  for (std::size_t wg : {1, 5, 64}) {
+    Estimate e = integrate(job, wg);
+    EXPECT_EQ(e.estimate, ref.estimate) << "wg " << wg;
+    EXPECT_EQ(e.stderr_, ref.stderr_) << "wg " << wg;
+  }
+}
+
+// The device draws exactly the numbers the host Philox gives for the same
+// (seed, stream, index): three one-sample batches of x[k].
+TEST(Determinism, DeviceSamplesMatchHostPhilox) {
+  for (int k = 0; k < 4; ++k) {
+    for (const char* precision : {"single", "double"}) {
+      std::ostringstream t;
+      t << "[[job]]\nname = \"host-match\"\ndims = 4\nintegrand = \"x[" << k
+        << "]\"\nsamples = 3\nbatch = 1\nsampler = \"plain\"\nseed = 12345\nprecision = \""
+        << precision << "\"\n";
+      Job job = job_from_toml(t.str());
+      Estimate e = integrate(job);
+      Moments m;
+      for (std::uint32_t i = 0; i < 3; ++i) {
+        const bool single = std::string(precision) == "single";
+        // Single: block k/4, word k%4. Double: block k/2, words 2(k%2), 2(k%2)+1.
+        const std::uint32_t block = single ? k / 4 : k / 2;
+        auto w = philox4x32_10({i, 0, block, job.stream()}, {12345, 0});
+        double u = single ? static_cast<double>(u01_open_float(w[k % 4]))
+                          : u01_open_double(w[2 * (k % 2)], w[2 * (k % 2) + 1]);
+        m.merge(Moments{1, u, 0});
+      }
+      EXPECT_EQ(e.estimate, m.mean) << precision << " x[" << k << "]";
+    }
+  }
+}
+
+// Large mean, small spread: the variance must survive the cancellation that
+// a plain sum of squares would suffer.
+TEST(Numerics, LargeMeanSmallSpread) {
+  Job job = job_from_toml(R"([[job]]
+name = "offset"
+dims = 1
+integrand = "1.0e6 + 1.0e-3 * x[0]"
+samples = 1048576
+batch = 65536
+sampler = "plain"
+precision = "double"
+)");
+  Estimate e = integrate(job);
+  const double var = 1e-6 / 12;  // of 1e-3 U(0,1)
+  // The sample variance of N uniforms has relative sd sqrt(0.8 / N) ~ 9e-4.
+  EXPECT_NEAR(e.variance / var, 1.0, 4 * std::sqrt(0.8 / 1048576.0));
+  EXPECT_LT(z_score(e, 1e6 + 5e-4), 4.0);
 }
 
 TEST(Determinism, SeedsAndNamesGiveIndependentStreams) {

@@ -75,7 +75,8 @@ TEST(ProgramCache, CorruptEntryIsRebuilt) {
   }
   ProgramCache c(dir);
   c.build(test::device(), src, build_options());
-  EXPECT_EQ(c.stats().compiles + c.stats().disk_hits, 1);
+  EXPECT_EQ(c.stats().compiles, 1);
+  EXPECT_EQ(c.stats().disk_hits, 0);
 }
 
 }  // namespace

@@ -29,6 +29,7 @@ struct Job {
   // Where it came from, for messages and for the integrand's #line.
   std::string file;
   int line = 0;            // line of the [[job]] header
+  int index = 0;           // position among the file's [[job]] tables
   int integrand_line = 0;  // line where the integrand text starts
   int integrand_column = 1;
 
