@@ -146,15 +146,11 @@ bool philox_self_test() {
     return ok;
 }
 
-// 32-bit word -> float uniform.  Keep the top 24 bits (a float's mantissa
-// width, so the int->float conversion is exact) and add half a step so the
-// lowest value is 2^-25 rather than 0.  This mapping is the benchmark spec.
-// (Caveat: the top value gives (2^24-1)*2^-24 + 2^-25 = 1 - 2^-25, which is
-// not a float and rounds (ties-to-even) to exactly 1.0f, so the interval is
-// really (0, 1].  Harmless for this smooth integrand; keeping 23 bits,
-// (w >> 9) * 0x1p-23f + 0x1p-24f, would give a true open interval at the
-// same cost.)  The value fits in 24 bits, so a signed conversion is exact
-// and maps to the plain vcvtdq2ps/vcvtqq2ps.
+// 32-bit word -> float uniform in the open interval (0, 1): the top 23 bits
+// plus half a step, (k + 1/2) 2^-23, the same mapping as strata's single
+// precision (with 24 bits the top value 1 - 2^-25 would round to 1.0f). The
+// value fits in 24 bits, so a signed conversion is exact and maps to the
+// plain vcvtdq2ps/vcvtqq2ps.
 __attribute__((always_inline)) inline float to_uniform(uint64_t w) {
     return float(int32_t(w >> 9)) * 0x1p-23f + 0x1p-24f;
 }

@@ -11,7 +11,8 @@
 namespace strata {
 
 // Samples per work-item chunk: the unit the kernel reduces before the host
-// merges. Fixed, so results never depend on how work-items are grouped.
+// merges. Fixed, so results never depend on how work-items are grouped;
+// large enough that the host's merges cost nothing next to the sampling.
 constexpr unsigned kChunk = 4096;
 
 // The text of an embedded kernel file (e.g. "philox.cl"); throws if unknown.
