@@ -11,13 +11,11 @@
 // (Philox4x32-10, two blocks of four words per 8-d sample, top bits of each
 // word to a float), so that the two do the same work per sample.
 //
-// The stream is fixed by the benchmark spec: stream word 0 and a 24-bit
-// word->float mapping.  strata (at the time of writing) puts a hash of the
-// job name in the stream word and uses a 23-bit mapping, so the two
-// estimates agree statistically, not bit for bit; the work per sample is
-// the same.  (With stream 0x2196398a, strata's value for "bench-gauss-8d",
-// and the 23-bit mapping, this program reproduces strata's estimate and
-// stderr to 8 digits -- a useful cross-check of both.)
+// The stream word is 0 here, where strata puts a hash of the job name, so
+// the two estimates agree statistically, not bit for bit; the work per
+// sample is the same. (With stream 0x2196398a, strata's value for
+// "bench-gauss-8d", this program reproduces strata's estimate to about 8
+// digits -- a cross-check of both Philox implementations.)
 //
 // Usage: reference_gauss [samples] [seed]     (defaults 2^30 and 1)
 // Prints one JSON line:
