@@ -124,6 +124,14 @@ STRATA_INLINE real strata_eval(uint jb, ulong g, uint key0, uint key1,
     s2 = fma(d_, d_, s2);                                                        \
   } while (0)
 
+// Steps `it` and `it + 1` of the chunk: their indices ja, jb and values va, vb.
+#define STRATA_TWO_STEPS(it)                                                                \
+  const uint ja = j0 + (it)*STRATA_WIDTH, jb = ja + STRATA_WIDTH;                           \
+  const ulong ga = g0 + (it)*STRATA_WIDTH;                                                  \
+  const real va = strata_eval(ja, ga, key0, key1, strata_layout, strata_inv, &s_base);      \
+  const real vb = strata_eval(jb, ga + STRATA_WIDTH, key0, key1, strata_layout, strata_inv, \
+                              &s_base)
+
 // strata_layout: [0] stratified axes k, [1] strata S = prod radix, [2] samples
 // that fall in a stratum (n*S; the rest of the batch is drawn uniformly),
 // [3 .. 3+k) radix per axis. strata_inv[a] = 1 / radix[a].
@@ -155,11 +163,7 @@ __kernel void strata_integrate(ulong first_sample, uint batch_size, uint chunks_
     // Two steps per trip: their Philox and integrand work is independent, so
     // the compiler can interleave them; the sums still run in sample order.
     for (uint it = 0; it < STRATA_ITERS; it += 2) {
-      const uint ja = j0 + it * STRATA_WIDTH, jb = ja + STRATA_WIDTH;
-      const ulong ga = g0 + it * STRATA_WIDTH;
-      const real va = strata_eval(ja, ga, key0, key1, strata_layout, strata_inv, &s_base);
-      const real vb =
-          strata_eval(jb, ga + STRATA_WIDTH, key0, key1, strata_layout, strata_inv, &s_base);
+      STRATA_TWO_STEPS(it);
       const STRATA_DLANE da = STRATA_CONVERT(double, va), db = STRATA_CONVERT(double, vb);
       if (it == 0) shift = da;
       const STRATA_DLANE ea = da - shift, eb = db - shift;
@@ -184,11 +188,7 @@ __kernel void strata_integrate(ulong first_sample, uint batch_size, uint chunks_
     const uint left = min(batch_size - j0, (uint)STRATA_CHUNK);
     const uint steps = (left + 2 * STRATA_WIDTH - 1) / (2 * STRATA_WIDTH) * 2;
     for (uint it = 0; it < steps; it += 2) {
-      const uint ja = j0 + it * STRATA_WIDTH, jb = ja + STRATA_WIDTH;
-      const ulong ga = g0 + it * STRATA_WIDTH;
-      const real va = strata_eval(ja, ga, key0, key1, strata_layout, strata_inv, &s_base);
-      const real vb =
-          strata_eval(jb, ga + STRATA_WIDTH, key0, key1, strata_layout, strata_inv, &s_base);
+      STRATA_TWO_STEPS(it);
       STRATA_ACCUMULATE(va, ja, it == 0);
       STRATA_ACCUMULATE(vb, jb, 0);
     }
