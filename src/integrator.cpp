@@ -69,6 +69,13 @@ PreparedJob prepare(Device& device, ProgramCache& cache, const Job& job) {
                              "accumulate moments; pick another device with --device");
   const std::string opts = build_options();
   const int vw = vector_width(job.precision);
+  const CacheStats before = cache.stats();
+  auto where = [&] {
+    const CacheStats& now = cache.stats();
+    return now.compiles > before.compiles    ? "compiled"
+           : now.disk_hits > before.disk_hits ? "disk"
+                                              : "memory";
+  };
   std::string log;
   // Vector lanes need DIMS vectors of private memory per work-item; past a
   // few hundred dimensions scalar work-items are the better shape anyway.
@@ -77,6 +84,7 @@ PreparedJob prepare(Device& device, ProgramCache& cache, const Job& job) {
       p.program = *prog;
       p.width = vw;
       p.build_seconds = since(t0);
+      p.cache = where();
       return p;
     }
   }
@@ -84,6 +92,7 @@ PreparedJob prepare(Device& device, ProgramCache& cache, const Job& job) {
     p.program = *prog;
     p.width = 1;
     p.build_seconds = since(t0);
+    p.cache = where();
     return p;
   }
   throw BuildError("the integrand of job '" + job.name + "' does not compile", log);

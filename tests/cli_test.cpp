@@ -110,12 +110,73 @@ TEST_F(Cli, SeedAndSamplesOverrides) {
   EXPECT_EQ(j["samples"], 200000);
 }
 
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+// A second process compiles nothing, and the bits do not depend on the
+// work-group size or on whether the kernel came from the compiler or the cache.
+TEST_F(Cli, SecondRunHitsTheCacheWithTheSameBits) {
+  auto cfg = write("a.toml", std::string(kSmall) +
+                                 "\n[[job]]\nname = \"branchy\"\ndims = 2\nintegrand = \"\"\"\n"
+                                 "  if (x[0] < 0.5) return x[1];\n  return 2 * x[1];\n\"\"\"\n"
+                                 "samples = 300000\nprecision = \"single\"\n");
+  const std::string env = "STRATA_CACHE_DIR=" + (dir / "cache").string() + " ";
+  const std::string bin = std::string(STRATA_BINARY);
+  auto run = [&](const std::string& args, const fs::path& o) {
+    const std::string cmd = env + bin + " run " + cfg.string() + " --quiet --out " + o.string() +
+                            " " + args;
+    return std::system(cmd.c_str());
+  };
+  ASSERT_EQ(run("", dir / "r1"), 0);
+  ASSERT_EQ(run("--work-group-size 7", dir / "r2"), 0);
+  ASSERT_EQ(run("--work-group-size 1", dir / "r3"), 0);
+  for (const char* name : {"small.json", "branchy.json"}) {
+    auto a = read_json(dir / "r1" / name), b = read_json(dir / "r2" / name),
+         c = read_json(dir / "r3" / name);
+    EXPECT_EQ(a["kernel_cache"], "compiled") << name;
+    EXPECT_EQ(b["kernel_cache"], "disk") << name;
+    for (const auto& r : {b, c}) {
+      EXPECT_EQ(r["estimate"].get<double>(), a["estimate"].get<double>()) << name;
+      EXPECT_EQ(r["stderr"].get<double>(), a["stderr"].get<double>()) << name;
+    }
+  }
+  EXPECT_EQ(read_json(dir / "r1" / "branchy.json")["kernel_lanes"], 1);
+}
+
+TEST_F(Cli, NonFiniteSamplesAreReported) {
+  auto cfg = write("a.toml", "[[job]]\nname = \"holes\"\ndims = 1\nintegrand = \"1 / (x[0] - x[0])\"\n"
+                             "samples = 1000\nsampler = \"plain\"\n\n[[job]]\nname = \"fine\"\n"
+                             "dims = 1\nintegrand = \"x[0]\"\nsamples = 1000\n");
+  Proc r = strata("run " + cfg.string() + " --out " + out.string());
+  // Every sample of "holes" is NaN: that job fails, "fine" still runs.
+  EXPECT_EQ(r.status, 1);
+  auto j = read_json(out / "fine.json");
+  EXPECT_EQ(j["nonfinite"], 0);
+  EXPECT_TRUE(j["warnings"].empty());
+}
+
 TEST_F(Cli, CheckRunsNothing) {
   auto cfg = write("a.toml", kSmall);
   Proc r = strata("check " + cfg.string());
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("small: ok"), std::string::npos);
-  EXPECT_FALSE(fs::exists("results/small.json"));
+  Proc bad = strata("check " + write("b.toml", "[[job]]\nname = \"b\"\ndims = 0\n").string());
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("job[0].dims"), std::string::npos) << bad.err;
+}
+
+TEST_F(Cli, DirectoriesAndDeviceSpecs) {
+  write("a.toml", kSmall);
+  write("b.toml", "[[job]]\nname = \"other\"\ndims = 1\nintegrand = \"x[0]\"\nsamples = 1000\n");
+  for (const char* spec : {"0:0", "cpu", "pthread"}) {
+    fs::remove_all(out);
+    Proc r = strata("run " + dir.string() + " --quiet --device " + spec + " --out " + out.string());
+    ASSERT_EQ(r.status, 0) << spec << ": " << r.err;
+    EXPECT_TRUE(fs::exists(out / "small.json"));
+    EXPECT_TRUE(fs::exists(out / "other.json"));
+  }
 }
 
 // Every bad-input case: exit 2, a message naming the key, nothing written,

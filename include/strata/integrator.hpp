@@ -18,6 +18,8 @@ struct PreparedJob {
   cl::Program program;
   int width = 1;  // lanes per work-item: 1 scalar, 8 or 16 vector
   double build_seconds = 0;
+  // Where the program came from: "compiled", "disk" or "memory".
+  std::string cache = "compiled";
 };
 
 // Tries the vector build first and falls back to scalar work-items when the
