@@ -280,6 +280,37 @@ sampler = "plain"
   EXPECT_EQ(e.stderr_, 0.0);
 }
 
+// Many dimensions: more axes than a batch can stratify (100 > log2(2^14)),
+// and more than the vector build takes (300 > 256).
+TEST(Integrate, HighDimensions) {
+  Job hundred = job_from_toml(R"([[job]]
+name = "dims-100"
+dims = 100
+integrand = """
+  real s = 0;
+  for (int i = 0; i < DIMS; ++i) s += x[i];
+  return s / DIMS;
+"""
+samples = 524288
+batch = 16384
+sampler = "stratified"
+)");
+  Estimate e = integrate(hundred);
+  EXPECT_LT(z_score(e, 0.5), 4.0);
+  Job three = job_from_toml(R"([[job]]
+name = "dims-300"
+dims = 300
+integrand = "x[0] + 2 * x[299]"
+samples = 262144
+batch = 16384
+sampler = "plain"
+)");
+  PreparedJob p = prepare(test::device(), test::cache(), three);
+  EXPECT_EQ(p.width, 1);
+  Estimate f = run_integrate(test::device(), p, RunOptions{}).estimate;
+  EXPECT_LT(z_score(f, 1.5), 4.0);
+}
+
 TEST(Integrate, ScalarLookingIntegrandsGetVectorLanes) {
   Job job = job_from_toml(family_toml(kFamilies[4], "plain", "single", 1u << 14, 1u << 10, 1, "-lanes"));
   EXPECT_EQ(prepare(test::device(), test::cache(), job).width, 16);
