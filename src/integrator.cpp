@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <deque>
 
 #include "strata/error.hpp"
 #include "strata/kernel_source.hpp"
@@ -50,6 +49,58 @@ std::size_t default_work_group_size(const Device& d) {
   return d.info().type == "cpu" ? 32 : 0;
 }
 
+std::size_t work_group_size(const Device& d, std::size_t requested) {
+  return requested ? requested : default_work_group_size(d);
+}
+
+std::uint64_t chunks_of(std::uint64_t samples) { return (samples + kChunk - 1) / kChunk; }
+
+// The arguments of kernels/integrate.cl's strata_integrate, in order.
+struct KernelArgs {
+  cl_ulong first_sample = 0;
+  cl_uint batch_size = 1;
+  cl_uint chunks_per_batch = 1;
+  cl_uint chunks = 0;
+  cl_uint key0 = 0, key1 = 0;
+  const cl::Buffer* layout = nullptr;
+  const cl::Buffer* inv = nullptr;
+  const cl::Buffer* moments = nullptr;
+  const cl::Buffer* counts = nullptr;
+};
+
+// Sets the arguments and enqueues one work-item per chunk, padded to whole
+// work-groups of `wg` (0: the driver's choice of group).
+void enqueue_integrate(cl::CommandQueue& q, cl::Kernel& k, const KernelArgs& a, std::size_t wg) {
+  k.setArg(0, a.first_sample);
+  k.setArg(1, a.batch_size);
+  k.setArg(2, a.chunks_per_batch);
+  k.setArg(3, a.chunks);
+  k.setArg(4, a.key0);
+  k.setArg(5, a.key1);
+  k.setArg(6, *a.layout);
+  k.setArg(7, *a.inv);
+  k.setArg(8, *a.moments);
+  k.setArg(9, *a.counts);
+  const std::uint64_t items = std::max<std::uint64_t>(a.chunks, 1);
+  if (wg > 0)
+    q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange((items + wg - 1) / wg * wg),
+                           cl::NDRange(wg));
+  else
+    q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(items), cl::NullRange);
+}
+
+// Waits for the queue when it goes out of scope, so that no read is still
+// writing into host buffers that an exception is about to free.
+struct DrainOnExit {
+  cl::CommandQueue& q;
+  ~DrainOnExit() {
+    try {
+      q.finish();
+    } catch (const cl::Error&) {
+    }
+  }
+};
+
 struct Launch {
   std::uint64_t first_batch = 0;
   std::uint64_t batches = 0;
@@ -79,45 +130,29 @@ PreparedJob prepare(Device& device, ProgramCache& cache, const Job& job) {
   std::string log;
   // Vector lanes need DIMS vectors of private memory per work-item; past a
   // few hundred dimensions scalar work-items are the better shape anyway.
-  if (job.dims <= 256) {
-    if (auto prog = cache.try_build(device, integrate_source(job, vw), opts, &log)) {
+  for (int width : {vw, 1}) {
+    if (width > 1 && job.dims > 256) continue;
+    if (auto prog = cache.try_build(device, integrate_source(job, width), opts, &log)) {
       p.program = *prog;
-      p.width = vw;
+      p.width = width;
       p.build_seconds = since(t0);
       p.cache = where();
       return p;
     }
   }
-  if (auto prog = cache.try_build(device, integrate_source(job, 1), opts, &log)) {
-    p.program = *prog;
-    p.width = 1;
-    p.build_seconds = since(t0);
-    p.cache = where();
-    return p;
-  }
   throw BuildError("the integrand of job '" + job.name + "' does not compile", log);
 }
 
-void warm_up(Device& device, PreparedJob& p, std::size_t work_group_size) {
+void warm_up(Device& device, PreparedJob& p, std::size_t requested_wg) {
   // Some drivers (PoCL) finish compiling for a work-group size at the first
   // launch; an empty launch here keeps that out of the sampling time.
   const auto t0 = Clock::now();
   try {
     cl::Kernel kernel(p.program, "strata_integrate");
     cl::Buffer dummy(device.context(), CL_MEM_READ_WRITE, 64);
-    kernel.setArg(0, cl_ulong{0});
-    kernel.setArg(1, cl_uint{1});
-    kernel.setArg(2, cl_uint{1});
-    kernel.setArg(3, cl_uint{0});  // no chunks: every work-item returns at once
-    kernel.setArg(4, cl_uint{0});
-    kernel.setArg(5, cl_uint{0});
-    kernel.setArg(6, dummy);
-    kernel.setArg(7, dummy);
-    kernel.setArg(8, dummy);
-    kernel.setArg(9, dummy);
-    const std::size_t wg = work_group_size ? work_group_size : default_work_group_size(device);
-    device.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(wg ? wg : 1),
-                                        wg ? cl::NDRange(wg) : cl::NullRange);
+    KernelArgs a;  // no chunks: every work-item returns at once
+    a.layout = a.inv = a.moments = a.counts = &dummy;
+    enqueue_integrate(device.queue(), kernel, a, work_group_size(device, requested_wg));
     device.queue().finish();
   } catch (const cl::Error& e) {
     throw ClError(e.what(), e.err());
@@ -144,8 +179,7 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
     LayoutBuffers main_layout = upload_layout(device, job.batch, strat ? job.dims : 0);
     LayoutBuffers tail_layout = tail ? upload_layout(device, tail, strat ? job.dims : 0) : main_layout;
 
-    const std::uint64_t cpb_main = (job.batch + kChunk - 1) / kChunk;
-    const std::uint64_t max_chunks = std::max(per_launch * cpb_main, (tail + kChunk - 1) / kChunk);
+    const std::uint64_t max_chunks = std::max(per_launch * chunks_of(job.batch), chunks_of(tail));
     if (max_chunks > 0xffffffffull)
       throw std::runtime_error("batch too large for one launch");
 
@@ -157,6 +191,7 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
       const Launch* launch = nullptr;
     };
     Slot slots[2];
+    DrainOnExit drain{device.queue()};
     for (auto& s : slots) {
       s.moments = cl::Buffer(device.context(), CL_MEM_WRITE_ONLY, max_chunks * 2 * sizeof(double));
       s.counts = cl::Buffer(device.context(), CL_MEM_WRITE_ONLY, max_chunks * 2 * sizeof(cl_uint));
@@ -164,15 +199,13 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
       s.host_counts.resize(max_chunks * 2);
     }
 
-    const std::uint32_t key0 = static_cast<std::uint32_t>(job.seed);
-    const std::uint32_t key1 = static_cast<std::uint32_t>(job.seed >> 32);
     Reducer reducer;
     std::uint64_t done_samples = 0;
 
     auto finish = [&](Slot& s) {
       s.done.wait();
       const Launch& l = *s.launch;
-      const std::uint64_t cpb = (l.batch_size + kChunk - 1) / kChunk;
+      const std::uint64_t cpb = chunks_of(l.batch_size);
       for (std::uint64_t b = 0; b < l.batches; ++b) {
         Moments m;
         std::uint64_t bad = 0;
@@ -189,33 +222,26 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
       if (opts.progress) opts.progress(done_samples, job.samples);
     };
 
-    const std::size_t wg =
-        opts.work_group_size ? opts.work_group_size : default_work_group_size(device);
+    const std::size_t wg = work_group_size(device, opts.work_group_size);
     auto& q = device.queue();
     for (std::size_t i = 0; i < launches.size(); ++i) {
       Slot& s = slots[i % 2];
       if (s.launch) finish(s);
       const Launch& l = launches[i];
-      const std::uint64_t cpb = (l.batch_size + kChunk - 1) / kChunk;
-      const std::uint64_t chunks = cpb * l.batches;
       const LayoutBuffers& lay = l.tail ? tail_layout : main_layout;
-      kernel.setArg(0, static_cast<cl_ulong>(l.first_batch * job.batch));
-      kernel.setArg(1, static_cast<cl_uint>(l.batch_size));
-      kernel.setArg(2, static_cast<cl_uint>(cpb));
-      kernel.setArg(3, static_cast<cl_uint>(chunks));
-      kernel.setArg(4, static_cast<cl_uint>(key0));
-      kernel.setArg(5, static_cast<cl_uint>(key1));
-      kernel.setArg(6, lay.ints);
-      kernel.setArg(7, lay.inv);
-      kernel.setArg(8, s.moments);
-      kernel.setArg(9, s.counts);
-      cl::NDRange local = cl::NullRange;
-      std::uint64_t global = chunks;
-      if (wg > 0) {
-        local = cl::NDRange(wg);
-        global = (chunks + wg - 1) / wg * wg;
-      }
-      q.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(global), local);
+      KernelArgs a;
+      a.first_sample = l.first_batch * job.batch;
+      a.batch_size = static_cast<cl_uint>(l.batch_size);
+      a.chunks_per_batch = static_cast<cl_uint>(chunks_of(l.batch_size));
+      a.chunks = static_cast<cl_uint>(a.chunks_per_batch * l.batches);
+      a.key0 = static_cast<cl_uint>(job.seed);
+      a.key1 = static_cast<cl_uint>(job.seed >> 32);
+      a.layout = &lay.ints;
+      a.inv = &lay.inv;
+      a.moments = &s.moments;
+      a.counts = &s.counts;
+      enqueue_integrate(q, kernel, a, wg);
+      const std::uint64_t chunks = a.chunks;
       q.enqueueReadBuffer(s.moments, CL_FALSE, 0, chunks * 2 * sizeof(double),
                           s.host_moments.data());
       q.enqueueReadBuffer(s.counts, CL_FALSE, 0, chunks * 2 * sizeof(cl_uint),
@@ -233,12 +259,6 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
     out.seconds = since(t0);
     return out;
   } catch (const cl::Error& e) {
-    // Reads may still be writing into the host buffers: let them land
-    // before the buffers go away.
-    try {
-      device.queue().finish();
-    } catch (const cl::Error&) {
-    }
     throw ClError(e.what(), e.err());
   }
 }

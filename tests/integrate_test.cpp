@@ -270,9 +270,9 @@ samples = 1000000
 batch = 65536
 sampler = "plain"
 )");
-  PreparedJob p = prepare(test::device(), test::cache(), job);
-  EXPECT_EQ(p.width, 1);
-  Estimate e = run_integrate(test::device(), p, RunOptions{}).estimate;
+  int lanes = 0;
+  Estimate e = integrate(job, 0, &lanes);
+  EXPECT_EQ(lanes, 1);
   const double n = 1e6, q = 0.375;
   EXPECT_LT(std::abs(static_cast<double>(e.nonfinite) - n * q), 4 * std::sqrt(n * q * (1 - q)));
   EXPECT_EQ(e.used + e.nonfinite, 1000000u);
@@ -305,9 +305,9 @@ samples = 262144
 batch = 16384
 sampler = "plain"
 )");
-  PreparedJob p = prepare(test::device(), test::cache(), three);
-  EXPECT_EQ(p.width, 1);
-  Estimate f = run_integrate(test::device(), p, RunOptions{}).estimate;
+  int lanes = 0;
+  Estimate f = integrate(three, 0, &lanes);
+  EXPECT_EQ(lanes, 1);
   EXPECT_LT(z_score(f, 1.5), 4.0);
 }
 

@@ -35,8 +35,9 @@ Job job_from_toml(const std::string& toml) {
   return jobs[0];
 }
 
-Estimate integrate(const Job& job, std::size_t work_group_size) {
+Estimate integrate(const Job& job, std::size_t work_group_size, int* lanes) {
   PreparedJob p = prepare(device(), cache(), job);
+  if (lanes) *lanes = p.width;
   RunOptions o;
   o.work_group_size = work_group_size;
   return run_integrate(device(), p, o).estimate;

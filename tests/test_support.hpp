@@ -19,8 +19,9 @@ ProgramCache& cache();
 // Parses a config holding exactly one job; fails the test on any issue.
 Job job_from_toml(const std::string& toml);
 
-// Builds and runs a job on the test device.
-Estimate integrate(const Job& job, std::size_t work_group_size = 0);
+// Builds and runs a job on the test device; *lanes (if given) receives the
+// build's lanes per work-item.
+Estimate integrate(const Job& job, std::size_t work_group_size = 0, int* lanes = nullptr);
 
 // |estimate - exact| in units of the reported standard error.
 double z_score(const Estimate& e, double exact);
