@@ -33,20 +33,29 @@ configure_file(${CMAKE_SOURCE_DIR}/cmake/version.hpp.in
 
 add_library(strata_core STATIC
   src/atomic_file.cpp
+  src/checkpoint.cpp
   src/config.cpp
+  src/counts.cpp
   src/device.cpp
   src/error.cpp
+  src/exact_json.cpp
   src/hash.cpp
   src/integrator.cpp
+  src/interrupt.cpp
   src/job.cpp
   src/kernel_source.cpp
+  src/merge.cpp
   src/moments.cpp
+  src/plot.cpp
   src/program_cache.cpp
   src/reducer.cpp
   src/progress.cpp
   src/result.cpp
   src/runner.cpp
+  src/shard.cpp
   src/stratify.cpp
+  src/summary.cpp
+  src/sweep.cpp
   ${STRATA_EMBEDDED})
 target_include_directories(strata_core PUBLIC
   ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)

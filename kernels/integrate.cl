@@ -1,5 +1,5 @@
-// integrate: one work-item computes the moments of one chunk of
-// STRATA_CHUNK consecutive samples of a batch and writes (mean, M2, n,
+// integrate: the moments of each chunk of STRATA_CHUNK consecutive samples
+// of a batch (or of the whole batch, if smaller), written as (mean, M2, n,
 // nonfinite). The host merges chunks and then batches in index order, so the
 // result depends on the chunk size (fixed) and never on the work-group size.
 //
@@ -135,12 +135,10 @@ STRATA_INLINE real strata_eval(uint jb, ulong g, uint key0, uint key1,
 // strata_layout: [0] stratified axes k, [1] strata S = prod radix, [2] samples
 // that fall in a stratum (n*S; the rest of the batch is drawn uniformly),
 // [3 .. 3+k) radix per axis. strata_inv[a] = 1 / radix[a].
-__kernel void strata_integrate(ulong first_sample, uint batch_size, uint chunks_per_batch,
-                               uint chunks, uint key0, uint key1,
-                               __constant uint* strata_layout, __constant double* strata_inv,
-                               __global double* out_moments, __global uint* out_counts) {
-  const uint gid = get_global_id(0);
-  if (gid >= chunks) return;
+STRATA_INLINE void strata_chunk(uint gid, ulong first_sample, uint batch_size,
+                                uint chunks_per_batch, uint key0, uint key1,
+                                __constant uint* strata_layout, __constant double* strata_inv,
+                                __global double* out_moments, __global uint* out_counts) {
   const uint batch = gid / chunks_per_batch;
   const uint j0 = (gid - batch * chunks_per_batch) * STRATA_CHUNK;
   const ulong g0 = first_sample + (ulong)batch * batch_size + j0;
@@ -220,4 +218,19 @@ __kernel void strata_integrate(ulong first_sample, uint batch_size, uint chunks_
   out_moments[2 * gid + 1] = m2;
   out_counts[2 * gid] = (uint)n;
   out_counts[2 * gid + 1] = bad;
+}
+
+// Work-item w computes chunks w*per_item .. w*per_item + per_item - 1. The
+// host asks for more than one only when batches are smaller than a chunk, so
+// that a run of many tiny batches (a sweep from N = 1000) still gives each
+// work-item a few thousand samples; a chunk's bits do not depend on which
+// work-item computes it.
+__kernel void strata_integrate(ulong first_sample, uint batch_size, uint chunks_per_batch,
+                               uint chunks, uint per_item, uint key0, uint key1,
+                               __constant uint* strata_layout, __constant double* strata_inv,
+                               __global double* out_moments, __global uint* out_counts) {
+  const uint first = get_global_id(0) * per_item;
+  for (uint c = first; c < min(first + per_item, chunks); ++c)
+    strata_chunk(c, first_sample, batch_size, chunks_per_batch, key0, key1, strata_layout,
+                 strata_inv, out_moments, out_counts);
 }

@@ -11,6 +11,8 @@
 
 #include <toml++/toml.h>
 
+#include "strata/counts.hpp"
+
 namespace strata {
 namespace {
 
@@ -18,7 +20,8 @@ namespace fs = std::filesystem;
 
 const std::vector<std::string> kJobKeys = {
     "name",      "type",    "dims",    "lower",     "upper", "integrand", "params",
-    "samples",   "batch",   "sampler", "precision", "seed",  "exact"};
+    "samples",   "batch",   "sampler", "precision", "seed",  "exact", "sweep"};
+const std::vector<std::string> kSweepKeys = {"samples", "samplers"};
 
 // Names the integrand may not take for a parameter: the ones strata defines
 // itself around the integrand, and C keywords.
@@ -27,6 +30,14 @@ const std::set<std::string> kReserved = {
     "void", "const", "return", "if",    "else",  "for",    "while",  "do",    "break",
     "continue", "switch", "case", "default", "struct", "typedef", "sizeof", "static",
     "unsigned", "signed", "short", "bool", "half", "true", "false", "goto", "inline"};
+
+// "a", "b" or "c"
+std::string quoted_list(const std::vector<std::string>& names) {
+  std::string s;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    s += (i ? (i + 1 == names.size() ? " or " : ", ") : "") + ("\"" + names[i] + "\"");
+  return s;
+}
 
 int line_of(const toml::node& n) { return static_cast<int>(n.source().begin.line); }
 
@@ -137,6 +148,62 @@ std::vector<double> bounds(Ctx& c, const toml::node* n, const std::string& key, 
   }
   c.error(line_of(*n), key, "must be a number or an array of numbers, got " + type_name(*n));
   return {};
+}
+
+// [job.sweep]: samples = [1e3, 1e4] or "1e3:1e8:x10", samplers = ["plain", ...].
+void parse_sweep(Ctx& c, const toml::node* n, const std::string& key, Job& job) {
+  if (!n) return;
+  const toml::table* t = n->as_table();
+  if (!t) {
+    c.error(line_of(*n), key, "must be a table, e.g. sweep = { samples = \"1e3:1e8:x10\" }");
+    return;
+  }
+  for (auto&& [k, v] : *t)
+    if (std::find(kSweepKeys.begin(), kSweepKeys.end(), k.str()) == kSweepKeys.end()) {
+      std::string hint = closest_key(k.str(), kSweepKeys);
+      c.error(static_cast<int>(k.source().begin.line), key + "." + std::string(k.str()),
+              "unknown key" + (hint.empty() ? std::string("") : "; did you mean '" + hint + "'?"));
+    }
+  if (const toml::node* s = t->get("samples")) {
+    std::string why;
+    if (auto text = s->as_string()) {
+      if (auto list = parse_count_list(text->get(), &why))
+        job.sweep_samples = *list;
+      else
+        c.error(line_of(*s), key + ".samples", why);
+    } else if (auto a = s->as_array()) {
+      std::vector<std::uint64_t> list;
+      for (std::size_t i = 0; i < a->size(); ++i)
+        if (auto v = as_count(c, *a->get(i), key + ".samples[" + std::to_string(i) + "]"))
+          list.push_back(*v);
+      if (list.size() == a->size() && normalize_count_list(list, &why))
+        job.sweep_samples = list;
+      else if (list.size() == a->size())
+        c.error(line_of(*s), key + ".samples", why);
+    } else {
+      c.error(line_of(*s), key + ".samples",
+              "must be an array of counts or a range string like \"1e3:1e8:x10\", got " +
+                  type_name(*s));
+    }
+  } else {
+    c.error(line_of(*n), key + ".samples", "is missing; say which sample counts to sweep over");
+  }
+  if (const toml::node* s = t->get("samplers")) {
+    const toml::array* a = s->as_array();
+    if (!a) {
+      c.error(line_of(*s), key + ".samplers", "must be an array of sampler names");
+      return;
+    }
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const std::string k = key + ".samplers[" + std::to_string(i) + "]";
+      auto name = a->get(i)->as_string();
+      auto sm = name ? sampler_from_string(name->get()) : std::nullopt;
+      if (sm)
+        job.sweep_samplers.push_back(*sm);
+      else
+        c.error(line_of(*a->get(i)), k, "must be one of " + quoted_list(sampler_names()));
+    }
+  }
 }
 
 std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t, std::size_t index,
@@ -284,9 +351,13 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
     }
   }
 
-  // samples, batch
+  parse_sweep(c, t.get("sweep"), key("sweep"), job);
+
+  // samples, batch; a job with a sweep runs its largest point by default.
   if (const toml::node* n = t.get("samples")) {
     if (auto v = as_count(c, *n, key("samples"))) job.samples = *v;
+  } else if (!job.sweep_samples.empty()) {
+    job.samples = job.sweep_samples.back();
   } else if (!ov.samples) {
     c.error(job.line, key("samples"), "is missing; say how many samples to draw");
   }
@@ -297,8 +368,10 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
         c.error(line_of(*n), key("batch"),
                 "must be at most 2^31 = " + std::to_string(kMaxBatch) + ", got " +
                     std::to_string(*v));
-      else
+      else {
         job.batch = *v;
+        job.batch_given = true;
+      }
     }
   } else if (job.samples > 0) {
     // Default: 2^20, or fewer so that there are at least 16 batches to
@@ -308,17 +381,16 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
 
   // sampler
   if (auto s = get_string("sampler")) {
-    if (*s == "plain")
-      job.sampler = Sampler::Plain;
-    else if (*s == "stratified")
-      job.sampler = Sampler::Stratified;
-    else {
-      std::string hint = closest_key(*s, {"plain", "stratified"});
+    if (auto sm = sampler_from_string(*s)) {
+      job.sampler = *sm;
+    } else {
+      std::string hint = closest_key(*s, sampler_names());
       c.error(line_of(*t.get("sampler")), key("sampler"),
-              "unknown sampler '" + *s + "'; expected \"plain\" or \"stratified\"" +
+              "unknown sampler '" + *s + "'; expected one of " + quoted_list(sampler_names()) +
                   (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
     }
   }
+  if (ov.sampler) job.sampler = *ov.sampler;
 
   // precision
   if (auto s = get_string("precision")) {
@@ -426,8 +498,9 @@ std::vector<Job> parse_config(std::string_view text, const std::string& file,
   return jobs;
 }
 
-std::vector<Job> load_configs(const std::vector<std::string>& paths, const Overrides& overrides) {
-  std::vector<ConfigIssue> issues;
+LoadedConfigs read_configs(const std::vector<std::string>& paths, const Overrides& overrides) {
+  LoadedConfigs out;
+  std::vector<ConfigIssue>& issues = out.issues;
   std::vector<Job> jobs;
   std::vector<std::string> files;
   for (const auto& p : paths) {
@@ -454,17 +527,26 @@ std::vector<Job> load_configs(const std::vector<std::string>& paths, const Overr
     auto parsed = parse_config(ss.str(), f, overrides, issues);
     jobs.insert(jobs.end(), parsed.begin(), parsed.end());
   }
+  // A name used twice: the later job is the invalid one.
   std::map<std::string, const Job*> seen;
   for (const auto& j : jobs) {
     auto [it, fresh] = seen.emplace(j.name, &j);
-    if (!fresh)
+    if (fresh)
+      out.jobs.push_back(j);
+    else
       issues.push_back({j.file, j.line, "job[" + std::to_string(j.index) + "].name",
                         "job name '" + j.name + "' is also used at " + it->second->file + ":" +
                             std::to_string(it->second->line) +
                             "; both would write the same result file"});
   }
-  if (!issues.empty()) throw ConfigError(std::move(issues));
-  return jobs;
+  out.files = files.size();
+  return out;
+}
+
+std::vector<Job> load_configs(const std::vector<std::string>& paths, const Overrides& overrides) {
+  LoadedConfigs c = read_configs(paths, overrides);
+  if (!c.issues.empty()) throw ConfigError(std::move(c.issues));
+  return std::move(c.jobs);
 }
 
 }  // namespace strata

@@ -61,6 +61,7 @@ struct KernelArgs {
   cl_uint batch_size = 1;
   cl_uint chunks_per_batch = 1;
   cl_uint chunks = 0;
+  cl_uint per_item = 1;  // chunks per work-item
   cl_uint key0 = 0, key1 = 0;
   const cl::Buffer* layout = nullptr;
   const cl::Buffer* inv = nullptr;
@@ -68,20 +69,21 @@ struct KernelArgs {
   const cl::Buffer* counts = nullptr;
 };
 
-// Sets the arguments and enqueues one work-item per chunk, padded to whole
+// Sets the arguments and enqueues one work-item per per_item chunks, padded to whole
 // work-groups of `wg` (0: the driver's choice of group).
 void enqueue_integrate(cl::CommandQueue& q, cl::Kernel& k, const KernelArgs& a, std::size_t wg) {
   k.setArg(0, a.first_sample);
   k.setArg(1, a.batch_size);
   k.setArg(2, a.chunks_per_batch);
   k.setArg(3, a.chunks);
-  k.setArg(4, a.key0);
-  k.setArg(5, a.key1);
-  k.setArg(6, *a.layout);
-  k.setArg(7, *a.inv);
-  k.setArg(8, *a.moments);
-  k.setArg(9, *a.counts);
-  const std::uint64_t items = std::max<std::uint64_t>(a.chunks, 1);
+  k.setArg(4, a.per_item);
+  k.setArg(5, a.key0);
+  k.setArg(6, a.key1);
+  k.setArg(7, *a.layout);
+  k.setArg(8, *a.inv);
+  k.setArg(9, *a.moments);
+  k.setArg(10, *a.counts);
+  const std::uint64_t items = std::max<std::uint64_t>((a.chunks + a.per_item - 1) / a.per_item, 1);
   if (wg > 0)
     q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange((items + wg - 1) / wg * wg),
                            cl::NDRange(wg));
@@ -160,28 +162,35 @@ void warm_up(Device& device, PreparedJob& p, std::size_t requested_wg) {
   p.build_seconds += since(t0);
 }
 
-IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunOptions& opts) {
+IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunOptions& opts,
+                               const Reducer& start) {
   const Job& job = pj.job;
   const auto t0 = Clock::now();
   try {
     cl::Kernel kernel(pj.program, "strata_integrate");
     const std::uint64_t full = job.samples / job.batch;
     const std::uint64_t tail = job.samples % job.batch;
+    const std::uint64_t end = std::min(opts.end_batch, job.batches());
+    const std::uint64_t begin = std::min(opts.first_batch, end);
     const std::uint64_t per_launch =
         std::max<std::uint64_t>(1, std::min<std::uint64_t>(kLaunchSamples / job.batch, 1u << 16));
 
     std::vector<Launch> launches;
-    for (std::uint64_t b = 0; b < full; b += per_launch)
-      launches.push_back({b, std::min(per_launch, full - b), job.batch, false});
-    if (tail) launches.push_back({full, 1, tail, true});
+    for (std::uint64_t b = begin; b < std::min(end, full); b += per_launch)
+      launches.push_back({b, std::min(per_launch, std::min(end, full) - b), job.batch, false});
+    const bool run_tail = tail && end > full;
+    if (run_tail) launches.push_back({full, 1, tail, true});
+    const std::uint64_t range_samples =
+        (std::min(end, full) - std::min(begin, full)) * job.batch + (run_tail ? tail : 0);
 
     const bool strat = job.sampler == Sampler::Stratified;
     LayoutBuffers main_layout = upload_layout(device, job.batch, strat ? job.dims : 0);
-    LayoutBuffers tail_layout = tail ? upload_layout(device, tail, strat ? job.dims : 0) : main_layout;
+    LayoutBuffers tail_layout =
+        run_tail ? upload_layout(device, tail, strat ? job.dims : 0) : main_layout;
 
-    const std::uint64_t max_chunks = std::max(per_launch * chunks_of(job.batch), chunks_of(tail));
-    if (max_chunks > 0xffffffffull)
-      throw std::runtime_error("batch too large for one launch");
+    const std::uint64_t max_chunks =
+        std::max(per_launch * chunks_of(job.batch), run_tail ? chunks_of(tail) : 0);
+    if (max_chunks > 0xffffffffull) throw std::runtime_error("batch too large for one launch");
 
     struct Slot {
       cl::Buffer moments, counts;
@@ -199,41 +208,53 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
       s.host_counts.resize(max_chunks * 2);
     }
 
-    Reducer reducer;
+    IntegrateOutcome out;
+    out.reducer = start;
+    out.next_batch = begin;
     std::uint64_t done_samples = 0;
+    bool go_on = true;
 
     auto finish = [&](Slot& s) {
       s.done.wait();
       const Launch& l = *s.launch;
       const std::uint64_t cpb = chunks_of(l.batch_size);
       for (std::uint64_t b = 0; b < l.batches; ++b) {
-        Moments m;
-        std::uint64_t bad = 0;
+        BatchRecord r;
         for (std::uint64_t c = 0; c < cpb; ++c) {
           const std::size_t i = b * cpb + c;
-          m.merge(Moments{static_cast<double>(s.host_counts[2 * i]), s.host_moments[2 * i],
-                          s.host_moments[2 * i + 1]});
-          bad += s.host_counts[2 * i + 1];
+          r.moments.merge(Moments{static_cast<double>(s.host_counts[2 * i]),
+                                  s.host_moments[2 * i], s.host_moments[2 * i + 1]});
+          r.nonfinite += s.host_counts[2 * i + 1];
         }
-        reducer.add_batch(m, bad);
+        out.reducer.add_batch(r.moments, r.nonfinite);
+        if (opts.on_batch) opts.on_batch(l.first_batch + b, r);
       }
       done_samples += l.batches * l.batch_size;
+      out.next_batch = l.first_batch + l.batches;
       s.launch = nullptr;
-      if (opts.progress) opts.progress(done_samples, job.samples);
+      if (opts.progress) opts.progress(done_samples, range_samples);
+      if (opts.after_launch && !opts.after_launch(out.next_batch, out.reducer)) go_on = false;
     };
 
     const std::size_t wg = work_group_size(device, opts.work_group_size);
     auto& q = device.queue();
-    for (std::size_t i = 0; i < launches.size(); ++i) {
-      Slot& s = slots[i % 2];
-      if (s.launch) finish(s);
-      const Launch& l = launches[i];
+    std::size_t launched = 0;
+    for (; launched < launches.size() && go_on; ++launched) {
+      Slot& s = slots[launched % 2];
+      if (s.launch) {
+        finish(s);
+        if (!go_on) break;
+      }
+      const Launch& l = launches[launched];
       const LayoutBuffers& lay = l.tail ? tail_layout : main_layout;
       KernelArgs a;
       a.first_sample = l.first_batch * job.batch;
       a.batch_size = static_cast<cl_uint>(l.batch_size);
       a.chunks_per_batch = static_cast<cl_uint>(chunks_of(l.batch_size));
       a.chunks = static_cast<cl_uint>(a.chunks_per_batch * l.batches);
+      // Batches smaller than a chunk: several to a work-item, so that each
+      // still draws about a chunk's worth of samples.
+      a.per_item = static_cast<cl_uint>(std::max<std::uint64_t>(1, kChunk / l.batch_size));
       a.key0 = static_cast<cl_uint>(job.seed);
       a.key1 = static_cast<cl_uint>(job.seed >> 32);
       a.layout = &lay.ints;
@@ -249,13 +270,12 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
       q.flush();
       s.launch = &l;
     }
-    // Drain in launch order.
-    const std::size_t n = launches.size();
-    for (std::size_t k = n >= 2 ? n - 2 : 0; k < n; ++k)
+    // Merge what is still in flight, in launch order.
+    for (std::size_t k = launched >= 2 ? launched - 2 : 0; k < launched; ++k)
       if (slots[k % 2].launch) finish(slots[k % 2]);
 
-    IntegrateOutcome out;
-    out.estimate = reducer.finish(job.sampler, job.volume());
+    out.complete = out.next_batch >= end;
+    out.estimate = out.reducer.finish(job.sampler, job.volume());
     out.seconds = since(t0);
     return out;
   } catch (const cl::Error& e) {

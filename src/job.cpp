@@ -5,6 +5,17 @@
 namespace strata {
 
 const char* to_string(Sampler s) { return s == Sampler::Plain ? "plain" : "stratified"; }
+std::optional<Sampler> sampler_from_string(std::string_view name) {
+  if (name == "plain") return Sampler::Plain;
+  if (name == "stratified") return Sampler::Stratified;
+  return std::nullopt;
+}
+
+const std::vector<std::string>& sampler_names() {
+  static const std::vector<std::string> names = {"plain", "stratified"};
+  return names;
+}
+
 const char* to_string(Precision p) { return p == Precision::Single ? "single" : "double"; }
 
 double Job::volume() const {
@@ -49,5 +60,40 @@ nlohmann::json Job::resolved() const {
 }
 
 std::string Job::hash() const { return hex64(fnv1a64(resolved().dump())); }
+
+Job job_from_resolved(const nlohmann::json& r) {
+  try {
+    Job j;
+    j.name = r.at("name").get<std::string>();
+    j.type = r.at("type").get<std::string>();
+    j.dims = r.at("dims").get<int>();
+    j.lower = r.at("lower").get<std::vector<double>>();
+    j.upper = r.at("upper").get<std::vector<double>>();
+    j.integrand = r.at("integrand").get<std::string>();
+    for (const auto& [k, v] : r.at("params").items()) {
+      Param p;
+      p.name = k;
+      p.is_integer = v.is_number_integer();
+      if (p.is_integer) p.integer = v.get<std::int64_t>();
+      p.real = v.get<double>();
+      j.params.push_back(p);
+    }
+    j.samples = r.at("samples").get<std::uint64_t>();
+    j.batch = r.at("batch").get<std::uint64_t>();
+    const auto sampler = r.at("sampler").get<std::string>();
+    if (auto s = sampler_from_string(sampler))
+      j.sampler = *s;
+    else
+      throw std::runtime_error("unknown sampler '" + sampler + "'");
+    j.precision =
+        r.at("precision").get<std::string>() == "single" ? Precision::Single : Precision::Double;
+    j.seed = r.at("seed").get<std::uint64_t>();
+    if (r.contains("exact")) j.exact = r.at("exact").get<double>();
+    if (j.batch < 1 || j.samples < 1) throw std::runtime_error("samples and batch must be >= 1");
+    return j;
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(std::string("malformed job description: ") + e.what());
+  }
+}
 
 }  // namespace strata

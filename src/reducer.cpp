@@ -24,34 +24,36 @@ double t975(double dof) {
 }
 
 void Reducer::add_batch(const Moments& m, std::uint64_t nonfinite) {
-  samples_.merge(m);
+  s_.samples.merge(m);
   if (m.n > 0) {
-    batches_.merge(Moments{m.n, m.mean, 0.0});
-    ++nonempty_;
+    s_.batches.merge(Moments{m.n, m.mean, 0.0});
+    ++s_.nonempty;
   }
-  nonfinite_ += nonfinite;
-  ++count_;
+  s_.nonfinite += nonfinite;
+  ++s_.count;
 }
 
 Estimate Reducer::finish(Sampler sampler, double volume) const {
   Estimate e;
-  e.batches = count_;
-  e.nonfinite = nonfinite_;
-  e.used = static_cast<std::uint64_t>(samples_.n);
-  const double n = samples_.n;
-  e.estimate = volume * samples_.mean;
+  const Moments& samples = s_.samples;
+  const std::uint64_t nonempty = s_.nonempty;
+  e.batches = s_.count;
+  e.nonfinite = s_.nonfinite;
+  e.used = static_cast<std::uint64_t>(samples.n);
+  const double n = samples.n;
+  e.estimate = volume * samples.mean;
   double var = 0;  // per-sample, unit cube
   if (sampler == Sampler::Plain) {
-    var = n > 1 ? samples_.m2 / (n - 1) : NAN;
+    var = n > 1 ? samples.m2 / (n - 1) : NAN;
   } else {
     // Count only batches that contributed: the weights are their sizes.
-    var = nonempty_ > 1 ? batches_.m2 / static_cast<double>(nonempty_ - 1) : NAN;
+    var = nonempty > 1 ? s_.batches.m2 / static_cast<double>(nonempty - 1) : NAN;
   }
   e.variance = volume * volume * var;
   e.stderr_ = n > 0 ? std::sqrt(e.variance / n) : NAN;
   // The error of a stratified run rests on (batches - 1) degrees of freedom:
   // its interval takes Student's t quantile, not the normal one.
-  const double dof = sampler == Sampler::Plain ? n - 1 : static_cast<double>(nonempty_) - 1;
+  const double dof = sampler == Sampler::Plain ? n - 1 : static_cast<double>(nonempty) - 1;
   e.ci95_factor = t975(dof);
   e.ci95_lo = e.estimate - e.ci95_factor * e.stderr_;
   e.ci95_hi = e.estimate + e.ci95_factor * e.stderr_;

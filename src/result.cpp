@@ -11,10 +11,16 @@ namespace {
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 }  // namespace
 
-nlohmann::json result_json(const PreparedJob& pj, const IntegrateOutcome& o,
-                           const DeviceInfo& device) {
-  const Job& job = pj.job;
-  const Estimate& e = o.estimate;
+RunInfo run_info(const PreparedJob& pj, const DeviceInfo& device) {
+  RunInfo i;
+  i.build_seconds = pj.build_seconds;
+  i.lanes = pj.width;
+  i.cache = pj.cache;
+  i.device = device.name;
+  return i;
+}
+
+nlohmann::json result_json(const Job& job, const Estimate& e, const RunInfo& info) {
   nlohmann::json r = {
       {"name", job.name},
       {"type", job.type},
@@ -31,12 +37,15 @@ nlohmann::json result_json(const PreparedJob& pj, const IntegrateOutcome& o,
       {"ci95_factor", num(e.ci95_factor)},
       {"used", e.used},
       {"nonfinite", e.nonfinite},
-      {"seconds", o.seconds},
-      {"samples_per_second", o.seconds > 0 ? num(job.samples / o.seconds) : nlohmann::json()},
-      {"kernel_build_seconds", pj.build_seconds},
-      {"kernel_lanes", pj.width},
-      {"kernel_cache", pj.cache},
-      {"device", device.name},
+      {"seconds", info.seconds},
+      {"samples_per_second",
+       info.seconds > 0 ? num(static_cast<double>(e.used + e.nonfinite) / info.seconds)
+                        : nlohmann::json()},
+      {"kernel_build_seconds", info.build_seconds},
+      {"kernel_lanes", info.lanes},
+      {"kernel_cache", info.cache},
+      {"device", info.device},
+      {"resumes", info.resumes},
       {"seed", job.seed},
       {"strata_version", kVersion},
       {"config", job.file},

@@ -8,6 +8,7 @@ add_executable(strata_tests
   integrate_test.cpp
   moments_test.cpp
   philox_test.cpp
+  plot_test.cpp
   program_cache_test.cpp
   stratify_test.cpp)
 target_link_libraries(strata_tests PRIVATE strata_core GTest::gtest_main)

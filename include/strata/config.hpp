@@ -16,6 +16,7 @@ namespace strata {
 struct Overrides {
   std::optional<std::uint64_t> seed;
   std::optional<std::uint64_t> samples;
+  std::optional<Sampler> sampler;
 };
 
 constexpr int kMaxDims = 1024;
@@ -27,9 +28,18 @@ constexpr std::uint64_t kDefaultBatch = std::uint64_t{1} << 20;
 std::vector<Job> parse_config(std::string_view text, const std::string& file,
                               const Overrides& overrides, std::vector<ConfigIssue>& issues);
 
+struct LoadedConfigs {
+  std::vector<Job> jobs;  // the valid ones
+  std::vector<ConfigIssue> issues;
+  std::size_t files = 0;
+};
+
 // Reads and parses every file (a directory stands for the *.toml files in it,
-// in name order), checks names are unique across them, and throws ConfigError
-// listing every problem if there is any.
+// in name order) and checks names are unique across them. Returns the valid
+// jobs and every problem; throws nothing for a bad config.
+LoadedConfigs read_configs(const std::vector<std::string>& paths, const Overrides& overrides);
+
+// read_configs, throwing ConfigError listing every problem if there is any.
 std::vector<Job> load_configs(const std::vector<std::string>& paths, const Overrides& overrides);
 
 // The known key closest to `key` (edit distance), or "" if none is close.

@@ -32,19 +32,45 @@ PreparedJob prepare(Device& device, ProgramCache& cache, const Job& job);
 // Adds its time to build_seconds.
 void warm_up(Device& device, PreparedJob& job, std::size_t work_group_size = 0);
 
+// What one batch contributed, as the host merged it from the chunks: the
+// records that partial (sharded) results carry so that merging them replays
+// the unsharded reduction exactly.
+struct BatchRecord {
+  Moments moments;
+  std::uint64_t nonfinite = 0;
+};
+
 struct RunOptions {
   // 0: strata's default (32 on CPU devices, else the driver's choice). The
   // result does not depend on it.
   std::size_t work_group_size = 0;
-  // Called after each launch with samples done so far.
+  // The batches to run, [first_batch, end_batch) of the job's batches()
+  // (end_batch is clamped to it). The last batch holds the remainder when
+  // samples is not a multiple of batch.
+  std::uint64_t first_batch = 0;
+  std::uint64_t end_batch = UINT64_MAX;
+  // Called after each launch with samples done so far out of the range's.
   std::function<void(std::uint64_t done, std::uint64_t total)> progress;
+  // Called after each launch is merged, with the next batch to run and the
+  // reducer so far. Returning false stops the run there: launches already in
+  // flight are merged, and the outcome says where it stopped.
+  std::function<bool(std::uint64_t next_batch, const Reducer& reducer)> after_launch;
+  // Called for every batch, in order, with what it contributed.
+  std::function<void(std::uint64_t batch, const BatchRecord&)> on_batch;
 };
 
 struct IntegrateOutcome {
   Estimate estimate;
-  double seconds = 0;  // wall time of sampling and reduction
+  Reducer reducer;              // the merged state, to resume from
+  std::uint64_t next_batch = 0;  // the first batch not merged
+  bool complete = false;         // reached end_batch
+  double seconds = 0;            // wall time of sampling and reduction
 };
 
-IntegrateOutcome run_integrate(Device& device, const PreparedJob& job, const RunOptions& opts);
+// Runs the job's batches in opts' range, merging them in batch order into
+// `start` (a fresh reducer, or a checkpoint's). The bits of the outcome do
+// not depend on how the range is split into calls.
+IntegrateOutcome run_integrate(Device& device, const PreparedJob& job, const RunOptions& opts,
+                               const Reducer& start = {});
 
 }  // namespace strata

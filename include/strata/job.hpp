@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -15,6 +16,10 @@ enum class Sampler { Plain, Stratified };
 enum class Precision { Single, Double };
 
 const char* to_string(Sampler s);
+// The sampler a config or the command line names, or nullopt.
+std::optional<Sampler> sampler_from_string(std::string_view name);
+// Every sampler's name, for messages.
+const std::vector<std::string>& sampler_names();
 const char* to_string(Precision p);
 
 // A named constant visible to the integrand.
@@ -45,6 +50,13 @@ struct Job {
   std::uint64_t seed = 1;
   Precision precision = Precision::Double;
   std::optional<double> exact;
+  // Whether the config set batch itself (sweeps then keep it); not part of
+  // resolved(), since the numbers depend only on the value.
+  bool batch_given = false;
+  // The config's [job.sweep] table, for `strata sweep`; empty when it has
+  // none. Like batch_given, not part of resolved().
+  std::vector<std::uint64_t> sweep_samples;
+  std::vector<Sampler> sweep_samplers;
 
   std::uint64_t batches() const { return (samples + batch - 1) / batch; }
   double volume() const;
@@ -56,5 +68,10 @@ struct Job {
   nlohmann::json resolved() const;
   std::string hash() const;  // 16 hex digits of a hash of resolved()
 };
+
+// The Job a resolved() description stands for (file and positions empty), as
+// partial results carry it to `strata merge`. Throws std::runtime_error on a
+// malformed description.
+Job job_from_resolved(const nlohmann::json& resolved);
 
 }  // namespace strata

@@ -30,20 +30,28 @@ struct Estimate {
 // The 97.5% quantile of Student's t with `dof` degrees of freedom.
 double t975(double dof);
 
+// Everything a Reducer holds: saved in checkpoints, so that a resumed run
+// goes on merging from exactly where the interrupted one stopped.
+struct ReducerState {
+  Moments samples, batches;
+  std::uint64_t nonfinite = 0;
+  std::uint64_t count = 0;     // batches added
+  std::uint64_t nonempty = 0;  // batches with at least one finite sample
+};
+
 class Reducer {
  public:
+  Reducer() = default;
+  explicit Reducer(const ReducerState& s) : s_(s) {}
+
   void add_batch(const Moments& m, std::uint64_t nonfinite);
   // `volume` scales the unit-cube mean to the integral over the domain.
   Estimate finish(Sampler sampler, double volume) const;
 
-  const Moments& samples() const { return samples_; }
-  const Moments& batches() const { return batches_; }
+  const ReducerState& state() const { return s_; }
 
  private:
-  Moments samples_, batches_;
-  std::uint64_t nonfinite_ = 0;
-  std::uint64_t count_ = 0;
-  std::uint64_t nonempty_ = 0;  // batches with at least one finite sample
+  ReducerState s_;
 };
 
 }  // namespace strata

@@ -1,5 +1,6 @@
 #pragma once
 // The result file of a job: <out>/<name>.json, written atomically.
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -10,8 +11,19 @@
 
 namespace strata {
 
-nlohmann::json result_json(const PreparedJob& job, const IntegrateOutcome& outcome,
-                           const DeviceInfo& device);
+// How a job's estimate came about, beside the numbers themselves.
+struct RunInfo {
+  double seconds = 0;  // sampling time, over all resumed runs or merged shards
+  double build_seconds = 0;
+  int lanes = 1;
+  std::string cache = "compiled";  // where the kernel came from
+  std::string device;
+  std::uint64_t resumes = 0;  // times the run went on from a checkpoint
+};
+
+RunInfo run_info(const PreparedJob& job, const DeviceInfo& device);
+
+nlohmann::json result_json(const Job& job, const Estimate& estimate, const RunInfo& info);
 
 // Writes <out>/<name>.json via a temporary file and a rename; returns the path.
 std::filesystem::path write_result(const std::filesystem::path& out_dir, const std::string& name,
