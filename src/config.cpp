@@ -374,9 +374,7 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
       }
     }
   } else if (job.samples > 0) {
-    // Default: 2^20, or fewer so that there are at least 16 batches to
-    // estimate the error from.
-    job.batch = std::max<std::uint64_t>(1, std::min(kDefaultBatch, job.samples / 16));
+    job.batch = default_batch(job.samples);
   }
 
   // sampler

@@ -74,9 +74,14 @@ std::optional<std::vector<std::uint64_t>> parse_count_list(const std::string& te
     }
     // Multiply in floating point from the start, so that 1e3:1e8:x10 gives
     // exact powers of ten; a point within a part in 1e9 of stop is stop.
-    for (int k = 0; out.size() <= kMaxSweepPoints; ++k) {
+    for (int k = 0;; ++k) {
       const double v = std::round(static_cast<double>(*start) * std::pow(factor, k));
       if (v > static_cast<double>(*stop) * (1 + 1e-9)) break;
+      if (k >= static_cast<int>(kMaxSweepPoints)) {
+        *why = "the range '" + text + "' has more than " + std::to_string(kMaxSweepPoints) +
+               " points; use a larger factor";
+        return std::nullopt;
+      }
       out.push_back(std::min<std::uint64_t>(static_cast<std::uint64_t>(v), *stop));
     }
   } else {

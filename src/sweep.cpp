@@ -25,24 +25,37 @@ namespace fs = std::filesystem;
 
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
-// One job's sweep: the counts, the samplers and the one batch size they share.
+// One job's sweep: the counts, the samplers, and how each sampler's points
+// relate. Plain Monte Carlo does not care how samples are grouped, so its
+// points share one batch size and each extends the last. A stratified point
+// is only as good as its strata, which grow with the batch, so each of its
+// points is the run `strata run --samples N` would do (batch N/16, up to
+// 2^20), unless the config fixes the batch, in which case those extend too.
 struct Plan {
   Job base;
   std::vector<std::uint64_t> ns;
   std::vector<Sampler> samplers;
-  std::uint64_t batch = 1;
+  std::uint64_t batch = 1;  // of the extending samplers
 
+  bool extends(Sampler s) const { return s == Sampler::Plain || base.batch_given; }
+  std::uint64_t batch_for(Sampler s, std::uint64_t n) const {
+    return extends(s) ? batch : default_batch(n);
+  }
   Job at(Sampler s, std::uint64_t n) const {
     Job j = base;
     j.sampler = s;
     j.samples = n;
-    j.batch = batch;
+    j.batch = batch_for(s, n);
     return j;
   }
   nlohmann::json describe() const {
     nlohmann::json names = nlohmann::json::array();
     for (auto s : samplers) names.push_back(to_string(s));
-    return {{"job", base.resolved()}, {"samples", ns}, {"samplers", names}, {"batch", batch}};
+    return {{"job", base.resolved()},
+            {"samples", ns},
+            {"samplers", names},
+            {"batch", batch},
+            {"batch_given", base.batch_given}};
   }
   // Shards of one sweep must agree on all of it.
   std::string hash() const { return hex64(fnv1a64(describe().dump())); }
@@ -69,12 +82,11 @@ std::optional<Plan> plan_for(const Job& job, const SweepRequest& req, std::strin
                : !job.sweep_samplers.empty() ? job.sweep_samplers
                                              : std::vector<Sampler>{job.sampler};
   // The smallest N still gets 16 batches to estimate its error from.
-  p.batch = job.batch_given ? job.batch
-                            : std::max<std::uint64_t>(1, std::min(kDefaultBatch, p.ns[0] / 16));
+  p.batch = job.batch_given ? job.batch : default_batch(p.ns[0]);
   for (auto s : p.samplers)
-    if (s == Sampler::Stratified && p.ns[0] / p.batch < 2) {
+    if (s == Sampler::Stratified && p.at(s, p.ns[0]).batches() < 2) {
       *why = "its smallest sweep point, " + std::to_string(p.ns[0]) + " samples, has fewer than " +
-             "2 batches of " + std::to_string(p.batch) +
+             "2 batches of " + std::to_string(p.batch_for(s, p.ns[0])) +
              ", which a stratified sweep needs to estimate its error; lower batch or raise the "
              "smallest count";
       return std::nullopt;
@@ -117,11 +129,13 @@ nlohmann::json write_sweep(const fs::path& out_dir, const Plan& plan,
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& p : pts) {
     const double error = job.exact ? p.e.estimate - *job.exact : NAN;
-    csv << to_string(p.sampler) << "," << p.samples << "," << plan.batch << "," << p.e.batches
+    csv << to_string(p.sampler) << "," << p.samples << "," << plan.batch_for(p.sampler, p.samples)
+        << "," << p.e.batches
         << "," << g17(p.e.estimate) << "," << g17(p.e.stderr_) << "," << g17(error) << ","
         << g17(p.seconds) << "\n";
     rows.push_back({{"sampler", to_string(p.sampler)},
                     {"samples", p.samples},
+                    {"batch", plan.batch_for(p.sampler, p.samples)},
                     {"batches", p.e.batches},
                     {"estimate", num(p.e.estimate)},
                     {"stderr", num(p.e.stderr_)},
@@ -161,7 +175,6 @@ nlohmann::json write_sweep(const fs::path& out_dir, const Plan& plan,
                       {"dims", job.dims},
                       {"seed", job.seed},
                       {"precision", to_string(job.precision)},
-                      {"batch", plan.batch},
                       {"samples", plan.ns},
                       {"points", rows},
                       {"fits", fits},
@@ -186,13 +199,30 @@ nlohmann::json write_sweep(const fs::path& out_dir, const Plan& plan,
   return j;
 }
 
-// Runs one sampler's points in one process, each extending the last.
+// Runs one sampler's points in one process: each extending the last, or
+// each on its own.
 void run_points(Device& device, const PreparedJob& pj, const Plan& plan, Sampler s,
                 const RunRequest& req, std::vector<Point>& pts) {
   Reducer reducer;  // over the full batches run so far
   std::uint64_t done_full = 0;
   double seconds = 0;
   ProgressBar bar(plan.base.name + " [" + to_string(s) + "]", req.progress && !req.quiet);
+  if (!plan.extends(s)) {
+    std::uint64_t total = 0, done = 0;
+    for (auto n : plan.ns) total += n;
+    for (const std::uint64_t n : plan.ns) {
+      PreparedJob at = pj;
+      at.job = plan.at(s, n);
+      RunOptions ro;
+      ro.work_group_size = req.work_group_size;
+      ro.progress = [&](std::uint64_t d, std::uint64_t) { bar.update(done + d, total); };
+      IntegrateOutcome o = run_integrate(device, at, ro);
+      done += n;
+      pts.push_back({s, n, o.estimate, o.seconds});
+    }
+    bar.finish();
+    return;
+  }
   for (const std::uint64_t n : plan.ns) {
     PreparedJob at = pj;
     at.job = plan.at(s, n);
@@ -227,6 +257,29 @@ void run_points(Device& device, const PreparedJob& pj, const Plan& plan, Sampler
 nlohmann::json run_shard(Device& device, const PreparedJob& pj, const Plan& plan, Sampler s,
                          const RunRequest& req) {
   const Shard& sh = *req.shard;
+  if (!plan.extends(s)) {
+    // Points on their own: the shard's share of each point's batches, as
+    // `strata run --shard` would run them.
+    nlohmann::json points = nlohmann::json::array();
+    double seconds = 0;
+    for (const std::uint64_t n : plan.ns) {
+      PreparedJob at = pj;
+      at.job = plan.at(s, n);
+      const std::uint64_t b = at.job.batches();
+      std::vector<BatchRecord> records;
+      RunOptions ro;
+      ro.work_group_size = req.work_group_size;
+      ro.first_batch = sh.first_batch(b);
+      ro.end_batch = sh.end_batch(b);
+      ro.on_batch = [&](std::uint64_t, const BatchRecord& r) { records.push_back(r); };
+      seconds += run_integrate(device, at, ro).seconds;
+      points.push_back({{"samples", n},
+                        {"first_batch", ro.first_batch},
+                        {"end_batch", ro.end_batch},
+                        {"records", records_json(records)}});
+    }
+    return {{"points", points}, {"seconds", seconds}};
+  }
   const std::uint64_t full_max = plan.ns.back() / plan.batch;
   const std::uint64_t first = sh.first_batch(full_max), end = sh.end_batch(full_max);
   std::vector<BatchRecord> records;
@@ -330,7 +383,10 @@ bool is_sweep_partial(const nlohmann::json& j) {
 int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err) {
   std::vector<Job> jobs;
   try {
-    jobs = load_configs(req.run.configs, req.run.overrides);
+    // With counts on the command line a config needs no samples of its own.
+    Overrides ov = req.run.overrides;
+    if (!req.samples.empty()) ov.samples = req.samples.back();
+    jobs = load_configs(req.run.configs, ov);
   } catch (const ConfigError& e) {
     for (const auto& i : e.issues()) err << "error: " << i.str() << "\n";
     err << e.issues().size() << " config error" << (e.issues().size() == 1 ? "" : "s")
@@ -439,6 +495,7 @@ int merge_sweeps(const std::vector<std::string>& files, const fs::path& out_dir,
       plan.base.file = j0.value("config", "");
       plan.ns = j0.at("samples").get<std::vector<std::uint64_t>>();
       plan.batch = j0.at("batch").get<std::uint64_t>();
+      plan.base.batch_given = j0.at("batch_given").get<bool>();
       for (const auto& s : j0.at("samplers")) {
         auto sm = sampler_from_string(s.get<std::string>());
         if (!sm) throw std::runtime_error("unknown sampler " + s.dump());
@@ -468,6 +525,29 @@ int merge_sweeps(const std::vector<std::string>& files, const fs::path& out_dir,
       std::vector<Point> pts;
       const std::uint64_t full_max = plan.ns.back() / plan.batch;
       for (auto s : plan.samplers) {
+        if (!plan.extends(s)) {
+          for (std::size_t k = 0; k < plan.ns.size(); ++k) {
+            const Job job = plan.at(s, plan.ns[k]);
+            Reducer r;
+            std::uint64_t next = 0;
+            for (const auto* j : by_index) {
+              const auto& pt = j->at("parts").at(to_string(s)).at("points").at(k);
+              if (pt.at("samples").get<std::uint64_t>() != plan.ns[k] ||
+                  pt.at("first_batch").get<std::uint64_t>() != next)
+                throw std::runtime_error("the shards' batches of N = " +
+                                         std::to_string(plan.ns[k]) + " do not follow on");
+              for (const auto& rec : records_from_json(pt.at("records")))
+                r.add_batch(rec.moments, rec.nonfinite);
+              next = pt.at("end_batch").get<std::uint64_t>();
+            }
+            if (next != job.batches() || r.state().count != job.batches())
+              throw std::runtime_error("the shards cover " + std::to_string(r.state().count) +
+                                       " of the " + std::to_string(job.batches()) +
+                                       " batches of N = " + std::to_string(plan.ns[k]));
+            pts.push_back({s, plan.ns[k], r.finish(s, job.volume()), NAN});
+          }
+          continue;
+        }
         std::vector<BatchRecord> records;
         std::map<std::uint64_t, BatchRecord> tails;
         for (const auto* j : by_index) {

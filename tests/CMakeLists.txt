@@ -3,6 +3,11 @@ include(GoogleTest)
 
 add_executable(strata_tests
   test_support.cpp
+  cli_support.cpp
+  batch_test.cpp
+  checkpoint_test.cpp
+  shard_test.cpp
+  sweep_test.cpp
   cli_test.cpp
   config_test.cpp
   integrate_test.cpp

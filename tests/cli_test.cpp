@@ -1,63 +1,14 @@
 // End-to-end runs of build/strata: exit statuses, messages, and that a
 // refused run writes nothing and leaves earlier results alone.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <array>
-#include <cstdio>
-#include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
-#include <sstream>
+
+#include "cli_support.hpp"
 
 namespace {
 
-namespace fs = std::filesystem;
-
-struct Proc {
-  int status = -1;
-  std::string out, err;
-};
-
-Proc strata(const std::string& args) {
-  // Per process: ctest runs tests in parallel.
-  const fs::path tmp = fs::path(::testing::TempDir()) / ("strata_cli_io_" + std::to_string(::getpid()));
-  fs::create_directories(tmp);
-  const std::string o = (tmp / "out.txt").string(), e = (tmp / "err.txt").string();
-  const std::string cmd = std::string(STRATA_BINARY) + " " + args + " >" + o + " 2>" + e;
-  const int rc = std::system(cmd.c_str());
-  Proc r;
-  r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  std::ifstream fo(o), fe(e);
-  std::stringstream so, se;
-  so << fo.rdbuf();
-  se << fe.rdbuf();
-  r.out = so.str();
-  r.err = se.str();
-  return r;
-}
-
-class Cli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir = fs::path(::testing::TempDir()) /
-          ("strata_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    out = dir / "out";
-  }
-  fs::path write(const std::string& name, const std::string& text) {
-    const fs::path p = dir / name;
-    std::ofstream(p) << text;
-    return p;
-  }
-  std::size_t files_in_out() const {
-    if (!fs::exists(out)) return 0;
-    return static_cast<std::size_t>(std::distance(fs::directory_iterator(out), fs::directory_iterator{}));
-  }
-  fs::path dir, out;
-};
+using namespace strata::test;
 
 const char* kSmall = R"([[job]]
 name = "small"
@@ -69,23 +20,23 @@ exact = 0.25
 )";
 
 TEST_F(Cli, VersionAndHelp) {
-  Proc v = strata("--version");
+  Proc v = run_strata("--version");
   EXPECT_EQ(v.status, 0);
   EXPECT_NE(v.out.find("strata "), std::string::npos);
-  Proc h = strata("--help");
+  Proc h = run_strata("--help");
   EXPECT_EQ(h.status, 0);
   EXPECT_NE(h.out.find("run"), std::string::npos);
 }
 
 TEST_F(Cli, DevicesListsAnOpenClDevice) {
-  Proc r = strata("devices");
+  Proc r = run_strata("devices");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("0:0"), std::string::npos);
 }
 
 TEST_F(Cli, RunWritesAResult) {
   auto cfg = write("a.toml", kSmall);
-  Proc r = strata("run " + cfg.string() + " --out " + out.string());
+  Proc r = run_strata("run " + cfg.string() + " --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.err;
   std::ifstream in(out / "small.json");
   ASSERT_TRUE(in);
@@ -103,17 +54,13 @@ TEST_F(Cli, RunWritesAResult) {
 
 TEST_F(Cli, SeedAndSamplesOverrides) {
   auto cfg = write("a.toml", kSmall);
-  ASSERT_EQ(strata("run " + cfg.string() + " --quiet --seed 7 --samples 2e5 --out " + out.string()).status, 0);
+  ASSERT_EQ(run_strata("run " + cfg.string() + " --quiet --seed 7 --samples 2e5 --out " + out.string()).status, 0);
   std::ifstream in(out / "small.json");
   auto j = nlohmann::json::parse(in);
   EXPECT_EQ(j["seed"], 7);
   EXPECT_EQ(j["samples"], 200000);
 }
 
-nlohmann::json read_json(const fs::path& p) {
-  std::ifstream in(p);
-  return nlohmann::json::parse(in);
-}
 
 // A second process compiles nothing, and the bits do not depend on the
 // work-group size or on whether the kernel came from the compiler or the cache.
@@ -149,7 +96,7 @@ TEST_F(Cli, NonFiniteSamplesAreReported) {
   auto cfg = write("a.toml", "[[job]]\nname = \"holes\"\ndims = 1\nintegrand = \"1 / (x[0] - x[0])\"\n"
                              "samples = 1000\nsampler = \"plain\"\n\n[[job]]\nname = \"fine\"\n"
                              "dims = 1\nintegrand = \"x[0]\"\nsamples = 1000\n");
-  Proc r = strata("run " + cfg.string() + " --out " + out.string());
+  Proc r = run_strata("run " + cfg.string() + " --out " + out.string());
   // Every sample of "holes" is NaN: that job fails, "fine" still runs.
   EXPECT_EQ(r.status, 1);
   auto j = read_json(out / "fine.json");
@@ -159,10 +106,10 @@ TEST_F(Cli, NonFiniteSamplesAreReported) {
 
 TEST_F(Cli, CheckRunsNothing) {
   auto cfg = write("a.toml", kSmall);
-  Proc r = strata("check " + cfg.string());
+  Proc r = run_strata("check " + cfg.string());
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("small: ok"), std::string::npos);
-  Proc bad = strata("check " + write("b.toml", "[[job]]\nname = \"b\"\ndims = 0\n").string());
+  Proc bad = run_strata("check " + write("b.toml", "[[job]]\nname = \"b\"\ndims = 0\n").string());
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.err.find("job[0].dims"), std::string::npos) << bad.err;
 }
@@ -172,7 +119,7 @@ TEST_F(Cli, DirectoriesAndDeviceSpecs) {
   write("b.toml", "[[job]]\nname = \"other\"\ndims = 1\nintegrand = \"x[0]\"\nsamples = 1000\n");
   for (const char* spec : {"0:0", "cpu", "pthread"}) {
     fs::remove_all(out);
-    Proc r = strata("run " + dir.string() + " --quiet --device " + spec + " --out " + out.string());
+    Proc r = run_strata("run " + dir.string() + " --quiet --device " + spec + " --out " + out.string());
     ASSERT_EQ(r.status, 0) << spec << ": " << r.err;
     EXPECT_TRUE(fs::exists(out / "small.json"));
     EXPECT_TRUE(fs::exists(out / "other.json"));
@@ -195,7 +142,7 @@ TEST_P(BadInput, ExitsTwoAndWritesNothing) {
   std::ofstream(out / "small.json") << "earlier result\n";
   auto cfg = write("bad.toml", b.toml);
   auto good = write("good.toml", std::string(kSmall));
-  Proc r = strata("run " + good.string() + " " + cfg.string() + " --out " + out.string());
+  Proc r = run_strata("run " + good.string() + " " + cfg.string() + " --out " + out.string());
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find(b.expect), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("bad.toml"), std::string::npos) << r.err;
@@ -232,7 +179,7 @@ INSTANTIATE_TEST_SUITE_P(
 TEST_F(Cli, AllErrorsAreListed) {
   auto a = write("a.toml", kHead + "dims = 0\nintegrand = \"1\"\nsamples = 10\n");
   auto b = write("b.toml", "[[job]]\nname = \"c\"\ndims = 1\nintegrand = \"1\"\nsamples = -1\n");
-  Proc r = strata("run " + a.string() + " " + b.string() + " --out " + out.string());
+  Proc r = run_strata("run " + a.string() + " " + b.string() + " --out " + out.string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("a.toml:3"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("b.toml:5"), std::string::npos) << r.err;
@@ -240,11 +187,11 @@ TEST_F(Cli, AllErrorsAreListed) {
 }
 
 TEST_F(Cli, UsageErrorsExitTwo) {
-  EXPECT_EQ(strata("run").status, 2);
-  EXPECT_EQ(strata("frobnicate").status, 2);
+  EXPECT_EQ(run_strata("run").status, 2);
+  EXPECT_EQ(run_strata("frobnicate").status, 2);
   auto cfg = write("a.toml", kSmall);
-  EXPECT_EQ(strata("run " + cfg.string() + " --samples lots").status, 2);
-  Proc r = strata("run " + cfg.string() + " --device no-such-device --out " + out.string());
+  EXPECT_EQ(run_strata("run " + cfg.string() + " --samples lots").status, 2);
+  Proc r = run_strata("run " + cfg.string() + " --device no-such-device --out " + out.string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("no OpenCL device matches"), std::string::npos) << r.err;
   EXPECT_EQ(files_in_out(), 0u);
@@ -254,7 +201,7 @@ TEST_F(Cli, AFailingJobExitsOneAndTheOthersStillRun) {
   auto cfg = write("a.toml", std::string(kSmall) +
                                  "\n[[job]]\nname = \"all-nan\"\ndims = 1\nintegrand = \"NAN\"\n"
                                  "samples = 1000\nsampler = \"plain\"\n");
-  Proc r = strata("run " + cfg.string() + " --out " + out.string());
+  Proc r = run_strata("run " + cfg.string() + " --out " + out.string());
   EXPECT_EQ(r.status, 1) << r.err;
   EXPECT_NE(r.err.find("all-nan"), std::string::npos);
   EXPECT_TRUE(fs::exists(out / "small.json"));
@@ -268,7 +215,7 @@ TEST_F(Cli, ShippedConfigsRun) {
   for (const auto& e : fs::directory_iterator(configs)) {
     if (e.path().extension() != ".toml") continue;
     ++n;
-    Proc r = strata("run " + e.path().string() + " --samples 1e7 --out " + out.string());
+    Proc r = run_strata("run " + e.path().string() + " --samples 1e7 --out " + out.string());
     EXPECT_EQ(r.status, 0) << e.path() << "\n" << r.err;
   }
   EXPECT_GE(n, 1);

@@ -168,11 +168,11 @@ TEST(Plot, ReferenceLinePassesThroughFirstPoint) {
   p.series.push_back({"s", {1e3, 1e5}, {1e-2, 1e-4}});
   p.reference_slope = -0.5;
   const std::string svg = render_loglog_svg(p);
-  static const std::regex dashed_line(
+  static const std::regex reference_line(
       R"re(<line x1="([^"]*)" y1="([^"]*)" x2="[^"]*" y2="[^"]*" )re"
-      R"re(stroke="#444444" stroke-width="1.2")re");
+      R"re(stroke="#cccccc" stroke-width="7.00")re");
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(svg, m, dashed_line));
+  ASSERT_TRUE(std::regex_search(svg, m, reference_line));
   const auto dots = markers(svg);
   ASSERT_FALSE(dots.empty());
   EXPECT_DOUBLE_EQ(std::stod(m[1]), dots[0].x);

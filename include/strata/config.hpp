@@ -1,6 +1,7 @@
 #pragma once
 // Reads TOML job configs into Jobs. Every problem in every file is collected
 // before anything runs, and each names the file, line and key with the reason.
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -22,6 +23,12 @@ struct Overrides {
 constexpr int kMaxDims = 1024;
 constexpr std::uint64_t kMaxBatch = std::uint64_t{1} << 31;
 constexpr std::uint64_t kDefaultBatch = std::uint64_t{1} << 20;
+
+// The batch of a job that sets none: 2^20, or fewer so that there are at
+// least 16 batches to estimate the error from.
+constexpr std::uint64_t default_batch(std::uint64_t samples) {
+  return std::max<std::uint64_t>(1, std::min(kDefaultBatch, samples / 16));
+}
 
 // Parses one config's text; appends problems to `issues` and returns the jobs
 // that were valid.

@@ -1,0 +1,98 @@
+#include "cli_support.hpp"
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <sstream>
+
+namespace strata::test {
+
+namespace {
+int decode(int rc) {
+  if (WIFEXITED(rc)) return WEXITSTATUS(rc);
+  if (WIFSIGNALED(rc)) return 128 + WTERMSIG(rc);
+  return -1;
+}
+}  // namespace
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+nlohmann::json numbers_of(const nlohmann::json& r) {
+  nlohmann::json n;
+  for (const char* k : {"estimate", "stderr", "variance", "ci95", "ci95_factor", "used",
+                        "nonfinite", "batches", "samples", "batch", "config_hash"})
+    if (r.contains(k)) n[k] = r[k];
+  return n;
+}
+
+Proc run_strata(const std::string& args) {
+  // Per process: ctest runs tests in parallel.
+  const fs::path tmp =
+      fs::path(::testing::TempDir()) / ("strata_cli_io_" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  const std::string o = (tmp / "out.txt").string(), e = (tmp / "err.txt").string();
+  const std::string cmd = std::string(STRATA_BINARY) + " " + args + " >" + o + " 2>" + e;
+  Proc r;
+  r.status = decode(std::system(cmd.c_str()));
+  r.out = read_text(o);
+  r.err = read_text(e);
+  return r;
+}
+
+Child start_strata(const std::string& args, const fs::path& scratch) {
+  Child c;
+  c.out = scratch / "child.out";
+  c.err = scratch / "child.err";
+  const std::string cmd = "exec " + std::string(STRATA_BINARY) + " " + args + " >" +
+                          c.out.string() + " 2>" + c.err.string();
+  c.pid = ::fork();
+  if (c.pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return c;
+}
+
+Proc wait_for(const Child& c) {
+  int rc = 0;
+  ::waitpid(c.pid, &rc, 0);
+  Proc r;
+  r.status = decode(rc);
+  r.out = read_text(c.out);
+  r.err = read_text(c.err);
+  return r;
+}
+
+void Cli::SetUp() {
+  dir = fs::path(::testing::TempDir()) /
+        ("strata_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  out = dir / "out";
+}
+
+fs::path Cli::write(const std::string& name, const std::string& text) {
+  const fs::path p = dir / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+std::size_t Cli::files_in_out() const {
+  if (!fs::exists(out)) return 0;
+  return static_cast<std::size_t>(
+      std::distance(fs::directory_iterator(out), fs::directory_iterator{}));
+}
+
+}  // namespace strata::test

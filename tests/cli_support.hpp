@@ -1,0 +1,47 @@
+#pragma once
+// Shared by the end-to-end tests: run build/strata as a child process (and
+// wait for it, or signal it), and a fixture with a scratch directory.
+#include <gtest/gtest.h>
+#include <sys/types.h>
+
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace strata::test {
+
+namespace fs = std::filesystem;
+
+struct Proc {
+  int status = -1;  // exit status; 128 + signal if a signal ended it
+  std::string out, err;
+};
+
+// Runs `strata ARGS` to the end.
+Proc run_strata(const std::string& args);
+
+// Starts `strata ARGS` in the background; wait_for() collects it.
+struct Child {
+  pid_t pid = -1;
+  fs::path out, err;
+};
+Child start_strata(const std::string& args, const fs::path& scratch);
+Proc wait_for(const Child& c);
+
+nlohmann::json read_json(const fs::path& p);
+std::string read_text(const fs::path& p);
+
+// The fields that carry the numbers of a result, for bit-for-bit comparisons
+// (timings and provenance left out).
+nlohmann::json numbers_of(const nlohmann::json& result);
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override;
+  fs::path write(const std::string& name, const std::string& text);
+  std::size_t files_in_out() const;
+  fs::path dir, out;
+};
+
+}  // namespace strata::test

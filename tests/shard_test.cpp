@@ -1,0 +1,149 @@
+// Shards: a fixed, contiguous split of a job's batches; partial results that
+// `strata merge` joins into exactly the result of an unsharded run, and
+// refuses to join when shards are missing, repeated or of another config.
+#include <gtest/gtest.h>
+
+#include "cli_support.hpp"
+#include "strata/shard.hpp"
+
+namespace {
+
+using namespace strata::test;
+
+TEST(Shard, RangesTileTheBatchesInOrder) {
+  for (std::uint64_t batches : {0u, 1u, 2u, 5u, 100u, 1001u})
+    for (std::uint64_t n : {1u, 2u, 3u, 7u, 64u}) {
+      std::uint64_t at = 0, smallest = UINT64_MAX, largest = 0;
+      for (std::uint64_t i = 0; i < n; ++i) {
+        strata::Shard s{i, n};
+        EXPECT_EQ(s.first_batch(batches), at);
+        at = s.end_batch(batches);
+        const std::uint64_t size = s.end_batch(batches) - s.first_batch(batches);
+        smallest = std::min(smallest, size);
+        largest = std::max(largest, size);
+      }
+      EXPECT_EQ(at, batches);
+      EXPECT_LE(largest - smallest, 1u) << batches << " batches in " << n << " shards";
+    }
+}
+
+TEST(Shard, ParsesIOfN) {
+  std::string why;
+  auto s = strata::parse_shard("2/5", &why);
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->index, 2u);
+  EXPECT_EQ(s->count, 5u);
+  EXPECT_EQ(s->str(), "2/5");
+  for (const char* bad : {"5/5", "1/0", "-1/3", "1", "a/b", "1/2/3", ""})
+    EXPECT_FALSE(strata::parse_shard(bad, &why)) << bad;
+}
+
+// Two jobs: stratified with a short last batch, and plain.
+const char* kJobs = R"([[job]]
+name = "strat"
+dims = 2
+integrand = "exp(x[0]) * x[1]"
+samples = 1234567
+batch = 50000
+exact = 0.8591409142295225
+
+[[job]]
+name = "flat"
+dims = 4
+integrand = "x[0] + x[1] * x[2] - x[3]"
+samples = 999999
+sampler = "plain"
+)";
+
+class Shards : public Cli {
+ protected:
+  void SetUp() override {
+    Cli::SetUp();
+    cfg = write("jobs.toml", kJobs);
+    Proc r = run_strata("run " + cfg.string() + " -q --out " + (dir / "whole").string());
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  fs::path shard(int i, int n, const std::string& extra = "") {
+    const fs::path d = dir / ("part" + std::to_string(i) + "of" + std::to_string(n) + extra);
+    Proc r = run_strata("run " + cfg.string() + " -q --shard " + std::to_string(i) + "/" +
+                    std::to_string(n) + extra + " --out " + d.string());
+    EXPECT_EQ(r.status, 0) << r.err;
+    return d;
+  }
+  fs::path cfg;
+};
+
+TEST_F(Shards, MergedShardsEqualTheUnshardedRunBitForBit) {
+  for (int n : {1, 3, 7}) {
+    std::string parts;
+    for (int i = 0; i < n; ++i) parts += shard(i, n).string() + " ";
+    const fs::path merged = dir / ("merged" + std::to_string(n));
+    Proc m = run_strata("merge " + parts + "--out " + merged.string());
+    ASSERT_EQ(m.status, 0) << m.err;
+    for (const char* name : {"strat", "flat"}) {
+      const auto whole = read_json(dir / "whole" / (std::string(name) + ".json"));
+      const auto joined = read_json(merged / (std::string(name) + ".json"));
+      EXPECT_EQ(numbers_of(joined), numbers_of(whole)) << name << " from " << n << " shards";
+      EXPECT_FALSE(joined.contains("partial"));
+      EXPECT_EQ(joined["merged_shards"], n);
+    }
+  }
+}
+
+TEST_F(Shards, APartialResultSaysWhatItCovers) {
+  const auto p = read_json(shard(1, 3) / "strat.json");
+  EXPECT_EQ(p["partial"], true);
+  EXPECT_EQ(p["shard"]["index"], 1);
+  EXPECT_EQ(p["shard"]["count"], 3);
+  EXPECT_EQ(p["shard"]["first_batch"], 8);  // 25 batches: [0,8) [8,16) [16,25)
+  EXPECT_EQ(p["shard"]["end_batch"], 16);
+  EXPECT_EQ(p["records"].size(), 8u);
+}
+
+TEST_F(Shards, MergeRefusesMissingRepeatedAndForeignShards) {
+  const auto a = shard(0, 3), b = shard(1, 3), c = shard(2, 3);
+  const fs::path merged = dir / "merged";
+  Proc missing = run_strata("merge " + a.string() + " " + c.string() + " --out " + merged.string());
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.err.find("missing shard 1 of 3"), std::string::npos) << missing.err;
+
+  // Shard 1 again, from a second run into another directory.
+  const fs::path again = dir / "again";
+  ASSERT_EQ(run_strata("run " + cfg.string() + " -q --shard 1/3 --out " + again.string()).status, 0);
+  Proc twice = run_strata("merge " + a.string() + " " + b.string() + " " + again.string() + " " +
+                      c.string() + " --out " + merged.string());
+  EXPECT_EQ(twice.status, 2);
+  EXPECT_NE(twice.err.find("more than once"), std::string::npos) << twice.err;
+
+  const fs::path seeded = dir / "seeded";
+  ASSERT_EQ(run_strata("run " + cfg.string() + " -q --seed 5 --shard 1/3 --out " + seeded.string())
+                .status,
+            0);
+  Proc foreign = run_strata("merge " + a.string() + " " + seeded.string() + " " + c.string() +
+                        " --out " + merged.string());
+  EXPECT_EQ(foreign.status, 2);
+  EXPECT_NE(foreign.err.find("different configs"), std::string::npos) << foreign.err;
+  EXPECT_FALSE(fs::exists(merged / "strat.json")) << "a refused merge wrote a result";
+
+  Proc mixed = run_strata("merge " + a.string() + " " + shard(1, 2).string() + " --out " +
+                      merged.string());
+  EXPECT_EQ(mixed.status, 2);
+  EXPECT_NE(mixed.err.find("shards but"), std::string::npos) << mixed.err;
+}
+
+TEST_F(Shards, AShardWillNotReplaceAnotherShardsPartial) {
+  const auto a = shard(0, 2);
+  Proc r = run_strata("run " + cfg.string() + " --shard 1/2 --out " + a.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("its own --out directory"), std::string::npos) << r.err;
+  EXPECT_EQ(read_json(a / "strat.json")["shard"]["index"], 0);
+}
+
+TEST_F(Shards, MergeRefusesAnOrdinaryResult) {
+  Proc r = run_strata("merge " + (dir / "whole" / "strat.json").string() + " --out " +
+                  (dir / "m").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("not a partial result"), std::string::npos) << r.err;
+}
+
+}  // namespace

@@ -1,0 +1,211 @@
+// Sweeps over sample counts: the lists users write, the files a sweep
+// leaves, its fitted slopes, that each point is the run it stands for, and
+// that a sharded sweep merges into the unsharded one.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "cli_support.hpp"
+#include "strata/counts.hpp"
+#include "strata/sweep.hpp"
+
+namespace {
+
+using namespace strata::test;
+
+TEST(Counts, ListsAndRanges) {
+  std::string why;
+  using V = std::vector<std::uint64_t>;
+  EXPECT_EQ(*strata::parse_count_list("1e3:1e8:x10", &why),
+            (V{1000, 10000, 100000, 1000000, 10000000, 100000000}));
+  EXPECT_EQ(*strata::parse_count_list("100:1000:x2", &why), (V{100, 200, 400, 800}));
+  EXPECT_EQ(*strata::parse_count_list("1e4,1_000,1e4,5", &why), (V{5, 1000, 10000}));
+  EXPECT_EQ(*strata::parse_count_list("7", &why), (V{7}));
+  for (const char* bad : {"", "1e3:1e2:x10", "1e3:1e4", "1e3:1e4:x1", "1e3:1e4:+10", "a,b",
+                          "1e3,,1e4", "0,10", "1.5e0", "1e3:1e30:x10", "1:1e9:x1.01"})
+    EXPECT_FALSE(strata::parse_count_list(bad, &why)) << bad;
+  EXPECT_FALSE(strata::parse_count("0x10", &why));
+  EXPECT_EQ(*strata::parse_count("2.5e3", &why), 2500u);
+}
+
+TEST(Fit, RecoversAPowerLaw) {
+  std::vector<double> x, y, noisy;
+  for (double n = 1e3; n <= 1e8; n *= 10) {
+    x.push_back(n);
+    y.push_back(3 / std::sqrt(n));
+    noisy.push_back(3 / std::sqrt(n) * (x.size() % 2 ? 1.1 : 0.9));
+  }
+  const auto f = strata::fit_loglog(x, y);
+  EXPECT_NEAR(f.slope, -0.5, 1e-12);
+  EXPECT_NEAR(f.intercept, std::log10(3.0), 1e-12);
+  EXPECT_LT(f.slope_stderr, 1e-12);
+  EXPECT_EQ(f.points, 6u);
+  const auto g = strata::fit_loglog(x, noisy);
+  EXPECT_NEAR(g.slope, -0.5, 0.05);
+  EXPECT_GT(g.slope_stderr, 0.001);
+  EXPECT_TRUE(std::isnan(strata::fit_loglog({1, 2}, {1, 0.5}).slope_stderr));
+  EXPECT_EQ(strata::fit_loglog({1, 10, 100}, {1, 0, NAN}).points, 1u);
+}
+
+// A smooth 1-d integrand: stratified sampling with N/16 per batch converges
+// as N^-1.5, plain Monte Carlo as N^-0.5.
+const char* kSmooth = R"toml([[job]]
+name = "smooth"
+dims = 1
+integrand = "exp(x[0])"
+exact = 1.718281828459045
+)toml";
+
+std::vector<std::vector<std::string>> csv_rows(const fs::path& p) {
+  std::vector<std::vector<std::string>> rows;
+  std::stringstream in(read_text(p));
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    std::string c;
+    while (std::getline(ls, c, ',')) cells.push_back(c);
+    if (!line.empty() && line.back() == ',') cells.push_back("");
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+TEST_F(Cli, SweepWritesCsvJsonAndSvgWithHonestSlopes) {
+  auto cfg = write("smooth.toml", kSmooth);
+  Proc r = run_strata("sweep " + cfg.string() + " --samples 1e3:1e7:x10 --sampler plain,stratified " +
+                  "--seed 3 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto rows = csv_rows(out / "smooth.sweep.csv");
+  ASSERT_EQ(rows.size(), 11u);
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"sampler", "samples", "batch", "batches", "estimate",
+                                               "stderr", "error", "seconds"}));
+  EXPECT_EQ(rows[1][0], "plain");
+  EXPECT_EQ(rows[1][1], "1000");
+  EXPECT_EQ(rows[10][0], "stratified");
+  EXPECT_EQ(rows[10][1], "10000000");
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const double est = std::stod(rows[i][4]), se = std::stod(rows[i][5]), err = std::stod(rows[i][6]);
+    EXPECT_DOUBLE_EQ(err, est - 1.718281828459045);
+    EXPECT_LT(std::abs(err), 5 * se) << "row " << i;
+  }
+
+  const auto j = read_json(out / "smooth.sweep.json");
+  const auto& plain = j["fits"]["plain"];
+  const auto& strat = j["fits"]["stratified"];
+  EXPECT_NEAR(plain["slope"].get<double>(), -0.5, 0.03) << plain;
+  EXPECT_NEAR(strat["slope"].get<double>(), -1.5, 0.15) << strat;
+  EXPECT_GT(plain["slope_stderr"].get<double>(), 0);
+  EXPECT_EQ(plain["points"], 5);
+  EXPECT_TRUE(strat.contains("error"));
+  EXPECT_EQ(j["points"].size(), 10u);
+
+  const fs::path svg = out / "smooth.sweep.svg";
+  const std::string check =
+      "python3 -c \"import sys,xml.etree.ElementTree as E; r=E.parse(sys.argv[1]).getroot(); "
+      "sys.exit(0 if r.tag.endswith('svg') else 1)\" " + svg.string();
+  EXPECT_EQ(std::system(check.c_str()), 0) << "not a valid SVG: " << svg;
+  const std::string text = read_text(svg);
+  for (const char* label : {"plain: stderr", "stratified: |error|", "N^-1/2 reference", "samples N"})
+    EXPECT_NE(text.find(label), std::string::npos) << label;
+}
+
+// Each point has the bits of the `strata run` it stands for: stratified points
+// with their own default batch, plain points with the sweep's shared batch,
+// and with a batch the config fixes, both samplers extend one stream.
+TEST_F(Cli, EachSweepPointIsTheRunItStandsFor) {
+  for (const std::string extra : {std::string(""), std::string("batch = 700\n")}) {
+    fs::remove_all(out);
+    auto cfg = write("smooth.toml", std::string(kSmooth) + extra);
+    Proc r = run_strata("sweep " + cfg.string() + " --samples 2e4,55555,3e5 --sampler " +
+                    "stratified,plain -q --out " + out.string());
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto j = read_json(out / "smooth.sweep.json");
+    for (const auto& p : j["points"]) {
+      const std::string sampler = p["sampler"];
+      const auto n = p["samples"].get<std::uint64_t>();
+      auto one = write("one.toml", std::string(kSmooth) + "batch = " +
+                                       std::to_string(p["batch"].get<std::uint64_t>()) +
+                                       "\nsampler = \"" + sampler + "\"\n");
+      const fs::path o = dir / ("one-" + sampler + std::to_string(n));
+      Proc run = run_strata("run " + one.string() + " -q --samples " + std::to_string(n) + " --out " +
+                        o.string());
+      ASSERT_EQ(run.status, 0) << run.err;
+      const auto res = read_json(o / "smooth.json");
+      EXPECT_EQ(p["estimate"], res["estimate"]) << sampler << " N=" << n << " " << extra;
+      EXPECT_EQ(p["stderr"], res["stderr"]) << sampler << " N=" << n << " " << extra;
+      EXPECT_EQ(p["batches"], res["batches"]);
+    }
+  }
+}
+
+TEST_F(Cli, SweepTableInTheConfig) {
+  auto cfg = write("t.toml", std::string(kSmooth) +
+                                 "sweep = { samples = \"1e3:1e5:x10\", samplers = [\"plain\"] }\n");
+  Proc r = run_strata("sweep " + cfg.string() + " -q --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = read_json(out / "smooth.sweep.json");
+  EXPECT_EQ(j["samples"], (std::vector<std::uint64_t>{1000, 10000, 100000}));
+  EXPECT_EQ(j["points"].size(), 3u);
+  // `strata run` of the same config runs its largest point.
+  Proc run = run_strata("run " + cfg.string() + " -q --out " + out.string());
+  ASSERT_EQ(run.status, 0) << run.err;
+  EXPECT_EQ(read_json(out / "smooth.json")["samples"], 100000);
+
+  auto bad = write("bad.toml", std::string(kSmooth) + "sweep = { samples = \"1e5:1e3:x10\", samplerz = 1 }\n");
+  Proc b = run_strata("sweep " + bad.string() + " --out " + out.string());
+  EXPECT_EQ(b.status, 2);
+  EXPECT_NE(b.err.find("job[0].sweep.samples"), std::string::npos) << b.err;
+  EXPECT_NE(b.err.find("did you mean 'samplers'"), std::string::npos) << b.err;
+}
+
+TEST_F(Cli, SweepRefusesWhatItCannotRun) {
+  auto cfg = write("s.toml", std::string(kSmooth) + "samples = 1000\n");
+  Proc none = run_strata("sweep " + cfg.string() + " --out " + out.string());
+  EXPECT_EQ(none.status, 2);
+  EXPECT_NE(none.err.find("no sample counts to sweep over"), std::string::npos) << none.err;
+  Proc list = run_strata("sweep " + cfg.string() + " --samples 1e3:1e2:x10 --out " + out.string());
+  EXPECT_EQ(list.status, 2);
+  Proc sampler = run_strata("sweep " + cfg.string() + " --samples 1e3 --sampler plain,sobolx");
+  EXPECT_EQ(sampler.status, 2);
+  EXPECT_NE(sampler.err.find("unknown sampler 'sobolx'"), std::string::npos) << sampler.err;
+  auto fixed = write("f.toml", std::string(kSmooth) + "batch = 800\n");
+  Proc few = run_strata("sweep " + fixed.string() + " --samples 800,1e4 --sampler stratified --out " +
+                    out.string());
+  EXPECT_EQ(few.status, 2);
+  EXPECT_NE(few.err.find("fewer than 2 batches"), std::string::npos) << few.err;
+  EXPECT_EQ(files_in_out(), 0u);
+}
+
+TEST_F(Cli, ShardedSweepMergesIntoTheUnshardedOne) {
+  auto cfg = write("smooth.toml", kSmooth);
+  const std::string args = "sweep " + cfg.string() +
+                           " --samples 1e3,3e4,1e5,333333 --sampler plain,stratified -q";
+  ASSERT_EQ(run_strata(args + " --out " + (dir / "whole").string()).status, 0);
+  std::string parts;
+  for (int i = 0; i < 3; ++i) {
+    const fs::path d = dir / ("part" + std::to_string(i));
+    Proc r = run_strata(args + " --shard " + std::to_string(i) + "/3 --out " + d.string());
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_TRUE(read_json(d / "smooth.sweep.json")["partial"].get<bool>());
+    parts += d.string() + " ";
+  }
+  Proc m = run_strata("merge " + parts + "--out " + (dir / "merged").string());
+  ASSERT_EQ(m.status, 0) << m.err;
+  const auto a = read_json(dir / "whole" / "smooth.sweep.json");
+  const auto b = read_json(dir / "merged" / "smooth.sweep.json");
+  ASSERT_EQ(a["points"].size(), b["points"].size());
+  for (std::size_t i = 0; i < a["points"].size(); ++i)
+    for (const char* k : {"sampler", "samples", "batch", "batches", "estimate", "stderr", "error"})
+      EXPECT_EQ(a["points"][i][k], b["points"][i][k]) << i << " " << k;
+  EXPECT_EQ(a["fits"]["plain"]["slope"], b["fits"]["plain"]["slope"]);
+  EXPECT_TRUE(fs::exists(dir / "merged" / "smooth.sweep.svg"));
+  EXPECT_TRUE(fs::exists(dir / "merged" / "smooth.sweep.csv"));
+
+  Proc missing = run_strata("merge " + (dir / "part0").string() + " --out " + (dir / "m2").string());
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.err.find("missing shard"), std::string::npos) << missing.err;
+}
+
+}  // namespace
