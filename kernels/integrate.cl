@@ -3,9 +3,10 @@
 // nonfinite). The host merges chunks and then batches in index order, so the
 // result depends on the chunk size (fixed) and never on the work-group size.
 //
-// Defined by the host before lanes.cl: DIMS, STRATA_STREAM, STRATA_CHUNK,
-// STRATA_STRATIFIED, STRATA_UNIT_BOX (and strata_lower/strata_width if not),
-// and strata_integrand(), the user's code.
+// Defined by the host before lanes.cl: DIMS, STRATA_CHUNK, STRATA_STRATIFIED,
+// STRATA_UNIT_BOX, and strata_integrand(), the user's code. The job's values
+// come as arguments: the RNG key and stream, and `reals` (lower bounds and
+// widths per axis, then the real parameters) and `ints` (integer parameters).
 
 #define STRATA_ITERS (STRATA_CHUNK / STRATA_WIDTH)
 
@@ -32,13 +33,13 @@ STRATA_INLINE real strata_u01(STRATA_ULANE a) {
 // The uniforms of one sample are Philox(counter = (index lo, index hi, block,
 // stream), key = seed): a pure function of the global sample index. The
 // counter words live in 64-bit lanes, as the rounds want them.
-STRATA_INLINE void strata_uniforms(real* x, STRATA_WLANE index, uint k0, uint k1) {
+STRATA_INLINE void strata_uniforms(real* x, STRATA_WLANE index, uint k0, uint k1, uint stream) {
 #if DIMS <= 64
 #pragma unroll
 #endif
   for (int b = 0; b < STRATA_BLOCKS; ++b) {
     STRATA_WLANE c0 = index & 0xffffffffUL, c1 = index >> 32;
-    STRATA_WLANE c2 = (STRATA_WLANE)((ulong)b), c3 = (STRATA_WLANE)((ulong)STRATA_STREAM);
+    STRATA_WLANE c2 = (STRATA_WLANE)((ulong)b), c3 = (STRATA_WLANE)((ulong)stream);
     strata_philox4x32_10_wide(&c0, &c1, &c2, &c3, k0, k1);
     const STRATA_ULANE w0 = STRATA_CONVERT(uint, c0), w1 = STRATA_CONVERT(uint, c1);
     const STRATA_ULANE w2 = STRATA_CONVERT(uint, c2), w3 = STRATA_CONVERT(uint, c3);
@@ -57,14 +58,22 @@ STRATA_INLINE void strata_uniforms(real* x, STRATA_WLANE index, uint k0, uint k1
 // The integrand at the STRATA_WIDTH samples jb .. jb+W-1 of a batch whose
 // sample 0 has global index g - jb. *s_base is jb's stratum (j mod S),
 // advanced here for the next step.
-STRATA_INLINE real strata_eval(uint jb, ulong g, uint key0, uint key1,
-                               __constant uint* strata_layout, __constant double* strata_inv,
-                               uint* s_base) {
+typedef struct {
+  uint key0, key1, stream;
+  __constant strata_scalar* reals;
+  __constant long* ints;
+  __constant uint* layout;
+  __constant double* inv;
+} strata_job;
+
+STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, uint* s_base) {
   const STRATA_ULANE iota = STRATA_IOTA;
   real x[DIMS];
-  strata_uniforms(x, g + STRATA_CONVERT(ulong, iota), key0, key1);
+  strata_uniforms(x, g + STRATA_CONVERT(ulong, iota), job->key0, job->key1, job->stream);
 
 #if STRATA_STRATIFIED
+  __constant uint* strata_layout = job->layout;
+  __constant double* strata_inv = job->inv;
   const uint axes = strata_layout[0];
   if (axes > 0) {
     const uint n_strata = strata_layout[1];
@@ -103,9 +112,9 @@ STRATA_INLINE real strata_eval(uint jb, ulong g, uint key0, uint key1,
 #if DIMS <= 64
 #pragma unroll
 #endif
-  for (int i = 0; i < DIMS; ++i) x[i] = strata_lower[i] + strata_width[i] * x[i];
+  for (int i = 0; i < DIMS; ++i) x[i] = job->reals[i] + job->reals[DIMS + i] * x[i];
 #endif
-  return strata_integrand(x);
+  return strata_integrand(x, job->reals, job->ints);
 }
 
 // Lane-wise accumulation of one step. Shifted sums: accumulating v - K with K
@@ -128,16 +137,14 @@ STRATA_INLINE real strata_eval(uint jb, ulong g, uint key0, uint key1,
 #define STRATA_TWO_STEPS(it)                                                                \
   const uint ja = j0 + (it)*STRATA_WIDTH, jb = ja + STRATA_WIDTH;                           \
   const ulong ga = g0 + (it)*STRATA_WIDTH;                                                  \
-  const real va = strata_eval(ja, ga, key0, key1, strata_layout, strata_inv, &s_base);      \
-  const real vb = strata_eval(jb, ga + STRATA_WIDTH, key0, key1, strata_layout, strata_inv, \
-                              &s_base)
+  const real va = strata_eval(ja, ga, job, &s_base);                                        \
+  const real vb = strata_eval(jb, ga + STRATA_WIDTH, job, &s_base)
 
 // strata_layout: [0] stratified axes k, [1] strata S = prod radix, [2] samples
 // that fall in a stratum (n*S; the rest of the batch is drawn uniformly),
 // [3 .. 3+k) radix per axis. strata_inv[a] = 1 / radix[a].
 STRATA_INLINE void strata_chunk(uint gid, ulong first_sample, uint batch_size,
-                                uint chunks_per_batch, uint key0, uint key1,
-                                __constant uint* strata_layout, __constant double* strata_inv,
+                                uint chunks_per_batch, const strata_job* job,
                                 __global double* out_moments, __global uint* out_counts) {
   const uint batch = gid / chunks_per_batch;
   const uint j0 = (gid - batch * chunks_per_batch) * STRATA_CHUNK;
@@ -145,7 +152,7 @@ STRATA_INLINE void strata_chunk(uint gid, ulong first_sample, uint batch_size,
   const STRATA_ULANE iota = STRATA_IOTA;
   uint s_base = 0;
 #if STRATA_STRATIFIED
-  if (strata_layout[0] > 0) s_base = j0 % strata_layout[1];
+  if (job->layout[0] > 0) s_base = j0 % job->layout[1];
 #endif
 
   STRATA_DLANE shift = 0, s1 = 0, s2 = 0;
@@ -226,11 +233,12 @@ STRATA_INLINE void strata_chunk(uint gid, ulong first_sample, uint batch_size,
 // work-item a few thousand samples; a chunk's bits do not depend on which
 // work-item computes it.
 __kernel void strata_integrate(ulong first_sample, uint batch_size, uint chunks_per_batch,
-                               uint chunks, uint per_item, uint key0, uint key1,
+                               uint chunks, uint per_item, uint key0, uint key1, uint stream,
                                __constant uint* strata_layout, __constant double* strata_inv,
+                               __constant strata_scalar* reals, __constant long* ints,
                                __global double* out_moments, __global uint* out_counts) {
+  const strata_job job = {key0, key1, stream, reals, ints, strata_layout, strata_inv};
   const uint first = get_global_id(0) * per_item;
   for (uint c = first; c < min(first + per_item, chunks); ++c)
-    strata_chunk(c, first_sample, batch_size, chunks_per_batch, key0, key1, strata_layout,
-                 strata_inv, out_moments, out_counts);
+    strata_chunk(c, first_sample, batch_size, chunks_per_batch, &job, out_moments, out_counts);
 }

@@ -42,6 +42,27 @@ LayoutBuffers upload_layout(Device& d, std::uint64_t batch, int dims) {
   return b;
 }
 
+struct DataBuffers {
+  cl::Buffer reals, ints;
+};
+
+// The job's bounds and parameters, in the precision its kernel reads them.
+DataBuffers upload_job_data(Device& d, const Job& job) {
+  const JobData data = job_data(job);
+  DataBuffers b;
+  const auto flags = CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR;
+  if (job.precision == Precision::Single) {
+    std::vector<cl_float> f(data.reals.begin(), data.reals.end());
+    b.reals = cl::Buffer(d.context(), flags, f.size() * sizeof(cl_float), f.data());
+  } else {
+    std::vector<cl_double> r(data.reals.begin(), data.reals.end());
+    b.reals = cl::Buffer(d.context(), flags, r.size() * sizeof(cl_double), r.data());
+  }
+  std::vector<cl_long> i(data.ints.begin(), data.ints.end());
+  b.ints = cl::Buffer(d.context(), flags, i.size() * sizeof(cl_long), i.data());
+  return b;
+}
+
 // The work-group size when the user sets none. On PoCL's CPU device small
 // groups measured about 5% faster than the driver's own choice, and they keep
 // PoCL's per-group context (private arrays times the group size) small.
@@ -62,9 +83,11 @@ struct KernelArgs {
   cl_uint chunks_per_batch = 1;
   cl_uint chunks = 0;
   cl_uint per_item = 1;  // chunks per work-item
-  cl_uint key0 = 0, key1 = 0;
+  cl_uint key0 = 0, key1 = 0, stream = 0;
   const cl::Buffer* layout = nullptr;
   const cl::Buffer* inv = nullptr;
+  const cl::Buffer* reals = nullptr;
+  const cl::Buffer* ints = nullptr;
   const cl::Buffer* moments = nullptr;
   const cl::Buffer* counts = nullptr;
 };
@@ -79,10 +102,13 @@ void enqueue_integrate(cl::CommandQueue& q, cl::Kernel& k, const KernelArgs& a, 
   k.setArg(4, a.per_item);
   k.setArg(5, a.key0);
   k.setArg(6, a.key1);
-  k.setArg(7, *a.layout);
-  k.setArg(8, *a.inv);
-  k.setArg(9, *a.moments);
-  k.setArg(10, *a.counts);
+  k.setArg(7, a.stream);
+  k.setArg(8, *a.layout);
+  k.setArg(9, *a.inv);
+  k.setArg(10, *a.reals);
+  k.setArg(11, *a.ints);
+  k.setArg(12, *a.moments);
+  k.setArg(13, *a.counts);
   const std::uint64_t items = std::max<std::uint64_t>((a.chunks + a.per_item - 1) / a.per_item, 1);
   if (wg > 0)
     q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange((items + wg - 1) / wg * wg),
@@ -142,6 +168,9 @@ PreparedJob prepare(Device& device, ProgramCache& cache, const Job& job) {
       return p;
     }
   }
+  // Neither compiled: build once more with the config's positions, so that
+  // the log the user reads points into their file.
+  cache.try_build(device, integrate_source(job, 1, true), opts, &log);
   throw BuildError("the integrand of job '" + job.name + "' does not compile", log);
 }
 
@@ -153,7 +182,7 @@ void warm_up(Device& device, PreparedJob& p, std::size_t requested_wg) {
     cl::Kernel kernel(p.program, "strata_integrate");
     cl::Buffer dummy(device.context(), CL_MEM_READ_WRITE, 64);
     KernelArgs a;  // no chunks: every work-item returns at once
-    a.layout = a.inv = a.moments = a.counts = &dummy;
+    a.layout = a.inv = a.reals = a.ints = a.moments = a.counts = &dummy;
     enqueue_integrate(device.queue(), kernel, a, work_group_size(device, requested_wg));
     device.queue().finish();
   } catch (const cl::Error& e) {
@@ -183,6 +212,7 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
     const std::uint64_t range_samples =
         (std::min(end, full) - std::min(begin, full)) * job.batch + (run_tail ? tail : 0);
 
+    const DataBuffers data = upload_job_data(device, job);
     const bool strat = job.sampler == Sampler::Stratified;
     LayoutBuffers main_layout = upload_layout(device, job.batch, strat ? job.dims : 0);
     LayoutBuffers tail_layout =
@@ -257,8 +287,11 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
       a.per_item = static_cast<cl_uint>(std::max<std::uint64_t>(1, kChunk / l.batch_size));
       a.key0 = static_cast<cl_uint>(job.seed);
       a.key1 = static_cast<cl_uint>(job.seed >> 32);
+      a.stream = job.stream();
       a.layout = &lay.ints;
       a.inv = &lay.inv;
+      a.reals = &data.reals;
+      a.ints = &data.ints;
       a.moments = &s.moments;
       a.counts = &s.counts;
       enqueue_integrate(q, kernel, a, wg);

@@ -33,15 +33,6 @@ bool integrand_is_body(std::string_view text) {
 
 namespace {
 
-std::string literal(double v, Precision p) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, p == Precision::Single ? "%.9g" : "%.17g", v);
-  std::string s = buf;
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  if (p == Precision::Single) s += "f";
-  return s;
-}
-
 // A #line path must be a C string literal.
 std::string quoted(const std::string& s) {
   std::string q = "\"";
@@ -54,50 +45,60 @@ std::string quoted(const std::string& s) {
 
 }  // namespace
 
-std::string integrate_source(const Job& job, int width) {
+std::string integrate_source(const Job& job, int width, bool positions) {
   std::ostringstream s;
   s << "#define STRATA_WIDTH " << width << "\n"
     << "#define STRATA_DOUBLE " << (job.precision == Precision::Double ? 1 : 0) << "\n"
     << "#define DIMS " << job.dims << "\n"
-    << "#define STRATA_STREAM " << job.stream() << "u\n"
     << "#define STRATA_CHUNK " << kChunk << "\n"
     << "#define STRATA_STRATIFIED " << (job.sampler == Sampler::Stratified ? 1 : 0) << "\n"
     << "#define STRATA_UNIT_BOX " << (job.unit_box() ? 1 : 0) << "\n";
   s << "#line 1 \"lanes.cl\"\n" << kernel_file("lanes.cl") << "\n";
   s << "#line 1 \"philox.cl\"\n" << kernel_file("philox.cl") << "\n";
-  s << "#line 1 \"<strata prelude>\"\n";
-  if (!job.unit_box()) {
-    s << "__constant strata_scalar strata_lower[DIMS] = {";
-    for (int i = 0; i < job.dims; ++i) s << (i ? ", " : "") << literal(job.lower[i], job.precision);
-    s << "};\n__constant strata_scalar strata_width[DIMS] = {";
-    for (int i = 0; i < job.dims; ++i)
-      s << (i ? ", " : "") << literal(job.upper[i] - job.lower[i], job.precision);
-    s << "};\n";
-  }
+  // The user's code, with the job's parameters as constants of the
+  // function: their values come from a buffer (see job_data), so jobs that
+  // differ only in values share one program.
+  s << "#line 1 \"<strata prelude>\"\n"
+    << "STRATA_INLINE real strata_integrand(const real* x, __constant strata_scalar* strata_reals,"
+    << " __constant long* strata_ints) {\n";
+  int reals = 2 * job.dims, ints = 0;
   for (const auto& p : job.params) {
     if (p.is_integer)
-      s << "__constant " << (p.integer == static_cast<int>(p.integer) ? "int " : "long ") << p.name
-        << " = " << p.integer << (p.integer == static_cast<int>(p.integer) ? "" : "L") << ";\n";
+      s << "  const " << (p.integer == static_cast<int>(p.integer) ? "int " : "long ") << p.name
+        << " = strata_ints[" << ints++ << "];\n";
     else
-      s << "__constant strata_scalar " << p.name << " = " << literal(p.real, job.precision)
-        << ";\n";
+      s << "  const strata_scalar " << p.name << " = strata_reals[" << reals++ << "];\n";
   }
-  // The user's code: pad its first line to the column it starts at, so
-  // compiler columns match the file as well as lines.
-  const std::string pad(static_cast<std::size_t>(std::max(job.integrand_column - 1, 0)), ' ');
-  const std::string file = quoted(job.file.empty() ? "<integrand>" : job.file);
-  const int line = std::max(job.integrand_line, 1);
+  // Positions: the #line of the config, with the first line padded to the
+  // integrand's column, so compiler messages point into the file. Left out
+  // of the builds that succeed, so that the same integrand at another line
+  // or in another file is the same program.
+  const int line = positions ? std::max(job.integrand_line, 1) : 1;
+  const std::string file =
+      quoted(positions && !job.file.empty() ? job.file : std::string("<integrand>"));
+  const std::string pad(
+      positions ? static_cast<std::size_t>(std::max(job.integrand_column - 1, 0)) : 0, ' ');
   if (integrand_is_body(job.integrand)) {
-    s << "STRATA_INLINE real strata_integrand(const real* x) {\n"
-      << "#line " << line << " " << file << "\n"
-      << pad << job.integrand << "\n}\n";
+    s << "#line " << line << " " << file << "\n" << pad << job.integrand << "\n}\n";
   } else {
-    s << "STRATA_INLINE real strata_integrand(const real* x) {\n  return (\n"
-      << "#line " << line << " " << file << "\n"
-      << pad << job.integrand << "\n);\n}\n";
+    s << "  return (\n#line " << line << " " << file << "\n" << pad << job.integrand << "\n);\n}\n";
   }
   s << "#line 1 \"integrate.cl\"\n" << kernel_file("integrate.cl") << "\n";
   return s.str();
+}
+
+JobData job_data(const Job& job) {
+  JobData d;
+  for (int i = 0; i < job.dims; ++i) d.reals.push_back(job.lower[i]);
+  for (int i = 0; i < job.dims; ++i) d.reals.push_back(job.upper[i] - job.lower[i]);
+  for (const auto& p : job.params) {
+    if (p.is_integer)
+      d.ints.push_back(p.integer);
+    else
+      d.reals.push_back(p.real);
+  }
+  d.ints.push_back(0);  // never empty: OpenCL has no zero-sized buffers
+  return d;
 }
 
 }  // namespace strata

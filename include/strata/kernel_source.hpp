@@ -2,8 +2,12 @@
 // Turns a Job into OpenCL C: a few #defines, the embedded kernels/*.cl files,
 // and the user's integrand wrapped as `real strata_integrand(const real *x)`
 // behind a #line directive, so compiler messages name the config file and
-// the integrand's own lines.
+// the integrand's own lines. What varies between similar jobs (name, seed,
+// bounds, parameter values) reaches the kernel as arguments, so a batch of
+// such jobs compiles once.
+#include <cstdint>
 #include <string>
+#include <vector>
 #include <string_view>
 
 #include "strata/job.hpp"
@@ -19,7 +23,19 @@ constexpr unsigned kChunk = 4096;
 std::string_view kernel_file(const std::string& name);
 
 // width 1: scalar work-items; 16 (single) or 8 (double): vector lanes.
-std::string integrate_source(const Job& job, int width);
+// `positions`: point compiler messages at the config file's lines (for the
+// build whose log the user sees); without, the source does not depend on
+// where the integrand was written.
+std::string integrate_source(const Job& job, int width, bool positions = false);
+
+// The values the kernel reads from buffers rather than from its source:
+// lower bounds, then widths (upper - lower) per axis, then the real
+// parameters in name order; and the integer parameters.
+struct JobData {
+  std::vector<double> reals;
+  std::vector<std::int64_t> ints;
+};
+JobData job_data(const Job& job);
 int vector_width(Precision p);
 // Build options for every strata program.
 std::string build_options();
