@@ -186,6 +186,30 @@ TEST_F(Interrupt, SigkillLosesOnlyTheWorkSinceTheLastCheckpoint) {
   EXPECT_EQ(numbers_of(read_json(out / "long.json")), reference());
 }
 
+// A shard stopped by SIGTERM (as Slurm sends before a time limit) resumes,
+// and merges with the other shard into the unsharded bits.
+TEST_F(Interrupt, AShardStoppedBySigtermResumesAndMerges) {
+  auto c = start_and_wait(" --shard 1/2");
+  ::kill(c.pid, SIGTERM);
+  Proc p = strata::test::wait_for(c);
+  EXPECT_EQ(p.status, 128 + SIGTERM) << p.err;
+  ASSERT_EQ(read_checkpoint(checkpoint_path(out, "long")).shard, "1/2");
+  Proc other = strata::test::run_strata("run " + cfg.string() + " --shard 0/2 --out " + out.string());
+  EXPECT_EQ(other.status, 2) << "a checkpoint of shard 1 must not serve shard 0";
+  EXPECT_NE(other.err.find("belongs to shard 1/2"), std::string::npos) << other.err;
+  Proc r = strata::test::run_strata("run " + cfg.string() + " --shard 1/2 -q --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  Proc s = strata::test::run_strata("run " + cfg.string() + " --shard 0/2 -q --out " +
+                                    (dir / "s0").string());
+  ASSERT_EQ(s.status, 0) << s.err;
+  Proc m = strata::test::run_strata("merge " + out.string() + " " + (dir / "s0").string() +
+                                    " --out " + (dir / "merged").string());
+  ASSERT_EQ(m.status, 0) << m.err;
+  const auto merged = read_json(dir / "merged" / "long.json");
+  EXPECT_EQ(merged["resumes"], 1);
+  EXPECT_EQ(numbers_of(merged), reference());
+}
+
 TEST_F(Interrupt, ACheckpointOfAnotherConfigIsRefusedUnlessRestart) {
   auto c = start_and_wait();
   ::kill(c.pid, SIGINT);
