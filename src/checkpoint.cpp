@@ -1,10 +1,9 @@
 #include "strata/checkpoint.hpp"
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
-
-#include <nlohmann/json.hpp>
 
 #include "strata/atomic_file.hpp"
 #include "strata/exact_json.hpp"
@@ -50,8 +49,8 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
     if (hex64(fnv1a64(body.dump())) != file.at("checksum").get<std::string>())
       throw std::runtime_error("its checksum does not match its content (damaged or edited)");
     if (body.at("format").get<int>() != kFormat)
-      throw std::runtime_error("it has format " + body.at("format").dump() + ", this strata reads " +
-                               std::to_string(kFormat));
+      throw std::runtime_error("it has format " + body.at("format").dump() +
+                               ", this strata reads " + std::to_string(kFormat));
     Checkpoint c;
     c.name = body.at("name").get<std::string>();
     c.config_hash = body.at("config_hash").get<std::string>();

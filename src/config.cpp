@@ -1,5 +1,7 @@
 #include "strata/config.hpp"
 
+#include <toml++/toml.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -9,8 +11,6 @@
 #include <set>
 #include <sstream>
 
-#include <toml++/toml.h>
-
 #include "strata/counts.hpp"
 
 namespace strata {
@@ -18,18 +18,18 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::vector<std::string> kJobKeys = {
-    "name",      "type",    "dims",    "lower",     "upper", "integrand", "params",
-    "samples",   "batch",   "sampler", "precision", "seed",  "exact", "sweep"};
+const std::vector<std::string> kJobKeys = {"name",      "type",   "dims",    "lower", "upper",
+                                           "integrand", "params", "samples", "batch", "sampler",
+                                           "precision", "seed",   "exact",   "sweep"};
 const std::vector<std::string> kSweepKeys = {"samples", "samplers"};
 
 // Names the integrand may not take for a parameter: the ones strata defines
 // itself around the integrand, and C keywords.
 const std::set<std::string> kReserved = {
-    "DIMS", "x",     "real",   "int",   "float", "double", "uint",   "long",  "char",
-    "void", "const", "return", "if",    "else",  "for",    "while",  "do",    "break",
-    "continue", "switch", "case", "default", "struct", "typedef", "sizeof", "static",
-    "unsigned", "signed", "short", "bool", "half", "true", "false", "goto", "inline"};
+    "DIMS",     "x",      "real",   "int",     "float",  "double",  "uint",   "long",   "char",
+    "void",     "const",  "return", "if",      "else",   "for",     "while",  "do",     "break",
+    "continue", "switch", "case",   "default", "struct", "typedef", "sizeof", "static", "unsigned",
+    "signed",   "short",  "bool",   "half",    "true",   "false",   "goto",   "inline"};
 
 // "a", "b" or "c"
 std::string quoted_list(const std::vector<std::string>& names) {
@@ -53,13 +53,20 @@ struct Ctx {
 
 std::string type_name(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a number";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::table: return "a table";
-    default: return "a date or time";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::table:
+      return "a table";
+    default:
+      return "a date or time";
   }
 }
 
@@ -284,8 +291,8 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
     for (std::size_t i = 0; i < job.lower.size(); ++i) {
       if (!(job.lower[i] < job.upper[i])) {
         std::ostringstream os;
-        os << "lower must be below upper on every axis; on axis " << i << " lower = "
-           << job.lower[i] << " and upper = " << job.upper[i];
+        os << "lower must be below upper on every axis; on axis " << i
+           << " lower = " << job.lower[i] << " and upper = " << job.upper[i];
         const toml::node* n = t.get("upper") ? t.get("upper") : t.get("lower");
         c.error(n ? line_of(*n) : job.line, key("upper"), os.str());
         break;
@@ -365,9 +372,9 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
   if (const toml::node* n = t.get("batch")) {
     if (auto v = as_count(c, *n, key("batch"))) {
       if (*v > kMaxBatch)
-        c.error(line_of(*n), key("batch"),
-                "must be at most 2^31 = " + std::to_string(kMaxBatch) + ", got " +
-                    std::to_string(*v));
+        c.error(
+            line_of(*n), key("batch"),
+            "must be at most 2^31 = " + std::to_string(kMaxBatch) + ", got " + std::to_string(*v));
       else {
         job.batch = *v;
         job.batch_given = true;
@@ -445,7 +452,8 @@ std::string closest_key(std::string_view key, const std::vector<std::string>& kn
     for (std::size_t i = 1; i <= key.size(); ++i) {
       cur[0] = i;
       for (std::size_t j = 1; j <= k.size(); ++j) {
-        std::size_t sub = prev[j - 1] + (std::tolower(key[i - 1]) == std::tolower(k[j - 1]) ? 0 : 1);
+        std::size_t sub =
+            prev[j - 1] + (std::tolower(key[i - 1]) == std::tolower(k[j - 1]) ? 0 : 1);
         cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
       }
       std::swap(prev, cur);

@@ -21,8 +21,8 @@ std::optional<std::uint64_t> parse_count(const std::string& text, std::string* w
       used = 0;
     }
     // stod also reads hex and "inf"; only decimal forms are counts.
-    if (used != 0 && used == s.size() && s.find_first_of("xXnN") == std::string::npos &&
-        v >= 1 && v <= 9.0e18 && std::floor(v) == v)
+    if (used != 0 && used == s.size() && s.find_first_of("xXnN") == std::string::npos && v >= 1 &&
+        v <= 9.0e18 && std::floor(v) == v)
       return static_cast<std::uint64_t>(v);
   }
   *why = "'" + text + "' is not a whole number of at least 1";

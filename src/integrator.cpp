@@ -25,8 +25,7 @@ struct LayoutBuffers {
 
 LayoutBuffers upload_layout(Device& d, std::uint64_t batch, int dims) {
   const StrataLayout L = plan_strata(batch, dims);
-  std::vector<cl_uint> ints = {static_cast<cl_uint>(L.radix.size()),
-                               static_cast<cl_uint>(L.strata),
+  std::vector<cl_uint> ints = {static_cast<cl_uint>(L.radix.size()), static_cast<cl_uint>(L.strata),
                                static_cast<cl_uint>(L.stratified)};
   std::vector<cl_double> inv;
   for (auto m : L.radix) {
@@ -66,9 +65,7 @@ DataBuffers upload_job_data(Device& d, const Job& job) {
 // The work-group size when the user sets none. On PoCL's CPU device small
 // groups measured about 5% faster than the driver's own choice, and they keep
 // PoCL's per-group context (private arrays times the group size) small.
-std::size_t default_work_group_size(const Device& d) {
-  return d.info().type == "cpu" ? 32 : 0;
-}
+std::size_t default_work_group_size(const Device& d) { return d.info().type == "cpu" ? 32 : 0; }
 
 std::size_t work_group_size(const Device& d, std::size_t requested) {
   return requested ? requested : default_work_group_size(d);
@@ -151,7 +148,7 @@ PreparedJob prepare(Device& device, ProgramCache& cache, const Job& job) {
   const CacheStats before = cache.stats();
   auto where = [&] {
     const CacheStats& now = cache.stats();
-    return now.compiles > before.compiles    ? "compiled"
+    return now.compiles > before.compiles     ? "compiled"
            : now.disk_hits > before.disk_hits ? "disk"
                                               : "memory";
   };
@@ -252,8 +249,8 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
         BatchRecord r;
         for (std::uint64_t c = 0; c < cpb; ++c) {
           const std::size_t i = b * cpb + c;
-          r.moments.merge(Moments{static_cast<double>(s.host_counts[2 * i]),
-                                  s.host_moments[2 * i], s.host_moments[2 * i + 1]});
+          r.moments.merge(Moments{static_cast<double>(s.host_counts[2 * i]), s.host_moments[2 * i],
+                                  s.host_moments[2 * i + 1]});
           r.nonfinite += s.host_counts[2 * i + 1];
         }
         out.reducer.add_batch(r.moments, r.nonfinite);
@@ -298,8 +295,8 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
       const std::uint64_t chunks = a.chunks;
       q.enqueueReadBuffer(s.moments, CL_FALSE, 0, chunks * 2 * sizeof(double),
                           s.host_moments.data());
-      q.enqueueReadBuffer(s.counts, CL_FALSE, 0, chunks * 2 * sizeof(cl_uint),
-                          s.host_counts.data(), nullptr, &s.done);
+      q.enqueueReadBuffer(s.counts, CL_FALSE, 0, chunks * 2 * sizeof(cl_uint), s.host_counts.data(),
+                          nullptr, &s.done);
       q.flush();
       s.launch = &l;
     }

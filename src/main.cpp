@@ -55,8 +55,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 0;
 
   auto add_common = [&](CLI::App* c) {
-    c->add_option("CONFIG", req.configs, "TOML config files or directories of them")
-        ->required();
+    c->add_option("CONFIG", req.configs, "TOML config files or directories of them")->required();
     c->add_option("--device", req.device,
                   "OpenCL device: P:D, cpu, gpu or part of its name (default: first CPU)");
     c->add_option("--seed", seed, "Seed for every job (replaces the configs' seed)");

@@ -5,9 +5,8 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
-#include <ostream>
-
 #include <nlohmann/json.hpp>
+#include <ostream>
 
 #include "strata/exact_json.hpp"
 #include "strata/job.hpp"
@@ -64,7 +63,7 @@ std::string list(const std::vector<std::uint64_t>& v) {
 }
 
 // Merges one job's partials; throws std::runtime_error naming the problem.
-nlohmann::json merge_job(const std::string& name, std::vector<Part>& parts) {
+nlohmann::json merge_job(std::vector<Part>& parts) {
   const Part& p0 = parts.front();
   const std::string hash = p0.result.at("config_hash").get<std::string>();
   for (const auto& p : parts) {
@@ -136,7 +135,6 @@ nlohmann::json merge_job(const std::string& name, std::vector<Part>& parts) {
   job.file = p0.result.value("config", "");
   nlohmann::json r = result_json(job, e, info);
   r["merged_shards"] = p0.count;
-  (void)name;
   return r;
 }
 
@@ -185,12 +183,12 @@ int merge_command(const MergeRequest& req, std::ostream& out, std::ostream& err)
   int status = kExitOk;
   for (auto& [name, parts] : jobs) {
     try {
-      const nlohmann::json r = merge_job(name, parts);
+      const nlohmann::json r = merge_job(parts);
       const auto path = write_result(req.out_dir, name, r);
       if (!req.quiet) {
+        auto value = [&](const char* k) { return r[k].is_number() ? r[k].get<double>() : NAN; };
         char buf[96];
-        std::snprintf(buf, sizeof buf, "%.10g ± %.3g", r["estimate"].is_number() ? r["estimate"].get<double>() : NAN,
-                      r["stderr"].is_number() ? r["stderr"].get<double>() : NAN);
+        std::snprintf(buf, sizeof buf, "%.10g ± %.3g", value("estimate"), value("stderr"));
         out << name << ": " << buf << " from " << parts.size() << " shards -> " << path.string()
             << "\n";
       }

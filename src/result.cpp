@@ -38,9 +38,9 @@ nlohmann::json result_json(const Job& job, const Estimate& e, const RunInfo& inf
       {"used", e.used},
       {"nonfinite", e.nonfinite},
       {"seconds", info.seconds},
-      {"samples_per_second",
-       info.seconds > 0 ? num(static_cast<double>(e.used + e.nonfinite) / info.seconds)
-                        : nlohmann::json()},
+      {"samples_per_second", info.seconds > 0
+                                 ? num(static_cast<double>(e.used + e.nonfinite) / info.seconds)
+                                 : nlohmann::json()},
       {"kernel_build_seconds", info.build_seconds},
       {"kernel_lanes", info.lanes},
       {"kernel_cache", info.cache},

@@ -51,8 +51,8 @@ bool prepare_all(const RunRequest& req, ProgramCache& cache, Prepared& p, std::o
   if (!lc.issues.empty()) {
     err << lc.issues.size() << " config error" << (lc.issues.size() == 1 ? "" : "s");
     if (!req.keep_going || lc.jobs.empty()) {
-      err << "; nothing was run" << (req.keep_going || !warm ? "" : " (--keep-going runs the valid jobs)")
-          << "\n";
+      err << "; nothing was run"
+          << (req.keep_going || !warm ? "" : " (--keep-going runs the valid jobs)") << "\n";
       *status = kExitUsage;
       return false;
     }
@@ -84,7 +84,8 @@ bool prepare_all(const RunRequest& req, ProgramCache& cache, Prepared& p, std::o
   }
   if (!p.refused.empty() && !req.keep_going) {
     err << p.refused.size() << " job" << (p.refused.size() == 1 ? "" : "s")
-        << " could not be built; nothing was run" << (warm ? " (--keep-going runs the others)" : "") << "\n";
+        << " could not be built; nothing was run" << (warm ? " (--keep-going runs the others)" : "")
+        << "\n";
     *status = kExitUsage;
     return false;
   }
@@ -110,11 +111,10 @@ std::optional<Checkpoint> find_checkpoint(const RunRequest& req, const Job& job,
                              c.config_hash + ", but job '" + job.name + "' now has hash " +
                              job.hash() + " (its config, seed or samples changed)" + fix);
   if (c.shard != shard)
-    throw std::runtime_error("checkpoint " + path.string() + " belongs to " +
-                             (c.shard.empty() ? std::string("an unsharded run")
-                                              : "shard " + c.shard) +
-                             ", not to " + (shard.empty() ? "an unsharded run" : "shard " + shard) +
-                             fix);
+    throw std::runtime_error(
+        "checkpoint " + path.string() + " belongs to " +
+        (c.shard.empty() ? std::string("an unsharded run") : "shard " + c.shard) + ", not to " +
+        (shard.empty() ? "an unsharded run" : "shard " + shard) + fix);
   return c;
 }
 
@@ -172,7 +172,8 @@ JobReport run_job(const JobRun& ctx, const PreparedJob& pj, const std::optional<
   ro.first_batch = ck.next_batch;
   ro.end_batch = end;
   ro.progress = [&](std::uint64_t d, std::uint64_t t) { bar.update(d, t); };
-  if (req.shard) ro.on_batch = [&](std::uint64_t, const BatchRecord& r) { ck.records.push_back(r); };
+  if (req.shard)
+    ro.on_batch = [&](std::uint64_t, const BatchRecord& r) { ck.records.push_back(r); };
   const auto t0 = Clock::now();
   auto last_save = t0;
   ro.after_launch = [&](std::uint64_t next, const Reducer& r) {
@@ -194,8 +195,12 @@ JobReport run_job(const JobRun& ctx, const PreparedJob& pj, const std::optional<
   ck.state = o.reducer.state();
   ck.seconds = prior_seconds + o.seconds;
 
-  JobReport rep{job.name, "ok", o.estimate.estimate, o.estimate.stderr_,
-                o.estimate.used + o.estimate.nonfinite, ck.seconds};
+  JobReport rep{job.name,
+                "ok",
+                o.estimate.estimate,
+                o.estimate.stderr_,
+                o.estimate.used + o.estimate.nonfinite,
+                ck.seconds};
   if (!o.complete) {
     write_checkpoint(ck_path, ck);
     rep.status = "interrupted";
@@ -330,9 +335,8 @@ int check_command(const RunRequest& req, std::ostream& out, std::ostream& err) {
   if (!prepare_all(req, cache, p, out, err, &status, false)) return status;
   for (const auto& pj : p.jobs)
     out << pj.job.name << ": ok (" << pj.job.samples << " samples in " << pj.job.batches()
-        << " batches, " << to_string(pj.job.sampler) << ", " << to_string(pj.job.precision)
-        << ", " << (pj.width > 1 ? std::to_string(pj.width) + " lanes" : std::string("scalar"))
-        << ")\n";
+        << " batches, " << to_string(pj.job.sampler) << ", " << to_string(pj.job.precision) << ", "
+        << (pj.width > 1 ? std::to_string(pj.width) + " lanes" : std::string("scalar")) << ")\n";
   return kExitOk;
 }
 

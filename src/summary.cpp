@@ -11,13 +11,16 @@ namespace {
 std::string cell(const JobReport& r, int col) {
   char buf[96];
   switch (col) {
-    case 0: return r.name;
-    case 1: return r.status;
+    case 0:
+      return r.name;
+    case 1:
+      return r.status;
     case 2:
       if (!std::isfinite(r.estimate)) return "-";
       std::snprintf(buf, sizeof buf, "%.10g ± %.3g", r.estimate, r.stderr_);
       return buf;
-    case 3: return std::to_string(r.samples);
+    case 3:
+      return std::to_string(r.samples);
     default:
       if (r.status != "ok" && r.status != "interrupted") return "-";
       std::snprintf(buf, sizeof buf, "%.3f", r.seconds);
@@ -60,8 +63,8 @@ void print_summary(std::ostream& out, const std::vector<JobReport>& reports) {
   }
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.3f", seconds);
-  out << ok << " of " << reports.size() << " job" << (reports.size() == 1 ? "" : "s")
-      << " ok, " << buf << " s of sampling\n";
+  out << ok << " of " << reports.size() << " job" << (reports.size() == 1 ? "" : "s") << " ok, "
+      << buf << " s of sampling\n";
 }
 
 }  // namespace strata

@@ -74,11 +74,12 @@ std::optional<Plan> plan_for(const Job& job, const SweepRequest& req, std::strin
   p.base = job;
   p.ns = req.samples.empty() ? job.sweep_samples : req.samples;
   if (p.ns.empty()) {
-    *why = "has no sample counts to sweep over: give --samples (e.g. 1e3:1e7:x10) or a "
-           "[job.sweep] table with samples";
+    *why =
+        "has no sample counts to sweep over: give --samples (e.g. 1e3:1e7:x10) or a "
+        "[job.sweep] table with samples";
     return std::nullopt;
   }
-  p.samplers = !req.samplers.empty()          ? req.samplers
+  p.samplers = !req.samplers.empty()         ? req.samplers
                : !job.sweep_samplers.empty() ? job.sweep_samplers
                                              : std::vector<Sampler>{job.sampler};
   // The smallest N still gets 16 batches to estimate its error from.
@@ -120,9 +121,8 @@ std::string g17(double v) {
 }
 
 // Writes the CSV, JSON and SVG of a finished sweep; returns the JSON.
-nlohmann::json write_sweep(const fs::path& out_dir, const Plan& plan,
-                           const std::vector<Point>& pts, const std::string& device,
-                           std::ostream& out, bool quiet) {
+nlohmann::json write_sweep(const fs::path& out_dir, const Plan& plan, const std::vector<Point>& pts,
+                           const std::string& device, std::ostream& out, bool quiet) {
   const Job& job = plan.base;
   std::ostringstream csv;
   csv << "sampler,samples,batch,batches,estimate,stderr,error,seconds\n";
@@ -130,9 +130,8 @@ nlohmann::json write_sweep(const fs::path& out_dir, const Plan& plan,
   for (const auto& p : pts) {
     const double error = job.exact ? p.e.estimate - *job.exact : NAN;
     csv << to_string(p.sampler) << "," << p.samples << "," << plan.batch_for(p.sampler, p.samples)
-        << "," << p.e.batches
-        << "," << g17(p.e.estimate) << "," << g17(p.e.stderr_) << "," << g17(error) << ","
-        << g17(p.seconds) << "\n";
+        << "," << p.e.batches << "," << g17(p.e.estimate) << "," << g17(p.e.stderr_) << ","
+        << g17(error) << "," << g17(p.seconds) << "\n";
     rows.push_back({{"sampler", to_string(p.sampler)},
                     {"samples", p.samples},
                     {"batch", plan.batch_for(p.sampler, p.samples)},
@@ -189,7 +188,8 @@ nlohmann::json write_sweep(const fs::path& out_dir, const Plan& plan,
     for (auto s : plan.samplers) {
       const auto& f = fits[to_string(s)];
       char buf[128];
-      std::snprintf(buf, sizeof buf, "%+.3f ± %.3f", f["slope"].is_number() ? f["slope"].get<double>() : NAN,
+      std::snprintf(buf, sizeof buf, "%+.3f ± %.3f",
+                    f["slope"].is_number() ? f["slope"].get<double>() : NAN,
                     f["slope_stderr"].is_number() ? f["slope_stderr"].get<double>() : NAN);
       out << job.name << " [" << to_string(s) << "]: stderr slope " << buf << " over "
           << f["points"].get<std::size_t>() << " points\n";
@@ -232,7 +232,9 @@ void run_points(Device& device, const PreparedJob& pj, const Plan& plan, Sampler
     ro.first_batch = done_full;
     ro.end_batch = full;  // the remainder batch of this N is not part of the next
     const std::uint64_t base_done = done_full * plan.batch;
-    ro.progress = [&](std::uint64_t d, std::uint64_t) { bar.update(base_done + d, plan.ns.back()); };
+    ro.progress = [&](std::uint64_t d, std::uint64_t) {
+      bar.update(base_done + d, plan.ns.back());
+    };
     IntegrateOutcome o = run_integrate(device, at, ro, reducer);
     reducer = o.reducer;
     done_full = full;
@@ -502,7 +504,8 @@ int merge_sweeps(const std::vector<std::string>& files, const fs::path& out_dir,
         plan.samplers.push_back(*sm);
       }
       if (plan.hash() != hash)
-        throw std::runtime_error(parts.front().first + ": its sweep description does not match "
+        throw std::runtime_error(parts.front().first +
+                                 ": its sweep description does not match "
                                  "its hash");
       std::vector<const nlohmann::json*> by_index(count, nullptr);
       for (const auto& [f, j] : parts) {
@@ -512,8 +515,9 @@ int merge_sweeps(const std::vector<std::string>& files, const fs::path& out_dir,
         const auto idx = j.at("shard").at("index").get<std::uint64_t>();
         if (j.at("shard").at("count").get<std::uint64_t>() != count || idx >= count)
           throw std::runtime_error(f + ": its shard count differs from " + parts.front().first);
-        if (by_index[idx]) throw std::runtime_error("shard " + std::to_string(idx) +
-                                                    " given more than once (overlapping parts)");
+        if (by_index[idx])
+          throw std::runtime_error("shard " + std::to_string(idx) +
+                                   " given more than once (overlapping parts)");
         by_index[idx] = &j;
       }
       std::string missing;

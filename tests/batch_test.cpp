@@ -12,7 +12,8 @@ namespace {
 
 using namespace strata::test;
 
-std::string job(const std::string& name, const std::string& integrand, const std::string& extra = "") {
+std::string job(const std::string& name, const std::string& integrand,
+                const std::string& extra = "") {
   return "[[job]]\nname = \"" + name + "\"\ndims = 2\nintegrand = \"" + integrand +
          "\"\nsamples = 100000\n" + extra;
 }
@@ -37,7 +38,8 @@ TEST(ReadConfigs, ReturnsTheValidJobsAndEveryProblem) {
 TEST_F(Cli, BadConfigsStopEverythingUnlessKeepGoing) {
   auto good = write("good.toml", job("good", "x[0] * x[1]", "exact = 0.25\n"));
   auto bad1 = write("bad1.toml", job("b1", "1.0", "sampels = 3\n"));
-  auto bad2 = write("bad2.toml", "[[job]]\nname = \"b2\"\ndims = -1\nintegrand = \"1\"\nsamples = 5\n");
+  auto bad2 =
+      write("bad2.toml", "[[job]]\nname = \"b2\"\ndims = -1\nintegrand = \"1\"\nsamples = 5\n");
   const std::string files = good.string() + " " + bad1.string() + " " + bad2.string();
   Proc r = run_strata("run " + files + " --out " + out.string());
   EXPECT_EQ(r.status, 2);
@@ -92,7 +94,8 @@ TEST_F(Cli, AFailingJobIsIsolatedAndTheSummaryListsEveryJob) {
 TEST_F(Cli, ADirectoryOfManyJobsRunsInOneProcess) {
   std::string text;
   for (int i = 0; i < 30; ++i)
-    text += job("j" + std::to_string(i), "x[0] * a", "params = { a = " + std::to_string(i) + ".0 }\n");
+    text +=
+        job("j" + std::to_string(i), "x[0] * a", "params = { a = " + std::to_string(i) + ".0 }\n");
   write("many.toml", text);
   Proc r = run_strata("run " + dir.string() + " --samples 1e4 --out " + out.string());
   EXPECT_EQ(r.status, 0) << r.err;

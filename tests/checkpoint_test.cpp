@@ -1,6 +1,8 @@
 // Checkpoints and resume: a run split anywhere, stopped by SIGINT or killed
 // by SIGKILL, ends on exactly the bits of one that was never interrupted; a
 // checkpoint of another config, or a damaged one, is refused.
+#include "strata/checkpoint.hpp"
+
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -9,7 +11,6 @@
 #include <thread>
 
 #include "cli_support.hpp"
-#include "strata/checkpoint.hpp"
 #include "strata/exact_json.hpp"
 #include "test_support.hpp"
 
@@ -58,7 +59,8 @@ TEST_P(Resume, SplitRangesGiveTheBitsOfOneRun) {
 TEST_P(Resume, StoppingAfterALaunchResumes) {
   Job job = test::job_from_toml(std::string("[[job]]\nname = \"stop\"\ndims = 2\n") +
                                 "integrand = \"x[0] * x[1]\"\nsamples = 1.2e8\n"
-                                "sampler = \"" + GetParam() + "\"\n");
+                                "sampler = \"" +
+                                GetParam() + "\"\n");
   PreparedJob pj = prepare(test::device(), test::cache(), job);
   const IntegrateOutcome whole = run_integrate(test::device(), pj, {});
   int launches = 0;
@@ -147,7 +149,8 @@ class Interrupt : public Cli {
     return c;
   }
   nlohmann::json reference() {
-    Proc r = strata::test::run_strata("run " + cfg.string() + " -q --out " + (dir / "ref").string());
+    Proc r =
+        strata::test::run_strata("run " + cfg.string() + " -q --out " + (dir / "ref").string());
     EXPECT_EQ(r.status, 0) << r.err;
     return numbers_of(read_json(dir / "ref" / "long.json"));
   }
@@ -194,10 +197,12 @@ TEST_F(Interrupt, AShardStoppedBySigtermResumesAndMerges) {
   Proc p = strata::test::wait_for(c);
   EXPECT_EQ(p.status, 128 + SIGTERM) << p.err;
   ASSERT_EQ(read_checkpoint(checkpoint_path(out, "long")).shard, "1/2");
-  Proc other = strata::test::run_strata("run " + cfg.string() + " --shard 0/2 --out " + out.string());
+  Proc other =
+      strata::test::run_strata("run " + cfg.string() + " --shard 0/2 --out " + out.string());
   EXPECT_EQ(other.status, 2) << "a checkpoint of shard 1 must not serve shard 0";
   EXPECT_NE(other.err.find("belongs to shard 1/2"), std::string::npos) << other.err;
-  Proc r = strata::test::run_strata("run " + cfg.string() + " --shard 1/2 -q --out " + out.string());
+  Proc r =
+      strata::test::run_strata("run " + cfg.string() + " --shard 1/2 -q --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.err;
   Proc s = strata::test::run_strata("run " + cfg.string() + " --shard 0/2 -q --out " +
                                     (dir / "s0").string());
@@ -221,7 +226,7 @@ TEST_F(Interrupt, ACheckpointOfAnotherConfigIsRefusedUnlessRestart) {
   EXPECT_FALSE(std::filesystem::exists(out / "long.json")) << "a refused run ran";
 
   Proc s = strata::test::run_strata("run " + cfg.string() + " --seed 9 --restart -q --out " +
-                                out.string());
+                                    out.string());
   EXPECT_EQ(s.status, 0) << s.err;
   EXPECT_EQ(read_json(out / "long.json")["seed"], 9);
   EXPECT_EQ(read_json(out / "long.json")["resumes"], 0);

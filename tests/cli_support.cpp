@@ -77,7 +77,8 @@ Proc wait_for(const Child& c) {
 
 void Cli::SetUp() {
   dir = fs::path(::testing::TempDir()) /
-        ("strata_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+        ("strata_cli_" +
+         std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   out = dir / "out";

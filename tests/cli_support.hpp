@@ -5,9 +5,8 @@
 #include <sys/types.h>
 
 #include <filesystem>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 namespace strata::test {
 

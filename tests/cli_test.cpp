@@ -41,10 +41,26 @@ TEST_F(Cli, RunWritesAResult) {
   std::ifstream in(out / "small.json");
   ASSERT_TRUE(in);
   auto j = nlohmann::json::parse(in);
-  for (const char* k : {"name", "type", "sampler", "dims", "samples", "batches", "estimate",
-                        "stderr", "variance", "ci95", "exact", "error", "nonfinite", "seconds",
-                        "samples_per_second", "kernel_build_seconds", "device", "seed",
-                        "strata_version", "config_hash"})
+  for (const char* k : {"name",
+                        "type",
+                        "sampler",
+                        "dims",
+                        "samples",
+                        "batches",
+                        "estimate",
+                        "stderr",
+                        "variance",
+                        "ci95",
+                        "exact",
+                        "error",
+                        "nonfinite",
+                        "seconds",
+                        "samples_per_second",
+                        "kernel_build_seconds",
+                        "device",
+                        "seed",
+                        "strata_version",
+                        "config_hash"})
     EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_LT(std::abs(j["estimate"].get<double>() - 0.25), 4 * j["stderr"].get<double>());
   EXPECT_EQ(j["samples"], 100000);
@@ -54,13 +70,15 @@ TEST_F(Cli, RunWritesAResult) {
 
 TEST_F(Cli, SeedAndSamplesOverrides) {
   auto cfg = write("a.toml", kSmall);
-  ASSERT_EQ(run_strata("run " + cfg.string() + " --quiet --seed 7 --samples 2e5 --out " + out.string()).status, 0);
+  ASSERT_EQ(
+      run_strata("run " + cfg.string() + " --quiet --seed 7 --samples 2e5 --out " + out.string())
+          .status,
+      0);
   std::ifstream in(out / "small.json");
   auto j = nlohmann::json::parse(in);
   EXPECT_EQ(j["seed"], 7);
   EXPECT_EQ(j["samples"], 200000);
 }
-
 
 // A second process compiles nothing, and the bits do not depend on the
 // work-group size or on whether the kernel came from the compiler or the cache.
@@ -72,8 +90,8 @@ TEST_F(Cli, SecondRunHitsTheCacheWithTheSameBits) {
   const std::string env = "STRATA_CACHE_DIR=" + (dir / "cache").string() + " ";
   const std::string bin = std::string(STRATA_BINARY);
   auto run = [&](const std::string& args, const fs::path& o) {
-    const std::string cmd = env + bin + " run " + cfg.string() + " --quiet --out " + o.string() +
-                            " " + args;
+    const std::string cmd =
+        env + bin + " run " + cfg.string() + " --quiet --out " + o.string() + " " + args;
     return std::system(cmd.c_str());
   };
   ASSERT_EQ(run("", dir / "r1"), 0);
@@ -93,9 +111,10 @@ TEST_F(Cli, SecondRunHitsTheCacheWithTheSameBits) {
 }
 
 TEST_F(Cli, NonFiniteSamplesAreReported) {
-  auto cfg = write("a.toml", "[[job]]\nname = \"holes\"\ndims = 1\nintegrand = \"1 / (x[0] - x[0])\"\n"
-                             "samples = 1000\nsampler = \"plain\"\n\n[[job]]\nname = \"fine\"\n"
-                             "dims = 1\nintegrand = \"x[0]\"\nsamples = 1000\n");
+  auto cfg = write("a.toml",
+                   "[[job]]\nname = \"holes\"\ndims = 1\nintegrand = \"1 / (x[0] - x[0])\"\n"
+                   "samples = 1000\nsampler = \"plain\"\n\n[[job]]\nname = \"fine\"\n"
+                   "dims = 1\nintegrand = \"x[0]\"\nsamples = 1000\n");
   Proc r = run_strata("run " + cfg.string() + " --out " + out.string());
   // Every sample of "holes" is NaN: that job fails, "fine" still runs.
   EXPECT_EQ(r.status, 1);
@@ -119,7 +138,8 @@ TEST_F(Cli, DirectoriesAndDeviceSpecs) {
   write("b.toml", "[[job]]\nname = \"other\"\ndims = 1\nintegrand = \"x[0]\"\nsamples = 1000\n");
   for (const char* spec : {"0:0", "cpu", "pthread"}) {
     fs::remove_all(out);
-    Proc r = run_strata("run " + dir.string() + " --quiet --device " + spec + " --out " + out.string());
+    Proc r =
+        run_strata("run " + dir.string() + " --quiet --device " + spec + " --out " + out.string());
     ASSERT_EQ(r.status, 0) << spec << ": " << r.err;
     EXPECT_TRUE(fs::exists(out / "small.json"));
     EXPECT_TRUE(fs::exists(out / "other.json"));
@@ -164,15 +184,18 @@ INSTANTIATE_TEST_SUITE_P(
             "job[0].dims: must be an integer"},
         Bad{"dims_small", kHead + "dims = 0\nintegrand = \"1\"\nsamples = 10\n", "job[0].dims"},
         Bad{"dims_large", kHead + "dims = 5000\nintegrand = \"1\"\nsamples = 10\n", "job[0].dims"},
-        Bad{"lower_upper", kHead + "dims = 1\nlower = 2\nupper = 1\nintegrand = \"1\"\nsamples = 10\n",
+        Bad{"lower_upper",
+            kHead + "dims = 1\nlower = 2\nupper = 1\nintegrand = \"1\"\nsamples = 10\n",
             "job[0].upper"},
         Bad{"samples", kHead + "dims = 1\nintegrand = \"1\"\nsamples = 0\n", "job[0].samples"},
-        Bad{"batch", kHead + "dims = 1\nintegrand = \"1\"\nsamples = 10\nbatch = 0\n", "job[0].batch"},
+        Bad{"batch", kHead + "dims = 1\nintegrand = \"1\"\nsamples = 10\nbatch = 0\n",
+            "job[0].batch"},
         Bad{"sampler", kHead + "dims = 1\nintegrand = \"1\"\nsamples = 10\nsampler = \"sobolx\"\n",
             "job[0].sampler"},
-        Bad{"name_escape",
-            "[[job]]\nname = \"../x\"\ndims = 1\nintegrand = \"1\"\nsamples = 10\n", "job[0].name"},
-        Bad{"no_compile", kHead + "dims = 1\nintegrand = \"\"\"\n  return x[0] +* 2;\n\"\"\"\nsamples = 100\n",
+        Bad{"name_escape", "[[job]]\nname = \"../x\"\ndims = 1\nintegrand = \"1\"\nsamples = 10\n",
+            "job[0].name"},
+        Bad{"no_compile",
+            kHead + "dims = 1\nintegrand = \"\"\"\n  return x[0] +* 2;\n\"\"\"\nsamples = 100\n",
             "bad.toml:5:"}),
     [](const auto& info) { return std::string(info.param.what); });
 

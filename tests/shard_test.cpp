@@ -1,10 +1,11 @@
 // Shards: a fixed, contiguous split of a job's batches; partial results that
 // `strata merge` joins into exactly the result of an unsharded run, and
 // refuses to join when shards are missing, repeated or of another config.
+#include "strata/shard.hpp"
+
 #include <gtest/gtest.h>
 
 #include "cli_support.hpp"
-#include "strata/shard.hpp"
 
 namespace {
 
@@ -66,7 +67,7 @@ class Shards : public Cli {
   fs::path shard(int i, int n, const std::string& extra = "") {
     const fs::path d = dir / ("part" + std::to_string(i) + "of" + std::to_string(n) + extra);
     Proc r = run_strata("run " + cfg.string() + " -q --shard " + std::to_string(i) + "/" +
-                    std::to_string(n) + extra + " --out " + d.string());
+                        std::to_string(n) + extra + " --out " + d.string());
     EXPECT_EQ(r.status, 0) << r.err;
     return d;
   }
@@ -109,9 +110,10 @@ TEST_F(Shards, MergeRefusesMissingRepeatedAndForeignShards) {
 
   // Shard 1 again, from a second run into another directory.
   const fs::path again = dir / "again";
-  ASSERT_EQ(run_strata("run " + cfg.string() + " -q --shard 1/3 --out " + again.string()).status, 0);
+  ASSERT_EQ(run_strata("run " + cfg.string() + " -q --shard 1/3 --out " + again.string()).status,
+            0);
   Proc twice = run_strata("merge " + a.string() + " " + b.string() + " " + again.string() + " " +
-                      c.string() + " --out " + merged.string());
+                          c.string() + " --out " + merged.string());
   EXPECT_EQ(twice.status, 2);
   EXPECT_NE(twice.err.find("more than once"), std::string::npos) << twice.err;
 
@@ -120,13 +122,13 @@ TEST_F(Shards, MergeRefusesMissingRepeatedAndForeignShards) {
                 .status,
             0);
   Proc foreign = run_strata("merge " + a.string() + " " + seeded.string() + " " + c.string() +
-                        " --out " + merged.string());
+                            " --out " + merged.string());
   EXPECT_EQ(foreign.status, 2);
   EXPECT_NE(foreign.err.find("different configs"), std::string::npos) << foreign.err;
   EXPECT_FALSE(fs::exists(merged / "strat.json")) << "a refused merge wrote a result";
 
-  Proc mixed = run_strata("merge " + a.string() + " " + shard(1, 2).string() + " --out " +
-                      merged.string());
+  Proc mixed =
+      run_strata("merge " + a.string() + " " + shard(1, 2).string() + " --out " + merged.string());
   EXPECT_EQ(mixed.status, 2);
   EXPECT_NE(mixed.err.find("shards but"), std::string::npos) << mixed.err;
 }
@@ -141,7 +143,7 @@ TEST_F(Shards, AShardWillNotReplaceAnotherShardsPartial) {
 
 TEST_F(Shards, MergeRefusesAnOrdinaryResult) {
   Proc r = run_strata("merge " + (dir / "whole" / "strat.json").string() + " --out " +
-                  (dir / "m").string());
+                      (dir / "m").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("not a partial result"), std::string::npos) << r.err;
 }

@@ -1,6 +1,8 @@
 // Sweeps over sample counts: the lists users write, the files a sweep
 // leaves, its fitted slopes, that each point is the run it stands for, and
 // that a sharded sweep merges into the unsharded one.
+#include "strata/sweep.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,7 +10,6 @@
 
 #include "cli_support.hpp"
 #include "strata/counts.hpp"
-#include "strata/sweep.hpp"
 
 namespace {
 
@@ -74,8 +75,9 @@ std::vector<std::vector<std::string>> csv_rows(const fs::path& p) {
 
 TEST_F(Cli, SweepWritesCsvJsonAndSvgWithHonestSlopes) {
   auto cfg = write("smooth.toml", kSmooth);
-  Proc r = run_strata("sweep " + cfg.string() + " --samples 1e3:1e7:x10 --sampler plain,stratified " +
-                  "--seed 3 --out " + out.string());
+  Proc r =
+      run_strata("sweep " + cfg.string() + " --samples 1e3:1e7:x10 --sampler plain,stratified " +
+                 "--seed 3 --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.err;
   const auto rows = csv_rows(out / "smooth.sweep.csv");
   ASSERT_EQ(rows.size(), 11u);
@@ -86,7 +88,8 @@ TEST_F(Cli, SweepWritesCsvJsonAndSvgWithHonestSlopes) {
   EXPECT_EQ(rows[10][0], "stratified");
   EXPECT_EQ(rows[10][1], "10000000");
   for (std::size_t i = 1; i < rows.size(); ++i) {
-    const double est = std::stod(rows[i][4]), se = std::stod(rows[i][5]), err = std::stod(rows[i][6]);
+    const double est = std::stod(rows[i][4]), se = std::stod(rows[i][5]),
+                 err = std::stod(rows[i][6]);
     EXPECT_DOUBLE_EQ(err, est - 1.718281828459045);
     EXPECT_LT(std::abs(err), 5 * se) << "row " << i;
   }
@@ -104,10 +107,12 @@ TEST_F(Cli, SweepWritesCsvJsonAndSvgWithHonestSlopes) {
   const fs::path svg = out / "smooth.sweep.svg";
   const std::string check =
       "python3 -c \"import sys,xml.etree.ElementTree as E; r=E.parse(sys.argv[1]).getroot(); "
-      "sys.exit(0 if r.tag.endswith('svg') else 1)\" " + svg.string();
+      "sys.exit(0 if r.tag.endswith('svg') else 1)\" " +
+      svg.string();
   EXPECT_EQ(std::system(check.c_str()), 0) << "not a valid SVG: " << svg;
   const std::string text = read_text(svg);
-  for (const char* label : {"plain: stderr", "stratified: |error|", "N^-1/2 reference", "samples N"})
+  for (const char* label :
+       {"plain: stderr", "stratified: |error|", "N^-1/2 reference", "samples N"})
     EXPECT_NE(text.find(label), std::string::npos) << label;
 }
 
@@ -119,7 +124,7 @@ TEST_F(Cli, EachSweepPointIsTheRunItStandsFor) {
     fs::remove_all(out);
     auto cfg = write("smooth.toml", std::string(kSmooth) + extra);
     Proc r = run_strata("sweep " + cfg.string() + " --samples 2e4,55555,3e5 --sampler " +
-                    "stratified,plain -q --out " + out.string());
+                        "stratified,plain -q --out " + out.string());
     ASSERT_EQ(r.status, 0) << r.err;
     const auto j = read_json(out / "smooth.sweep.json");
     for (const auto& p : j["points"]) {
@@ -129,8 +134,8 @@ TEST_F(Cli, EachSweepPointIsTheRunItStandsFor) {
                                        std::to_string(p["batch"].get<std::uint64_t>()) +
                                        "\nsampler = \"" + sampler + "\"\n");
       const fs::path o = dir / ("one-" + sampler + std::to_string(n));
-      Proc run = run_strata("run " + one.string() + " -q --samples " + std::to_string(n) + " --out " +
-                        o.string());
+      Proc run = run_strata("run " + one.string() + " -q --samples " + std::to_string(n) +
+                            " --out " + o.string());
       ASSERT_EQ(run.status, 0) << run.err;
       const auto res = read_json(o / "smooth.json");
       EXPECT_EQ(p["estimate"], res["estimate"]) << sampler << " N=" << n << " " << extra;
@@ -153,7 +158,8 @@ TEST_F(Cli, SweepTableInTheConfig) {
   ASSERT_EQ(run.status, 0) << run.err;
   EXPECT_EQ(read_json(out / "smooth.json")["samples"], 100000);
 
-  auto bad = write("bad.toml", std::string(kSmooth) + "sweep = { samples = \"1e5:1e3:x10\", samplerz = 1 }\n");
+  auto bad = write("bad.toml",
+                   std::string(kSmooth) + "sweep = { samples = \"1e5:1e3:x10\", samplerz = 1 }\n");
   Proc b = run_strata("sweep " + bad.string() + " --out " + out.string());
   EXPECT_EQ(b.status, 2);
   EXPECT_NE(b.err.find("job[0].sweep.samples"), std::string::npos) << b.err;
@@ -171,8 +177,8 @@ TEST_F(Cli, SweepRefusesWhatItCannotRun) {
   EXPECT_EQ(sampler.status, 2);
   EXPECT_NE(sampler.err.find("unknown sampler 'sobolx'"), std::string::npos) << sampler.err;
   auto fixed = write("f.toml", std::string(kSmooth) + "batch = 800\n");
-  Proc few = run_strata("sweep " + fixed.string() + " --samples 800,1e4 --sampler stratified --out " +
-                    out.string());
+  Proc few = run_strata("sweep " + fixed.string() +
+                        " --samples 800,1e4 --sampler stratified --out " + out.string());
   EXPECT_EQ(few.status, 2);
   EXPECT_NE(few.err.find("fewer than 2 batches"), std::string::npos) << few.err;
   EXPECT_EQ(files_in_out(), 0u);
@@ -180,8 +186,8 @@ TEST_F(Cli, SweepRefusesWhatItCannotRun) {
 
 TEST_F(Cli, ShardedSweepMergesIntoTheUnshardedOne) {
   auto cfg = write("smooth.toml", kSmooth);
-  const std::string args = "sweep " + cfg.string() +
-                           " --samples 1e3,3e4,1e5,333333 --sampler plain,stratified -q";
+  const std::string args =
+      "sweep " + cfg.string() + " --samples 1e3,3e4,1e5,333333 --sampler plain,stratified -q";
   ASSERT_EQ(run_strata(args + " --out " + (dir / "whole").string()).status, 0);
   std::string parts;
   for (int i = 0; i < 3; ++i) {
@@ -203,7 +209,8 @@ TEST_F(Cli, ShardedSweepMergesIntoTheUnshardedOne) {
   EXPECT_TRUE(fs::exists(dir / "merged" / "smooth.sweep.svg"));
   EXPECT_TRUE(fs::exists(dir / "merged" / "smooth.sweep.csv"));
 
-  Proc missing = run_strata("merge " + (dir / "part0").string() + " --out " + (dir / "m2").string());
+  Proc missing =
+      run_strata("merge " + (dir / "part0").string() + " --out " + (dir / "m2").string());
   EXPECT_EQ(missing.status, 2);
   EXPECT_NE(missing.err.find("missing shard"), std::string::npos) << missing.err;
 }

@@ -2,10 +2,9 @@
 // The OpenCL device layer: listing platforms and devices, choosing one from a
 // spec, and owning its context and queue. One Device serves every job of a
 // run, so they share the context and the program cache.
+#include <CL/opencl.hpp>
 #include <string>
 #include <vector>
-
-#include <CL/opencl.hpp>
 
 namespace strata {
 

@@ -3,10 +3,9 @@
 // Doubles go out as the 16 hex digits of their IEEE-754 pattern: a resumed or
 // merged run must continue from exactly the numbers it stopped at, and a
 // decimal round trip is one more thing to trust.
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "strata/integrator.hpp"
 #include "strata/reducer.hpp"

@@ -61,7 +61,7 @@ struct RunOptions {
 
 struct IntegrateOutcome {
   Estimate estimate;
-  Reducer reducer;              // the merged state, to resume from
+  Reducer reducer;               // the merged state, to resume from
   std::uint64_t next_batch = 0;  // the first batch not merged
   bool complete = false;         // reached end_batch
   double seconds = 0;            // wall time of sampling and reduction

@@ -3,12 +3,11 @@
 // every default filled in. Everything downstream (kernel source, plan, result)
 // is a function of a Job, and its hash names it in results and caches.
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace strata {
 

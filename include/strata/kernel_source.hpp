@@ -7,8 +7,8 @@
 // such jobs compiles once.
 #include <cstdint>
 #include <string>
-#include <vector>
 #include <string_view>
+#include <vector>
 
 #include "strata/job.hpp"
 

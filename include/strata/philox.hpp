@@ -40,8 +40,7 @@ inline float u01_open_float(std::uint32_t w) {
 // 52 random bits (26 from each word) to a double in the open interval (0, 1),
 // the midpoints (k + 1/2) 2^-52, for the same reason.
 inline double u01_open_double(std::uint32_t a, std::uint32_t b) {
-  return static_cast<double>(a >> 6) * 0x1p-26 + static_cast<double>(b >> 6) * 0x1p-52 +
-         0x1p-53;
+  return static_cast<double>(a >> 6) * 0x1p-26 + static_cast<double>(b >> 6) * 0x1p-52 + 0x1p-53;
 }
 
 }  // namespace strata

@@ -2,9 +2,8 @@
 // The result file of a job: <out>/<name>.json, written atomically.
 #include <cstdint>
 #include <filesystem>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "strata/device.hpp"
 #include "strata/integrator.hpp"
