@@ -3,12 +3,18 @@
 // nonfinite). The host merges chunks and then batches in index order, so the
 // result depends on the chunk size (fixed) and never on the work-group size.
 //
-// Defined by the host before lanes.cl: DIMS, STRATA_CHUNK, STRATA_STRATIFIED,
-// STRATA_UNIT_BOX, and strata_integrand(), the user's code. The job's values
+// Defined by the host before lanes.cl: DIMS, STRATA_CHUNK, STRATA_SAMPLER (one
+// of the STRATA_SAMPLER_* below), STRATA_UNIT_BOX, and strata_integrand(), the
+// user's code. The job's values
 // come as arguments: the RNG key and stream, and `reals` (lower bounds and
 // widths per axis, then the real parameters) and `ints` (integer parameters).
 
 #define STRATA_ITERS (STRATA_CHUNK / STRATA_WIDTH)
+
+#define STRATA_SAMPLER_PLAIN 0
+#define STRATA_SAMPLER_STRATIFIED 1
+#define STRATA_SAMPLER_LATIN 2
+#define STRATA_SAMPLER_SOBOL 3
 
 // Random words to uniforms in the open interval (0, 1), as the midpoints
 // (k + 1/2) 2^-b: b = 23 bits of one word in single precision, b = 52 bits
@@ -55,23 +61,109 @@ STRATA_INLINE void strata_uniforms(real* x, STRATA_WLANE index, uint k0, uint k1
   }
 }
 
-// The integrand at the STRATA_WIDTH samples jb .. jb+W-1 of a batch whose
-// sample 0 has global index g - jb. *s_base is jb's stratum (j mod S),
-// advanced here for the next step.
 typedef struct {
   uint key0, key1, stream;
   __constant strata_scalar* reals;
   __constant long* ints;
   __constant uint* layout;
   __constant double* inv;
+  __global const uint* sobol;  // per batch of the launch, per axis: bits words + shift
+  uint sobol_bits;
 } strata_job;
 
-STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, uint* s_base) {
+// The batch a chunk belongs to.
+typedef struct {
+  uint size;   // its samples
+  uint in_launch;  // its position among the launch's batches
+  uint key;    // latin: the key of its permutations
+} strata_batch;
+
+// A cheap 32-bit mixer (the finalizer of MurmurHash3, constants from its
+// public description) for permutation keys.
+STRATA_INLINE uint strata_mix(uint h) {
+  h ^= h >> 16;
+  h *= 0x85ebca6bu;
+  h ^= h >> 13;
+  h *= 0xc2b2ae35u;
+  h ^= h >> 16;
+  return h;
+}
+
+#if STRATA_SAMPLER == STRATA_SAMPLER_LATIN
+// One step of a keyed bijection of [0, mask]: each operation (xor with a
+// constant, multiplication by an odd number, xor with a right shift, adding a
+// constant, all mod mask + 1) is invertible on it.
+STRATA_INLINE STRATA_ULANE strata_permute_step(STRATA_ULANE i, uint mask, uint key) {
+  i = (i ^ (key & mask)) * 0x9e3779b1u & mask;
+  i ^= i >> 3;
+  i = (i * 0x2c1b3c6du + (key >> 8)) & mask;
+  i ^= i >> 7;
+  i = (i * 0x297a2d39u) & mask;
+  i ^= i >> 11;
+  return i;
+}
+
+// A pseudo-random permutation of [0, n) by cycle walking: apply the bijection
+// of the enclosing power of two until the value lands below n (at most a
+// couple of steps on average, since n > (mask + 1) / 2). A start below n
+// always ends: its own cycle returns to it.
+STRATA_INLINE STRATA_ULANE strata_permute(STRATA_ULANE i, uint n, uint key) {
+  // Lanes past the end of a batch (the last step of a short one) start at 0:
+  // a cycle of the bijection may lie wholly at or above n, and a walk that
+  // starts there would never end.
+  i = select(i, (STRATA_ULANE)0, i >= n);
+  uint mask = n - 1;
+  mask |= mask >> 1;
+  mask |= mask >> 2;
+  mask |= mask >> 4;
+  mask |= mask >> 8;
+  mask |= mask >> 16;
+  STRATA_ULANE p = strata_permute_step(i, mask, key);
+  while (STRATA_ANY(p >= n)) p = select(p, strata_permute_step(p, mask, key), p >= n);
+  return p;
+}
+#endif
+
+// The integrand at the STRATA_WIDTH samples jb .. jb+W-1 of a batch whose
+// sample 0 has global index g - jb. *s_base is jb's stratum (j mod S),
+// advanced here for the next step.
+STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, const strata_batch* bt,
+                               uint* s_base) {
   const STRATA_ULANE iota = STRATA_IOTA;
   real x[DIMS];
+#if STRATA_SAMPLER == STRATA_SAMPLER_SOBOL
+  // Point j of the batch's scrambled Sobol' net: the xor of the scrambled
+  // direction numbers of j's set bits, then the digital shift.
+  const STRATA_ULANE j = jb + iota;
+  __global const uint* w = job->sobol + (ulong)bt->in_launch * DIMS * (job->sobol_bits + 1);
+  for (int d = 0; d < DIMS; ++d, w += job->sobol_bits + 1) {
+    STRATA_ULANE v = (STRATA_ULANE)(w[job->sobol_bits]);
+    for (uint k = 0; k < job->sobol_bits; ++k)
+      v ^= select((STRATA_ULANE)0, (STRATA_ULANE)(w[k]), ((j >> k) & 1u) != 0);
+#if STRATA_DOUBLE
+    x[d] = (STRATA_CONVERT(double, v) + 0.5) * 0x1p-32;
+#else
+    x[d] = (STRATA_CONVERT(float, v >> 8) + 0.5f) * 0x1p-24f;
+#endif
+  }
+#else
   strata_uniforms(x, g + STRATA_CONVERT(ulong, iota), job->key0, job->key1, job->stream);
+#endif
 
-#if STRATA_STRATIFIED
+#if STRATA_SAMPLER == STRATA_SAMPLER_LATIN
+  // Latin hypercube: on every axis, sample j sits in its own slice
+  // perm_d(j) of the batch's n slices, jittered inside it.
+  {
+    const STRATA_ULANE j = jb + iota;
+    const strata_scalar inv_n = (strata_scalar)1 / (strata_scalar)bt->size;
+    for (int d = 0; d < DIMS; ++d) {
+      const STRATA_ULANE p = strata_permute(j, bt->size, strata_mix(bt->key ^ (uint)d * 0x9e3779b9u));
+      x[d] = fmin((STRATA_CONVERT(STRATA_REAL_T, p) + x[d]) * inv_n, (real)STRATA_ONE_BELOW);
+    }
+  }
+#endif
+
+#if STRATA_SAMPLER == STRATA_SAMPLER_STRATIFIED
   __constant uint* strata_layout = job->layout;
   __constant double* strata_inv = job->inv;
   const uint axes = strata_layout[0];
@@ -137,8 +229,8 @@ STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, uint* s_
 #define STRATA_TWO_STEPS(it)                                                                \
   const uint ja = j0 + (it)*STRATA_WIDTH, jb = ja + STRATA_WIDTH;                           \
   const ulong ga = g0 + (it)*STRATA_WIDTH;                                                  \
-  const real va = strata_eval(ja, ga, job, &s_base);                                        \
-  const real vb = strata_eval(jb, ga + STRATA_WIDTH, job, &s_base)
+  const real va = strata_eval(ja, ga, job, &bt, &s_base);                                   \
+  const real vb = strata_eval(jb, ga + STRATA_WIDTH, job, &bt, &s_base)
 
 // strata_layout: [0] stratified axes k, [1] strata S = prod radix, [2] samples
 // that fall in a stratum (n*S; the rest of the batch is drawn uniformly),
@@ -150,8 +242,15 @@ STRATA_INLINE void strata_chunk(uint gid, ulong first_sample, uint batch_size,
   const uint j0 = (gid - batch * chunks_per_batch) * STRATA_CHUNK;
   const ulong g0 = first_sample + (ulong)batch * batch_size + j0;
   const STRATA_ULANE iota = STRATA_IOTA;
+  // The batch's key: from the seed, the stream and the global index of its
+  // first sample, which no other batch of the job shares.
+  const ulong start = g0 - j0;
+  const strata_batch bt = {
+      batch_size, batch,
+      strata_mix(job->key0 ^ strata_mix(job->key1 ^ strata_mix(job->stream ^ strata_mix(
+                     (uint)start ^ strata_mix((uint)(start >> 32))))))};
   uint s_base = 0;
-#if STRATA_STRATIFIED
+#if STRATA_SAMPLER == STRATA_SAMPLER_STRATIFIED
   if (job->layout[0] > 0) s_base = j0 % job->layout[1];
 #endif
 
@@ -236,8 +335,10 @@ __kernel void strata_integrate(ulong first_sample, uint batch_size, uint chunks_
                                uint chunks, uint per_item, uint key0, uint key1, uint stream,
                                __constant uint* strata_layout, __constant double* strata_inv,
                                __constant strata_scalar* reals, __constant long* ints,
+                               __global const uint* sobol, uint sobol_bits,
                                __global double* out_moments, __global uint* out_counts) {
-  const strata_job job = {key0, key1, stream, reals, ints, strata_layout, strata_inv};
+  const strata_job job = {key0,       key1, stream, reals, ints, strata_layout, strata_inv,
+                          sobol, sobol_bits};
   const uint first = get_global_id(0) * per_item;
   for (uint c = first; c < min(first + per_item, chunks); ++c)
     strata_chunk(c, first_sample, batch_size, chunks_per_batch, &job, out_moments, out_counts);

@@ -381,7 +381,7 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
       }
     }
   } else if (job.samples > 0) {
-    job.batch = default_batch(job.samples);
+    job.batch = 0;  // set below, once the sampler is known
   }
 
   // sampler
@@ -425,10 +425,14 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
       c.error(line_of(*n), key("exact"), "must be a finite number, got " + type_name(*n));
   }
 
-  if (c.ok && job.sampler == Sampler::Stratified && job.batches() < 2) {
+  if (!job.batch_given && job.samples > 0) job.batch = default_batch(job.samples, job.sampler);
+  job.round_to_batches();
+
+  if (c.ok && is_replicated(job.sampler) && job.batches() < 2) {
     const toml::node* n = t.get("batch");
     c.error(n ? line_of(*n) : job.line, key("batch"),
-            "a stratified job needs at least 2 batches to estimate its error from their spread "
+            std::string("a ") + to_string(job.sampler) +
+                " job needs at least 2 batches to estimate its error from their spread "
             "(samples = " +
                 std::to_string(job.samples) + ", batch = " + std::to_string(job.batch) +
                 "); lower batch or raise samples");

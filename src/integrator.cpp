@@ -5,6 +5,7 @@
 
 #include "strata/error.hpp"
 #include "strata/kernel_source.hpp"
+#include "strata/sobol.hpp"
 #include "strata/stratify.hpp"
 
 namespace strata {
@@ -85,6 +86,8 @@ struct KernelArgs {
   const cl::Buffer* inv = nullptr;
   const cl::Buffer* reals = nullptr;
   const cl::Buffer* ints = nullptr;
+  const cl::Buffer* sobol = nullptr;
+  cl_uint sobol_bits = 0;
   const cl::Buffer* moments = nullptr;
   const cl::Buffer* counts = nullptr;
 };
@@ -104,8 +107,10 @@ void enqueue_integrate(cl::CommandQueue& q, cl::Kernel& k, const KernelArgs& a, 
   k.setArg(9, *a.inv);
   k.setArg(10, *a.reals);
   k.setArg(11, *a.ints);
-  k.setArg(12, *a.moments);
-  k.setArg(13, *a.counts);
+  k.setArg(12, *a.sobol);
+  k.setArg(13, a.sobol_bits);
+  k.setArg(14, *a.moments);
+  k.setArg(15, *a.counts);
   const std::uint64_t items = std::max<std::uint64_t>((a.chunks + a.per_item - 1) / a.per_item, 1);
   if (wg > 0)
     q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange((items + wg - 1) / wg * wg),
@@ -179,7 +184,7 @@ void warm_up(Device& device, PreparedJob& p, std::size_t requested_wg) {
     cl::Kernel kernel(p.program, "strata_integrate");
     cl::Buffer dummy(device.context(), CL_MEM_READ_WRITE, 64);
     KernelArgs a;  // no chunks: every work-item returns at once
-    a.layout = a.inv = a.reals = a.ints = a.moments = a.counts = &dummy;
+    a.layout = a.inv = a.reals = a.ints = a.sobol = a.moments = a.counts = &dummy;
     enqueue_integrate(device.queue(), kernel, a, work_group_size(device, requested_wg));
     device.queue().finish();
   } catch (const cl::Error& e) {
@@ -198,8 +203,16 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
     const std::uint64_t tail = job.samples % job.batch;
     const std::uint64_t end = std::min(opts.end_batch, job.batches());
     const std::uint64_t begin = std::min(opts.first_batch, end);
-    const std::uint64_t per_launch =
+    const bool sobol = job.sampler == Sampler::Sobol;
+    // Words of Sobol' scrambling a batch of n samples needs.
+    auto sobol_words = [&](std::uint64_t n) {
+      return static_cast<std::uint64_t>(job.dims) * (sobol_index_bits(n) + 1);
+    };
+    std::uint64_t per_launch =
         std::max<std::uint64_t>(1, std::min<std::uint64_t>(kLaunchSamples / job.batch, 1u << 16));
+    if (sobol)  // keep a launch's scrambling tables under 16 MiB
+      per_launch = std::max<std::uint64_t>(
+          1, std::min(per_launch, (std::uint64_t{1} << 22) / sobol_words(job.batch)));
 
     std::vector<Launch> launches;
     for (std::uint64_t b = begin; b < std::min(end, full); b += per_launch)
@@ -210,7 +223,7 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
         (std::min(end, full) - std::min(begin, full)) * job.batch + (run_tail ? tail : 0);
 
     const DataBuffers data = upload_job_data(device, job);
-    const bool strat = job.sampler == Sampler::Stratified;
+    const bool strat = job.sampler == Sampler::Stratified;  // only it needs a grid
     LayoutBuffers main_layout = upload_layout(device, job.batch, strat ? job.dims : 0);
     LayoutBuffers tail_layout =
         run_tail ? upload_layout(device, tail, strat ? job.dims : 0) : main_layout;
@@ -219,10 +232,14 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
         std::max(per_launch * chunks_of(job.batch), run_tail ? chunks_of(tail) : 0);
     if (max_chunks > 0xffffffffull) throw std::runtime_error("batch too large for one launch");
 
+    const std::uint64_t max_sobol =
+        sobol ? std::max(per_launch * sobol_words(job.batch), run_tail ? sobol_words(tail) : 0)
+              : 1;
     struct Slot {
-      cl::Buffer moments, counts;
+      cl::Buffer moments, counts, sobol;
       std::vector<double> host_moments;
       std::vector<cl_uint> host_counts;
+      std::vector<std::uint32_t> host_sobol;
       cl::Event done;
       const Launch* launch = nullptr;
     };
@@ -233,6 +250,7 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
       s.counts = cl::Buffer(device.context(), CL_MEM_WRITE_ONLY, max_chunks * 2 * sizeof(cl_uint));
       s.host_moments.resize(max_chunks * 2);
       s.host_counts.resize(max_chunks * 2);
+      s.sobol = cl::Buffer(device.context(), CL_MEM_READ_ONLY, max_sobol * sizeof(cl_uint));
     }
 
     IntegrateOutcome out;
@@ -289,6 +307,18 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
       a.inv = &lay.inv;
       a.reals = &data.reals;
       a.ints = &data.ints;
+      a.sobol = &s.sobol;
+      if (sobol) {
+        // This launch's batches get their own scrambles, made here while the
+        // device works on the launch before.
+        a.sobol_bits = static_cast<cl_uint>(sobol_index_bits(l.batch_size));
+        s.host_sobol.clear();
+        for (std::uint64_t b = 0; b < l.batches; ++b)
+          sobol_scramble(job.seed, job.stream(), l.first_batch + b, job.dims,
+                         static_cast<int>(a.sobol_bits), &s.host_sobol);
+        q.enqueueWriteBuffer(s.sobol, CL_FALSE, 0, s.host_sobol.size() * sizeof(cl_uint),
+                             s.host_sobol.data());
+      }
       a.moments = &s.moments;
       a.counts = &s.counts;
       enqueue_integrate(q, kernel, a, wg);

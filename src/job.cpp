@@ -4,19 +4,35 @@
 
 namespace strata {
 
-const char* to_string(Sampler s) { return s == Sampler::Plain ? "plain" : "stratified"; }
+const char* to_string(Sampler s) {
+  switch (s) {
+    case Sampler::Plain: return "plain";
+    case Sampler::Stratified: return "stratified";
+    case Sampler::Latin: return "latin";
+    case Sampler::Sobol: return "sobol";
+  }
+  return "?";
+}
 std::optional<Sampler> sampler_from_string(std::string_view name) {
   if (name == "plain") return Sampler::Plain;
   if (name == "stratified") return Sampler::Stratified;
+  if (name == "latin") return Sampler::Latin;
+  if (name == "sobol") return Sampler::Sobol;
   return std::nullopt;
 }
 
 const std::vector<std::string>& sampler_names() {
-  static const std::vector<std::string> names = {"plain", "stratified"};
+  static const std::vector<std::string> names = {"plain", "stratified", "latin", "sobol"};
   return names;
 }
 
 const char* to_string(Precision p) { return p == Precision::Single ? "single" : "double"; }
+
+void Job::round_to_batches() {
+  if (!is_replicated(sampler) || batch == 0 || samples <= batch || samples % batch == 0) return;
+  if (!requested_samples) requested_samples = samples;
+  samples -= samples % batch;
+}
 
 double Job::volume() const {
   double v = 1;

@@ -51,7 +51,7 @@ std::string integrate_source(const Job& job, int width, bool positions) {
     << "#define STRATA_DOUBLE " << (job.precision == Precision::Double ? 1 : 0) << "\n"
     << "#define DIMS " << job.dims << "\n"
     << "#define STRATA_CHUNK " << kChunk << "\n"
-    << "#define STRATA_STRATIFIED " << (job.sampler == Sampler::Stratified ? 1 : 0) << "\n"
+    << "#define STRATA_SAMPLER " << static_cast<int>(job.sampler) << "\n"
     << "#define STRATA_UNIT_BOX " << (job.unit_box() ? 1 : 0) << "\n";
   s << "#line 1 \"lanes.cl\"\n" << kernel_file("lanes.cl") << "\n";
   s << "#line 1 \"philox.cl\"\n" << kernel_file("philox.cl") << "\n";

@@ -3,12 +3,33 @@
 #include <cmath>
 
 #include "strata/atomic_file.hpp"
+#include "strata/stratify.hpp"
 #include "strata/version.hpp"
 
 namespace strata {
 namespace {
 // JSON has no NaN or Inf: such values become null.
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+// What the sampler made of the job's batches.
+nlohmann::json sampler_params(const Job& job) {
+  switch (job.sampler) {
+    case Sampler::Plain: return nlohmann::json::object();
+    case Sampler::Stratified: {
+      const StrataLayout L = plan_strata(job.batch, job.dims);
+      return {{"cells", L.strata},
+              {"cells_per_axis", L.radix},
+              {"per_cell", L.per_stratum},
+              {"unstratified_per_batch", job.batch - L.stratified}};
+    }
+    case Sampler::Latin: return {{"slices_per_axis", job.batch}};
+    case Sampler::Sobol:
+      return {{"points_per_batch", job.batch},
+              {"direction_numbers", "Joe-Kuo new-joe-kuo-6.21201"},
+              {"scramble", "random linear matrix and digital shift, new per batch"}};
+  }
+  return nlohmann::json::object();
+}
 }  // namespace
 
 RunInfo run_info(const PreparedJob& pj, const DeviceInfo& device) {
@@ -41,6 +62,11 @@ nlohmann::json result_json(const Job& job, const Estimate& e, const RunInfo& inf
       {"samples_per_second", info.seconds > 0
                                  ? num(static_cast<double>(e.used + e.nonfinite) / info.seconds)
                                  : nlohmann::json()},
+      // Comparable across samplers at equal time: 1 / (stderr^2 seconds).
+      {"efficiency",
+       info.seconds > 0 && e.stderr_ > 0 ? num(1 / (e.stderr_ * e.stderr_ * info.seconds))
+                                         : nlohmann::json()},
+      {"sampler_params", sampler_params(job)},
       {"kernel_build_seconds", info.build_seconds},
       {"kernel_lanes", info.lanes},
       {"kernel_cache", info.cache},
@@ -60,6 +86,20 @@ nlohmann::json result_json(const Job& job, const Estimate& e, const RunInfo& inf
     warnings.push_back(std::to_string(e.nonfinite) +
                        " samples were NaN or Inf and were left out of the estimate; if the "
                        "integrand is singular there, the estimate is biased");
+  if (job.requested_samples)
+    warnings.push_back("samples rounded down from " + std::to_string(job.requested_samples) +
+                       " to " + std::to_string(job.samples) + " (" +
+                       std::to_string(job.batches()) + " whole batches of " +
+                       std::to_string(job.batch) + "): a " + to_string(job.sampler) +
+                       " job's error comes from alike batches");
+  // Single precision resolves about 7 digits: below that, rounding in the
+  // integrand biases the estimate by more than its standard error says.
+  if (job.precision == Precision::Single && std::isfinite(e.stderr_) &&
+      e.stderr_ < kSingleResolution * std::abs(e.estimate))
+    warnings.push_back(
+        "the standard error is below single precision's resolution (about 1e-6 of the "
+        "estimate): rounding in the integrand may bias the estimate by more than that; use "
+        "precision = \"double\"");
   r["warnings"] = warnings;
   return r;
 }

@@ -27,10 +27,11 @@ nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlo
 
 // One job's sweep: the counts, the samplers, and how each sampler's points
 // relate. Plain Monte Carlo does not care how samples are grouped, so its
-// points share one batch size and each extends the last. A stratified point
-// is only as good as its strata, which grow with the batch, so each of its
-// points is the run `strata run --samples N` would do (batch N/16, up to
-// 2^20), unless the config fixes the batch, in which case those extend too.
+// points share one batch size and each extends the last. A replicated
+// sampler's point (stratified, latin, sobol) is only as good as its batches,
+// which get finer as they grow, so each of its points is the run
+// `strata run --samples N` would do (batch N/16, up to 2^20), unless the
+// config fixes the batch, in which case those extend too.
 struct Plan {
   Job base;
   std::vector<std::uint64_t> ns;
@@ -39,13 +40,15 @@ struct Plan {
 
   bool extends(Sampler s) const { return s == Sampler::Plain || base.batch_given; }
   std::uint64_t batch_for(Sampler s, std::uint64_t n) const {
-    return extends(s) ? batch : default_batch(n);
+    return extends(s) ? batch : default_batch(n, s);
   }
   Job at(Sampler s, std::uint64_t n) const {
     Job j = base;
     j.sampler = s;
     j.samples = n;
+    j.requested_samples = 0;
     j.batch = batch_for(s, n);
+    j.round_to_batches();
     return j;
   }
   nlohmann::json describe() const {
@@ -63,7 +66,8 @@ struct Plan {
 
 struct Point {
   Sampler sampler;
-  std::uint64_t samples = 0;
+  std::uint64_t samples = 0;  // run: N, or N rounded down to whole batches
+  std::uint64_t batch = 0;
   Estimate e;
   double seconds = NAN;  // sampling time to reach this N; unknown after a merge
 };
@@ -85,10 +89,11 @@ std::optional<Plan> plan_for(const Job& job, const SweepRequest& req, std::strin
   // The smallest N still gets 16 batches to estimate its error from.
   p.batch = job.batch_given ? job.batch : default_batch(p.ns[0]);
   for (auto s : p.samplers)
-    if (s == Sampler::Stratified && p.at(s, p.ns[0]).batches() < 2) {
+    if (is_replicated(s) && p.at(s, p.ns[0]).batches() < 2) {
       *why = "its smallest sweep point, " + std::to_string(p.ns[0]) + " samples, has fewer than " +
              "2 batches of " + std::to_string(p.batch_for(s, p.ns[0])) +
-             ", which a stratified sweep needs to estimate its error; lower batch or raise the "
+             ", which a " + to_string(s) +
+             " sweep needs to estimate its error; lower batch or raise the "
              "smallest count";
       return std::nullopt;
     }
@@ -129,12 +134,11 @@ nlohmann::json write_sweep(const fs::path& out_dir, const Plan& plan, const std:
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& p : pts) {
     const double error = job.exact ? p.e.estimate - *job.exact : NAN;
-    csv << to_string(p.sampler) << "," << p.samples << "," << plan.batch_for(p.sampler, p.samples)
-        << "," << p.e.batches << "," << g17(p.e.estimate) << "," << g17(p.e.stderr_) << ","
+    csv << to_string(p.sampler) << "," << p.samples << "," << p.batch << "," << p.e.batches << "," << g17(p.e.estimate) << "," << g17(p.e.stderr_) << ","
         << g17(error) << "," << g17(p.seconds) << "\n";
     rows.push_back({{"sampler", to_string(p.sampler)},
                     {"samples", p.samples},
-                    {"batch", plan.batch_for(p.sampler, p.samples)},
+                    {"batch", p.batch},
                     {"batches", p.e.batches},
                     {"estimate", num(p.e.estimate)},
                     {"stderr", num(p.e.stderr_)},
@@ -218,7 +222,7 @@ void run_points(Device& device, const PreparedJob& pj, const Plan& plan, Sampler
       ro.progress = [&](std::uint64_t d, std::uint64_t) { bar.update(done + d, total); };
       IntegrateOutcome o = run_integrate(device, at, ro);
       done += n;
-      pts.push_back({s, n, o.estimate, o.seconds});
+      pts.push_back({s, at.job.samples, at.job.batch, o.estimate, o.seconds});
     }
     bar.finish();
     return;
@@ -226,7 +230,8 @@ void run_points(Device& device, const PreparedJob& pj, const Plan& plan, Sampler
   for (const std::uint64_t n : plan.ns) {
     PreparedJob at = pj;
     at.job = plan.at(s, n);
-    const std::uint64_t full = n / plan.batch;
+    const std::uint64_t m = at.job.samples;  // n, or whole batches of it
+    const std::uint64_t full = m / plan.batch;
     RunOptions ro;
     ro.work_group_size = req.work_group_size;
     ro.first_batch = done_full;
@@ -239,8 +244,8 @@ void run_points(Device& device, const PreparedJob& pj, const Plan& plan, Sampler
     reducer = o.reducer;
     done_full = full;
     seconds += o.seconds;
-    Point p{s, n, o.estimate, seconds};
-    if (n % plan.batch) {
+    Point p{s, m, plan.batch, o.estimate, seconds};
+    if (m % plan.batch) {
       RunOptions rt;
       rt.work_group_size = req.work_group_size;
       rt.first_batch = full;
@@ -298,8 +303,8 @@ nlohmann::json run_shard(Device& device, const PreparedJob& pj, const Plan& plan
   for (const std::uint64_t n : plan.ns) {
     const std::uint64_t idx = n / plan.batch;
     const bool mine = (idx >= first && idx < end) || (idx >= full_max && sh.index + 1 == sh.count);
-    if (n % plan.batch == 0 || !mine) continue;
     at.job = plan.at(s, n);
+    if (at.job.samples % plan.batch == 0 || !mine) continue;
     std::vector<BatchRecord> one;
     RunOptions rt;
     rt.work_group_size = req.work_group_size;
@@ -326,11 +331,11 @@ std::vector<Point> replay(const Plan& plan, Sampler s, const std::vector<BatchRe
     for (const std::uint64_t full = n / plan.batch; at < full; ++at)
       reducer.add_batch(records[at].moments, records[at].nonfinite);
     Reducer r = reducer;
-    if (n % plan.batch) {
+    if (job.samples % plan.batch) {
       const BatchRecord& t = tails.at(n);
       r.add_batch(t.moments, t.nonfinite);
     }
-    pts.push_back({s, n, r.finish(s, job.volume()), NAN});
+    pts.push_back({s, job.samples, plan.batch, r.finish(s, job.volume()), NAN});
   }
   return pts;
 }
@@ -548,7 +553,7 @@ int merge_sweeps(const std::vector<std::string>& files, const fs::path& out_dir,
               throw std::runtime_error("the shards cover " + std::to_string(r.state().count) +
                                        " of the " + std::to_string(job.batches()) +
                                        " batches of N = " + std::to_string(plan.ns[k]));
-            pts.push_back({s, plan.ns[k], r.finish(s, job.volume()), NAN});
+            pts.push_back({s, job.samples, job.batch, r.finish(s, job.volume()), NAN});
           }
           continue;
         }
@@ -573,7 +578,7 @@ int merge_sweeps(const std::vector<std::string>& files, const fs::path& out_dir,
           throw std::runtime_error("the shards hold " + std::to_string(records.size()) +
                                    " batches of the " + std::to_string(full_max) + " needed");
         for (auto n : plan.ns)
-          if (n % plan.batch && !tails.count(n))
+          if (plan.at(s, n).samples % plan.batch && !tails.count(n))
             throw std::runtime_error("no shard holds the remainder batch of N = " +
                                      std::to_string(n));
         auto p = replay(plan, s, records, tails);

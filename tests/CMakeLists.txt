@@ -7,6 +7,8 @@ add_executable(strata_tests
   batch_test.cpp
   checkpoint_test.cpp
   shard_test.cpp
+  sobol_test.cpp
+  latin_test.cpp
   sweep_test.cpp
   cli_test.cpp
   config_test.cpp

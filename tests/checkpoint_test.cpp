@@ -44,7 +44,8 @@ TEST_P(Resume, SplitRangesGiveTheBitsOfOneRun) {
   const IntegrateOutcome whole = run_integrate(test::device(), pj, {});
   ASSERT_TRUE(whole.complete);
   Reducer r;
-  for (std::uint64_t cut : {0, 7, 8, 31, 50, 51}) {
+  for (std::uint64_t cut : {std::uint64_t{0}, std::uint64_t{7}, std::uint64_t{8},
+                            std::uint64_t{31}, job.batches() - 1, job.batches()}) {
     RunOptions o;
     o.first_batch = r.state().count;
     o.end_batch = cut;
@@ -55,10 +56,10 @@ TEST_P(Resume, SplitRangesGiveTheBitsOfOneRun) {
 }
 
 // Stopping from after_launch leaves a reducer and a position that resume
-// (115 batches of 2^20, in launches of 32).
+// (152 or 153 batches of 2^20, in launches of 32).
 TEST_P(Resume, StoppingAfterALaunchResumes) {
   Job job = test::job_from_toml(std::string("[[job]]\nname = \"stop\"\ndims = 2\n") +
-                                "integrand = \"x[0] * x[1]\"\nsamples = 1.2e8\n"
+                                "integrand = \"x[0] * x[1]\"\nsamples = 1.6e8\n"
                                 "sampler = \"" +
                                 GetParam() + "\"\n");
   PreparedJob pj = prepare(test::device(), test::cache(), job);
@@ -125,14 +126,15 @@ TEST(CheckpointFile, RoundTripsBitsAndRefusesDamage) {
   EXPECT_THROW(read_checkpoint(path), std::runtime_error);
 }
 
-// About a second of sampling, in launches of 2^25 samples: long enough to be
-// stopped in the middle.
+// About a second of sampling, in 9 launches of 2^25 samples (5 for a shard
+// of two): long enough to be stopped in the middle.
 const char* kLong = R"toml([[job]]
 name = "long"
 dims = 3
 integrand = "x[0] * x[1] + sin(x[2])"
-samples = 1.5e8
+samples = 3e8
 sampler = "stratified"
+precision = "single"
 )toml";
 
 class Interrupt : public Cli {

@@ -114,7 +114,7 @@ TEST_F(Cli, NonFiniteSamplesAreReported) {
   auto cfg = write("a.toml",
                    "[[job]]\nname = \"holes\"\ndims = 1\nintegrand = \"1 / (x[0] - x[0])\"\n"
                    "samples = 1000\nsampler = \"plain\"\n\n[[job]]\nname = \"fine\"\n"
-                   "dims = 1\nintegrand = \"x[0]\"\nsamples = 1000\n");
+                   "dims = 1\nintegrand = \"x[0]\"\nsamples = 1024\n");
   Proc r = run_strata("run " + cfg.string() + " --out " + out.string());
   // Every sample of "holes" is NaN: that job fails, "fine" still runs.
   EXPECT_EQ(r.status, 1);

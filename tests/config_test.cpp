@@ -65,11 +65,11 @@ TEST(Config, OverridesReplaceSeedAndSamples) {
   std::vector<ConfigIssue> issues;
   Overrides o;
   o.seed = 99;
-  o.samples = 5000;
+  o.samples = 6400;
   auto jobs = parse_config(kGood, "good.toml", o, issues);
   ASSERT_EQ(jobs.size(), 1u);
   EXPECT_EQ(jobs[0].seed, 99u);
-  EXPECT_EQ(jobs[0].samples, 5000u);
+  EXPECT_EQ(jobs[0].samples, 6400u);
 }
 
 TEST(Config, HashChangesWithTheNumbersOnly) {

@@ -13,6 +13,7 @@
 #include "strata/moments.hpp"
 #include "strata/philox.hpp"
 #include "strata/reducer.hpp"
+#include "strata/result.hpp"
 #include "test_support.hpp"
 
 namespace strata {
@@ -81,7 +82,11 @@ TEST_P(Analytic, WithinFourSigma) {
   EXPECT_EQ(e.used, job.samples);
   EXPECT_EQ(e.nonfinite, 0u);
   EXPECT_GT(e.stderr_, 0);
-  EXPECT_LT(z_score(e, f.exact), 4.0)
+  // Single precision rounds each sample's value, a bias the sampling error
+  // does not see: below kSingleResolution of the value the result warns of
+  // it, and the test allows it.
+  const double floor = std::string(precision) == "single" ? kSingleResolution * std::abs(f.exact) : 0;
+  EXPECT_LT(std::abs(e.estimate - f.exact), 4 * e.stderr_ + floor)
       << f.name << ": estimate " << e.estimate << " exact " << f.exact << " stderr " << e.stderr_;
   // The interval is the estimate +- t(0.975, dof) stderr, with dof the
   // batches less one when the error comes from their spread.
@@ -92,7 +97,8 @@ TEST_P(Analytic, WithinFourSigma) {
 
 INSTANTIATE_TEST_SUITE_P(Families, Analytic,
                          ::testing::Combine(::testing::Range(0, 5),
-                                            ::testing::Values("plain", "stratified"),
+                                            ::testing::Values("plain", "stratified", "latin",
+                                                              "sobol"),
                                             ::testing::Values("single", "double")),
                          [](const auto& info) {
                            std::string n = std::string(kFamilies[std::get<0>(info.param)].name) +
@@ -131,7 +137,8 @@ TEST_P(HonestSigma, SpreadOverSeedsMatchesReportedError) {
   EXPECT_LT(ratio, 1.3) << "reported sigma too small";
 }
 
-INSTANTIATE_TEST_SUITE_P(Samplers, HonestSigma, ::testing::Values("plain", "stratified"));
+INSTANTIATE_TEST_SUITE_P(Samplers, HonestSigma,
+                         ::testing::Values("plain", "stratified", "latin", "sobol"));
 
 TEST(Reducer, StudentQuantiles) {
   // Reference values of the 97.5% quantile of Student's t (standard tables).
@@ -153,7 +160,7 @@ TEST(Stratified, BeatsPlainOnASmooth2dIntegrand) {
 }
 
 TEST(Determinism, BitIdenticalAcrossWorkGroupSizesAndReruns) {
-  for (const char* sampler : {"plain", "stratified"}) {
+  for (const char* sampler : {"plain", "stratified", "latin", "sobol"}) {
     // A batch that is not a multiple of the chunk and a short last batch.
     Job job = job_from_toml(family_toml(kFamilies[3], sampler, "single", 300007, 20011, 9, "-det"));
     Estimate ref = integrate(job);
@@ -246,10 +253,21 @@ TEST(Determinism, SeedsAndNamesGiveIndependentStreams) {
 
 TEST(Integrate, TailBatchAndTinyBatches) {
   const Family& f = kFamilies[2];
-  Estimate e = integrate(job_from_toml(family_toml(f, "stratified", "double", 100003, 10000, 3, "-tail")));
-  EXPECT_EQ(e.used, 100003u);
-  EXPECT_EQ(e.batches, 11u);
-  EXPECT_LT(z_score(e, f.exact), 4.0);
+  // A plain job keeps its short last batch; a replicated one runs whole
+  // batches only, and says how many samples it dropped.
+  Estimate p = integrate(job_from_toml(family_toml(f, "plain", "double", 100003, 10000, 3, "-tail")));
+  EXPECT_EQ(p.used, 100003u);
+  EXPECT_EQ(p.batches, 11u);
+  EXPECT_LT(z_score(p, f.exact), 4.0);
+  for (const char* sampler : {"stratified", "latin", "sobol"}) {
+    Job j = job_from_toml(family_toml(f, sampler, "double", 100003, 8192, 3, "-tail"));
+    EXPECT_EQ(j.samples, 98304u) << sampler;
+    EXPECT_EQ(j.requested_samples, 100003u);
+    Estimate e = integrate(j);
+    EXPECT_EQ(e.used, 98304u);
+    EXPECT_EQ(e.batches, 12u);
+    EXPECT_LT(z_score(e, f.exact), 4.0);
+  }
   Estimate t = integrate(job_from_toml(family_toml(f, "plain", "double", 1000, 7, 3, "-tiny")));
   EXPECT_EQ(t.used, 1000u);
   EXPECT_LT(z_score(t, f.exact), 4.0);

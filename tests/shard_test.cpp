@@ -39,7 +39,8 @@ TEST(Shard, ParsesIOfN) {
     EXPECT_FALSE(strata::parse_shard(bad, &why)) << bad;
 }
 
-// Two jobs: stratified with a short last batch, and plain.
+// Two jobs: stratified (its 1234567 samples run as 24 whole batches), and
+// plain with a short last batch.
 const char* kJobs = R"([[job]]
 name = "strat"
 dims = 2
@@ -96,7 +97,9 @@ TEST_F(Shards, APartialResultSaysWhatItCovers) {
   EXPECT_EQ(p["partial"], true);
   EXPECT_EQ(p["shard"]["index"], 1);
   EXPECT_EQ(p["shard"]["count"], 3);
-  EXPECT_EQ(p["shard"]["first_batch"], 8);  // 25 batches: [0,8) [8,16) [16,25)
+  // 1234567 samples round down to 24 whole batches: [0,8) [8,16) [16,24).
+  EXPECT_EQ(p["samples"], 1200000);
+  EXPECT_EQ(p["shard"]["first_batch"], 8);
   EXPECT_EQ(p["shard"]["end_batch"], 16);
   EXPECT_EQ(p["records"].size(), 8u);
 }

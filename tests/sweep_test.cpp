@@ -50,7 +50,8 @@ TEST(Fit, RecoversAPowerLaw) {
 }
 
 // A smooth 1-d integrand: stratified sampling with N/16 per batch converges
-// as N^-1.5, plain Monte Carlo as N^-0.5.
+// as N^-1.5, scrambled Sobol' points faster still, plain Monte Carlo as
+// N^-0.5.
 const char* kSmooth = R"toml([[job]]
 name = "smooth"
 dims = 1
@@ -75,23 +76,25 @@ std::vector<std::vector<std::string>> csv_rows(const fs::path& p) {
 
 TEST_F(Cli, SweepWritesCsvJsonAndSvgWithHonestSlopes) {
   auto cfg = write("smooth.toml", kSmooth);
-  Proc r =
-      run_strata("sweep " + cfg.string() + " --samples 1e3:1e7:x10 --sampler plain,stratified " +
-                 "--seed 3 --out " + out.string());
+  Proc r = run_strata("sweep " + cfg.string() +
+                      " --samples 1e3:1e7:x10 --sampler plain,stratified,sobol --seed 3 --out " +
+                      out.string());
   ASSERT_EQ(r.status, 0) << r.err;
   const auto rows = csv_rows(out / "smooth.sweep.csv");
-  ASSERT_EQ(rows.size(), 11u);
+  ASSERT_EQ(rows.size(), 16u);
   EXPECT_EQ(rows[0], (std::vector<std::string>{"sampler", "samples", "batch", "batches", "estimate",
                                                "stderr", "error", "seconds"}));
   EXPECT_EQ(rows[1][0], "plain");
   EXPECT_EQ(rows[1][1], "1000");
   EXPECT_EQ(rows[10][0], "stratified");
   EXPECT_EQ(rows[10][1], "10000000");
+  EXPECT_EQ(rows[15][0], "sobol");
+  EXPECT_EQ(rows[15][1], "9961472") << "sobol runs whole batches of 2^19";
   for (std::size_t i = 1; i < rows.size(); ++i) {
     const double est = std::stod(rows[i][4]), se = std::stod(rows[i][5]),
                  err = std::stod(rows[i][6]);
     EXPECT_DOUBLE_EQ(err, est - 1.718281828459045);
-    EXPECT_LT(std::abs(err), 5 * se) << "row " << i;
+    EXPECT_LT(std::abs(err), 5 * se + 1e-14) << "row " << i;  // + rounding of exact
   }
 
   const auto j = read_json(out / "smooth.sweep.json");
@@ -99,10 +102,11 @@ TEST_F(Cli, SweepWritesCsvJsonAndSvgWithHonestSlopes) {
   const auto& strat = j["fits"]["stratified"];
   EXPECT_NEAR(plain["slope"].get<double>(), -0.5, 0.03) << plain;
   EXPECT_NEAR(strat["slope"].get<double>(), -1.5, 0.15) << strat;
+  EXPECT_LT(j["fits"]["sobol"]["slope"].get<double>(), -1.2) << j["fits"]["sobol"];
   EXPECT_GT(plain["slope_stderr"].get<double>(), 0);
   EXPECT_EQ(plain["points"], 5);
   EXPECT_TRUE(strat.contains("error"));
-  EXPECT_EQ(j["points"].size(), 10u);
+  EXPECT_EQ(j["points"].size(), 15u);
 
   const fs::path svg = out / "smooth.sweep.svg";
   const std::string check =

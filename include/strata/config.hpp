@@ -2,6 +2,7 @@
 // Reads TOML job configs into Jobs. Every problem in every file is collected
 // before anything runs, and each names the file, line and key with the reason.
 #include <algorithm>
+#include <bit>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -25,9 +26,11 @@ constexpr std::uint64_t kMaxBatch = std::uint64_t{1} << 31;
 constexpr std::uint64_t kDefaultBatch = std::uint64_t{1} << 20;
 
 // The batch of a job that sets none: 2^20, or fewer so that there are at
-// least 16 batches to estimate the error from.
-constexpr std::uint64_t default_batch(std::uint64_t samples) {
-  return std::max<std::uint64_t>(1, std::min(kDefaultBatch, samples / 16));
+// least 16 batches to estimate the error from; for sobol, a power of two, so
+// that each batch is a whole (t, m, s)-net.
+constexpr std::uint64_t default_batch(std::uint64_t samples, Sampler s = Sampler::Plain) {
+  const std::uint64_t b = std::max<std::uint64_t>(1, std::min(kDefaultBatch, samples / 16));
+  return s == Sampler::Sobol ? std::bit_floor(b) : b;
 }
 
 // Parses one config's text; appends problems to `issues` and returns the jobs

@@ -11,7 +11,8 @@
 
 namespace strata {
 
-enum class Sampler { Plain, Stratified };
+// The values are kernels/integrate.cl's STRATA_SAMPLER_* numbers.
+enum class Sampler { Plain, Stratified, Latin, Sobol };
 enum class Precision { Single, Double };
 
 const char* to_string(Sampler s);
@@ -19,6 +20,11 @@ const char* to_string(Sampler s);
 std::optional<Sampler> sampler_from_string(std::string_view name);
 // Every sampler's name, for messages.
 const std::vector<std::string>& sampler_names();
+// Plain samples are independent, and their error comes from their spread.
+// Every other sampler makes each batch one randomized replicate whose points
+// depend on one another: its error comes from the spread of batch means, so
+// it needs at least 2 batches.
+inline bool is_replicated(Sampler s) { return s != Sampler::Plain; }
 const char* to_string(Precision p);
 
 // A named constant visible to the integrand.
@@ -44,6 +50,8 @@ struct Job {
   std::string integrand;
   std::vector<Param> params;  // sorted by name
   std::uint64_t samples = 0;
+  // What the config asked for, when round_to_batches() lowered it; else 0.
+  std::uint64_t requested_samples = 0;
   std::uint64_t batch = 0;
   Sampler sampler = Sampler::Stratified;
   std::uint64_t seed = 1;
@@ -58,6 +66,10 @@ struct Job {
   std::vector<Sampler> sweep_samplers;
 
   std::uint64_t batches() const { return (samples + batch - 1) / batch; }
+  // A replicated sampler's batches must be alike for their spread to be its
+  // error (a short last batch of a Sobol' job is no net at all), so its
+  // samples are rounded down to whole batches; plain jobs keep a short one.
+  void round_to_batches();
   double volume() const;
   bool unit_box() const;
   // The RNG stream of this job: a hash of its name, so adding or reordering

@@ -20,6 +20,10 @@ struct RunInfo {
   std::uint64_t resumes = 0;  // times the run went on from a checkpoint
 };
 
+// Relative error below which a single-precision estimate is limited by
+// rounding rather than by sampling (2^-20).
+constexpr double kSingleResolution = 1.0 / (1 << 20);
+
 RunInfo run_info(const PreparedJob& job, const DeviceInfo& device);
 
 nlohmann::json result_json(const Job& job, const Estimate& estimate, const RunInfo& info);
