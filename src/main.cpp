@@ -73,6 +73,7 @@ int main(int argc, char** argv) {
   CLI::App* run = app.add_subcommand("run", "Run the jobs in the configs and write results");
   add_common(run);
   run->add_option("--samples", samples, "Samples for every job, e.g. 1e8 (replaces the configs')");
+  run->add_option("--sampler", samplers, "Sampler for every job (replaces the configs')");
   add_running(run);
   run->add_flag("--keep-going,-k", req.keep_going,
                 "Run the valid jobs when some configs or kernels are bad (exit status 1)");
@@ -122,7 +123,14 @@ int main(int argc, char** argv) {
         req.overrides.samples = count_arg(samples);
       }
     }
-    if (!samplers.empty()) sweep_req.samplers = sampler_list(samplers);
+    if (!samplers.empty()) {
+      sweep_req.samplers = sampler_list(samplers);
+      if (!app.got_subcommand("sweep")) {
+        if (sweep_req.samplers.size() != 1)
+          throw CLI::ValidationError("--sampler", "run takes one sampler");
+        req.overrides.sampler = sweep_req.samplers[0];
+      }
+    }
     if (!shard.empty()) req.shard = shard_arg(shard);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
