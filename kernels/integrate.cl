@@ -3,9 +3,10 @@
 // nonfinite). The host merges chunks and then batches in index order, so the
 // result depends on the chunk size (fixed) and never on the work-group size.
 //
-// Defined by the host before lanes.cl: DIMS, STRATA_CHUNK, STRATA_SAMPLER (one
-// of the STRATA_SAMPLER_* below), STRATA_UNIT_BOX, and strata_integrand(), the
-// user's code. The job's values
+// Defined by the host before lanes.cl: DIMS (of the integrand's x),
+// STRATA_UDIMS (of the point set's u), STRATA_CHUNK, STRATA_SAMPLER,
+// STRATA_DOMAIN and STRATA_IMPORTANCE (the numbers below), STRATA_UNIT_BOX,
+// STRATA_COS_EXPONENT, and strata_integrand(), the user's code. The job's values
 // come as arguments: the RNG key and stream, and `reals` (lower bounds and
 // widths per axis, then the real parameters) and `ints` (integer parameters).
 
@@ -34,13 +35,13 @@ STRATA_INLINE real strata_u01(STRATA_ULANE a) {
 }
 #define STRATA_ONE_BELOW 0x1.fffffep-1f
 #endif
-#define STRATA_BLOCKS ((DIMS + STRATA_DIMS_PER_BLOCK - 1) / STRATA_DIMS_PER_BLOCK)
+#define STRATA_BLOCKS ((STRATA_UDIMS + STRATA_DIMS_PER_BLOCK - 1) / STRATA_DIMS_PER_BLOCK)
 
 // The uniforms of one sample are Philox(counter = (index lo, index hi, block,
 // stream), key = seed): a pure function of the global sample index. The
 // counter words live in 64-bit lanes, as the rounds want them.
 STRATA_INLINE void strata_uniforms(real* x, STRATA_WLANE index, uint k0, uint k1, uint stream) {
-#if DIMS <= 64
+#if STRATA_UDIMS <= 64
 #pragma unroll
 #endif
   for (int b = 0; b < STRATA_BLOCKS; ++b) {
@@ -51,12 +52,12 @@ STRATA_INLINE void strata_uniforms(real* x, STRATA_WLANE index, uint k0, uint k1
     const STRATA_ULANE w2 = STRATA_CONVERT(uint, c2), w3 = STRATA_CONVERT(uint, c3);
 #if STRATA_DOUBLE
     x[2 * b] = strata_u01(w0, w1);
-    if (2 * b + 1 < DIMS) x[2 * b + 1] = strata_u01(w2, w3);
+    if (2 * b + 1 < STRATA_UDIMS) x[2 * b + 1] = strata_u01(w2, w3);
 #else
     x[4 * b] = strata_u01(w0);
-    if (4 * b + 1 < DIMS) x[4 * b + 1] = strata_u01(w1);
-    if (4 * b + 2 < DIMS) x[4 * b + 2] = strata_u01(w2);
-    if (4 * b + 3 < DIMS) x[4 * b + 3] = strata_u01(w3);
+    if (4 * b + 1 < STRATA_UDIMS) x[4 * b + 1] = strata_u01(w1);
+    if (4 * b + 2 < STRATA_UDIMS) x[4 * b + 2] = strata_u01(w2);
+    if (4 * b + 3 < STRATA_UDIMS) x[4 * b + 3] = strata_u01(w3);
 #endif
   }
 }
@@ -124,30 +125,85 @@ STRATA_INLINE STRATA_ULANE strata_permute(STRATA_ULANE i, uint n, uint key) {
 }
 #endif
 
+#define STRATA_DOMAIN_BOX 0
+#define STRATA_DOMAIN_HEMISPHERE 1
+#define STRATA_DOMAIN_SPHERE 2
+#define STRATA_DOMAIN_SIMPLEX 3
+#define STRATA_IMPORTANCE_NONE 0
+#define STRATA_IMPORTANCE_COSINE 1
+
+#if STRATA_DOMAIN == STRATA_DOMAIN_HEMISPHERE || STRATA_DOMAIN == STRATA_DOMAIN_SPHERE
+// A unit direction from two uniforms: z = cos(theta) from u[0], the azimuth
+// from u[1]. Uniform z is uniform solid angle (Archimedes' hat-box theorem),
+// so without importance the weight is 1 and the host multiplies by the
+// domain's 2 pi or 4 pi. The cosine lobe p = (n + 1) / (2 pi) cos^n(theta)
+// has z = u^(1 / (n + 1)) by inverse CDF, and weight 1 / p.
+STRATA_INLINE real strata_warp(const real* u, real* x) {
+#if STRATA_IMPORTANCE == STRATA_IMPORTANCE_COSINE && STRATA_COS_EXPONENT_IS_ONE
+  const real z = sqrt(u[0]);  // the cosine-weighted lobe, without pow
+  const real w = (real)M_PI / z;
+#elif STRATA_IMPORTANCE == STRATA_IMPORTANCE_COSINE
+  // Powers through exp and log, which vectorize (u and z are above 0):
+  // z = u^(1/(n+1)) and z^n = u^(n/(n+1)).
+  const real lu = log(u[0]);
+  const real z = exp(lu * (real)(1.0 / (STRATA_COS_EXPONENT + 1.0)));
+  const real w = (real)(2.0 * M_PI / (STRATA_COS_EXPONENT + 1.0)) *
+                 exp(lu * (real)(-STRATA_COS_EXPONENT / (STRATA_COS_EXPONENT + 1.0)));
+#elif STRATA_DOMAIN == STRATA_DOMAIN_HEMISPHERE
+  const real z = u[0];
+  const real w = 1;
+#else
+  const real z = 1 - 2 * u[0];
+  const real w = 1;
+#endif
+  const real r = sqrt(fmax((real)0, 1 - z * z));
+  const real phi = (real)(2.0 * M_PI) * u[1];
+  x[0] = r * cos(phi);
+  x[1] = r * sin(phi);
+  x[2] = z;
+  return w;
+}
+#elif STRATA_DOMAIN == STRATA_DOMAIN_SIMPLEX
+// A uniform point of the simplex {x >= 0, sum x <= 1} from DIMS + 1 uniforms:
+// normalized exponential spacings E_i = -log(u_i) are uniform on the
+// simplex's DIMS + 1 barycentric coordinates (Devroye, "Non-Uniform Random
+// Variate Generation", 1986, V.2); the first DIMS of them are the point.
+STRATA_INLINE real strata_warp(const real* u, real* x) {
+  real sum = -log(u[DIMS]);
+  for (int i = 0; i < DIMS; ++i) {
+    x[i] = -log(u[i]);
+    sum += x[i];
+  }
+  const real inv = 1 / sum;
+  for (int i = 0; i < DIMS; ++i) x[i] *= inv;
+  return (real)1;
+}
+#endif
+
 // The integrand at the STRATA_WIDTH samples jb .. jb+W-1 of a batch whose
 // sample 0 has global index g - jb. *s_base is jb's stratum (j mod S),
 // advanced here for the next step.
 STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, const strata_batch* bt,
                                uint* s_base) {
   const STRATA_ULANE iota = STRATA_IOTA;
-  real x[DIMS];
+  real u[STRATA_UDIMS];
 #if STRATA_SAMPLER == STRATA_SAMPLER_SOBOL
   // Point j of the batch's scrambled Sobol' net: the xor of the scrambled
   // direction numbers of j's set bits, then the digital shift.
   const STRATA_ULANE j = jb + iota;
-  __global const uint* w = job->sobol + (ulong)bt->in_launch * DIMS * (job->sobol_bits + 1);
-  for (int d = 0; d < DIMS; ++d, w += job->sobol_bits + 1) {
+  __global const uint* w = job->sobol + (ulong)bt->in_launch * STRATA_UDIMS * (job->sobol_bits + 1);
+  for (int d = 0; d < STRATA_UDIMS; ++d, w += job->sobol_bits + 1) {
     STRATA_ULANE v = (STRATA_ULANE)(w[job->sobol_bits]);
     for (uint k = 0; k < job->sobol_bits; ++k)
       v ^= select((STRATA_ULANE)0, (STRATA_ULANE)(w[k]), ((j >> k) & 1u) != 0);
 #if STRATA_DOUBLE
-    x[d] = (STRATA_CONVERT(double, v) + 0.5) * 0x1p-32;
+    u[d] = (STRATA_CONVERT(double, v) + 0.5) * 0x1p-32;
 #else
-    x[d] = (STRATA_CONVERT(float, v >> 8) + 0.5f) * 0x1p-24f;
+    u[d] = (STRATA_CONVERT(float, v >> 8) + 0.5f) * 0x1p-24f;
 #endif
   }
 #else
-  strata_uniforms(x, g + STRATA_CONVERT(ulong, iota), job->key0, job->key1, job->stream);
+  strata_uniforms(u, g + STRATA_CONVERT(ulong, iota), job->key0, job->key1, job->stream);
 #endif
 
 #if STRATA_SAMPLER == STRATA_SAMPLER_LATIN
@@ -156,9 +212,9 @@ STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, const st
   {
     const STRATA_ULANE j = jb + iota;
     const strata_scalar inv_n = (strata_scalar)1 / (strata_scalar)bt->size;
-    for (int d = 0; d < DIMS; ++d) {
+    for (int d = 0; d < STRATA_UDIMS; ++d) {
       const STRATA_ULANE p = strata_permute(j, bt->size, strata_mix(bt->key ^ (uint)d * 0x9e3779b9u));
-      x[d] = fmin((STRATA_CONVERT(STRATA_REAL_T, p) + x[d]) * inv_n, (real)STRATA_ONE_BELOW);
+      u[d] = fmin((STRATA_CONVERT(STRATA_REAL_T, p) + u[d]) * inv_n, (real)STRATA_ONE_BELOW);
     }
   }
 #endif
@@ -172,14 +228,14 @@ STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, const st
     const uint n_stratified = strata_layout[2];
     // Sample j sits in stratum j mod S; its digits in the mixed radix
     // (radix[0], radix[1], ...) are its cell on each stratified axis, and
-    // the uniform already in x[a] is the jitter inside the cell.
+    // the uniform already in u[a] is the jitter inside the cell.
     STRATA_ULANE s = *s_base + iota;
     while (STRATA_ANY(s >= n_strata)) s = select(s, s - n_strata, s >= n_strata);
     const STRATA_ILANE inside = STRATA_MASK(jb + iota < n_stratified);
-#if DIMS <= 64
+#if STRATA_UDIMS <= 64
 #pragma unroll
 #endif
-    for (int a = 0; a < DIMS; ++a) {
+    for (int a = 0; a < STRATA_UDIMS; ++a) {
       if (a < (int)axes) {
         const uint m = strata_layout[3 + a];
         const double inv = strata_inv[a];
@@ -189,9 +245,9 @@ STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, const st
         const STRATA_ILANE r = STRATA_AS(int, s - q * m);
         q = q - STRATA_AS(uint, STRATA_MASK(r >= (int)m)) + STRATA_AS(uint, STRATA_MASK(r < 0));
         const STRATA_ULANE digit = s - q * m;
-        const real cell = fmin((STRATA_CONVERT(STRATA_REAL_T, digit) + x[a]) * (strata_scalar)inv,
+        const real cell = fmin((STRATA_CONVERT(STRATA_REAL_T, digit) + u[a]) * (strata_scalar)inv,
                                (real)STRATA_ONE_BELOW);
-        x[a] = STRATA_RSELECT(x[a], cell, inside);
+        u[a] = STRATA_RSELECT(u[a], cell, inside);
         s = q;
       }
     }
@@ -200,13 +256,19 @@ STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, const st
   }
 #endif
 
+#if STRATA_DOMAIN == STRATA_DOMAIN_BOX
 #if !STRATA_UNIT_BOX
 #if DIMS <= 64
 #pragma unroll
 #endif
-  for (int i = 0; i < DIMS; ++i) x[i] = job->reals[i] + job->reals[DIMS + i] * x[i];
+  for (int i = 0; i < DIMS; ++i) u[i] = job->reals[i] + job->reals[DIMS + i] * u[i];
 #endif
-  return strata_integrand(x, job->reals, job->ints);
+  return strata_integrand(u, job->reals, job->ints);
+#else
+  real x[DIMS];
+  const real weight = strata_warp(u, x);
+  return strata_integrand(x, job->reals, job->ints) * weight;
+#endif
 }
 
 // Lane-wise accumulation of one step. Shifted sums: accumulating v - K with K

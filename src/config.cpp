@@ -20,8 +20,10 @@ namespace fs = std::filesystem;
 
 const std::vector<std::string> kJobKeys = {"name",      "type",   "dims",    "lower", "upper",
                                            "integrand", "params", "samples", "batch", "sampler",
-                                           "precision", "seed",   "exact",   "sweep"};
+                                           "precision", "seed",   "exact",   "sweep",
+                                           "domain",    "importance"};
 const std::vector<std::string> kSweepKeys = {"samples", "samplers"};
+const std::vector<std::string> kImportanceKeys = {"method", "exponent"};
 
 // Names the integrand may not take for a parameter: the ones strata defines
 // itself around the integrand, and C keywords.
@@ -157,6 +159,46 @@ std::vector<double> bounds(Ctx& c, const toml::node* n, const std::string& key, 
   return {};
 }
 
+// importance = { method = "cosine", exponent = 1 }
+void parse_importance(Ctx& c, const toml::node* n, const std::string& key, Job& job) {
+  if (!n) return;
+  const toml::table* t = n->as_table();
+  if (!t) {
+    c.error(line_of(*n), key, "must be a table, e.g. importance = { method = \"cosine\" }");
+    return;
+  }
+  for (auto&& [k, v] : *t)
+    if (std::find(kImportanceKeys.begin(), kImportanceKeys.end(), k.str()) ==
+        kImportanceKeys.end()) {
+      std::string hint = closest_key(k.str(), kImportanceKeys);
+      c.error(static_cast<int>(k.source().begin.line), key + "." + std::string(k.str()),
+              "unknown key" + (hint.empty() ? std::string("") : "; did you mean '" + hint + "'?"));
+    }
+  const toml::node* m = t->get("method");
+  const auto* name = m ? m->as_string() : nullptr;
+  if (!name) {
+    c.error(m ? line_of(*m) : line_of(*n), key + ".method",
+            "is missing or not a string; expected \"cosine\"");
+    return;
+  }
+  if (name->get() != "cosine") {
+    c.error(line_of(*m), key + ".method",
+            "unknown method '" + name->get() + "'; expected \"cosine\"");
+    return;
+  }
+  job.importance.method = Importance::Method::Cosine;
+  if (job.domain != Domain::Hemisphere)
+    c.error(line_of(*m), key + ".method",
+            "cosine sampling is over the hemisphere around z; set domain = \"hemisphere\"");
+  if (const toml::node* e = t->get("exponent")) {
+    auto v = as_number(*e);
+    if (!v || !(*v >= 0) || *v > 1e6)
+      c.error(line_of(*e), key + ".exponent", "must be a number from 0 to 1e6");
+    else
+      job.importance.exponent = *v;
+  }
+}
+
 // [job.sweep]: samples = [1e3, 1e4] or "1e3:1e8:x10", samplers = ["plain", ...].
 void parse_sweep(Ctx& c, const toml::node* n, const std::string& key, Job& job) {
   if (!n) return;
@@ -265,9 +307,29 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
               "unknown job type '" + *s + "'; expected \"integrate\"");
   }
 
+  // domain: directions fix dims at 3 and take no box.
+  if (auto s = get_string("domain")) {
+    if (auto d = domain_from_string(*s))
+      job.domain = *d;
+    else
+      c.error(line_of(*t.get("domain")), key("domain"),
+              "unknown domain '" + *s +
+                  "'; expected \"box\", \"hemisphere\", \"sphere\" or \"simplex\"");
+  }
+  const bool directions = job.domain == Domain::Hemisphere || job.domain == Domain::Sphere;
+  if (job.domain != Domain::Box)
+    for (const char* k : {"lower", "upper"})
+      if (const toml::node* n = t.get(k))
+        c.error(line_of(*n), key(k),
+                std::string("has no meaning on the ") + to_string(job.domain) +
+                    " domain; leave it out (only domain = \"box\" takes bounds)");
+
   // dims
   bool dims_ok = false;
-  if (const toml::node* n = t.get("dims")) {
+  if (directions && !t.get("dims")) {
+    job.dims = 3;  // x[0..2] is a unit vector
+    dims_ok = true;
+  } else if (const toml::node* n = t.get("dims")) {
     if (auto i = n->as_integer()) {
       if (i->get() < 1 || i->get() > kMaxDims)
         c.error(line_of(*n), key("dims"),
@@ -283,6 +345,19 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
   } else {
     c.error(job.line, key("dims"), "is missing; say how many dimensions the integral has");
   }
+  if (dims_ok && directions && job.dims != 3) {
+    c.error(line_of(*t.get("dims")), key("dims"),
+            std::string("must be 3 on the ") + to_string(job.domain) +
+                " domain (x[0..2] is a unit direction); leave it out");
+    dims_ok = false;
+  }
+  if (dims_ok && job.domain == Domain::Simplex && job.dims + 1 > kMaxDims) {
+    c.error(line_of(*t.get("dims")), key("dims"),
+            "must be below " + std::to_string(kMaxDims) +
+                " on the simplex (its points take dims + 1 uniforms)");
+    dims_ok = false;
+  }
+  parse_importance(c, t.get("importance"), key("importance"), job);
 
   // lower / upper
   job.lower = bounds(c, t.get("lower"), key("lower"), job.dims, 0.0, dims_ok);

@@ -161,7 +161,7 @@ PreparedJob prepare(Device& device, ProgramCache& cache, const Job& job) {
   // Vector lanes need DIMS vectors of private memory per work-item; past a
   // few hundred dimensions scalar work-items are the better shape anyway.
   for (int width : {vw, 1}) {
-    if (width > 1 && job.dims > 256) continue;
+    if (width > 1 && std::max(job.dims, job.point_dims()) > 256) continue;
     if (auto prog = cache.try_build(device, integrate_source(job, width), opts, &log)) {
       p.program = *prog;
       p.width = width;
@@ -206,7 +206,7 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
     const bool sobol = job.sampler == Sampler::Sobol;
     // Words of Sobol' scrambling a batch of n samples needs.
     auto sobol_words = [&](std::uint64_t n) {
-      return static_cast<std::uint64_t>(job.dims) * (sobol_index_bits(n) + 1);
+      return static_cast<std::uint64_t>(job.point_dims()) * (sobol_index_bits(n) + 1);
     };
     std::uint64_t per_launch =
         std::max<std::uint64_t>(1, std::min<std::uint64_t>(kLaunchSamples / job.batch, 1u << 16));
@@ -224,9 +224,9 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
 
     const DataBuffers data = upload_job_data(device, job);
     const bool strat = job.sampler == Sampler::Stratified;  // only it needs a grid
-    LayoutBuffers main_layout = upload_layout(device, job.batch, strat ? job.dims : 0);
-    LayoutBuffers tail_layout =
-        run_tail ? upload_layout(device, tail, strat ? job.dims : 0) : main_layout;
+    const int udims = strat ? job.point_dims() : 0;
+    LayoutBuffers main_layout = upload_layout(device, job.batch, udims);
+    LayoutBuffers tail_layout = run_tail ? upload_layout(device, tail, udims) : main_layout;
 
     const std::uint64_t max_chunks =
         std::max(per_launch * chunks_of(job.batch), run_tail ? chunks_of(tail) : 0);
@@ -314,7 +314,7 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
         a.sobol_bits = static_cast<cl_uint>(sobol_index_bits(l.batch_size));
         s.host_sobol.clear();
         for (std::uint64_t b = 0; b < l.batches; ++b)
-          sobol_scramble(job.seed, job.stream(), l.first_batch + b, job.dims,
+          sobol_scramble(job.seed, job.stream(), l.first_batch + b, job.point_dims(),
                          static_cast<int>(a.sobol_bits), &s.host_sobol);
         q.enqueueWriteBuffer(s.sobol, CL_FALSE, 0, s.host_sobol.size() * sizeof(cl_uint),
                              s.host_sobol.data());

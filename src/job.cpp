@@ -2,6 +2,9 @@
 
 #include "strata/hash.hpp"
 
+#include <cmath>
+#include <numbers>
+
 namespace strata {
 
 const char* to_string(Sampler s) {
@@ -34,10 +37,43 @@ void Job::round_to_batches() {
   samples -= samples % batch;
 }
 
+const char* to_string(Domain d) {
+  switch (d) {
+    case Domain::Box: return "box";
+    case Domain::Hemisphere: return "hemisphere";
+    case Domain::Sphere: return "sphere";
+    case Domain::Simplex: return "simplex";
+  }
+  return "?";
+}
+
+std::optional<Domain> domain_from_string(std::string_view name) {
+  for (Domain d : {Domain::Box, Domain::Hemisphere, Domain::Sphere, Domain::Simplex})
+    if (name == to_string(d)) return d;
+  return std::nullopt;
+}
+
 double Job::volume() const {
+  if (importance.method != Importance::Method::None) return 1;
+  switch (domain) {
+    case Domain::Hemisphere: return 2 * std::numbers::pi;
+    case Domain::Sphere: return 4 * std::numbers::pi;
+    case Domain::Simplex: return 1 / std::tgamma(dims + 1.0);
+    case Domain::Box: break;
+  }
   double v = 1;
   for (std::size_t i = 0; i < lower.size(); ++i) v *= upper[i] - lower[i];
   return v;
+}
+
+int Job::point_dims() const {
+  switch (domain) {
+    case Domain::Hemisphere:
+    case Domain::Sphere: return 2;
+    case Domain::Simplex: return dims + 1;
+    case Domain::Box: break;
+  }
+  return dims;
 }
 
 bool Job::unit_box() const {
@@ -72,6 +108,10 @@ nlohmann::json Job::resolved() const {
                       {"precision", to_string(precision)},
                       {"seed", seed}};
   if (exact) j["exact"] = *exact;
+  // Only when not the default, so that box jobs keep their hashes.
+  if (domain != Domain::Box) j["domain"] = to_string(domain);
+  if (importance.method == Importance::Method::Cosine)
+    j["importance"] = {{"method", "cosine"}, {"exponent", importance.exponent}};
   return j;
 }
 
@@ -105,6 +145,17 @@ Job job_from_resolved(const nlohmann::json& r) {
         r.at("precision").get<std::string>() == "single" ? Precision::Single : Precision::Double;
     j.seed = r.at("seed").get<std::uint64_t>();
     if (r.contains("exact")) j.exact = r.at("exact").get<double>();
+    if (r.contains("domain")) {
+      auto d = domain_from_string(r.at("domain").get<std::string>());
+      if (!d) throw std::runtime_error("unknown domain " + r.at("domain").dump());
+      j.domain = *d;
+    }
+    if (r.contains("importance")) {
+      if (r.at("importance").at("method").get<std::string>() != "cosine")
+        throw std::runtime_error("unknown importance method");
+      j.importance.method = Importance::Method::Cosine;
+      j.importance.exponent = r.at("importance").at("exponent").get<double>();
+    }
     if (j.batch < 1 || j.samples < 1) throw std::runtime_error("samples and batch must be >= 1");
     return j;
   } catch (const nlohmann::json::exception& e) {

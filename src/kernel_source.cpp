@@ -33,6 +33,15 @@ bool integrand_is_body(std::string_view text) {
 
 namespace {
 
+// A double literal that reads back to the same value.
+std::string exponent_literal(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  std::string s = buf;
+  if (s.find_first_of(".eE") == std::string::npos) s += ".0";
+  return s;
+}
+
 // A #line path must be a C string literal.
 std::string quoted(const std::string& s) {
   std::string q = "\"";
@@ -50,6 +59,11 @@ std::string integrate_source(const Job& job, int width, bool positions) {
   s << "#define STRATA_WIDTH " << width << "\n"
     << "#define STRATA_DOUBLE " << (job.precision == Precision::Double ? 1 : 0) << "\n"
     << "#define DIMS " << job.dims << "\n"
+    << "#define STRATA_UDIMS " << job.point_dims() << "\n"
+    << "#define STRATA_DOMAIN " << static_cast<int>(job.domain) << "\n"
+    << "#define STRATA_IMPORTANCE " << static_cast<int>(job.importance.method) << "\n"
+    << "#define STRATA_COS_EXPONENT " << exponent_literal(job.importance.exponent) << "\n"
+    << "#define STRATA_COS_EXPONENT_IS_ONE " << (job.importance.exponent == 1 ? 1 : 0) << "\n"
     << "#define STRATA_CHUNK " << kChunk << "\n"
     << "#define STRATA_SAMPLER " << static_cast<int>(job.sampler) << "\n"
     << "#define STRATA_UNIT_BOX " << (job.unit_box() ? 1 : 0) << "\n";

@@ -16,7 +16,7 @@ nlohmann::json sampler_params(const Job& job) {
   switch (job.sampler) {
     case Sampler::Plain: return nlohmann::json::object();
     case Sampler::Stratified: {
-      const StrataLayout L = plan_strata(job.batch, job.dims);
+      const StrataLayout L = plan_strata(job.batch, job.point_dims());
       return {{"cells", L.strata},
               {"cells_per_axis", L.radix},
               {"per_cell", L.per_stratum},
@@ -48,6 +48,7 @@ nlohmann::json result_json(const Job& job, const Estimate& e, const RunInfo& inf
       {"sampler", to_string(job.sampler)},
       {"precision", to_string(job.precision)},
       {"dims", job.dims},
+      {"domain", to_string(job.domain)},
       {"samples", job.samples},
       {"batch", job.batch},
       {"batches", e.batches},

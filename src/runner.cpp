@@ -231,9 +231,12 @@ JobReport run_job(const JobRun& ctx, const PreparedJob& pj, const std::optional<
   if (!req.quiet) {
     const Estimate& e = o.estimate;
     ctx.out << job.name << ": " << fmt("%.10g", e.estimate) << " ± " << fmt("%.3g", e.stderr_);
-    if (job.exact)
-      ctx.out << " (error " << fmt("%.3g", e.estimate - *job.exact) << ", "
-              << fmt("%.2f", std::abs(e.estimate - *job.exact) / e.stderr_) << " σ)";
+    if (job.exact) {
+      ctx.out << " (error " << fmt("%.3g", e.estimate - *job.exact);
+      if (e.stderr_ > 0)
+        ctx.out << ", " << fmt("%.2f", std::abs(e.estimate - *job.exact) / e.stderr_) << " σ";
+      ctx.out << ")";
+    }
     ctx.out << "  " << rep.samples << " samples in " << fmt("%.3f", o.seconds) << " s ("
             << fmt("%.3g", rep.samples / o.seconds) << "/s)";
     if (req.shard) ctx.out << ", shard " << req.shard->str() << " (partial)";

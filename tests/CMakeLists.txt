@@ -9,6 +9,7 @@ add_executable(strata_tests
   shard_test.cpp
   sobol_test.cpp
   latin_test.cpp
+  domain_test.cpp
   sweep_test.cpp
   cli_test.cpp
   config_test.cpp

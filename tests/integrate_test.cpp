@@ -109,32 +109,17 @@ INSTANTIATE_TEST_SUITE_P(Families, Analytic,
                            return n;
                          });
 
-// The reported error must match the real spread: over independent seeds the
-// mean of z^2 should be near 1 (a chi-square with K degrees of freedom over
-// K), and the spread of the estimates should match the mean reported sigma.
+// The reported error must match the real spread over independent seeds.
 class HonestSigma : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(HonestSigma, SpreadOverSeedsMatchesReportedError) {
   const Family& f = kFamilies[1];  // a smooth 2-d Gaussian over a box
-  constexpr int K = 32;
-  double sum_z2 = 0, sum_sigma = 0, sum = 0, sum2 = 0;
-  for (int seed = 1; seed <= K; ++seed) {
-    Job job = job_from_toml(family_toml(f, GetParam(), "double", 1u << 16, 1u << 12, seed, "-honest"));
-    Estimate e = integrate(job);
-    const double z = (e.estimate - f.exact) / e.stderr_;
-    sum_z2 += z * z;
-    sum_sigma += e.stderr_;
-    sum += e.estimate;
-    sum2 += e.estimate * e.estimate;
-  }
-  const double mean_z2 = sum_z2 / K;
-  // chi2_32 / 32 lies in [0.5, 1.6] with probability above 99.5%.
-  EXPECT_GT(mean_z2, 0.5);
-  EXPECT_LT(mean_z2, 1.6);
-  const double spread = std::sqrt((sum2 - sum * sum / K) / (K - 1));
-  const double ratio = spread / (sum_sigma / K);
-  EXPECT_GT(ratio, 0.7) << "reported sigma too large";
-  EXPECT_LT(ratio, 1.3) << "reported sigma too small";
+  test::expect_honest_over_seeds(
+      [&](int seed) {
+        return job_from_toml(
+            family_toml(f, GetParam(), "double", 1u << 16, 1u << 12, seed, "-honest"));
+      },
+      f.exact);
 }
 
 INSTANTIATE_TEST_SUITE_P(Samplers, HonestSigma,

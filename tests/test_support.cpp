@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "strata/moments.hpp"
+
 namespace strata::test {
 
 Device& device() {
@@ -41,6 +43,23 @@ Estimate integrate(const Job& job, std::size_t work_group_size, int* lanes) {
   RunOptions o;
   o.work_group_size = work_group_size;
   return run_integrate(device(), p, o).estimate;
+}
+
+void expect_honest_over_seeds(const std::function<Job(int seed)>& job_for, double exact, int K) {
+  double sum_z2 = 0, sum_sigma = 0;
+  Moments spread;
+  for (int seed = 1; seed <= K; ++seed) {
+    const Estimate e = integrate(job_for(seed));
+    const double z = (e.estimate - exact) / e.stderr_;
+    sum_z2 += z * z;
+    sum_sigma += e.stderr_;
+    spread.add(e.estimate - exact);
+  }
+  EXPECT_GT(sum_z2 / K, 0.5) << "reported sigma too large";
+  EXPECT_LT(sum_z2 / K, 1.6) << "reported sigma too small";
+  const double ratio = std::sqrt(spread.variance()) / (sum_sigma / K);
+  EXPECT_GT(ratio, 0.7) << "reported sigma too large";
+  EXPECT_LT(ratio, 1.3) << "reported sigma too small";
 }
 
 double z_score(const Estimate& e, double exact) {

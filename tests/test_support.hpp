@@ -4,6 +4,7 @@
 // missing OpenCL device fails the tests; it never skips them.
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <string>
 
 #include "strata/config.hpp"
@@ -25,5 +26,14 @@ Estimate integrate(const Job& job, std::size_t work_group_size = 0, int* lanes =
 
 // |estimate - exact| in units of the reported standard error.
 double z_score(const Estimate& e, double exact);
+
+// Runs job_for(seed) for seeds 1 .. K and checks that the reported errors are
+// honest: the mean of z^2 lies in [0.5, 1.6] (chi^2_32 / 32 does with
+// probability above 99.5%), and the spread of the estimates over the seeds
+// is within 30% of the mean reported sigma. The spread is taken about the
+// exact value's neighbourhood by Welford's updates, since a tiny spread of a
+// large value cancels in sum-of-squares form.
+void expect_honest_over_seeds(const std::function<Job(int seed)>& job_for, double exact,
+                              int K = 32);
 
 }  // namespace strata::test

@@ -15,6 +15,21 @@ namespace strata {
 enum class Sampler { Plain, Stratified, Latin, Sobol };
 enum class Precision { Single, Double };
 
+// Where the integral is taken. The values are kernels/integrate.cl's
+// STRATA_DOMAIN_* numbers. A domain maps the point set's unit cube onto
+// itself, so every sampler works on every domain.
+enum class Domain { Box, Hemisphere, Sphere, Simplex };
+const char* to_string(Domain d);
+std::optional<Domain> domain_from_string(std::string_view name);
+
+// Importance sampling: the point set places u in the unit cube, the method
+// warps u into x with density p, and each sample is f(x) / p(x).
+struct Importance {
+  enum class Method { None, Cosine };  // the kernel's STRATA_IMPORTANCE_* numbers
+  Method method = Method::None;
+  double exponent = 1;  // cosine: p proportional to cos^exponent of the angle to z
+};
+
 const char* to_string(Sampler s);
 // The sampler a config or the command line names, or nullopt.
 std::optional<Sampler> sampler_from_string(std::string_view name);
@@ -46,7 +61,9 @@ struct Job {
   std::string name;
   std::string type = "integrate";
   int dims = 1;
-  std::vector<double> lower, upper;
+  std::vector<double> lower, upper;  // the box (domain = box)
+  Domain domain = Domain::Box;
+  Importance importance;
   std::string integrand;
   std::vector<Param> params;  // sorted by name
   std::uint64_t samples = 0;
@@ -70,7 +87,12 @@ struct Job {
   // error (a short last batch of a Sobol' job is no net at all), so its
   // samples are rounded down to whole batches; plain jobs keep a short one.
   void round_to_batches();
+  // The measure of the domain: the box's volume, 2 pi or 4 pi steradians,
+  // or 1/dims! for the simplex; 1 when importance sampling weighs each sample.
   double volume() const;
+  // Dimensions of the point set: 2 for directions, dims + 1 for the simplex
+  // (its points come from dims + 1 exponential spacings), else dims.
+  int point_dims() const;
   bool unit_box() const;
   // The RNG stream of this job: a hash of its name, so adding or reordering
   // jobs in a config never changes another job's numbers.
