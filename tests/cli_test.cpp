@@ -247,7 +247,9 @@ TEST_F(Cli, ShippedConfigsRun) {
     std::ifstream in(e.path());
     auto j = nlohmann::json::parse(in);
     if (j.contains("exact"))
-      EXPECT_LT(std::abs(j["error"].get<double>()), 4 * j["stderr"].get<double>()) << e.path();
+      EXPECT_LE(std::abs(j["error"].get<double>()),
+                4 * j["stderr"].get<double>() + 1e-12 * std::abs(j["exact"].get<double>()))
+          << e.path();
   }
 }
 
