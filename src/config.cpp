@@ -21,7 +21,8 @@ namespace fs = std::filesystem;
 const std::vector<std::string> kJobKeys = {"name",      "type",   "dims",    "lower", "upper",
                                            "integrand", "params", "samples", "batch", "sampler",
                                            "precision", "seed",   "exact",   "sweep",
-                                           "domain",    "importance"};
+                                           "domain",    "importance", "target_rel_error",
+                                           "target_abs_error"};
 const std::vector<std::string> kSweepKeys = {"samples", "samplers"};
 const std::vector<std::string> kImportanceKeys = {"method", "exponent"};
 
@@ -500,7 +501,17 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
       c.error(line_of(*n), key("exact"), "must be a finite number, got " + type_name(*n));
   }
 
-  if (!job.batch_given && job.samples > 0) job.batch = default_batch(job.samples, job.sampler);
+  for (const char* k : {"target_rel_error", "target_abs_error"})
+    if (const toml::node* n = t.get(k)) {
+      auto v = as_number(*n);
+      if (!v || !(*v > 0) || !std::isfinite(*v))
+        c.error(line_of(*n), key(k), "must be a number above 0 (a standard error to reach)");
+      else
+        (std::string(k) == "target_rel_error" ? job.target_rel : job.target_abs) = *v;
+    }
+
+  if (!job.batch_given && job.samples > 0)
+    job.batch = default_batch(job.samples, job.sampler, job.has_target());
   job.round_to_batches();
 
   if (c.ok && is_replicated(job.sampler) && job.batches() < 2) {

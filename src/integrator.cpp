@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "strata/error.hpp"
 #include "strata/kernel_source.hpp"
@@ -193,6 +194,15 @@ void warm_up(Device& device, PreparedJob& p, std::size_t requested_wg) {
   p.build_seconds += since(t0);
 }
 
+bool target_met(const Job& job, const Reducer& reducer) {
+  if (reducer.state().count < kMinTargetBatches) return false;
+  const Estimate e = reducer.finish(job.sampler, job.volume());
+  if (!std::isfinite(e.stderr_)) return false;
+  const double goal = std::max(job.target_abs.value_or(0.0),
+                               job.target_rel.value_or(0.0) * std::abs(e.estimate));
+  return e.stderr_ <= goal;
+}
+
 IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunOptions& opts,
                                const Reducer& start) {
   const Job& job = pj.job;
@@ -259,11 +269,12 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
     std::uint64_t done_samples = 0;
     bool go_on = true;
 
+    // After a stop, launches still in flight are waited for but not merged.
     auto finish = [&](Slot& s) {
       s.done.wait();
       const Launch& l = *s.launch;
       const std::uint64_t cpb = chunks_of(l.batch_size);
-      for (std::uint64_t b = 0; b < l.batches; ++b) {
+      for (std::uint64_t b = 0; b < l.batches && !out.stopped; ++b) {
         BatchRecord r;
         for (std::uint64_t c = 0; c < cpb; ++c) {
           const std::size_t i = b * cpb + c;
@@ -273,12 +284,17 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
         }
         out.reducer.add_batch(r.moments, r.nonfinite);
         if (opts.on_batch) opts.on_batch(l.first_batch + b, r);
+        out.next_batch = l.first_batch + b + 1;
+        if (opts.stop_after_batch && opts.stop_after_batch(out.reducer)) {
+          out.stopped = true;
+          go_on = false;
+        }
       }
       done_samples += l.batches * l.batch_size;
-      out.next_batch = l.first_batch + l.batches;
       s.launch = nullptr;
       if (opts.progress) opts.progress(done_samples, range_samples);
-      if (opts.after_launch && !opts.after_launch(out.next_batch, out.reducer)) go_on = false;
+      if (!out.stopped && opts.after_launch && !opts.after_launch(out.next_batch, out.reducer))
+        go_on = false;
     };
 
     const std::size_t wg = work_group_size(device, opts.work_group_size);
@@ -334,7 +350,7 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
     for (std::size_t k = launched >= 2 ? launched - 2 : 0; k < launched; ++k)
       if (slots[k % 2].launch) finish(slots[k % 2]);
 
-    out.complete = out.next_batch >= end;
+    out.complete = out.stopped || out.next_batch >= end;
     out.estimate = out.reducer.finish(job.sampler, job.volume());
     out.seconds = since(t0);
     return out;

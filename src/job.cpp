@@ -108,6 +108,8 @@ nlohmann::json Job::resolved() const {
                       {"precision", to_string(precision)},
                       {"seed", seed}};
   if (exact) j["exact"] = *exact;
+  if (target_rel) j["target_rel_error"] = *target_rel;
+  if (target_abs) j["target_abs_error"] = *target_abs;
   // Only when not the default, so that box jobs keep their hashes.
   if (domain != Domain::Box) j["domain"] = to_string(domain);
   if (importance.method == Importance::Method::Cosine)
@@ -145,6 +147,8 @@ Job job_from_resolved(const nlohmann::json& r) {
         r.at("precision").get<std::string>() == "single" ? Precision::Single : Precision::Double;
     j.seed = r.at("seed").get<std::uint64_t>();
     if (r.contains("exact")) j.exact = r.at("exact").get<double>();
+    if (r.contains("target_rel_error")) j.target_rel = r.at("target_rel_error").get<double>();
+    if (r.contains("target_abs_error")) j.target_abs = r.at("target_abs_error").get<double>();
     if (r.contains("domain")) {
       auto d = domain_from_string(r.at("domain").get<std::string>());
       if (!d) throw std::runtime_error("unknown domain " + r.at("domain").dump());

@@ -78,6 +78,15 @@ nlohmann::json result_json(const Job& job, const Estimate& e, const RunInfo& inf
       {"config", job.file},
       {"config_hash", job.hash()},
   };
+  if (job.has_target()) {
+    // samples is what ran; max_samples the ceiling it had.
+    r["samples"] = e.used + e.nonfinite;
+    r["max_samples"] = job.samples;
+    r["converged"] = info.converged;
+    if (job.target_rel) r["target_rel_error"] = *job.target_rel;
+    if (job.target_abs) r["target_abs_error"] = *job.target_abs;
+    r["min_batches"] = kMinTargetBatches;
+  }
   if (job.exact) {
     r["exact"] = *job.exact;
     r["error"] = num(e.estimate - *job.exact);
@@ -93,6 +102,9 @@ nlohmann::json result_json(const Job& job, const Estimate& e, const RunInfo& inf
                        std::to_string(job.batches()) + " whole batches of " +
                        std::to_string(job.batch) + "): a " + to_string(job.sampler) +
                        " job's error comes from alike batches");
+  if (job.has_target() && !info.converged)
+    warnings.push_back("the target error was not reached within " + std::to_string(job.samples) +
+                       " samples; raise samples (the ceiling) or loosen the target");
   // Single precision resolves about 7 digits: below that, rounding in the
   // integrand biases the estimate by more than its standard error says.
   if (job.precision == Precision::Single && std::isfinite(e.stderr_) &&

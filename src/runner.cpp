@@ -174,6 +174,7 @@ JobReport run_job(const JobRun& ctx, const PreparedJob& pj, const std::optional<
   ro.progress = [&](std::uint64_t d, std::uint64_t t) { bar.update(d, t); };
   if (req.shard)
     ro.on_batch = [&](std::uint64_t, const BatchRecord& r) { ck.records.push_back(r); };
+  if (job.has_target()) ro.stop_after_batch = [&](const Reducer& r) { return target_met(job, r); };
   const auto t0 = Clock::now();
   auto last_save = t0;
   ro.after_launch = [&](std::uint64_t next, const Reducer& r) {
@@ -215,6 +216,7 @@ JobReport run_job(const JobRun& ctx, const PreparedJob& pj, const std::optional<
   RunInfo info = run_info(pj, ctx.device.info());
   info.seconds = ck.seconds;
   info.resumes = ck.resumes;
+  info.converged = target_met(job, o.reducer);
   nlohmann::json r = result_json(job, o.estimate, info);
   if (req.shard) {
     r["partial"] = true;
@@ -283,6 +285,10 @@ int run_command(const RunRequest& req, std::ostream& out, std::ostream& err) {
   std::size_t refused = 0;
   for (std::size_t i = 0; i < p.jobs.size(); ++i) {
     try {
+      if (req.shard && p.jobs[i].job.has_target())
+        throw std::runtime_error(
+            "a job with a target error cannot be sharded: where it stops depends on every "
+            "batch before; run it whole, or drop target_rel_error/target_abs_error");
       check_partial_target(req, p.jobs[i].job);
       resume[i] = find_checkpoint(req, p.jobs[i].job, req.shard ? req.shard->str() : "");
     } catch (const std::exception& e) {

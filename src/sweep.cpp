@@ -74,6 +74,11 @@ struct Point {
 
 // Why a job cannot be swept, or its plan.
 std::optional<Plan> plan_for(const Job& job, const SweepRequest& req, std::string* why) {
+  if (job.has_target()) {
+    *why = "has a target error, but a sweep sets its own sample counts; drop "
+           "target_rel_error/target_abs_error for the sweep";
+    return std::nullopt;
+  }
   Plan p;
   p.base = job;
   p.ns = req.samples.empty() ? job.sweep_samples : req.samples;

@@ -10,6 +10,7 @@ add_executable(strata_tests
   sobol_test.cpp
   latin_test.cpp
   domain_test.cpp
+  target_test.cpp
   sweep_test.cpp
   cli_test.cpp
   config_test.cpp

@@ -28,8 +28,12 @@ constexpr std::uint64_t kDefaultBatch = std::uint64_t{1} << 20;
 // The batch of a job that sets none: 2^20, or fewer so that there are at
 // least 16 batches to estimate the error from; for sobol, a power of two, so
 // that each batch is a whole (t, m, s)-net.
-constexpr std::uint64_t default_batch(std::uint64_t samples, Sampler s = Sampler::Plain) {
-  const std::uint64_t b = std::max<std::uint64_t>(1, std::min(kDefaultBatch, samples / 16));
+// With a target error, samples is a ceiling and batches are smaller (up to
+// samples/256), so that a run may stop at a sixteenth of it.
+constexpr std::uint64_t default_batch(std::uint64_t samples, Sampler s = Sampler::Plain,
+                                      bool target = false) {
+  const std::uint64_t b =
+      std::max<std::uint64_t>(1, std::min(kDefaultBatch, samples / (target ? 256 : 16)));
   return s == Sampler::Sobol ? std::bit_floor(b) : b;
 }
 

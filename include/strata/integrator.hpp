@@ -57,13 +57,24 @@ struct RunOptions {
   std::function<bool(std::uint64_t next_batch, const Reducer& reducer)> after_launch;
   // Called for every batch, in order, with what it contributed.
   std::function<void(std::uint64_t batch, const BatchRecord&)> on_batch;
+  // Called after each batch is merged, in batch order; true ends the run
+  // there: later batches, even those already computed, are not merged. So
+  // where a run stops depends on the batches alone, never on how they were
+  // grouped into launches, resumed or split.
+  std::function<bool(const Reducer& reducer)> stop_after_batch;
 };
+
+// The stopping rule of a job with a target error: at least
+// kMinTargetBatches batches, then stderr <= max(target_abs,
+// target_rel * |estimate|).
+bool target_met(const Job& job, const Reducer& reducer);
 
 struct IntegrateOutcome {
   Estimate estimate;
   Reducer reducer;               // the merged state, to resume from
   std::uint64_t next_batch = 0;  // the first batch not merged
-  bool complete = false;         // reached end_batch
+  bool complete = false;         // reached end_batch, or stopped by stop_after_batch
+  bool stopped = false;          // stopped by stop_after_batch
   double seconds = 0;            // wall time of sampling and reduction
 };
 

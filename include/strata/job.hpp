@@ -11,6 +11,12 @@
 
 namespace strata {
 
+// A job with a target error runs at least this many batches before it may
+// stop: with fewer, the batch-means error on batches - 1 degrees of freedom
+// is itself too uncertain (about 18% relative spread at 16) and a run would
+// stop on an early under-estimate too often.
+constexpr std::uint64_t kMinTargetBatches = 16;
+
 // The values are kernels/integrate.cl's STRATA_SAMPLER_* numbers.
 enum class Sampler { Plain, Stratified, Latin, Sobol };
 enum class Precision { Single, Double };
@@ -74,6 +80,10 @@ struct Job {
   std::uint64_t seed = 1;
   Precision precision = Precision::Double;
   std::optional<double> exact;
+  // Stop once stderr <= max(target_abs, target_rel * |estimate|), with
+  // samples as the ceiling (and at least kMinTargetBatches batches).
+  std::optional<double> target_rel, target_abs;
+  bool has_target() const { return target_rel || target_abs; }
   // Whether the config set batch itself (sweeps then keep it); not part of
   // resolved(), since the numbers depend only on the value.
   bool batch_given = false;

@@ -18,6 +18,8 @@ struct RunInfo {
   std::string cache = "compiled";  // where the kernel came from
   std::string device;
   std::uint64_t resumes = 0;  // times the run went on from a checkpoint
+  // A job with a target error: whether it met it before its ceiling.
+  bool converged = false;
 };
 
 // Relative error below which a single-precision estimate is limited by
