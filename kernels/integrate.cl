@@ -131,6 +131,7 @@ STRATA_INLINE STRATA_ULANE strata_permute(STRATA_ULANE i, uint n, uint key) {
 #define STRATA_DOMAIN_SIMPLEX 3
 #define STRATA_IMPORTANCE_NONE 0
 #define STRATA_IMPORTANCE_COSINE 1
+#define STRATA_IMPORTANCE_INVERSE_CDF 2
 
 #if STRATA_DOMAIN == STRATA_DOMAIN_HEMISPHERE || STRATA_DOMAIN == STRATA_DOMAIN_SPHERE
 // A unit direction from two uniforms: z = cos(theta) from u[0], the azimuth
@@ -256,7 +257,17 @@ STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, const st
   }
 #endif
 
-#if STRATA_DOMAIN == STRATA_DOMAIN_BOX
+#if STRATA_IMPORTANCE == STRATA_IMPORTANCE_INVERSE_CDF
+  // Each axis warped by the user's inverse CDF: x has density prod pdf_d,
+  // and the sample is f(x) / p(x).
+  real p = 1;
+  for (int i = 0; i < DIMS; ++i) {
+    const real t = strata_icdf(i, u[i], job->reals, job->ints);
+    p *= strata_pdf(i, t, job->reals, job->ints);
+    u[i] = t;
+  }
+  return strata_integrand(u, job->reals, job->ints) / p;
+#elif STRATA_DOMAIN == STRATA_DOMAIN_BOX
 #if !STRATA_UNIT_BOX
 #if DIMS <= 64
 #pragma unroll

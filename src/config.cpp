@@ -24,7 +24,7 @@ const std::vector<std::string> kJobKeys = {"name",      "type",   "dims",    "lo
                                            "domain",    "importance", "target_rel_error",
                                            "target_abs_error"};
 const std::vector<std::string> kSweepKeys = {"samples", "samplers"};
-const std::vector<std::string> kImportanceKeys = {"method", "exponent"};
+const std::vector<std::string> kImportanceKeys = {"method", "exponent", "pdf", "inverse_cdf"};
 
 // Names the integrand may not take for a parameter: the ones strata defines
 // itself around the integrand, and C keywords.
@@ -160,7 +160,8 @@ std::vector<double> bounds(Ctx& c, const toml::node* n, const std::string& key, 
   return {};
 }
 
-// importance = { method = "cosine", exponent = 1 }
+// importance = { method = "cosine", exponent = 1 }, or
+// importance = { method = "inverse_cdf", pdf = "...", inverse_cdf = "..." }
 void parse_importance(Ctx& c, const toml::node* n, const std::string& key, Job& job) {
   if (!n) return;
   const toml::table* t = n->as_table();
@@ -177,27 +178,79 @@ void parse_importance(Ctx& c, const toml::node* n, const std::string& key, Job& 
     }
   const toml::node* m = t->get("method");
   const auto* name = m ? m->as_string() : nullptr;
+  const char* methods = "expected \"cosine\" or \"inverse_cdf\"";
   if (!name) {
     c.error(m ? line_of(*m) : line_of(*n), key + ".method",
-            "is missing or not a string; expected \"cosine\"");
+            std::string("is missing or not a string; ") + methods);
     return;
   }
-  if (name->get() != "cosine") {
-    c.error(line_of(*m), key + ".method",
-            "unknown method '" + name->get() + "'; expected \"cosine\"");
+  Importance& imp = job.importance;
+  if (name->get() == "cosine") {
+    imp.method = Importance::Method::Cosine;
+    if (job.domain != Domain::Hemisphere)
+      c.error(line_of(*m), key + ".method",
+              "cosine sampling is over the hemisphere around z; set domain = \"hemisphere\"");
+    if (const toml::node* e = t->get("exponent")) {
+      auto v = as_number(*e);
+      if (!v || !(*v >= 0) || *v > 1e6)
+        c.error(line_of(*e), key + ".exponent", "must be a number from 0 to 1e6");
+      else
+        imp.exponent = *v;
+    }
+    for (const char* k : {"pdf", "inverse_cdf"})
+      if (const toml::node* e = t->get(k))
+        c.error(line_of(*e), key + "." + k, "belongs to method = \"inverse_cdf\", not cosine");
     return;
   }
-  job.importance.method = Importance::Method::Cosine;
-  if (job.domain != Domain::Hemisphere)
+  if (name->get() != "inverse_cdf") {
     c.error(line_of(*m), key + ".method",
-            "cosine sampling is over the hemisphere around z; set domain = \"hemisphere\"");
-  if (const toml::node* e = t->get("exponent")) {
-    auto v = as_number(*e);
-    if (!v || !(*v >= 0) || *v > 1e6)
-      c.error(line_of(*e), key + ".exponent", "must be a number from 0 to 1e6");
-    else
-      job.importance.exponent = *v;
+            "unknown method '" + name->get() + "'; " + methods);
+    return;
   }
+  imp.method = Importance::Method::InverseCdf;
+  if (job.domain != Domain::Box)
+    c.error(line_of(*m), key + ".method",
+            "inverse_cdf warps the axes of a box; it needs domain = \"box\"");
+  if (const toml::node* e = t->get("exponent"))
+    c.error(line_of(*e), key + ".exponent", "belongs to method = \"cosine\"");
+  // One expression for every axis, or an array of one per axis.
+  auto exprs = [&](const char* k, const char* var, std::vector<std::string>& out,
+                   std::vector<int>& lines) {
+    const toml::node* e = t->get(k);
+    const std::string ek = key + "." + k;
+    if (!e) {
+      c.error(line_of(*n), ek,
+              std::string("is missing; give an OpenCL C expression in ") + var +
+                  " (or an array of one per axis)");
+      return;
+    }
+    if (auto str = e->as_string()) {
+      out = {str->get()};
+      lines = {line_of(*e)};
+    } else if (auto a = e->as_array()) {
+      for (std::size_t i = 0; i < a->size(); ++i) {
+        auto item = a->get(i)->as_string();
+        if (!item) {
+          c.error(line_of(*a->get(i)), ek + "[" + std::to_string(i) + "]", "must be a string");
+          return;
+        }
+        out.push_back(item->get());
+        lines.push_back(line_of(*a->get(i)));
+      }
+      if (static_cast<int>(out.size()) != job.dims)
+        c.error(line_of(*e), ek,
+                "has " + std::to_string(out.size()) + " expressions but dims = " +
+                    std::to_string(job.dims) + "; give one for all axes or one per axis");
+    } else {
+      c.error(line_of(*e), ek, "must be a string or an array of strings");
+      return;
+    }
+    for (const auto& x : out)
+      if (x.find_first_not_of(" \t\r\n") == std::string::npos)
+        c.error(line_of(*e), ek, "is empty");
+  };
+  exprs("pdf", "t", imp.pdf, imp.pdf_lines);
+  exprs("inverse_cdf", "u", imp.inverse_cdf, imp.inverse_cdf_lines);
 }
 
 // [job.sweep]: samples = [1e3, 1e4] or "1e3:1e8:x10", samplers = ["plain", ...].

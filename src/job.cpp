@@ -53,6 +53,15 @@ std::optional<Domain> domain_from_string(std::string_view name) {
   return std::nullopt;
 }
 
+const char* to_string(Importance::Method m) {
+  switch (m) {
+    case Importance::Method::None: return "none";
+    case Importance::Method::Cosine: return "cosine";
+    case Importance::Method::InverseCdf: return "inverse_cdf";
+  }
+  return "?";
+}
+
 double Job::volume() const {
   if (importance.method != Importance::Method::None) return 1;
   switch (domain) {
@@ -114,6 +123,10 @@ nlohmann::json Job::resolved() const {
   if (domain != Domain::Box) j["domain"] = to_string(domain);
   if (importance.method == Importance::Method::Cosine)
     j["importance"] = {{"method", "cosine"}, {"exponent", importance.exponent}};
+  if (importance.method == Importance::Method::InverseCdf)
+    j["importance"] = {{"method", "inverse_cdf"},
+                       {"pdf", importance.pdf},
+                       {"inverse_cdf", importance.inverse_cdf}};
   return j;
 }
 
@@ -155,10 +168,18 @@ Job job_from_resolved(const nlohmann::json& r) {
       j.domain = *d;
     }
     if (r.contains("importance")) {
-      if (r.at("importance").at("method").get<std::string>() != "cosine")
-        throw std::runtime_error("unknown importance method");
-      j.importance.method = Importance::Method::Cosine;
-      j.importance.exponent = r.at("importance").at("exponent").get<double>();
+      const auto& imp = r.at("importance");
+      const std::string method = imp.at("method").get<std::string>();
+      if (method == "cosine") {
+        j.importance.method = Importance::Method::Cosine;
+        j.importance.exponent = imp.at("exponent").get<double>();
+      } else if (method == "inverse_cdf") {
+        j.importance.method = Importance::Method::InverseCdf;
+        j.importance.pdf = imp.at("pdf").get<std::vector<std::string>>();
+        j.importance.inverse_cdf = imp.at("inverse_cdf").get<std::vector<std::string>>();
+      } else {
+        throw std::runtime_error("unknown importance method '" + method + "'");
+      }
     }
     if (j.batch < 1 || j.samples < 1) throw std::runtime_error("samples and batch must be >= 1");
     return j;

@@ -72,17 +72,42 @@ std::string integrate_source(const Job& job, int width, bool positions) {
   // The user's code, with the job's parameters as constants of the
   // function: their values come from a buffer (see job_data), so jobs that
   // differ only in values share one program.
-  s << "#line 1 \"<strata prelude>\"\n"
-    << "STRATA_INLINE real strata_integrand(const real* x, __constant strata_scalar* strata_reals,"
-    << " __constant long* strata_ints) {\n";
-  int reals = 2 * job.dims, ints = 0;
-  for (const auto& p : job.params) {
-    if (p.is_integer)
-      s << "  const " << (p.integer == static_cast<int>(p.integer) ? "int " : "long ") << p.name
-        << " = strata_ints[" << ints++ << "];\n";
-    else
-      s << "  const strata_scalar " << p.name << " = strata_reals[" << reals++ << "];\n";
+  auto params = [&] {
+    int reals = 2 * job.dims, ints = 0;
+    for (const auto& p : job.params) {
+      if (p.is_integer)
+        s << "  const " << (p.integer == static_cast<int>(p.integer) ? "int " : "long ") << p.name
+          << " = strata_ints[" << ints++ << "];\n";
+      else
+        s << "  const strata_scalar " << p.name << " = strata_reals[" << reals++ << "];\n";
+    }
+  };
+  const std::string args = "__constant strata_scalar* strata_reals, __constant long* strata_ints";
+  if (job.importance.method == Importance::Method::InverseCdf) {
+    // The user's density and its inverse CDF, per axis: a function of axis
+    // strata_d and of t (the pdf) or u (the inverse CDF).
+    const auto& imp = job.importance;
+    auto function = [&](const char* name, const char* var, const std::vector<std::string>& exprs,
+                        const std::vector<int>& lines) {
+      s << "#line 1 \"<strata prelude>\"\n"
+        << "STRATA_INLINE real " << name << "(const int strata_d, const real " << var << ", "
+        << args << ") {\n";
+      params();
+      for (std::size_t i = 0; i < exprs.size(); ++i) {
+        const int line = positions && i < lines.size() ? std::max(lines[i], 1) : 1;
+        const std::string file =
+            quoted(positions && !job.file.empty() ? job.file : std::string("<importance>"));
+        s << (i + 1 < exprs.size() ? "  if (strata_d == " + std::to_string(i) + ") " : "  ")
+          << "return (\n#line " << line << " " << file << "\n" << exprs[i] << "\n);\n";
+      }
+      s << "}\n";
+    };
+    function("strata_pdf", "t", imp.pdf, imp.pdf_lines);
+    function("strata_icdf", "u", imp.inverse_cdf, imp.inverse_cdf_lines);
   }
+  s << "#line 1 \"<strata prelude>\"\n"
+    << "STRATA_INLINE real strata_integrand(const real* x, " << args << ") {\n";
+  params();
   // Positions: the #line of the config, with the first line padded to the
   // integrand's column, so compiler messages point into the file. Left out
   // of the builds that succeed, so that the same integrand at another line

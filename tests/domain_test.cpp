@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "strata/config.hpp"
+#include "strata/error.hpp"
 #include "test_support.hpp"
 
 namespace strata {
@@ -147,6 +148,96 @@ TEST(DomainConfig, NonsenseIsRefusedWithTheKey) {
     for (const auto& i : issues)
       found = found || (i.key == b.key && i.reason.find(b.says) != std::string::npos);
     EXPECT_TRUE(found) << b.toml << "\n" << (issues.empty() ? "(no issue)" : issues[0].str());
+  }
+}
+
+}  // namespace
+}  // namespace strata
+
+namespace strata {
+namespace {
+
+// A density of the integrand's own shape on every axis: f / p is 1.
+TEST(InverseCdf, ZeroVarianceWhenThePdfIsTheIntegrand) {
+  for (const char* sampler : {"plain", "stratified", "latin", "sobol"}) {
+    Job job = test::job_from_toml(std::string(R"toml([[job]]
+name = "icdf-shape"
+dims = 3
+integrand = "8 * x[0] * x[1] * x[2]"
+importance = { method = "inverse_cdf", pdf = "2 * t", inverse_cdf = "sqrt(u)" }
+samples = 262144
+sampler = ")toml") + sampler + "\"\n");
+    const Estimate e = test::integrate(job);
+    EXPECT_NEAR(e.estimate, 1.0, 1e-13) << sampler;
+    EXPECT_LT(e.stderr_, 1e-13) << sampler;
+  }
+}
+
+// One expression per axis, with a parameter: an exponential density on
+// [0, L] for the first axis and a linear one on the second.
+TEST(InverseCdf, OnePerAxisWithinFourSigma) {
+  const char* toml = R"toml([[job]]
+name = "icdf-axes"
+dims = 2
+upper = [5.0, 1.0]
+params = { L = 5.0 }
+integrand = "x[0] * exp(-x[0]) * (1 + x[1])"
+importance = { method = "inverse_cdf", pdf = ["exp(-t) / (1 - exp(-L))", "2 * t"], inverse_cdf = ["-log(1 - u * (1 - exp(-L)))", "sqrt(u)"] }
+samples = 1048576
+sampler = "plain"
+)toml";
+  const Estimate e = test::integrate(test::job_from_toml(toml));
+  const double exact = (1 - 6 * std::exp(-5.0)) * 1.5;
+  EXPECT_LT(std::abs(e.estimate - exact), 4 * e.stderr_) << e.estimate << " vs " << exact;
+  EXPECT_GT(e.stderr_, 0);
+}
+
+TEST(InverseCdf, BadSettingsAreRefused) {
+  struct Bad {
+    const char* toml;
+    const char* key;
+    const char* says;
+  };
+  const Bad cases[] = {
+      {"dims = 2\nimportance = { method = \"inverse_cdf\", pdf = \"1\" }\n",
+       "job[0].importance.inverse_cdf", "is missing"},
+      {"dims = 2\nimportance = { method = \"inverse_cdf\", pdf = [\"1\", \"1\", \"1\"], "
+       "inverse_cdf = \"u\" }\n",
+       "job[0].importance.pdf", "has 3 expressions but dims = 2"},
+      {"domain = \"sphere\"\nimportance = { method = \"inverse_cdf\", pdf = \"1\", "
+       "inverse_cdf = \"u\" }\n",
+       "job[0].importance.method", "needs domain = \"box\""},
+      {"domain = \"hemisphere\"\nimportance = { method = \"cosine\", pdf = \"1\" }\n",
+       "job[0].importance.pdf", "belongs to method = \"inverse_cdf\""},
+  };
+  for (const Bad& b : cases) {
+    std::vector<ConfigIssue> issues;
+    parse_config(std::string("[[job]]\nname = \"d\"\nintegrand = \"1\"\nsamples = 1000\n") + b.toml,
+                 "d.toml", {}, issues);
+    bool found = false;
+    for (const auto& i : issues)
+      found = found || (i.key == b.key && i.reason.find(b.says) != std::string::npos);
+    EXPECT_TRUE(found) << b.toml << "\n" << (issues.empty() ? "(no issue)" : issues[0].str());
+  }
+}
+
+// A mistake in the density is reported at its line in the config.
+TEST(InverseCdf, CompileErrorsPointIntoTheConfig) {
+  std::vector<ConfigIssue> issues;
+  auto jobs = parse_config(R"toml([[job]]
+name = "icdf-typo"
+dims = 1
+integrand = "x[0]"
+samples = 1000
+importance = { method = "inverse_cdf", pdf = "2 * tt", inverse_cdf = "sqrt(u)" }
+)toml",
+                           "typo.toml", {}, issues);
+  ASSERT_TRUE(issues.empty());
+  try {
+    prepare(test::device(), test::cache(), jobs.at(0));
+    FAIL() << "a pdf with an undeclared name compiled";
+  } catch (const BuildError& e) {
+    EXPECT_NE(e.log().find("typo.toml:6"), std::string::npos) << e.log();
   }
 }
 

@@ -31,10 +31,17 @@ std::optional<Domain> domain_from_string(std::string_view name);
 // Importance sampling: the point set places u in the unit cube, the method
 // warps u into x with density p, and each sample is f(x) / p(x).
 struct Importance {
-  enum class Method { None, Cosine };  // the kernel's STRATA_IMPORTANCE_* numbers
+  // The kernel's STRATA_IMPORTANCE_* numbers.
+  enum class Method { None, Cosine, InverseCdf };
   Method method = Method::None;
   double exponent = 1;  // cosine: p proportional to cos^exponent of the angle to z
+  // inverse_cdf: OpenCL C expressions of t (the density on an axis, over its
+  // [lower, upper]) and of u (its inverse CDF), one for every axis or one
+  // per axis; where each was written, for compiler messages.
+  std::vector<std::string> pdf, inverse_cdf;
+  std::vector<int> pdf_lines, inverse_cdf_lines;
 };
+const char* to_string(Importance::Method m);
 
 const char* to_string(Sampler s);
 // The sampler a config or the command line names, or nullopt.
