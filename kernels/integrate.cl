@@ -200,7 +200,8 @@ STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, const st
 #if STRATA_DOUBLE
     u[d] = (STRATA_CONVERT(double, v) + 0.5) * 0x1p-32;
 #else
-    u[d] = (STRATA_CONVERT(float, v >> 8) + 0.5f) * 0x1p-24f;
+    u[d] = STRATA_CONVERT(float, v >> 9) * 0x1p-23f + 0x1p-24f;  // 23 bits: the top
+                                                                 // midpoint stays below 1
 #endif
   }
 #else

@@ -18,10 +18,23 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::vector<std::string> kJobKeys = {"name",      "type",   "dims",    "lower", "upper",
-                                           "integrand", "params", "samples", "batch", "sampler",
-                                           "precision", "seed",   "exact",   "sweep",
-                                           "domain",    "importance", "target_rel_error",
+const std::vector<std::string> kJobKeys = {"name",
+                                           "type",
+                                           "dims",
+                                           "lower",
+                                           "upper",
+                                           "integrand",
+                                           "params",
+                                           "samples",
+                                           "batch",
+                                           "sampler",
+                                           "precision",
+                                           "seed",
+                                           "exact",
+                                           "sweep",
+                                           "domain",
+                                           "importance",
+                                           "target_rel_error",
                                            "target_abs_error"};
 const std::vector<std::string> kSweepKeys = {"samples", "samplers"};
 const std::vector<std::string> kImportanceKeys = {"method", "exponent", "pdf", "inverse_cdf"};
@@ -203,8 +216,7 @@ void parse_importance(Ctx& c, const toml::node* n, const std::string& key, Job& 
     return;
   }
   if (name->get() != "inverse_cdf") {
-    c.error(line_of(*m), key + ".method",
-            "unknown method '" + name->get() + "'; " + methods);
+    c.error(line_of(*m), key + ".method", "unknown method '" + name->get() + "'; " + methods);
     return;
   }
   imp.method = Importance::Method::InverseCdf;
@@ -246,8 +258,7 @@ void parse_importance(Ctx& c, const toml::node* n, const std::string& key, Job& 
       return;
     }
     for (const auto& x : out)
-      if (x.find_first_not_of(" \t\r\n") == std::string::npos)
-        c.error(line_of(*e), ek, "is empty");
+      if (x.find_first_not_of(" \t\r\n") == std::string::npos) c.error(line_of(*e), ek, "is empty");
   };
   exprs("pdf", "t", imp.pdf, imp.pdf_lines);
   exprs("inverse_cdf", "u", imp.inverse_cdf, imp.inverse_cdf_lines);
@@ -342,6 +353,11 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
       static const std::regex re("[A-Za-z0-9_.-]+");
       if (s->size() > 200)
         c.error(line_of(*n), key("name"), "is longer than 200 characters");
+      else if (s->ends_with(".checkpoint") || s->ends_with(".sweep"))
+        c.error(line_of(*n), key("name"),
+                "'" + *s +
+                    "' ends like a file strata writes beside results (.checkpoint, .sweep); "
+                    "choose another name");
       else if (!std::regex_match(*s, re) || *s == "." || *s == "..")
         c.error(line_of(*n), key("name"),
                 "'" + *s +
@@ -563,6 +579,15 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
         (std::string(k) == "target_rel_error" ? job.target_rel : job.target_abs) = *v;
     }
 
+  // The inverse_cdf expressions take t and u as their arguments.
+  if (job.importance.method == Importance::Method::InverseCdf)
+    for (const auto& p : job.params)
+      if (p.name == "t" || p.name == "u")
+        c.error(line_of(*t.get("params")), key("params") + "." + p.name,
+                "'" + p.name +
+                    "' is the argument of the importance expressions (t of pdf, u of "
+                    "inverse_cdf); rename the parameter");
+
   if (!job.batch_given && job.samples > 0)
     job.batch = default_batch(job.samples, job.sampler, job.has_target());
   job.round_to_batches();
@@ -572,7 +597,7 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
     c.error(n ? line_of(*n) : job.line, key("batch"),
             std::string("a ") + to_string(job.sampler) +
                 " job needs at least 2 batches to estimate its error from their spread "
-            "(samples = " +
+                "(samples = " +
                 std::to_string(job.samples) + ", batch = " + std::to_string(job.batch) +
                 "); lower batch or raise samples");
   }

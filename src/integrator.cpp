@@ -198,8 +198,8 @@ bool target_met(const Job& job, const Reducer& reducer) {
   if (reducer.state().count < kMinTargetBatches) return false;
   const Estimate e = reducer.finish(job.sampler, job.volume());
   if (!std::isfinite(e.stderr_)) return false;
-  const double goal = std::max(job.target_abs.value_or(0.0),
-                               job.target_rel.value_or(0.0) * std::abs(e.estimate));
+  const double goal =
+      std::max(job.target_abs.value_or(0.0), job.target_rel.value_or(0.0) * std::abs(e.estimate));
   return e.stderr_ <= goal;
 }
 
@@ -227,7 +227,8 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
     std::vector<Launch> launches;
     for (std::uint64_t b = begin; b < std::min(end, full); b += per_launch)
       launches.push_back({b, std::min(per_launch, std::min(end, full) - b), job.batch, false});
-    const bool run_tail = tail && end > full;
+    // The short last batch is batch `full`: run it only if the range holds it.
+    const bool run_tail = tail && begin <= full && end > full;
     if (run_tail) launches.push_back({full, 1, tail, true});
     const std::uint64_t range_samples =
         (std::min(end, full) - std::min(begin, full)) * job.batch + (run_tail ? tail : 0);
@@ -243,8 +244,7 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
     if (max_chunks > 0xffffffffull) throw std::runtime_error("batch too large for one launch");
 
     const std::uint64_t max_sobol =
-        sobol ? std::max(per_launch * sobol_words(job.batch), run_tail ? sobol_words(tail) : 0)
-              : 1;
+        sobol ? std::max(per_launch * sobol_words(job.batch), run_tail ? sobol_words(tail) : 0) : 1;
     struct Slot {
       cl::Buffer moments, counts, sobol;
       std::vector<double> host_moments;

@@ -1,18 +1,22 @@
 #include "strata/job.hpp"
 
-#include "strata/hash.hpp"
-
 #include <cmath>
 #include <numbers>
+
+#include "strata/hash.hpp"
 
 namespace strata {
 
 const char* to_string(Sampler s) {
   switch (s) {
-    case Sampler::Plain: return "plain";
-    case Sampler::Stratified: return "stratified";
-    case Sampler::Latin: return "latin";
-    case Sampler::Sobol: return "sobol";
+    case Sampler::Plain:
+      return "plain";
+    case Sampler::Stratified:
+      return "stratified";
+    case Sampler::Latin:
+      return "latin";
+    case Sampler::Sobol:
+      return "sobol";
   }
   return "?";
 }
@@ -39,10 +43,14 @@ void Job::round_to_batches() {
 
 const char* to_string(Domain d) {
   switch (d) {
-    case Domain::Box: return "box";
-    case Domain::Hemisphere: return "hemisphere";
-    case Domain::Sphere: return "sphere";
-    case Domain::Simplex: return "simplex";
+    case Domain::Box:
+      return "box";
+    case Domain::Hemisphere:
+      return "hemisphere";
+    case Domain::Sphere:
+      return "sphere";
+    case Domain::Simplex:
+      return "simplex";
   }
   return "?";
 }
@@ -55,9 +63,12 @@ std::optional<Domain> domain_from_string(std::string_view name) {
 
 const char* to_string(Importance::Method m) {
   switch (m) {
-    case Importance::Method::None: return "none";
-    case Importance::Method::Cosine: return "cosine";
-    case Importance::Method::InverseCdf: return "inverse_cdf";
+    case Importance::Method::None:
+      return "none";
+    case Importance::Method::Cosine:
+      return "cosine";
+    case Importance::Method::InverseCdf:
+      return "inverse_cdf";
   }
   return "?";
 }
@@ -65,10 +76,14 @@ const char* to_string(Importance::Method m) {
 double Job::volume() const {
   if (importance.method != Importance::Method::None) return 1;
   switch (domain) {
-    case Domain::Hemisphere: return 2 * std::numbers::pi;
-    case Domain::Sphere: return 4 * std::numbers::pi;
-    case Domain::Simplex: return 1 / std::tgamma(dims + 1.0);
-    case Domain::Box: break;
+    case Domain::Hemisphere:
+      return 2 * std::numbers::pi;
+    case Domain::Sphere:
+      return 4 * std::numbers::pi;
+    case Domain::Simplex:
+      return 1 / std::tgamma(dims + 1.0);
+    case Domain::Box:
+      break;
   }
   double v = 1;
   for (std::size_t i = 0; i < lower.size(); ++i) v *= upper[i] - lower[i];
@@ -78,9 +93,12 @@ double Job::volume() const {
 int Job::point_dims() const {
   switch (domain) {
     case Domain::Hemisphere:
-    case Domain::Sphere: return 2;
-    case Domain::Simplex: return dims + 1;
-    case Domain::Box: break;
+    case Domain::Sphere:
+      return 2;
+    case Domain::Simplex:
+      return dims + 1;
+    case Domain::Box:
+      break;
   }
   return dims;
 }

@@ -98,7 +98,8 @@ std::string integrate_source(const Job& job, int width, bool positions) {
         const std::string file =
             quoted(positions && !job.file.empty() ? job.file : std::string("<importance>"));
         s << (i + 1 < exprs.size() ? "  if (strata_d == " + std::to_string(i) + ") " : "  ")
-          << "return (\n#line " << line << " " << file << "\n" << exprs[i] << "\n);\n";
+          << "return (\n#line " << line << " " << file << "\n"
+          << exprs[i] << "\n);\n";
       }
       s << "}\n";
     };

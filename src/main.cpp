@@ -141,12 +141,19 @@ int main(int argc, char** argv) {
   req.out_dir = out_dir;
   req.progress = strata::stderr_is_tty();
 
-  if (app.got_subcommand("devices")) return strata::devices_command(std::cout, std::cerr);
-  if (app.got_subcommand("check")) return strata::check_command(req, std::cout, std::cerr);
-  if (app.got_subcommand("merge")) return strata::merge_command(merge_req, std::cout, std::cerr);
-  if (app.got_subcommand("sweep")) {
-    sweep_req.run = req;
-    return strata::sweep_command(sweep_req, std::cout, std::cerr);
+  // The commands report what they expect to go wrong; anything else still
+  // ends with a message and a status, never with std::terminate.
+  try {
+    if (app.got_subcommand("devices")) return strata::devices_command(std::cout, std::cerr);
+    if (app.got_subcommand("check")) return strata::check_command(req, std::cout, std::cerr);
+    if (app.got_subcommand("merge")) return strata::merge_command(merge_req, std::cout, std::cerr);
+    if (app.got_subcommand("sweep")) {
+      sweep_req.run = req;
+      return strata::sweep_command(sweep_req, std::cout, std::cerr);
+    }
+    return strata::run_command(req, std::cout, std::cerr);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return strata::kExitJobFailed;
   }
-  return strata::run_command(req, std::cout, std::cerr);
 }

@@ -41,8 +41,8 @@ Estimate Reducer::finish(Sampler sampler, double volume) const {
   e.nonfinite = s_.nonfinite;
   e.used = static_cast<std::uint64_t>(samples.n);
   const double n = samples.n;
-  e.estimate = volume * samples.mean;
-  double var = 0;  // per-sample, unit cube
+  e.estimate = n > 0 ? volume * samples.mean : NAN;  // no samples, no estimate
+  double var = 0;                                    // per-sample, unit cube
   if (sampler == Sampler::Plain) {
     var = n > 1 ? samples.m2 / (n - 1) : NAN;
   } else {

@@ -14,7 +14,8 @@ nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlo
 // What the sampler made of the job's batches.
 nlohmann::json sampler_params(const Job& job) {
   switch (job.sampler) {
-    case Sampler::Plain: return nlohmann::json::object();
+    case Sampler::Plain:
+      return nlohmann::json::object();
     case Sampler::Stratified: {
       const StrataLayout L = plan_strata(job.batch, job.point_dims());
       return {{"cells", L.strata},
@@ -22,7 +23,8 @@ nlohmann::json sampler_params(const Job& job) {
               {"per_cell", L.per_stratum},
               {"unstratified_per_batch", job.batch - L.stratified}};
     }
-    case Sampler::Latin: return {{"slices_per_axis", job.batch}};
+    case Sampler::Latin:
+      return {{"slices_per_axis", job.batch}};
     case Sampler::Sobol:
       return {{"points_per_batch", job.batch},
               {"direction_numbers", "Joe-Kuo new-joe-kuo-6.21201"},
@@ -64,9 +66,9 @@ nlohmann::json result_json(const Job& job, const Estimate& e, const RunInfo& inf
                                  ? num(static_cast<double>(e.used + e.nonfinite) / info.seconds)
                                  : nlohmann::json()},
       // Comparable across samplers at equal time: 1 / (stderr^2 seconds).
-      {"efficiency",
-       info.seconds > 0 && e.stderr_ > 0 ? num(1 / (e.stderr_ * e.stderr_ * info.seconds))
-                                         : nlohmann::json()},
+      {"efficiency", info.seconds > 0 && e.stderr_ > 0
+                         ? num(1 / (e.stderr_ * e.stderr_ * info.seconds))
+                         : nlohmann::json()},
       {"sampler_params", sampler_params(job)},
       {"kernel_build_seconds", info.build_seconds},
       {"kernel_lanes", info.lanes},
@@ -98,10 +100,9 @@ nlohmann::json result_json(const Job& job, const Estimate& e, const RunInfo& inf
                        "integrand is singular there, the estimate is biased");
   if (job.requested_samples)
     warnings.push_back("samples rounded down from " + std::to_string(job.requested_samples) +
-                       " to " + std::to_string(job.samples) + " (" +
-                       std::to_string(job.batches()) + " whole batches of " +
-                       std::to_string(job.batch) + "): a " + to_string(job.sampler) +
-                       " job's error comes from alike batches");
+                       " to " + std::to_string(job.samples) + " (" + std::to_string(job.batches()) +
+                       " whole batches of " + std::to_string(job.batch) + "): a " +
+                       to_string(job.sampler) + " job's error comes from alike batches");
   if (job.has_target() && !info.converged)
     warnings.push_back("the target error was not reached within " + std::to_string(job.samples) +
                        " samples; raise samples (the ceiling) or loosen the target");

@@ -79,9 +79,7 @@ std::uint32_t sobol_point(int d, std::uint32_t j) {
   return x;
 }
 
-int sobol_index_bits(std::uint64_t batch) {
-  return batch <= 1 ? 0 : std::bit_width(batch - 1);
-}
+int sobol_index_bits(std::uint64_t batch) { return batch <= 1 ? 0 : std::bit_width(batch - 1); }
 
 void sobol_scramble(std::uint64_t seed, std::uint32_t stream, std::uint64_t batch, int dims,
                     int bits, std::vector<std::uint32_t>* out) {

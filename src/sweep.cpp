@@ -75,8 +75,9 @@ struct Point {
 // Why a job cannot be swept, or its plan.
 std::optional<Plan> plan_for(const Job& job, const SweepRequest& req, std::string* why) {
   if (job.has_target()) {
-    *why = "has a target error, but a sweep sets its own sample counts; drop "
-           "target_rel_error/target_abs_error for the sweep";
+    *why =
+        "has a target error, but a sweep sets its own sample counts; drop "
+        "target_rel_error/target_abs_error for the sweep";
     return std::nullopt;
   }
   Plan p;
@@ -96,8 +97,8 @@ std::optional<Plan> plan_for(const Job& job, const SweepRequest& req, std::strin
   for (auto s : p.samplers)
     if (is_replicated(s) && p.at(s, p.ns[0]).batches() < 2) {
       *why = "its smallest sweep point, " + std::to_string(p.ns[0]) + " samples, has fewer than " +
-             "2 batches of " + std::to_string(p.batch_for(s, p.ns[0])) +
-             ", which a " + to_string(s) +
+             "2 batches of " + std::to_string(p.batch_for(s, p.ns[0])) + ", which a " +
+             to_string(s) +
              " sweep needs to estimate its error; lower batch or raise the "
              "smallest count";
       return std::nullopt;
@@ -139,8 +140,9 @@ nlohmann::json write_sweep(const fs::path& out_dir, const Plan& plan, const std:
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& p : pts) {
     const double error = job.exact ? p.e.estimate - *job.exact : NAN;
-    csv << to_string(p.sampler) << "," << p.samples << "," << p.batch << "," << p.e.batches << "," << g17(p.e.estimate) << "," << g17(p.e.stderr_) << ","
-        << g17(error) << "," << g17(p.seconds) << "\n";
+    csv << to_string(p.sampler) << "," << p.samples << "," << p.batch << "," << p.e.batches << ","
+        << g17(p.e.estimate) << "," << g17(p.e.stderr_) << "," << g17(error) << ","
+        << g17(p.seconds) << "\n";
     rows.push_back({{"sampler", to_string(p.sampler)},
                     {"samples", p.samples},
                     {"batch", p.batch},
@@ -442,6 +444,10 @@ int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err)
             << "].integrand: " << e.what() << "; the compiler said:\n"
             << e.log() << "\n";
         ++bad;
+      } catch (const std::exception& e) {
+        err << "error: " << j.file << ":" << j.line << ": job '" << j.name << "': " << e.what()
+            << "\n";
+        ++bad;
       }
     }
   if (bad) {
@@ -449,6 +455,24 @@ int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err)
     return kExitUsage;
   }
   if (!ensure_out_dir(req.run.out_dir, err)) return kExitUsage;
+  // A shard's partial must not replace another shard's partial or a whole
+  // sweep (whose CSV and SVG would then disagree with it).
+  if (req.run.shard)
+    for (const auto& plan : plans) {
+      const fs::path path = req.run.out_dir / (plan.base.name + ".sweep.json");
+      std::ifstream in(path);
+      if (!in) continue;
+      nlohmann::json old = nlohmann::json::parse(in, nullptr, false);
+      const bool same_shard =
+          is_sweep_partial(old) &&
+          old["shard"].value("index", ~std::uint64_t{0}) == req.run.shard->index;
+      if (!same_shard) {
+        err << "error: " << path.string() << " holds "
+            << (is_sweep_partial(old) ? "another shard's partial sweep" : "a sweep")
+            << "; give each shard its own --out directory; nothing was run\n";
+        return kExitUsage;
+      }
+    }
 
   int status = kExitOk;
   for (std::size_t i = 0; i < plans.size(); ++i) {
@@ -492,9 +516,14 @@ int merge_sweeps(const std::vector<std::string>& files, const fs::path& out_dir,
                  std::ostream& out, std::ostream& err) {
   std::map<std::string, std::vector<std::pair<std::string, nlohmann::json>>> byname;
   for (const auto& f : files) {
-    std::ifstream in(f);
-    auto j = nlohmann::json::parse(in);
-    byname[j.at("name").get<std::string>()].emplace_back(f, std::move(j));
+    try {
+      std::ifstream in(f);
+      auto j = nlohmann::json::parse(in);
+      byname[j.at("name").get<std::string>()].emplace_back(f, std::move(j));
+    } catch (const std::exception& e) {
+      err << "error: " << f << ": not a partial sweep (" << e.what() << "); nothing was merged\n";
+      return kExitUsage;
+    }
   }
   int status = kExitOk;
   for (auto& [name, parts] : byname) {

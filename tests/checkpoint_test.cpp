@@ -44,8 +44,10 @@ TEST_P(Resume, SplitRangesGiveTheBitsOfOneRun) {
   const IntegrateOutcome whole = run_integrate(test::device(), pj, {});
   ASSERT_TRUE(whole.complete);
   Reducer r;
-  for (std::uint64_t cut : {std::uint64_t{0}, std::uint64_t{7}, std::uint64_t{8},
-                            std::uint64_t{31}, job.batches() - 1, job.batches()}) {
+  // The last cut repeats: an empty range at the end (a checkpoint saved after
+  // the last batch) must merge nothing, a short last batch included.
+  for (std::uint64_t cut : {std::uint64_t{0}, std::uint64_t{7}, std::uint64_t{8}, std::uint64_t{31},
+                            job.batches() - 1, job.batches(), job.batches()}) {
     RunOptions o;
     o.first_batch = r.state().count;
     o.end_batch = cut;
@@ -79,7 +81,8 @@ TEST_P(Resume, StoppingAfterALaunchResumes) {
   expect_same_bits(done.estimate, whole.estimate);
 }
 
-INSTANTIATE_TEST_SUITE_P(Samplers, Resume, ::testing::Values("plain", "stratified"));
+INSTANTIATE_TEST_SUITE_P(Samplers, Resume,
+                         ::testing::Values("plain", "stratified", "latin", "sobol"));
 
 TEST(CheckpointFile, RoundTripsBitsAndRefusesDamage) {
   const auto path = std::filesystem::path(::testing::TempDir()) / "strata_ck" / "x.checkpoint.json";
@@ -184,7 +187,10 @@ TEST_F(Interrupt, SigkillLosesOnlyTheWorkSinceTheLastCheckpoint) {
   ::kill(c.pid, SIGKILL);
   Proc p = strata::test::wait_for(c);
   EXPECT_EQ(p.status, 128 + SIGKILL);
-  EXPECT_NO_THROW(read_checkpoint(checkpoint_path(out, "long")));
+  // The checkpoint holds the work done before the kill: the rerun starts there.
+  const Checkpoint ck = read_checkpoint(checkpoint_path(out, "long"));
+  EXPECT_GT(ck.next_batch, 0u);
+  EXPECT_EQ(ck.state.count, ck.next_batch);
   Proc r = strata::test::run_strata("run " + cfg.string() + " --out " + out.string());
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("resuming"), std::string::npos) << r.out;

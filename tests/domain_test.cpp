@@ -30,15 +30,19 @@ const DomainCase kCases[] = {
     {"hemi-xz", "domain = \"hemisphere\"\nintegrand = \"1 + x[0] * x[2] + x[1]\"\n", 2 * kPi},
     {"sphere-x2", "domain = \"sphere\"\nintegrand = \"x[0] * x[0]\"\n", 4 * kPi / 3},
     {"sphere-exp", "domain = \"sphere\"\nintegrand = \"exp(x[2])\"\n",
-     2 * kPi * (std::exp(1.0) - std::exp(-1.0))},
+     2 * kPi*(std::exp(1.0) - std::exp(-1.0))},
     {"simplex3", "domain = \"simplex\"\ndims = 3\nintegrand = \"x[0] * x[1] * x[2]\"\n", 1.0 / 720},
     {"simplex5", "domain = \"simplex\"\ndims = 5\nintegrand = \"x[0] + x[4] * x[4]\"\n",
      1.0 / 720 + 2.0 / 5040},
-    {"cosine-lobe", "domain = \"hemisphere\"\nimportance = { method = \"cosine\" }\n"
-                    "integrand = \"exp(x[2])\"\n", 2 * kPi * (std::exp(1.0) - 1)},
+    {"cosine-lobe",
+     "domain = \"hemisphere\"\nimportance = { method = \"cosine\" }\n"
+     "integrand = \"exp(x[2])\"\n",
+     2 * kPi*(std::exp(1.0) - 1)},
     // (f / p must stay bounded: a lobe narrower than f has infinite variance.)
-    {"cosine-lobe4", "domain = \"hemisphere\"\nimportance = { method = \"cosine\", exponent = 4 }\n"
-                     "integrand = \"pow(x[2], 4.0) * (1 + x[0])\"\n", 2 * kPi / 5},
+    {"cosine-lobe4",
+     "domain = \"hemisphere\"\nimportance = { method = \"cosine\", exponent = 4 }\n"
+     "integrand = \"pow(x[2], 4.0) * (1 + x[0])\"\n",
+     2 * kPi / 5},
 };
 
 using Param = std::tuple<int, const char*>;
@@ -60,8 +64,8 @@ INSTANTIATE_TEST_SUITE_P(All, OnDomains,
                                             ::testing::Values("plain", "stratified", "latin",
                                                               "sobol")),
                          [](const auto& info) {
-                           std::string n = std::string(kCases[std::get<0>(info.param)].name) +
-                                           "_" + std::get<1>(info.param);
+                           std::string n = std::string(kCases[std::get<0>(info.param)].name) + "_" +
+                                           std::get<1>(info.param);
                            for (char& ch : n)
                              if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
                            return n;
@@ -93,11 +97,13 @@ TEST(Cosine, ZeroVarianceWhenTheLobeIsTheIntegrand) {
 TEST(Cosine, BeatsUniformDirectionsOnAPeakedIntegrand) {
   auto job = [](const char* importance) {
     return test::job_from_toml(std::string("[[job]]\nname = \"peak\"\ndomain = \"hemisphere\"\n") +
-                               importance + "integrand = \"pow(x[2], 8.0) * (1 + 0.1 * x[0])\"\n"
+                               importance +
+                               "integrand = \"pow(x[2], 8.0) * (1 + 0.1 * x[0])\"\n"
                                "samples = 1048576\nsampler = \"plain\"\n");
   };
   const Estimate uniform = test::integrate(job(""));
-  const Estimate lobe = test::integrate(job("importance = { method = \"cosine\", exponent = 8 }\n"));
+  const Estimate lobe =
+      test::integrate(job("importance = { method = \"cosine\", exponent = 8 }\n"));
   const double exact = 2 * kPi / 9;
   EXPECT_LT(std::abs(lobe.estimate - exact), 4 * lobe.stderr_);
   EXPECT_LT(std::abs(uniform.estimate - exact), 4 * uniform.stderr_);
@@ -209,6 +215,9 @@ TEST(InverseCdf, BadSettingsAreRefused) {
        "job[0].importance.method", "needs domain = \"box\""},
       {"domain = \"hemisphere\"\nimportance = { method = \"cosine\", pdf = \"1\" }\n",
        "job[0].importance.pdf", "belongs to method = \"inverse_cdf\""},
+      {"dims = 1\nparams = { u = 0.5 }\nimportance = { method = \"inverse_cdf\", pdf = \"1\", "
+       "inverse_cdf = \"u\" }\n",
+       "job[0].params.u", "argument of the importance expressions"},
   };
   for (const Bad& b : cases) {
     std::vector<ConfigIssue> issues;

@@ -15,10 +15,11 @@ namespace {
 TEST(Latin, EverySliceHoldsOneSample) {
   for (int axis : {0, 4}) {
     for (const char* batch : {"1000", "4096", "777"}) {
-      Job job = test::job_from_toml(std::string("[[job]]\nname = \"slices\"\ndims = 5\n") +
-                                    "integrand = \"floor(x[" + std::to_string(axis) + "] * " +
-                                    batch + ".0)\"\nsamples = " + std::to_string(5 * std::stoi(batch)) +
-                                    "\nbatch = " + batch + "\nsampler = \"latin\"\n");
+      Job job =
+          test::job_from_toml(std::string("[[job]]\nname = \"slices\"\ndims = 5\n") +
+                              "integrand = \"floor(x[" + std::to_string(axis) + "] * " + batch +
+                              ".0)\"\nsamples = " + std::to_string(5 * std::stoi(batch)) +
+                              "\nbatch = " + batch + "\nsampler = \"latin\"\n");
       const Estimate e = test::integrate(job);
       const double n = std::stod(batch);
       EXPECT_NEAR(e.estimate, (n - 1) / 2, 1e-12 * n) << "axis " << axis << " batch " << batch;
@@ -41,8 +42,8 @@ sampler = ")toml") + sampler + "\"\n");
   };
   const Estimate plain = test::integrate(job("plain"));
   const Estimate latin = test::integrate(job("latin"));
-  const double exact = (std::exp(1.0) - 1) + (1 - std::cos(1.0)) + 1.0 / 3 + 2.0 / 3 + 0.5 +
-                       std::sin(1.0);
+  const double exact =
+      (std::exp(1.0) - 1) + (1 - std::cos(1.0)) + 1.0 / 3 + 2.0 / 3 + 0.5 + std::sin(1.0);
   EXPECT_LT(std::abs(latin.estimate - exact), 4 * latin.stderr_);
   EXPECT_GT(plain.stderr_ / latin.stderr_, 100.0) << plain.stderr_ << " " << latin.stderr_;
 }

@@ -1,12 +1,13 @@
 // Sobol' points: the direction numbers against published points, the net
 // property of every dimension, the scramble, and the device against the host.
+#include "strata/sobol.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
-#include "strata/sobol.hpp"
 #include "test_support.hpp"
 
 namespace strata {
@@ -17,23 +18,22 @@ namespace {
 // (scipy.stats.qmc.Sobol(d=1024, scramble=False).random(16)) gives them. SciPy
 // returns them in Gray-code order: its point i is point i ^ (i >> 1) in the
 // natural order strata uses.
-const double kScipy[16][6] = {
-    {0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
-    {0.5, 0.5, 0.5, 0.5, 0.5, 0.5},
-    {0.75, 0.25, 0.25, 0.75, 0.75, 0.75},
-    {0.25, 0.75, 0.75, 0.25, 0.25, 0.25},
-    {0.375, 0.375, 0.625, 0.875, 0.375, 0.875},
-    {0.875, 0.875, 0.125, 0.375, 0.875, 0.375},
-    {0.625, 0.125, 0.875, 0.125, 0.625, 0.125},
-    {0.125, 0.625, 0.375, 0.625, 0.125, 0.625},
-    {0.1875, 0.3125, 0.9375, 0.9375, 0.1875, 0.0625},
-    {0.6875, 0.8125, 0.4375, 0.4375, 0.6875, 0.5625},
-    {0.9375, 0.0625, 0.6875, 0.1875, 0.9375, 0.8125},
-    {0.4375, 0.5625, 0.1875, 0.6875, 0.4375, 0.3125},
-    {0.3125, 0.1875, 0.3125, 0.0625, 0.3125, 0.9375},
-    {0.8125, 0.6875, 0.8125, 0.5625, 0.8125, 0.4375},
-    {0.5625, 0.4375, 0.0625, 0.8125, 0.5625, 0.1875},
-    {0.0625, 0.9375, 0.5625, 0.3125, 0.0625, 0.6875}};
+const double kScipy[16][6] = {{0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+                              {0.5, 0.5, 0.5, 0.5, 0.5, 0.5},
+                              {0.75, 0.25, 0.25, 0.75, 0.75, 0.75},
+                              {0.25, 0.75, 0.75, 0.25, 0.25, 0.25},
+                              {0.375, 0.375, 0.625, 0.875, 0.375, 0.875},
+                              {0.875, 0.875, 0.125, 0.375, 0.875, 0.375},
+                              {0.625, 0.125, 0.875, 0.125, 0.625, 0.125},
+                              {0.125, 0.625, 0.375, 0.625, 0.125, 0.625},
+                              {0.1875, 0.3125, 0.9375, 0.9375, 0.1875, 0.0625},
+                              {0.6875, 0.8125, 0.4375, 0.4375, 0.6875, 0.5625},
+                              {0.9375, 0.0625, 0.6875, 0.1875, 0.9375, 0.8125},
+                              {0.4375, 0.5625, 0.1875, 0.6875, 0.4375, 0.3125},
+                              {0.3125, 0.1875, 0.3125, 0.0625, 0.3125, 0.9375},
+                              {0.8125, 0.6875, 0.8125, 0.5625, 0.8125, 0.4375},
+                              {0.5625, 0.4375, 0.0625, 0.8125, 0.5625, 0.1875},
+                              {0.0625, 0.9375, 0.5625, 0.3125, 0.0625, 0.6875}};
 
 TEST(Sobol, MatchesPublishedPoints) {
   const int dims[6] = {0, 1, 2, 99, 511, 1023};
@@ -93,7 +93,8 @@ TEST(Sobol, ScrambledPointsAreUniform) {
     std::vector<std::uint32_t> w;
     sobol_scramble(1, 9, static_cast<std::uint64_t>(r), 3, m, &w);
     for (int d = 0; d < 3; ++d) {
-      const double u = (sobol_scrambled_point(&w[static_cast<std::size_t>(d * (m + 1))], m, 5) + 0.5) * 0x1p-32;
+      const double u =
+          (sobol_scrambled_point(&w[static_cast<std::size_t>(d * (m + 1))], m, 5) + 0.5) * 0x1p-32;
       sum[d] += u;
       sum2[d] += u * u;
     }

@@ -213,6 +213,14 @@ TEST_F(Cli, ShardedSweepMergesIntoTheUnshardedOne) {
   EXPECT_TRUE(fs::exists(dir / "merged" / "smooth.sweep.svg"));
   EXPECT_TRUE(fs::exists(dir / "merged" / "smooth.sweep.csv"));
 
+  // A shard will not write over another shard's part, nor over a whole sweep.
+  Proc clobber = run_strata(args + " --shard 1/3 --out " + (dir / "part0").string());
+  EXPECT_EQ(clobber.status, 2);
+  EXPECT_NE(clobber.err.find("its own --out directory"), std::string::npos) << clobber.err;
+  Proc over = run_strata(args + " --shard 0/3 --out " + (dir / "whole").string());
+  EXPECT_EQ(over.status, 2);
+  EXPECT_TRUE(read_json(dir / "whole" / "smooth.sweep.json").contains("fits"));
+
   Proc missing =
       run_strata("merge " + (dir / "part0").string() + " --out " + (dir / "m2").string());
   EXPECT_EQ(missing.status, 2);

@@ -154,8 +154,9 @@ target_abs_error = 1e-9
   auto swept = run_strata("sweep " + cfg.string() + " --samples 1e3,1e4 --out " + out.string());
   EXPECT_EQ(swept.status, 2);
   EXPECT_NE(swept.err.find("sets its own sample counts"), std::string::npos) << swept.err;
-  auto bad = write("b.toml", "[[job]]\nname = \"b\"\ndims = 1\nintegrand = \"x[0]\"\n"
-                             "samples = 100\ntarget_rel_error = 0\n");
+  auto bad = write("b.toml",
+                   "[[job]]\nname = \"b\"\ndims = 1\nintegrand = \"x[0]\"\n"
+                   "samples = 100\ntarget_rel_error = 0\n");
   auto b = run_strata("run " + bad.string() + " --out " + out.string());
   EXPECT_EQ(b.status, 2);
   EXPECT_NE(b.err.find("job[0].target_rel_error"), std::string::npos) << b.err;

@@ -8,9 +8,10 @@
 // Writes <out>/<name>.sweep.csv (one row per sampler and N),
 // <out>/<name>.sweep.json (the rows, and per sampler the fitted log-log slope
 // of stderr against N with its uncertainty) and <out>/<name>.sweep.svg.
-// With --shard I/N a process runs only the points k with k % N == I (counting
-// points in ascending N, per sampler) and writes a partial sweep JSON, which
-// `strata merge` joins.
+// With --shard I/N a process runs shard I's share of every point's batches
+// (of the shared stream's batches, for points that extend one another), as
+// `strata run --shard` assigns them, and writes a partial sweep JSON with
+// their records, which `strata merge` joins.
 #include <cstdint>
 #include <filesystem>
 #include <iosfwd>
