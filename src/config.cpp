@@ -173,6 +173,18 @@ std::vector<double> bounds(Ctx& c, const toml::node* n, const std::string& key, 
   return {};
 }
 
+// Reports every key of `t` that is not in `known`, with the closest known
+// one as a hint.
+void unknown_keys(Ctx& c, const toml::table& t, const std::vector<std::string>& known,
+                  const std::string& prefix) {
+  for (auto&& [k, v] : t) {
+    if (std::find(known.begin(), known.end(), k.str()) != known.end()) continue;
+    const std::string hint = closest_key(k.str(), known);
+    c.error(static_cast<int>(k.source().begin.line), prefix + "." + std::string(k.str()),
+            "unknown key" + (hint.empty() ? std::string("") : "; did you mean '" + hint + "'?"));
+  }
+}
+
 // importance = { method = "cosine", exponent = 1 }, or
 // importance = { method = "inverse_cdf", pdf = "...", inverse_cdf = "..." }
 void parse_importance(Ctx& c, const toml::node* n, const std::string& key, Job& job) {
@@ -182,13 +194,7 @@ void parse_importance(Ctx& c, const toml::node* n, const std::string& key, Job& 
     c.error(line_of(*n), key, "must be a table, e.g. importance = { method = \"cosine\" }");
     return;
   }
-  for (auto&& [k, v] : *t)
-    if (std::find(kImportanceKeys.begin(), kImportanceKeys.end(), k.str()) ==
-        kImportanceKeys.end()) {
-      std::string hint = closest_key(k.str(), kImportanceKeys);
-      c.error(static_cast<int>(k.source().begin.line), key + "." + std::string(k.str()),
-              "unknown key" + (hint.empty() ? std::string("") : "; did you mean '" + hint + "'?"));
-    }
+  unknown_keys(c, *t, kImportanceKeys, key);
   const toml::node* m = t->get("method");
   const auto* name = m ? m->as_string() : nullptr;
   const char* methods = "expected \"cosine\" or \"inverse_cdf\"";
@@ -272,12 +278,7 @@ void parse_sweep(Ctx& c, const toml::node* n, const std::string& key, Job& job) 
     c.error(line_of(*n), key, "must be a table, e.g. sweep = { samples = \"1e3:1e8:x10\" }");
     return;
   }
-  for (auto&& [k, v] : *t)
-    if (std::find(kSweepKeys.begin(), kSweepKeys.end(), k.str()) == kSweepKeys.end()) {
-      std::string hint = closest_key(k.str(), kSweepKeys);
-      c.error(static_cast<int>(k.source().begin.line), key + "." + std::string(k.str()),
-              "unknown key" + (hint.empty() ? std::string("") : "; did you mean '" + hint + "'?"));
-    }
+  unknown_keys(c, *t, kSweepKeys, key);
   if (const toml::node* s = t->get("samples")) {
     std::string why;
     if (auto text = s->as_string()) {
@@ -330,13 +331,7 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
   const bool ok_before = c.ok;
   c.ok = true;
 
-  for (auto&& [k, v] : t) {
-    if (std::find(kJobKeys.begin(), kJobKeys.end(), k.str()) == kJobKeys.end()) {
-      std::string hint = closest_key(k.str(), kJobKeys);
-      c.error(static_cast<int>(k.source().begin.line), where + "." + std::string(k.str()),
-              "unknown key" + (hint.empty() ? std::string("") : "; did you mean '" + hint + "'?"));
-    }
-  }
+  unknown_keys(c, t, kJobKeys, where);
 
   auto key = [&](const char* k) { return where + "." + k; };
   auto get_string = [&](const char* k) -> std::optional<std::string> {

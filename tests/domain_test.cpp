@@ -16,6 +16,26 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
+// Each config fragment (added to a minimal valid job) must be refused with
+// an issue on `key` whose reason contains `says`.
+struct Refusal {
+  const char* toml;
+  const char* key;
+  const char* says;
+};
+
+void expect_refused(std::initializer_list<Refusal> cases) {
+  for (const Refusal& b : cases) {
+    std::vector<ConfigIssue> issues;
+    parse_config(std::string("[[job]]\nname = \"d\"\nintegrand = \"1\"\nsamples = 1000\n") + b.toml,
+                 "d.toml", {}, issues);
+    bool found = false;
+    for (const auto& i : issues)
+      found = found || (i.key == b.key && i.reason.find(b.says) != std::string::npos);
+    EXPECT_TRUE(found) << b.toml << "\n" << (issues.empty() ? "(no issue)" : issues[0].str());
+  }
+}
+
 struct DomainCase {
   const char* name;
   const char* toml;  // keys besides name, sampler, samples
@@ -127,12 +147,7 @@ INSTANTIATE_TEST_SUITE_P(Samplers, HonestOnDomains,
                          ::testing::Values("plain", "stratified", "latin", "sobol"));
 
 TEST(DomainConfig, NonsenseIsRefusedWithTheKey) {
-  struct Bad {
-    const char* toml;
-    const char* key;
-    const char* says;
-  };
-  const Bad cases[] = {
+  expect_refused({
       {"domain = \"hemisphere\"\ndims = 2\n", "job[0].dims", "must be 3"},
       {"domain = \"sphere\"\nlower = -1.0\n", "job[0].lower", "no meaning on the sphere"},
       {"domain = \"disc\"\n", "job[0].domain", "unknown domain 'disc'"},
@@ -145,16 +160,7 @@ TEST(DomainConfig, NonsenseIsRefusedWithTheKey) {
       {"domain = \"hemisphere\"\nimportance = { method = \"cosine\", exponent = -1 }\n",
        "job[0].importance.exponent", "from 0"},
       {"domain = \"simplex\"\ndims = 1024\n", "job[0].dims", "below 1024"},
-  };
-  for (const Bad& b : cases) {
-    std::vector<ConfigIssue> issues;
-    parse_config(std::string("[[job]]\nname = \"d\"\nintegrand = \"1\"\nsamples = 1000\n") + b.toml,
-                 "d.toml", {}, issues);
-    bool found = false;
-    for (const auto& i : issues)
-      found = found || (i.key == b.key && i.reason.find(b.says) != std::string::npos);
-    EXPECT_TRUE(found) << b.toml << "\n" << (issues.empty() ? "(no issue)" : issues[0].str());
-  }
+  });
 }
 
 }  // namespace
@@ -199,12 +205,7 @@ sampler = "plain"
 }
 
 TEST(InverseCdf, BadSettingsAreRefused) {
-  struct Bad {
-    const char* toml;
-    const char* key;
-    const char* says;
-  };
-  const Bad cases[] = {
+  expect_refused({
       {"dims = 2\nimportance = { method = \"inverse_cdf\", pdf = \"1\" }\n",
        "job[0].importance.inverse_cdf", "is missing"},
       {"dims = 2\nimportance = { method = \"inverse_cdf\", pdf = [\"1\", \"1\", \"1\"], "
@@ -218,16 +219,7 @@ TEST(InverseCdf, BadSettingsAreRefused) {
       {"dims = 1\nparams = { u = 0.5 }\nimportance = { method = \"inverse_cdf\", pdf = \"1\", "
        "inverse_cdf = \"u\" }\n",
        "job[0].params.u", "argument of the importance expressions"},
-  };
-  for (const Bad& b : cases) {
-    std::vector<ConfigIssue> issues;
-    parse_config(std::string("[[job]]\nname = \"d\"\nintegrand = \"1\"\nsamples = 1000\n") + b.toml,
-                 "d.toml", {}, issues);
-    bool found = false;
-    for (const auto& i : issues)
-      found = found || (i.key == b.key && i.reason.find(b.says) != std::string::npos);
-    EXPECT_TRUE(found) << b.toml << "\n" << (issues.empty() ? "(no issue)" : issues[0].str());
-  }
+  });
 }
 
 // A mistake in the density is reported at its line in the config.
