@@ -59,6 +59,8 @@ add_library(strata_core STATIC
   src/stratify.cpp
   src/summary.cpp
   src/sweep.cpp
+  src/vegas.cpp
+  src/vegas_integrator.cpp
   ${STRATA_EMBEDDED})
 target_include_directories(strata_core PUBLIC
   ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)

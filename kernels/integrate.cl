@@ -16,6 +16,7 @@
 #define STRATA_SAMPLER_STRATIFIED 1
 #define STRATA_SAMPLER_LATIN 2
 #define STRATA_SAMPLER_SOBOL 3
+#define STRATA_SAMPLER_VEGAS 4
 
 // Random words to uniforms in the open interval (0, 1), as the midpoints
 // (k + 1/2) 2^-b: b = 23 bits of one word in single precision, b = 52 bits
@@ -181,6 +182,34 @@ STRATA_INLINE real strata_warp(const real* u, real* x) {
 }
 #endif
 
+// The weighted integrand at the point u of the unit cube: the domain's map
+// (or the importance warp) from u to x, then f(x) times the weight.
+STRATA_INLINE real strata_value(real* u, const strata_job* job) {
+#if STRATA_IMPORTANCE == STRATA_IMPORTANCE_INVERSE_CDF
+  // Each axis warped by the user's inverse CDF: x has density prod pdf_d,
+  // and the sample is f(x) / p(x).
+  real p = 1;
+  for (int i = 0; i < DIMS; ++i) {
+    const real t = strata_icdf(i, u[i], job->reals, job->ints);
+    p *= strata_pdf(i, t, job->reals, job->ints);
+    u[i] = t;
+  }
+  return strata_integrand(u, job->reals, job->ints) / p;
+#elif STRATA_DOMAIN == STRATA_DOMAIN_BOX
+#if !STRATA_UNIT_BOX
+#if DIMS <= 64
+#pragma unroll
+#endif
+  for (int i = 0; i < DIMS; ++i) u[i] = job->reals[i] + job->reals[DIMS + i] * u[i];
+#endif
+  return strata_integrand(u, job->reals, job->ints);
+#else
+  real x[DIMS];
+  const real weight = strata_warp(u, x);
+  return strata_integrand(x, job->reals, job->ints) * weight;
+#endif
+}
+
 // The integrand at the STRATA_WIDTH samples jb .. jb+W-1 of a batch whose
 // sample 0 has global index g - jb. *s_base is jb's stratum (j mod S),
 // advanced here for the next step.
@@ -258,29 +287,7 @@ STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, const st
   }
 #endif
 
-#if STRATA_IMPORTANCE == STRATA_IMPORTANCE_INVERSE_CDF
-  // Each axis warped by the user's inverse CDF: x has density prod pdf_d,
-  // and the sample is f(x) / p(x).
-  real p = 1;
-  for (int i = 0; i < DIMS; ++i) {
-    const real t = strata_icdf(i, u[i], job->reals, job->ints);
-    p *= strata_pdf(i, t, job->reals, job->ints);
-    u[i] = t;
-  }
-  return strata_integrand(u, job->reals, job->ints) / p;
-#elif STRATA_DOMAIN == STRATA_DOMAIN_BOX
-#if !STRATA_UNIT_BOX
-#if DIMS <= 64
-#pragma unroll
-#endif
-  for (int i = 0; i < DIMS; ++i) u[i] = job->reals[i] + job->reals[DIMS + i] * u[i];
-#endif
-  return strata_integrand(u, job->reals, job->ints);
-#else
-  real x[DIMS];
-  const real weight = strata_warp(u, x);
-  return strata_integrand(x, job->reals, job->ints) * weight;
-#endif
+  return strata_value(u, job);
 }
 
 // Lane-wise accumulation of one step. Shifted sums: accumulating v - K with K

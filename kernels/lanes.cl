@@ -58,8 +58,26 @@ typedef STRATA_V(STRATA_REAL_T) real;
 #endif
 #define STRATA_DSELECT(a, b, m) select(a, b, STRATA_CONVERT(long, m))
 
+// Lane l of the result is p[idx lane l]. Built from the components rather
+// than through a private array, whose scalar stores would stall the vector
+// load that reads them back.
+#if STRATA_WIDTH == 1
+#define STRATA_GATHER(p, i) ((p)[i])
+#elif STRATA_WIDTH == 8
+#define STRATA_GATHER(p, i)                                                              \
+  ((real)((p)[(i).s0], (p)[(i).s1], (p)[(i).s2], (p)[(i).s3], (p)[(i).s4], (p)[(i).s5], \
+          (p)[(i).s6], (p)[(i).s7]))
+#else
+#define STRATA_GATHER(p, i)                                                              \
+  ((real)((p)[(i).s0], (p)[(i).s1], (p)[(i).s2], (p)[(i).s3], (p)[(i).s4], (p)[(i).s5], \
+          (p)[(i).s6], (p)[(i).s7], (p)[(i).s8], (p)[(i).s9], (p)[(i).sa], (p)[(i).sb], \
+          (p)[(i).sc], (p)[(i).sd], (p)[(i).se], (p)[(i).sf]))
+#endif
+
 #if STRATA_WIDTH == 1
 #define STRATA_STORE(v, p) (*(p) = (v))
+#define STRATA_LOAD(p) (*(p))
 #else
 #define STRATA_STORE(v, p) STRATA_CAT(vstore, STRATA_WIDTH)(v, 0, p)
+#define STRATA_LOAD(p) STRATA_CAT(vload, STRATA_WIDTH)(0, p)
 #endif

@@ -35,7 +35,12 @@ const std::vector<std::string> kJobKeys = {"name",
                                            "domain",
                                            "importance",
                                            "target_rel_error",
-                                           "target_abs_error"};
+                                           "target_abs_error",
+                                           "iterations",
+                                           "warmup",
+                                           "bins",
+                                           "alpha",
+                                           "beta"};
 const std::vector<std::string> kSweepKeys = {"samples", "samplers"};
 const std::vector<std::string> kImportanceKeys = {"method", "exponent", "pdf", "inverse_cdf"};
 
@@ -182,6 +187,62 @@ void unknown_keys(Ctx& c, const toml::table& t, const std::vector<std::string>& 
     const std::string hint = closest_key(k.str(), known);
     c.error(static_cast<int>(k.source().begin.line), prefix + "." + std::string(k.str()),
             "unknown key" + (hint.empty() ? std::string("") : "; did you mean '" + hint + "'?"));
+  }
+}
+
+// The vegas keys: iterations, warmup, bins, alpha, beta. Checked against
+// the config's own sampler, so that `run --sampler plain` still runs a
+// vegas config.
+void parse_vegas(Ctx& c, const toml::table& t, const std::string& where, Job& job) {
+  const toml::node* sampler = t.get("sampler");
+  const bool vegas =
+      sampler && sampler->as_string() && sampler->as_string()->get() == std::string("vegas");
+  auto integer = [&](const char* k, int lo, int hi, int& out) {
+    const toml::node* n = t.get(k);
+    if (!n) return;
+    const std::string key = where + "." + k;
+    if (!vegas) {
+      c.error(line_of(*n), key, "is a key of sampler = \"vegas\"; drop it or set that sampler");
+      return;
+    }
+    auto i = n->as_integer();
+    if (!i || i->get() < lo || i->get() > hi)
+      c.error(line_of(*n), key,
+              "must be an integer from " + std::to_string(lo) + " to " + std::to_string(hi));
+    else
+      out = static_cast<int>(i->get());
+  };
+  integer("iterations", 1, 1000, job.vegas.iterations);
+  integer("warmup", 0, 1000, job.vegas.warmup);
+  integer("bins", 2, kMaxVegasBins, job.vegas.bins);
+  auto real = [&](const char* k, double hi, double& out) {
+    const toml::node* n = t.get(k);
+    if (!n) return;
+    const std::string key = where + "." + k;
+    if (!vegas) {
+      c.error(line_of(*n), key, "is a key of sampler = \"vegas\"; drop it or set that sampler");
+      return;
+    }
+    auto v = as_number(*n);
+    if (!v || !(*v >= 0) || !(*v <= hi))
+      c.error(line_of(*n), key,
+              "must be a number from 0 to " + std::to_string(static_cast<int>(hi)));
+    else
+      out = *v;
+  };
+  real("alpha", 4, job.vegas.alpha);
+  real("beta", 1, job.vegas.beta);
+  if (job.sampler == Sampler::Vegas) {
+    const toml::node* n = t.get("batch");
+    if (n && vegas)
+      c.error(line_of(*n), where + ".batch",
+              "a vegas job splits its samples evenly over its iterations; drop batch and set "
+              "iterations and warmup");
+    job.batch_given = false;  // a --sampler vegas override splits samples the same way
+    if (job.has_target())
+      c.error(job.line, where + ".target_rel_error",
+              "a vegas job runs a fixed number of iterations; a target error is not supported "
+              "with it yet (drop the target, or use another sampler)");
   }
 }
 
@@ -583,9 +644,25 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
                     "' is the argument of the importance expressions (t of pdf, u of "
                     "inverse_cdf); rename the parameter");
 
+  parse_vegas(c, t, where, job);
+
   if (!job.batch_given && job.samples > 0)
-    job.batch = default_batch(job.samples, job.sampler, job.has_target());
+    job.batch = job.sampler == Sampler::Vegas
+                    ? std::max<std::uint64_t>(1, job.samples / job.vegas.total_iterations())
+                    : default_batch(job.samples, job.sampler, job.has_target());
   job.round_to_batches();
+  if (c.ok && job.sampler == Sampler::Vegas && job.batch < kMinVegasIteration)
+    c.error(job.line, key("samples"),
+            "a vegas job needs at least " + std::to_string(kMinVegasIteration) +
+                " samples per iteration, and samples = " + std::to_string(job.samples) + " over " +
+                std::to_string(job.vegas.total_iterations()) + " iterations gives " +
+                std::to_string(job.batch) + "; raise samples or lower iterations/warmup");
+  if (c.ok && job.sampler == Sampler::Vegas && job.batch > kMaxBatch)
+    c.error(job.line, key("samples"),
+            "a vegas iteration may hold at most 2^31 samples, and samples = " +
+                std::to_string(job.samples) + " over " +
+                std::to_string(job.vegas.total_iterations()) + " iterations gives " +
+                std::to_string(job.batch) + "; raise iterations or lower samples");
 
   if (c.ok && is_replicated(job.sampler) && job.batches() < 2) {
     const toml::node* n = t.get("batch");

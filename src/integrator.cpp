@@ -43,11 +43,8 @@ LayoutBuffers upload_layout(Device& d, std::uint64_t batch, int dims) {
   return b;
 }
 
-struct DataBuffers {
-  cl::Buffer reals, ints;
-};
+}  // namespace
 
-// The job's bounds and parameters, in the precision its kernel reads them.
 DataBuffers upload_job_data(Device& d, const Job& job) {
   const JobData data = job_data(job);
   DataBuffers b;
@@ -64,14 +61,26 @@ DataBuffers upload_job_data(Device& d, const Job& job) {
   return b;
 }
 
+namespace {
+
 // The work-group size when the user sets none. On PoCL's CPU device small
 // groups measured about 5% faster than the driver's own choice, and they keep
 // PoCL's per-group context (private arrays times the group size) small.
 std::size_t default_work_group_size(const Device& d) { return d.info().type == "cpu" ? 32 : 0; }
 
+}  // namespace
+
 std::size_t work_group_size(const Device& d, std::size_t requested) {
   return requested ? requested : default_work_group_size(d);
 }
+
+std::size_t vegas_work_group_size(const Device& d, std::size_t requested) {
+  // A vegas iteration has few work-items (one per part of kVegasPart
+  // samples): on a CPU, groups of one keep every core busy.
+  return requested ? requested : d.info().type == "cpu" ? 1 : 0;
+}
+
+namespace {
 
 std::uint64_t chunks_of(std::uint64_t samples) { return (samples + kChunk - 1) / kChunk; }
 
@@ -182,11 +191,22 @@ void warm_up(Device& device, PreparedJob& p, std::size_t requested_wg) {
   // launch; an empty launch here keeps that out of the sampling time.
   const auto t0 = Clock::now();
   try {
-    cl::Kernel kernel(p.program, "strata_integrate");
     cl::Buffer dummy(device.context(), CL_MEM_READ_WRITE, 64);
-    KernelArgs a;  // no chunks: every work-item returns at once
-    a.layout = a.inv = a.reals = a.ints = a.sobol = a.moments = a.counts = &dummy;
-    enqueue_integrate(device.queue(), kernel, a, work_group_size(device, requested_wg));
+    if (p.job.sampler == Sampler::Vegas) {
+      // No parts: every work-item returns at once.
+      cl::Kernel kernel(p.program, "strata_vegas");
+      kernel.setArg(0, cl_ulong{0});
+      for (cl_uint i = 1; i < 8; ++i) kernel.setArg(i, cl_uint{i == 3 || i == 4 ? 1u : 0u});
+      for (cl_uint i = 8; i < 16; ++i) kernel.setArg(i, dummy);
+      const std::size_t wg = vegas_work_group_size(device, requested_wg);
+      device.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(wg ? wg : 1),
+                                          wg ? cl::NDRange(wg) : cl::NullRange);
+    } else {
+      cl::Kernel kernel(p.program, "strata_integrate");
+      KernelArgs a;  // no chunks: every work-item returns at once
+      a.layout = a.inv = a.reals = a.ints = a.sobol = a.moments = a.counts = &dummy;
+      enqueue_integrate(device.queue(), kernel, a, work_group_size(device, requested_wg));
+    }
     device.queue().finish();
   } catch (const cl::Error& e) {
     throw ClError(e.what(), e.err());

@@ -1,5 +1,6 @@
 #include "strata/job.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -17,6 +18,8 @@ const char* to_string(Sampler s) {
       return "latin";
     case Sampler::Sobol:
       return "sobol";
+    case Sampler::Vegas:
+      return "vegas";
   }
   return "?";
 }
@@ -25,12 +28,17 @@ std::optional<Sampler> sampler_from_string(std::string_view name) {
   if (name == "stratified") return Sampler::Stratified;
   if (name == "latin") return Sampler::Latin;
   if (name == "sobol") return Sampler::Sobol;
+  if (name == "vegas") return Sampler::Vegas;
   return std::nullopt;
 }
 
 const std::vector<std::string>& sampler_names() {
-  static const std::vector<std::string> names = {"plain", "stratified", "latin", "sobol"};
+  static const std::vector<std::string> names = {"plain", "stratified", "latin", "sobol", "vegas"};
   return names;
+}
+
+int default_vegas_bins(std::uint64_t n) {
+  return static_cast<int>(std::clamp<std::uint64_t>(n / 64, 8, 256));
 }
 
 const char* to_string(Precision p) { return p == Precision::Single ? "single" : "double"; }
@@ -145,6 +153,12 @@ nlohmann::json Job::resolved() const {
     j["importance"] = {{"method", "inverse_cdf"},
                        {"pdf", importance.pdf},
                        {"inverse_cdf", importance.inverse_cdf}};
+  if (sampler == Sampler::Vegas)
+    j["vegas"] = {{"iterations", vegas.iterations},
+                  {"warmup", vegas.warmup},
+                  {"bins", vegas.bins},
+                  {"alpha", vegas.alpha},
+                  {"beta", vegas.beta}};
   return j;
 }
 
@@ -198,6 +212,14 @@ Job job_from_resolved(const nlohmann::json& r) {
       } else {
         throw std::runtime_error("unknown importance method '" + method + "'");
       }
+    }
+    if (r.contains("vegas")) {
+      const auto& v = r.at("vegas");
+      j.vegas.iterations = v.at("iterations").get<int>();
+      j.vegas.warmup = v.at("warmup").get<int>();
+      j.vegas.bins = v.at("bins").get<int>();
+      j.vegas.alpha = v.at("alpha").get<double>();
+      j.vegas.beta = v.at("beta").get<double>();
     }
     if (j.batch < 1 || j.samples < 1) throw std::runtime_error("samples and batch must be >= 1");
     return j;

@@ -124,6 +124,8 @@ std::string integrate_source(const Job& job, int width, bool positions) {
     s << "  return (\n#line " << line << " " << file << "\n" << pad << job.integrand << "\n);\n}\n";
   }
   s << "#line 1 \"integrate.cl\"\n" << kernel_file("integrate.cl") << "\n";
+  if (job.sampler == Sampler::Vegas)
+    s << "#line 1 \"vegas.cl\"\n" << kernel_file("vegas.cl") << "\n";
   return s.str();
 }
 

@@ -4,6 +4,7 @@
 
 #include "strata/atomic_file.hpp"
 #include "strata/stratify.hpp"
+#include "strata/vegas_integrator.hpp"
 #include "strata/version.hpp"
 
 namespace strata {
@@ -25,6 +26,10 @@ nlohmann::json sampler_params(const Job& job) {
     }
     case Sampler::Latin:
       return {{"slices_per_axis", job.batch}};
+    case Sampler::Vegas:
+      return {{"iterations", job.vegas.iterations}, {"warmup", job.vegas.warmup},
+              {"samples_per_iteration", job.batch}, {"bins", job.vegas_bins()},
+              {"alpha", job.vegas.alpha},           {"beta", job.vegas.beta}};
     case Sampler::Sobol:
       return {{"points_per_batch", job.batch},
               {"direction_numbers", "Joe-Kuo new-joe-kuo-6.21201"},
@@ -116,6 +121,26 @@ nlohmann::json result_json(const Job& job, const Estimate& e, const RunInfo& inf
         "precision = \"double\"");
   r["warnings"] = warnings;
   return r;
+}
+
+void add_vegas_fields(nlohmann::json& r, const Job& job, const VegasOutcome& o) {
+  r["batches"] = o.iterations.size();
+  r["chi2_dof"] = num(o.average.chi2_dof);
+  r["chi2_p"] = num(o.average.q);
+  r["reliable"] = o.reliable;
+  r["sampler_params"]["hypercubes"] = o.strata.hypercubes;
+  r["sampler_params"]["hypercubes_per_axis"] = o.strata.per_axis;
+  nlohmann::json its = nlohmann::json::array();
+  for (std::size_t i = 0; i < o.iterations.size(); ++i) {
+    const auto& it = o.iterations[i];
+    its.push_back({{"estimate", num(it.estimate)},
+                   {"stderr", num(it.stderr_)},
+                   {"samples", it.samples},
+                   {"nonfinite", it.nonfinite},
+                   {"averaged", static_cast<int>(i) >= job.vegas.warmup}});
+  }
+  r["iterations"] = its;
+  for (const auto& d : o.doubts) r["warnings"].push_back("not reliable: " + d);
 }
 
 std::filesystem::path write_result(const std::filesystem::path& out_dir, const std::string& name,

@@ -20,6 +20,7 @@
 #include "strata/progress.hpp"
 #include "strata/result.hpp"
 #include "strata/summary.hpp"
+#include "strata/vegas_integrator.hpp"
 
 namespace strata {
 namespace {
@@ -144,9 +145,61 @@ struct JobRun {
   std::ostream& err;
 };
 
+void print_outcome(const JobRun& ctx, const Job& job, const Estimate& e, double seconds,
+                   std::uint64_t samples) {
+  ctx.out << job.name << ": " << fmt("%.10g", e.estimate) << " ± " << fmt("%.3g", e.stderr_);
+  if (job.exact) {
+    ctx.out << " (error " << fmt("%.3g", e.estimate - *job.exact);
+    if (e.stderr_ > 0)
+      ctx.out << ", " << fmt("%.2f", std::abs(e.estimate - *job.exact) / e.stderr_) << " σ";
+    ctx.out << ")";
+  }
+  ctx.out << "  " << samples << " samples in " << fmt("%.3f", seconds) << " s ("
+          << fmt("%.3g", samples / seconds) << "/s)";
+  if (ctx.req.shard) ctx.out << ", shard " << ctx.req.shard->str() << " (partial)";
+  if (e.nonfinite) ctx.out << ", " << e.nonfinite << " NaN/Inf samples left out";
+}
+
+// A vegas job runs whole: its iterations train one another, so it neither
+// shards nor checkpoints; an interrupted one starts again from the first.
+JobReport run_vegas_job(const JobRun& ctx, const PreparedJob& pj) {
+  const Job& job = pj.job;
+  const RunRequest& req = ctx.req;
+  ProgressBar bar(job.name, req.progress && !req.quiet);
+  RunOptions ro;
+  ro.work_group_size = req.work_group_size;
+  ro.progress = [&](std::uint64_t d, std::uint64_t t) { bar.update(d, t); };
+  ro.after_launch = [&](std::uint64_t, const Reducer&) { return !interrupt_signal(); };
+  VegasOutcome o = run_vegas(ctx.device, pj, ro);
+  bar.finish();
+  JobReport rep{job.name, "ok", o.estimate.estimate, o.estimate.stderr_, job.samples, o.seconds};
+  if (!o.complete) {
+    rep.status = "interrupted";
+    ctx.err << job.name << ": interrupted after " << o.iterations.size() << " of "
+            << job.vegas.total_iterations()
+            << " vegas iterations; nothing was saved (a vegas job runs whole: run it again to "
+               "start afresh)\n";
+    return rep;
+  }
+  if (o.estimate.used == 0) throw std::runtime_error("every sample was NaN or Inf; no estimate");
+  RunInfo info = run_info(pj, ctx.device.info());
+  info.seconds = o.seconds;
+  nlohmann::json r = result_json(job, o.estimate, info);
+  add_vegas_fields(r, job, o);
+  const auto path = write_result(req.out_dir, job.name, r);
+  if (!req.quiet) {
+    print_outcome(ctx, job, o.estimate, o.seconds, job.samples);
+    ctx.out << ", χ²/dof " << fmt("%.2f", o.average.chi2_dof)
+            << (o.reliable ? "" : " (NOT RELIABLE: see warnings)") << " -> " << path.string()
+            << "\n";
+  }
+  return rep;
+}
+
 JobReport run_job(const JobRun& ctx, const PreparedJob& pj, const std::optional<Checkpoint>& from) {
   const Job& job = pj.job;
   const RunRequest& req = ctx.req;
+  if (job.sampler == Sampler::Vegas) return run_vegas_job(ctx, pj);
   const std::uint64_t batches = job.batches();
   const std::uint64_t first = req.shard ? req.shard->first_batch(batches) : 0;
   const std::uint64_t end = req.shard ? req.shard->end_batch(batches) : batches;
@@ -231,18 +284,7 @@ JobReport run_job(const JobRun& ctx, const PreparedJob& pj, const std::optional<
   std::error_code ec;
   fs::remove(ck_path, ec);
   if (!req.quiet) {
-    const Estimate& e = o.estimate;
-    ctx.out << job.name << ": " << fmt("%.10g", e.estimate) << " ± " << fmt("%.3g", e.stderr_);
-    if (job.exact) {
-      ctx.out << " (error " << fmt("%.3g", e.estimate - *job.exact);
-      if (e.stderr_ > 0)
-        ctx.out << ", " << fmt("%.2f", std::abs(e.estimate - *job.exact) / e.stderr_) << " σ";
-      ctx.out << ")";
-    }
-    ctx.out << "  " << rep.samples << " samples in " << fmt("%.3f", o.seconds) << " s ("
-            << fmt("%.3g", rep.samples / o.seconds) << "/s)";
-    if (req.shard) ctx.out << ", shard " << req.shard->str() << " (partial)";
-    if (e.nonfinite) ctx.out << ", " << e.nonfinite << " NaN/Inf samples left out";
+    print_outcome(ctx, job, o.estimate, o.seconds, rep.samples);
     ctx.out << " -> " << path.string() << "\n";
   }
   return rep;
@@ -285,6 +327,10 @@ int run_command(const RunRequest& req, std::ostream& out, std::ostream& err) {
   std::size_t refused = 0;
   for (std::size_t i = 0; i < p.jobs.size(); ++i) {
     try {
+      if (req.shard && p.jobs[i].job.sampler == Sampler::Vegas)
+        throw std::runtime_error(
+            "a vegas job cannot be sharded: each iteration trains the next; run it whole, or "
+            "shard a job with another sampler");
       if (req.shard && p.jobs[i].job.has_target())
         throw std::runtime_error(
             "a job with a target error cannot be sharded: where it stops depends on every "

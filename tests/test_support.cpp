@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "strata/moments.hpp"
+#include "strata/vegas_integrator.hpp"
 
 namespace strata::test {
 
@@ -42,6 +43,7 @@ Estimate integrate(const Job& job, std::size_t work_group_size, int* lanes) {
   if (lanes) *lanes = p.width;
   RunOptions o;
   o.work_group_size = work_group_size;
+  if (job.sampler == Sampler::Vegas) return run_vegas(device(), p, o).estimate;
   return run_integrate(device(), p, o).estimate;
 }
 

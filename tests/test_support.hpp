@@ -20,8 +20,8 @@ ProgramCache& cache();
 // Parses a config holding exactly one job; fails the test on any issue.
 Job job_from_toml(const std::string& toml);
 
-// Builds and runs a job on the test device; *lanes (if given) receives the
-// build's lanes per work-item.
+// Builds and runs a job on the test device (vegas jobs through run_vegas);
+// *lanes (if given) receives the build's lanes per work-item.
 Estimate integrate(const Job& job, std::size_t work_group_size = 0, int* lanes = nullptr);
 
 // |estimate - exact| in units of the reported standard error.

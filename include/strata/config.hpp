@@ -24,6 +24,9 @@ struct Overrides {
 constexpr int kMaxDims = 1024;
 constexpr std::uint64_t kMaxBatch = std::uint64_t{1} << 31;
 constexpr std::uint64_t kDefaultBatch = std::uint64_t{1} << 20;
+// The fewest samples of one vegas iteration, and the most map intervals.
+constexpr std::uint64_t kMinVegasIteration = 64;
+constexpr int kMaxVegasBins = 4096;
 
 // The batch of a job that sets none: 2^20, or fewer so that there are at
 // least 16 batches to estimate the error from; for sobol, a power of two, so

@@ -69,6 +69,18 @@ struct RunOptions {
 // target_rel * |estimate|).
 bool target_met(const Job& job, const Reducer& reducer);
 
+// The job's bounds and parameters as kernel buffers, in the precision its
+// kernel reads them (see job_data).
+struct DataBuffers {
+  cl::Buffer reals, ints;
+};
+DataBuffers upload_job_data(Device& device, const Job& job);
+// The work-group size to launch with: `requested`, or strata's default for
+// the device when it is 0.
+std::size_t work_group_size(const Device& device, std::size_t requested);
+// The same for kernels/vegas.cl.
+std::size_t vegas_work_group_size(const Device& device, std::size_t requested);
+
 struct IntegrateOutcome {
   Estimate estimate;
   Reducer reducer;               // the merged state, to resume from

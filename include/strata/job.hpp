@@ -18,7 +18,7 @@ namespace strata {
 constexpr std::uint64_t kMinTargetBatches = 16;
 
 // The values are kernels/integrate.cl's STRATA_SAMPLER_* numbers.
-enum class Sampler { Plain, Stratified, Latin, Sobol };
+enum class Sampler { Plain, Stratified, Latin, Sobol, Vegas };
 enum class Precision { Single, Double };
 
 // Where the integral is taken. The values are kernels/integrate.cl's
@@ -43,6 +43,21 @@ struct Importance {
 };
 const char* to_string(Importance::Method m);
 
+// The keys of a vegas job (docs/SAMPLERS.md). Its samples are split evenly
+// over warmup + iterations iterations; the estimate averages the last
+// `iterations` of them.
+struct VegasSettings {
+  int iterations = 10;  // averaged into the estimate
+  int warmup = 5;       // adapt only
+  int bins = 0;         // intervals of the map per axis; 0: default_vegas_bins
+  double alpha = 0.5;   // damping of the map's refinement (0: none)
+  double beta = 0.75;   // damping of the samples' allocation to hypercubes (0: even)
+  int total_iterations() const { return iterations + warmup; }
+};
+// The default number of map intervals per axis for a vegas iteration of n
+// samples: about 64 samples to an interval, between 8 and 256.
+int default_vegas_bins(std::uint64_t samples_per_iteration);
+
 const char* to_string(Sampler s);
 // The sampler a config or the command line names, or nullopt.
 std::optional<Sampler> sampler_from_string(std::string_view name);
@@ -51,7 +66,7 @@ const std::vector<std::string>& sampler_names();
 // Plain samples are independent, and their error comes from their spread.
 // Every other sampler makes each batch one randomized replicate whose points
 // depend on one another: its error comes from the spread of batch means, so
-// it needs at least 2 batches.
+// it needs at least 2 batches. (A vegas job's batches are its iterations.)
 inline bool is_replicated(Sampler s) { return s != Sampler::Plain; }
 const char* to_string(Precision p);
 
@@ -77,6 +92,7 @@ struct Job {
   std::vector<double> lower, upper;  // the box (domain = box)
   Domain domain = Domain::Box;
   Importance importance;
+  VegasSettings vegas;  // sampler = vegas
   std::string integrand;
   std::vector<Param> params;  // sorted by name
   std::uint64_t samples = 0;
@@ -100,6 +116,8 @@ struct Job {
   std::vector<Sampler> sweep_samplers;
 
   std::uint64_t batches() const { return (samples + batch - 1) / batch; }
+  // The map intervals per axis of a vegas job (its batch is one iteration).
+  int vegas_bins() const { return vegas.bins ? vegas.bins : default_vegas_bins(batch); }
   // A replicated sampler's batches must be alike for their spread to be its
   // error (a short last batch of a Sobol' job is no net at all), so its
   // samples are rounded down to whole batches; plain jobs keep a short one.

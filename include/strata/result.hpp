@@ -30,6 +30,10 @@ RunInfo run_info(const PreparedJob& job, const DeviceInfo& device);
 
 nlohmann::json result_json(const Job& job, const Estimate& estimate, const RunInfo& info);
 
+struct VegasOutcome;
+// What a vegas result adds: chi2_dof, chi2_p, reliable, and each iteration.
+void add_vegas_fields(nlohmann::json& result, const Job& job, const VegasOutcome& outcome);
+
 // Writes <out>/<name>.json via a temporary file and a rename; returns the path.
 std::filesystem::path write_result(const std::filesystem::path& out_dir, const std::string& name,
                                    const nlohmann::json& result);

@@ -1,0 +1,94 @@
+#pragma once
+// The host side of VEGAS+ (G. P. Lepage, "Adaptive multidimensional
+// integration: VEGAS enhanced", J. Comput. Phys. 439 (2021) 110386; the map
+// is the one of Lepage, J. Comput. Phys. 27 (1978) 192): the adaptive map, the
+// hypercubes of its adaptive stratification and their sample allocation, and
+// the weighted average of iterations. Pure functions of doubles in a fixed
+// order, so a seed reproduces every iteration's grid and allocation bit for
+// bit. kernels/vegas.cl draws the samples.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace strata {
+
+// A separable map of the unit cube onto itself: on each axis, `bins`
+// intervals that y in [0, 1) visits with equal probability. y in interval i
+// maps linearly into [edge_i, edge_i+1), with Jacobian bins * (edge_i+1 -
+// edge_i); the density of x is the inverse, and each sample is f(x) J(y).
+class VegasMap {
+ public:
+  VegasMap(int dims, int bins);  // evenly spaced
+  int dims() const { return dims_; }
+  int bins() const { return bins_; }
+  // dims rows of bins + 1 edges, from 0 to 1.
+  const std::vector<double>& edges() const { return edges_; }
+  double edge(int d, int i) const { return edges_[static_cast<std::size_t>(d) * (bins_ + 1) + i]; }
+  // Moves the edges so that each interval holds an equal share of the
+  // training data `hist` (dims rows of bins sums of (f J)^2 weights): each
+  // row is smoothed over neighbours, normalized to d_i, and damped to
+  // ((1 - d_i) / -ln d_i)^alpha, the 1978 paper's rule, which keeps a noisy
+  // histogram from collapsing the grid. A row with no weight is left alone.
+  void refine(const std::vector<double>& hist, double alpha);
+  // x for y, and the Jacobian; what the kernel does, for tests.
+  double map(const double* y, double* x) const;
+
+ private:
+  int dims_, bins_;
+  std::vector<double> edges_;
+};
+
+// The adaptive stratification: the y cube cut into per_axis^dims equal
+// hypercubes, as many as allow kVegasPerHypercube samples to each on
+// average (but no more than kMaxVegasHypercubes), so that at least 2 each
+// remain after the allocation moves samples to where the variance is.
+constexpr std::uint64_t kVegasPerHypercube = 4;
+constexpr std::uint64_t kMaxVegasHypercubes = std::uint64_t{1} << 20;
+struct VegasStrata {
+  int per_axis = 1;
+  std::uint64_t hypercubes = 1;
+};
+VegasStrata plan_vegas_strata(std::uint64_t samples_per_iteration, int dims);
+
+// Samples per hypercube for one iteration of n: 2 to each, and the other n -
+// 2H in proportion to sigma_h^beta (Lepage 2021, section 3; beta = 1 is
+// Neyman's optimal allocation, less damps the noise of small-sample sigmas).
+// Cumulative rounding makes them sum to n exactly. With no sigmas (the first
+// iteration), or none above 0, the allocation is even.
+std::vector<std::uint32_t> allocate_vegas(std::uint64_t n, std::uint64_t hypercubes,
+                                          const std::vector<double>& sigma, double beta);
+
+// One iteration's estimate of the integral over the unit cube, from its
+// hypercubes: sum_h mean_h / H, with variance sum_h var_h / (n_h H^2).
+struct VegasIteration {
+  double estimate = 0;
+  double stderr_ = 0;
+  std::uint64_t samples = 0;  // drawn
+  std::uint64_t nonfinite = 0;
+};
+
+// The inverse-variance weighted average of the iterations, and their
+// chi^2 = sum (I_i - I)^2 / sigma_i^2 on k - 1 degrees of freedom.
+struct VegasAverage {
+  double estimate = 0;
+  double stderr_ = 0;
+  double chi2 = 0;
+  int dof = 0;
+  double chi2_dof = 0;  // chi2 / dof; 0 with one iteration
+  double q = 1;         // P(chi^2_dof >= chi2): small when the iterations disagree
+};
+VegasAverage average_iterations(const std::vector<VegasIteration>& its);
+
+// The upper tail P(X >= x) of chi^2 with k degrees of freedom, by the
+// Wilson-Hilferty cube-root normal approximation (good to about 0.005 from
+// k = 2 on: enough to flag iterations that disagree).
+double chi2_upper_tail(double x, int k);
+
+// The reasons an average should not be trusted, empty if none: iterations
+// that disagree (q below kVegasMinQ), too few iterations to tell, samples
+// that were NaN or Inf.
+constexpr double kVegasMinQ = 0.01;
+std::vector<std::string> vegas_doubts(const VegasAverage& a,
+                                      const std::vector<VegasIteration>& averaged);
+
+}  // namespace strata

@@ -1,0 +1,37 @@
+#pragma once
+// Runs a vegas job: warmup + iterations iterations of kernels/vegas.cl, each
+// on the map and allocation the iterations before it trained, then the
+// weighted average of the last `iterations`. Every step on the host is a
+// fixed-order function of the kernel's outputs, so a seed gives the same
+// bits on any device and work-group size.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "strata/integrator.hpp"
+#include "strata/vegas.hpp"
+
+namespace strata {
+
+// Samples of an iteration per work-item part (whole hypercubes, at least
+// this many samples): fixed, so results do not depend on the device.
+constexpr std::uint64_t kVegasPart = 4096;
+
+struct VegasOutcome {
+  Estimate estimate;                       // the average, over the job's domain
+  VegasAverage average;                    // of the averaged iterations, unit cube
+  std::vector<VegasIteration> iterations;  // every one run, warm-up first, domain scale
+  VegasStrata strata;
+  bool reliable = false;
+  std::vector<std::string> doubts;  // why not, when not
+  bool complete = false;            // false when stopped by after_launch
+  double seconds = 0;
+};
+
+// Uses opts.work_group_size, progress (samples done), and after_launch
+// (called after each iteration with the next one's index; false stops the
+// run, which is then not complete). The batch range and stop_after_batch
+// do not apply: iterations depend on each other.
+VegasOutcome run_vegas(Device& device, const PreparedJob& job, const RunOptions& opts);
+
+}  // namespace strata

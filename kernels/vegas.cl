@@ -1,0 +1,112 @@
+// vegas: one iteration of VEGAS+ (Lepage, J. Comput. Phys. 439 (2021)
+// 110386). The host cuts the y cube into STRATA_UDIMS-dimensional
+// hypercubes, nstrat to an axis, and gives hypercube h the samples
+// hcube_start[h] .. hcube_start[h+1]-1 of the iteration; sample j's
+// uniforms are Philox at index first_sample + j, as in plain sampling. In
+// its hypercube they place y, the map's edges (`grid`) turn y into u with
+// Jacobian J, and the value f(x(u)) J is what the estimator averages.
+//
+// Work-item p owns the hypercubes part_first[p] .. part_first[p+1]-1, and
+// writes for each the moments (mean, M2) and counts (finite, nonfinite) of
+// its values, and for its part a histogram per axis of the map training
+// data (f J)^2 / n_h by interval. Parts are made by the host from the
+// allocation alone, so the bits never depend on the device or its
+// work-group size. Defined by the host before this file, with
+// integrate.cl: everything integrate.cl needs.
+
+__kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint nstrat, uint bins,
+                           uint key0, uint key1, uint stream, __constant strata_scalar* reals,
+                           __constant long* ints, __global const uint* part_first,
+                           __global const uint* hcube_start, __global const strata_scalar* grid,
+                           __global double* out_moments, __global uint* out_counts,
+                           __global double* out_hist) {
+  const uint gid = get_global_id(0);
+  if (gid >= parts) return;
+  const uint part = first_part + gid;
+  const strata_job job = {key0, key1, stream, reals, ints, 0, 0, 0, 0};
+  const STRATA_ULANE iota = STRATA_IOTA;
+  const uint h_begin = part_first[part], h_end = part_first[part + 1];
+  const uint j_end = hcube_start[h_end];
+  __global double* hist = out_hist + (ulong)gid * STRATA_UDIMS * bins;
+  for (uint i = 0; i < STRATA_UDIMS * bins; ++i) hist[i] = 0;
+
+  // The walker: the hypercube of the next lane to place.
+  uint h = h_begin;
+  uint next = hcube_start[h + 1];
+  // The hypercube being summed: shifted sums, as in integrate.cl.
+  uint acc_h = h, acc_n = 0, acc_bad = 0;
+  double acc_inv_nh = 1.0 / (double)(next - hcube_start[h]);
+  double shift = 0, s1 = 0, s2 = 0;
+
+  const strata_scalar inv_m = (strata_scalar)1 / (strata_scalar)nstrat;
+  const strata_scalar fbins = (strata_scalar)bins;
+  const float inv_mf = 1.0f / (float)nstrat;
+  int bin[STRATA_UDIMS * STRATA_WIDTH];
+  double val[STRATA_WIDTH];
+  uint hs[STRATA_WIDTH];
+
+  for (uint j0 = hcube_start[h_begin]; j0 < j_end; j0 += STRATA_WIDTH) {
+    // Each lane's hypercube, walking forward (every hypercube has at least
+    // 2 samples). Lanes past the part's end repeat the last.
+    for (int l = 0; l < STRATA_WIDTH; ++l) {
+      if (j0 + l < j_end)
+        while (j0 + l >= next) next = hcube_start[++h + 1];
+      hs[l] = h;
+    }
+    STRATA_ULANE hv = STRATA_LOAD(hs);
+
+    real u[STRATA_UDIMS];
+    strata_uniforms(u, first_sample + j0 + STRATA_CONVERT(ulong, iota), key0, key1, stream);
+    real jac = 1;
+    for (int d = 0; d < STRATA_UDIMS; ++d) {
+      // The hypercube's cell on axis d: the next digit of h in base nstrat.
+      // h < 2^24, so the float quotient is off by at most one, which the
+      // remainder corrects.
+      STRATA_ULANE q = STRATA_CONVERT(uint, STRATA_CONVERT(float, hv) * inv_mf);
+      const STRATA_ILANE r = STRATA_AS(int, hv - q * nstrat);
+      q = q - STRATA_AS(uint, STRATA_MASK(r >= (int)nstrat)) + STRATA_AS(uint, STRATA_MASK(r < 0));
+      const STRATA_ULANE digit = hv - q * nstrat;
+      hv = q;
+      const real y = (STRATA_CONVERT(STRATA_REAL_T, digit) + u[d]) * inv_m;
+      const real t = y * fbins;
+      const STRATA_ILANE b = min(STRATA_CONVERT(int, t), (int)bins - 1);
+      STRATA_STORE(b, bin + d * STRATA_WIDTH);
+      __global const strata_scalar* edges = grid + (ulong)d * (bins + 1);
+      const real lo = STRATA_GATHER(edges, b), width = STRATA_GATHER(edges + 1, b) - lo;
+      u[d] = fmin(lo + width * (t - STRATA_CONVERT(STRATA_REAL_T, b)), (real)STRATA_ONE_BELOW);
+      jac *= width * fbins;
+    }
+    const real v = strata_value(u, &job) * jac;
+    STRATA_STORE(STRATA_CONVERT(double, v), val);
+
+    // In sample order: the hypercube sums and the map's training data.
+    for (int l = 0; l < STRATA_WIDTH && j0 + l < j_end; ++l) {
+      if (hs[l] != acc_h) {
+        out_moments[2 * acc_h] = acc_n ? shift + s1 / acc_n : 0.0;
+        out_moments[2 * acc_h + 1] = acc_n ? fmax(s2 - s1 * s1 / acc_n, 0.0) : 0.0;
+        out_counts[2 * acc_h] = acc_n;
+        out_counts[2 * acc_h + 1] = acc_bad;
+        acc_h = hs[l];
+        acc_inv_nh = 1.0 / (double)(hcube_start[acc_h + 1] - hcube_start[acc_h]);
+        acc_n = acc_bad = 0;
+        s1 = s2 = 0;
+      }
+      const double x = val[l];
+      if (!isfinite(x)) {
+        ++acc_bad;
+        continue;
+      }
+      if (acc_n == 0) shift = x;
+      const double e = x - shift;
+      s1 += e;
+      s2 = fma(e, e, s2);
+      ++acc_n;
+      const double w = x * x * acc_inv_nh;
+      for (int d = 0; d < STRATA_UDIMS; ++d) hist[d * bins + bin[d * STRATA_WIDTH + l]] += w;
+    }
+  }
+  out_moments[2 * acc_h] = acc_n ? shift + s1 / acc_n : 0.0;
+  out_moments[2 * acc_h + 1] = acc_n ? fmax(s2 - s1 * s1 / acc_n, 0.0) : 0.0;
+  out_counts[2 * acc_h] = acc_n;
+  out_counts[2 * acc_h + 1] = acc_bad;
+}

@@ -1,0 +1,197 @@
+#include "strata/vegas.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace strata {
+
+VegasMap::VegasMap(int dims, int bins) : dims_(dims), bins_(bins) {
+  edges_.resize(static_cast<std::size_t>(dims) * (bins + 1));
+  for (int d = 0; d < dims; ++d)
+    for (int i = 0; i <= bins; ++i)
+      edges_[static_cast<std::size_t>(d) * (bins + 1) + i] = static_cast<double>(i) / bins;
+}
+
+void VegasMap::refine(const std::vector<double>& hist, double alpha) {
+  const int B = bins_;
+  std::vector<double> s(B), r(B), row(B + 1);
+  for (int d = 0; d < dims_; ++d) {
+    const double* h = hist.data() + static_cast<std::size_t>(d) * B;
+    // Smoothed over neighbours, so that one lucky sample moves no edge far.
+    double total = 0;
+    for (int i = 0; i < B; ++i) {
+      const double left = i > 0 ? h[i - 1] : h[i], right = i + 1 < B ? h[i + 1] : h[i];
+      s[i] =
+          i == 0 || i + 1 == B ? (h[i] + (i == 0 ? right : left)) / 2 : (left + h[i] + right) / 3;
+      total += s[i];
+    }
+    if (!(total > 0) || !std::isfinite(total)) continue;
+    double sum_r = 0;
+    for (int i = 0; i < B; ++i) {
+      const double x = s[i] / total;
+      r[i] = x <= 0 ? 0 : x >= 1 ? 1 : std::pow((1 - x) / -std::log(x), alpha);
+      sum_r += r[i];
+    }
+    // New edges at equal steps of the cumulative r, taken as uniform inside
+    // each old interval.
+    double* e = edges_.data() + static_cast<std::size_t>(d) * (B + 1);
+    const double step = sum_r / B;
+    row[0] = 0;
+    row[B] = 1;
+    double acc = 0;
+    int i = 0;
+    for (int k = 1; k < B; ++k) {
+      const double target = step * k;
+      while (i < B - 1 && acc + r[i] < target) acc += r[i++];
+      const double frac = r[i] > 0 ? std::clamp((target - acc) / r[i], 0.0, 1.0) : 0.0;
+      row[k] = e[i] + frac * (e[i + 1] - e[i]);
+    }
+    // Rounding must never leave an interval empty: a zero width is a zero
+    // density where f may not vanish.
+    for (int k = 1; k <= B; ++k)
+      if (!(row[k] > row[k - 1])) row[k] = std::nextafter(row[k - 1], 2.0);
+    if (row[B] > 1 || row[B - 1] >= 1) continue;  // could not keep the intervals apart
+    row[B] = 1;
+    std::copy(row.begin(), row.end(), e);
+  }
+}
+
+double VegasMap::map(const double* y, double* x) const {
+  double jac = 1;
+  for (int d = 0; d < dims_; ++d) {
+    const double t = y[d] * bins_;
+    const int i = std::min(static_cast<int>(t), bins_ - 1);
+    const double lo = edge(d, i), w = edge(d, i + 1) - lo;
+    x[d] = lo + w * (t - i);
+    jac *= w * bins_;
+  }
+  return jac;
+}
+
+VegasStrata plan_vegas_strata(std::uint64_t n, int dims) {
+  VegasStrata s;
+  const std::uint64_t most =
+      std::min(kMaxVegasHypercubes, std::max<std::uint64_t>(1, n / kVegasPerHypercube));
+  // The largest m with m^dims <= most, found by stepping up (m is small
+  // except in one or two dimensions, where the loop is still short next to
+  // an iteration).
+  for (int m = 2;; ++m) {
+    std::uint64_t h = 1;
+    bool over = false;
+    for (int d = 0; d < dims && !over; ++d) {
+      h *= static_cast<std::uint64_t>(m);
+      over = h > most;
+    }
+    if (over) break;
+    s.per_axis = m;
+    s.hypercubes = h;
+  }
+  return s;
+}
+
+std::vector<std::uint32_t> allocate_vegas(std::uint64_t n, std::uint64_t H,
+                                          const std::vector<double>& sigma, double beta) {
+  std::vector<std::uint32_t> out(H);
+  std::vector<double> w;
+  double total = 0;
+  if (sigma.size() == H) {
+    w.resize(H);
+    for (std::uint64_t h = 0; h < H; ++h) {
+      w[h] = sigma[h] > 0 && std::isfinite(sigma[h]) ? std::pow(sigma[h], beta) : 0.0;
+      total += w[h];
+    }
+  }
+  if (!(total > 0) || !std::isfinite(total)) {
+    // Even: floor((h + 1) n / H) - floor(h n / H), exactly in integers.
+    for (std::uint64_t h = 0; h < H; ++h)
+      out[h] = static_cast<std::uint32_t>(static_cast<unsigned __int128>(h + 1) * n / H -
+                                          static_cast<unsigned __int128>(h) * n / H);
+    return out;
+  }
+  const double spare = static_cast<double>(n - 2 * H);
+  double cum = 0;
+  std::uint64_t given = 0;  // of the spare samples, through hypercube h
+  for (std::uint64_t h = 0; h < H; ++h) {
+    cum += w[h];
+    const std::uint64_t upto =
+        h + 1 == H ? n - 2 * H
+                   : std::min(n - 2 * H, static_cast<std::uint64_t>(spare * (cum / total)));
+    const std::uint64_t mine = upto > given ? upto - given : 0;
+    out[h] = static_cast<std::uint32_t>(2 + mine);
+    given = std::max(given, upto);
+  }
+  return out;
+}
+
+VegasAverage average_iterations(const std::vector<VegasIteration>& its) {
+  VegasAverage a;
+  if (its.empty()) return a;
+  // An iteration with no variance (a constant integrand, or an exact map)
+  // would take infinite weight: then the average is that of those
+  // iterations, with no error.
+  std::vector<const VegasIteration*> exact;
+  for (const auto& i : its)
+    if (i.stderr_ == 0) exact.push_back(&i);
+  if (!exact.empty()) {
+    double sum = 0;
+    for (auto* i : exact) sum += i->estimate;
+    a.estimate = sum / static_cast<double>(exact.size());
+    a.dof = static_cast<int>(its.size()) - 1;
+    return a;
+  }
+  double sw = 0, swi = 0;
+  for (const auto& i : its) {
+    const double w = 1 / (i.stderr_ * i.stderr_);
+    sw += w;
+    swi += w * i.estimate;
+  }
+  a.estimate = swi / sw;
+  a.stderr_ = std::sqrt(1 / sw);
+  for (const auto& i : its) {
+    const double z = (i.estimate - a.estimate) / i.stderr_;
+    a.chi2 += z * z;
+  }
+  a.dof = static_cast<int>(its.size()) - 1;
+  if (a.dof > 0) {
+    a.chi2_dof = a.chi2 / a.dof;
+    a.q = chi2_upper_tail(a.chi2, a.dof);
+  }
+  return a;
+}
+
+double chi2_upper_tail(double x, int k) {
+  if (k <= 0) return 1;
+  if (!(x > 0)) return 1;
+  if (k == 1) return std::erfc(std::sqrt(x / 2));  // exact: chi^2_1 is a squared normal
+  const double v = 2.0 / (9.0 * k);
+  const double z = (std::cbrt(x / k) - (1 - v)) / std::sqrt(v);
+  return 0.5 * std::erfc(z / std::sqrt(2.0));
+}
+
+std::vector<std::string> vegas_doubts(const VegasAverage& a,
+                                      const std::vector<VegasIteration>& averaged) {
+  std::vector<std::string> why;
+  char buf[160];
+  if (averaged.size() < 2)
+    why.push_back(
+        "one iteration was averaged, so nothing checks that its error is honest; set "
+        "iterations to 5 or more");
+  else if (a.q < kVegasMinQ) {
+    std::snprintf(buf, sizeof buf,
+                  "the iterations disagree beyond their errors (chi2/dof = %.3g on %d degrees "
+                  "of freedom, p = %.2g)",
+                  a.chi2_dof, a.dof, a.q);
+    why.push_back(std::string(buf) +
+                  ": the error is likely underestimated; raise warmup or samples, or look for a "
+                  "discontinuity or a peak the map has not found");
+  }
+  std::uint64_t bad = 0;
+  for (const auto& i : averaged) bad += i.nonfinite;
+  if (bad > 0)
+    why.push_back(std::to_string(bad) +
+                  " samples were NaN or Inf and were left out, so the hypercubes they fell in "
+                  "are misjudged");
+  return why;
+}
+
+}  // namespace strata
