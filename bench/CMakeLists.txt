@@ -49,3 +49,14 @@ target_link_libraries(reference_gauss PRIVATE OpenMP::OpenMP_CXX)
 # generator expression stops multi-config generators adding a Release/ dir.)
 set_target_properties(reference_gauss PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY "$<1:${CMAKE_CURRENT_BINARY_DIR}>")
+
+# genz_gsl: GSL's plain, miser and vegas on the Genz battery (bench/genz/).
+# Built only where GSL is installed (Debian: libgsl-dev), with the project's
+# ordinary flags: it is a reference to compare against, not a speed record.
+find_package(GSL QUIET)
+if(GSL_FOUND)
+  add_executable(genz_gsl genz_gsl.cpp)
+  target_link_libraries(genz_gsl PRIVATE GSL::gsl GSL::gslcblas)
+  set_target_properties(genz_gsl PROPERTIES
+    RUNTIME_OUTPUT_DIRECTORY "$<1:${CMAKE_CURRENT_BINARY_DIR}>")
+endif()

@@ -6,19 +6,50 @@
 // its hypercube they place y, the map's edges (`grid`) turn y into u with
 // Jacobian J, and the value f(x(u)) J is what the estimator averages.
 //
-// Work-item p owns the hypercubes part_first[p] .. part_first[p+1]-1, and
-// writes for each the moments (mean, M2) and counts (finite, nonfinite) of
-// its values, and for its part a histogram per axis of the map training
-// data (f J)^2 / n_h by interval. Parts are made by the host from the
-// allocation alone, so the bits never depend on the device or its
-// work-group size. Defined by the host before this file, with
-// integrate.cl: everything integrate.cl needs.
+// Work-item p owns the hypercubes part_first[p] .. part_first[p+1]-1. It
+// writes each one's sigma (the spread of its values, for the next
+// allocation), and for its part the sums over its hypercubes of mean_h and
+// of var_h / n_h, its finite and nonfinite counts, and a histogram per axis
+// of the map's training data by interval (see strata_vegas_flush). Parts
+// are made by the host from the allocation alone, so the bits never depend
+// on the device or its work-group size. Defined by the host before this
+// file, with integrate.cl: everything integrate.cl needs.
+
+// A part's running sums, in hypercube order.
+typedef struct {
+  double mean, var;
+  uint n, bad;
+} strata_vegas_part;
+
+// Ends hypercube h. When hypercubes are finer than the map's intervals
+// (cells_per_bin > 0, each lying inside one interval per axis) the map
+// trains on their variance, as GSL's VEGAS does in its stratified mode: the
+// intervals then gather where stratification still leaves variance, rather
+// than where f^2 is large. Otherwise each sample's (f J)^2 trains it, in the
+// kernel's loop.
+// `cell_bin` holds the interval of h on each axis. out_sigma is written
+// only when the host asks for it (want_sigma), for the next allocation.
+STRATA_INLINE void strata_vegas_flush(uint h, uint n, uint bad, double shift, double s1, double s2,
+                                      uint cells_per_bin, uint want_sigma, uint bins,
+                                      const int* cell_bin, __global double* hist,
+                                      __global double* out_sigma, strata_vegas_part* part) {
+  part->n += n;
+  part->bad += bad;
+  if (n > 0) part->mean += shift + s1 / n;
+  const double var = n > 1 ? fmax(s2 - s1 * s1 / n, 0.0) / (n - 1) : 0.0;
+  if (want_sigma) out_sigma[h] = sqrt(var);
+  if (n < 2) return;
+  part->var += var / n;
+  if (cells_per_bin)
+    for (int d = 0; d < STRATA_UDIMS; ++d) hist[d * bins + cell_bin[d]] += var / n;
+}
 
 __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint nstrat, uint bins,
-                           uint key0, uint key1, uint stream, __constant strata_scalar* reals,
-                           __constant long* ints, __global const uint* part_first,
-                           __global const uint* hcube_start, __global const strata_scalar* grid,
-                           __global double* out_moments, __global uint* out_counts,
+                           uint cells_per_bin, uint want_sigma, uint key0, uint key1, uint stream,
+                           __constant strata_scalar* reals, __constant long* ints,
+                           __global const uint* part_first, __global const uint* hcube_start,
+                           __global const strata_scalar* grid, __global double* out_sigma,
+                           __global double* out_parts, __global uint* out_part_counts,
                            __global double* out_hist) {
   const uint gid = get_global_id(0);
   if (gid >= parts) return;
@@ -29,12 +60,24 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
   const uint j_end = hcube_start[h_end];
   __global double* hist = out_hist + (ulong)gid * STRATA_UDIMS * bins;
   for (uint i = 0; i < STRATA_UDIMS * bins; ++i) hist[i] = 0;
+  strata_vegas_part sums = {0, 0, 0, 0};
 
-  // The walker: the hypercube of the next lane to place.
+  // The walker: the hypercube of the next lane to place, and its digits
+  // in base nstrat (its cell on each axis).
   uint h = h_begin;
   uint next = hcube_start[h + 1];
+  uint digit[STRATA_UDIMS];
+  {
+    uint r = h;
+    for (int d = 0; d < STRATA_UDIMS; ++d) {
+      digit[d] = r % nstrat;
+      r /= nstrat;
+    }
+  }
   // The hypercube being summed: shifted sums, as in integrate.cl.
-  uint acc_h = h, acc_n = 0, acc_bad = 0;
+  // (none yet: the first sample starts it)
+  uint acc_h = 0xffffffffu, acc_n = 0, acc_bad = 0;
+  int acc_bin[STRATA_UDIMS];
   double acc_inv_nh = 1.0 / (double)(next - hcube_start[h]);
   double shift = 0, s1 = 0, s2 = 0;
 
@@ -48,11 +91,20 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
   for (uint j0 = hcube_start[h_begin]; j0 < j_end; j0 += STRATA_WIDTH) {
     // Each lane's hypercube, walking forward (every hypercube has at least
     // 2 samples). Lanes past the part's end repeat the last.
+    const uint h_first = h;
     for (int l = 0; l < STRATA_WIDTH; ++l) {
       if (j0 + l < j_end)
         while (j0 + l >= next) next = hcube_start[++h + 1];
       hs[l] = h;
     }
+    // All lanes in one hypercube (most steps, past two or three
+    // dimensions): its digits, kept by stepping, serve every lane.
+    const bool one_cube = hs[0] == hs[STRATA_WIDTH - 1];
+    for (uint k = h_first; k < h; ++k)
+        for (int d = 0; d < STRATA_UDIMS; ++d) {
+          if (++digit[d] < nstrat) break;
+          digit[d] = 0;
+        }
     STRATA_ULANE hv = STRATA_LOAD(hs);
 
     real u[STRATA_UDIMS];
@@ -62,12 +114,18 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
       // The hypercube's cell on axis d: the next digit of h in base nstrat.
       // h < 2^24, so the float quotient is off by at most one, which the
       // remainder corrects.
-      STRATA_ULANE q = STRATA_CONVERT(uint, STRATA_CONVERT(float, hv) * inv_mf);
-      const STRATA_ILANE r = STRATA_AS(int, hv - q * nstrat);
-      q = q - STRATA_AS(uint, STRATA_MASK(r >= (int)nstrat)) + STRATA_AS(uint, STRATA_MASK(r < 0));
-      const STRATA_ULANE digit = hv - q * nstrat;
-      hv = q;
-      const real y = (STRATA_CONVERT(STRATA_REAL_T, digit) + u[d]) * inv_m;
+      real cell;
+      if (one_cube) {
+        cell = (real)((strata_scalar)digit[d]);
+      } else {
+        STRATA_ULANE q = STRATA_CONVERT(uint, STRATA_CONVERT(float, hv) * inv_mf);
+        const STRATA_ILANE r = STRATA_AS(int, hv - q * nstrat);
+        q = q - STRATA_AS(uint, STRATA_MASK(r >= (int)nstrat)) +
+            STRATA_AS(uint, STRATA_MASK(r < 0));
+        cell = STRATA_CONVERT(STRATA_REAL_T, hv - q * nstrat);
+        hv = q;
+      }
+      const real y = (cell + u[d]) * inv_m;
       const real t = y * fbins;
       const STRATA_ILANE b = min(STRATA_CONVERT(int, t), (int)bins - 1);
       STRATA_STORE(b, bin + d * STRATA_WIDTH);
@@ -82,11 +140,12 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
     // In sample order: the hypercube sums and the map's training data.
     for (int l = 0; l < STRATA_WIDTH && j0 + l < j_end; ++l) {
       if (hs[l] != acc_h) {
-        out_moments[2 * acc_h] = acc_n ? shift + s1 / acc_n : 0.0;
-        out_moments[2 * acc_h + 1] = acc_n ? fmax(s2 - s1 * s1 / acc_n, 0.0) : 0.0;
-        out_counts[2 * acc_h] = acc_n;
-        out_counts[2 * acc_h + 1] = acc_bad;
+        if (acc_h != 0xffffffffu)
+          strata_vegas_flush(acc_h, acc_n, acc_bad, shift, s1, s2, cells_per_bin, want_sigma, bins,
+                           acc_bin, hist, out_sigma, &sums);
         acc_h = hs[l];
+        if (cells_per_bin)
+          for (int d = 0; d < STRATA_UDIMS; ++d) acc_bin[d] = bin[d * STRATA_WIDTH + l];
         acc_inv_nh = 1.0 / (double)(hcube_start[acc_h + 1] - hcube_start[acc_h]);
         acc_n = acc_bad = 0;
         s1 = s2 = 0;
@@ -101,12 +160,17 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
       s1 += e;
       s2 = fma(e, e, s2);
       ++acc_n;
-      const double w = x * x * acc_inv_nh;
-      for (int d = 0; d < STRATA_UDIMS; ++d) hist[d * bins + bin[d * STRATA_WIDTH + l]] += w;
+      if (!cells_per_bin) {
+        const double w = x * x * acc_inv_nh;
+        for (int d = 0; d < STRATA_UDIMS; ++d) hist[d * bins + bin[d * STRATA_WIDTH + l]] += w;
+      }
     }
   }
-  out_moments[2 * acc_h] = acc_n ? shift + s1 / acc_n : 0.0;
-  out_moments[2 * acc_h + 1] = acc_n ? fmax(s2 - s1 * s1 / acc_n, 0.0) : 0.0;
-  out_counts[2 * acc_h] = acc_n;
-  out_counts[2 * acc_h + 1] = acc_bad;
+  if (acc_h != 0xffffffffu)
+    strata_vegas_flush(acc_h, acc_n, acc_bad, shift, s1, s2, cells_per_bin, want_sigma, bins,
+                       acc_bin, hist, out_sigma, &sums);
+  out_parts[2 * gid] = sums.mean;
+  out_parts[2 * gid + 1] = sums.var;
+  out_part_counts[2 * gid] = sums.n;
+  out_part_counts[2 * gid + 1] = sums.bad;
 }

@@ -39,6 +39,7 @@ const std::vector<std::string> kJobKeys = {"name",
                                            "iterations",
                                            "warmup",
                                            "bins",
+                                           "warmup_fraction",
                                            "alpha",
                                            "beta"};
 const std::vector<std::string> kSweepKeys = {"samples", "samplers"};
@@ -231,6 +232,7 @@ void parse_vegas(Ctx& c, const toml::table& t, const std::string& where, Job& jo
       out = *v;
   };
   real("alpha", 4, job.vegas.alpha);
+  real("warmup_fraction", 0.9, job.vegas.warmup_fraction);
   real("beta", 1, job.vegas.beta);
   if (job.sampler == Sampler::Vegas) {
     const toml::node* n = t.get("batch");
@@ -646,23 +648,27 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
 
   parse_vegas(c, t, where, job);
 
-  if (!job.batch_given && job.samples > 0)
-    job.batch = job.sampler == Sampler::Vegas
-                    ? std::max<std::uint64_t>(1, job.samples / job.vegas.total_iterations())
-                    : default_batch(job.samples, job.sampler, job.has_target());
+  if (job.sampler == Sampler::Vegas && job.samples > 0) {
+    job.split_vegas();
+  } else if (!job.batch_given && job.samples > 0) {
+    job.batch = default_batch(job.samples, job.sampler, job.has_target());
+  }
   job.round_to_batches();
-  if (c.ok && job.sampler == Sampler::Vegas && job.batch < kMinVegasIteration)
+  if (c.ok && job.sampler == Sampler::Vegas &&
+      std::min(job.batch, job.vegas.warmup ? job.vegas.warmup_samples : job.batch) <
+          kMinVegasIteration)
     c.error(job.line, key("samples"),
             "a vegas job needs at least " + std::to_string(kMinVegasIteration) +
-                " samples per iteration, and samples = " + std::to_string(job.samples) + " over " +
-                std::to_string(job.vegas.total_iterations()) + " iterations gives " +
-                std::to_string(job.batch) + "; raise samples or lower iterations/warmup");
+                " samples in each iteration, and samples = " + std::to_string(job.samples) +
+                " gives " + std::to_string(job.vegas.warmup_samples) + " to each of " +
+                std::to_string(job.vegas.warmup) + " warm-up iterations and " +
+                std::to_string(job.batch) + " to each of " + std::to_string(job.vegas.iterations) +
+                "; raise samples (or lower iterations, warmup or warmup_fraction)");
   if (c.ok && job.sampler == Sampler::Vegas && job.batch > kMaxBatch)
     c.error(job.line, key("samples"),
             "a vegas iteration may hold at most 2^31 samples, and samples = " +
-                std::to_string(job.samples) + " over " +
-                std::to_string(job.vegas.total_iterations()) + " iterations gives " +
-                std::to_string(job.batch) + "; raise iterations or lower samples");
+                std::to_string(job.samples) + " gives " + std::to_string(job.batch) +
+                " to each averaged iteration; raise iterations or lower samples");
 
   if (c.ok && is_replicated(job.sampler) && job.batches() < 2) {
     const toml::node* n = t.get("batch");

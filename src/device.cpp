@@ -118,9 +118,9 @@ Device Device::open(const std::string& spec) {
       }
   }
   if (!pick)
-    throw std::runtime_error("no OpenCL device matches --device '" + spec +
-                             "'; give an id P:D, cpu, gpu or part of a name. Devices here:" +
-                             describe(all));
+    throw std::runtime_error(
+        "no OpenCL device matches --device '" + spec +
+        "'; give an id P:D, cpu, gpu or part of a name. Devices here:" + describe(all));
   Device d;
   d.info_ = pick->info;
   d.device_ = pick->device;

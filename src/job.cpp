@@ -37,13 +37,21 @@ const std::vector<std::string>& sampler_names() {
   return names;
 }
 
-int default_vegas_bins(std::uint64_t n) {
-  return static_cast<int>(std::clamp<std::uint64_t>(n / 64, 8, 256));
-}
-
 const char* to_string(Precision p) { return p == Precision::Single ? "single" : "double"; }
 
+void Job::split_vegas() {
+  const auto w = static_cast<std::uint64_t>(vegas.warmup);
+  const auto i = static_cast<std::uint64_t>(vegas.iterations);
+  vegas.warmup_samples =
+      w ? static_cast<std::uint64_t>(static_cast<double>(samples) * vegas.warmup_fraction) / w : 0;
+  batch = (samples - w * vegas.warmup_samples) / i;
+  const std::uint64_t total = w * vegas.warmup_samples + i * batch;
+  if (total != samples && !requested_samples) requested_samples = samples;
+  samples = total;
+}
+
 void Job::round_to_batches() {
+  if (sampler == Sampler::Vegas) return;  // split_vegas does its own rounding
   if (!is_replicated(sampler) || batch == 0 || samples <= batch || samples % batch == 0) return;
   if (!requested_samples) requested_samples = samples;
   samples -= samples % batch;
@@ -156,6 +164,8 @@ nlohmann::json Job::resolved() const {
   if (sampler == Sampler::Vegas)
     j["vegas"] = {{"iterations", vegas.iterations},
                   {"warmup", vegas.warmup},
+                  {"warmup_fraction", vegas.warmup_fraction},
+                  {"warmup_samples", vegas.warmup_samples},
                   {"bins", vegas.bins},
                   {"alpha", vegas.alpha},
                   {"beta", vegas.beta}};
@@ -217,6 +227,8 @@ Job job_from_resolved(const nlohmann::json& r) {
       const auto& v = r.at("vegas");
       j.vegas.iterations = v.at("iterations").get<int>();
       j.vegas.warmup = v.at("warmup").get<int>();
+      j.vegas.warmup_fraction = v.at("warmup_fraction").get<double>();
+      j.vegas.warmup_samples = v.at("warmup_samples").get<std::uint64_t>();
       j.vegas.bins = v.at("bins").get<int>();
       j.vegas.alpha = v.at("alpha").get<double>();
       j.vegas.beta = v.at("beta").get<double>();

@@ -307,8 +307,8 @@ std::string render_loglog_svg(const LogLogPlot& plot) {
   if (reference)
     line(out, axes.px(reference->x0), axes.py(reference->y0), axes.px(reference->x1),
          axes.py(reference->y1),
-         std::string("stroke=\"") + kReferenceColour + "\" stroke-width=\"" +
-             num(kReferenceWidth) + "\" stroke-linecap=\"round\"" + dash_attr(kReferenceDash));
+         std::string("stroke=\"") + kReferenceColour + "\" stroke-width=\"" + num(kReferenceWidth) +
+             "\" stroke-linecap=\"round\"" + dash_attr(kReferenceDash));
   for (std::size_t i = 0; i < points.size(); ++i) draw_series(out, axes, points[i], legend[i]);
 
   if (!legend.empty()) draw_legend(out, plot_right + kLegendGap, axes.top, legend_width, legend);

@@ -28,7 +28,7 @@ nlohmann::json sampler_params(const Job& job) {
       return {{"slices_per_axis", job.batch}};
     case Sampler::Vegas:
       return {{"iterations", job.vegas.iterations}, {"warmup", job.vegas.warmup},
-              {"samples_per_iteration", job.batch}, {"bins", job.vegas_bins()},
+              {"samples_per_iteration", job.batch}, {"bins", vegas_bins(job)},
               {"alpha", job.vegas.alpha},           {"beta", job.vegas.beta}};
     case Sampler::Sobol:
       return {{"points_per_batch", job.batch},

@@ -68,13 +68,13 @@ double VegasMap::map(const double* y, double* x) const {
   return jac;
 }
 
-VegasStrata plan_vegas_strata(std::uint64_t n, int dims) {
-  VegasStrata s;
+int most_vegas_strata(std::uint64_t n, int dims) {
   const std::uint64_t most =
       std::min(kMaxVegasHypercubes, std::max<std::uint64_t>(1, n / kVegasPerHypercube));
-  // The largest m with m^dims <= most, found by stepping up (m is small
-  // except in one or two dimensions, where the loop is still short next to
-  // an iteration).
+  // The largest m with m^dims <= most, stepping up: m is small except in
+  // one or two dimensions, where the loop is still short next to an
+  // iteration.
+  int best = 1;
   for (int m = 2;; ++m) {
     std::uint64_t h = 1;
     bool over = false;
@@ -82,10 +82,40 @@ VegasStrata plan_vegas_strata(std::uint64_t n, int dims) {
       h *= static_cast<std::uint64_t>(m);
       over = h > most;
     }
-    if (over) break;
-    s.per_axis = m;
-    s.hypercubes = h;
+    if (over) return best;
+    best = m;
   }
+}
+
+int default_vegas_bins(std::uint64_t n, int dims) {
+  const int m = most_vegas_strata(n, dims);
+  const int b0 = kDefaultVegasBins;
+  if (m >= b0) {
+    // A divisor of m (or of a little less) near b0, so that the strata can
+    // be as many as n allows.
+    for (int mm = m; mm > m / 2; --mm)
+      for (int b = b0; b >= b0 / 2; --b)
+        if (mm % b == 0) return b;
+    return b0;
+  }
+  return m * (b0 / m);
+}
+
+VegasStrata plan_vegas_strata(std::uint64_t n, int dims, int bins) {
+  const int most = most_vegas_strata(n, dims);
+  int m = 1;
+  if (most >= bins) {
+    m = bins * (most / bins);  // whole intervals cut into equal strata
+  } else {
+    for (int k = most; k >= 1; --k)  // strata made of whole intervals
+      if (bins % k == 0) {
+        m = k;
+        break;
+      }
+  }
+  VegasStrata s;
+  s.per_axis = m;
+  for (int d = 0; d < dims; ++d) s.hypercubes *= static_cast<std::uint64_t>(m);
   return s;
 }
 
@@ -97,15 +127,17 @@ std::vector<std::uint32_t> allocate_vegas(std::uint64_t n, std::uint64_t H,
   if (sigma.size() == H) {
     w.resize(H);
     for (std::uint64_t h = 0; h < H; ++h) {
-      w[h] = sigma[h] > 0 && std::isfinite(sigma[h]) ? std::pow(sigma[h], beta) : 0.0;
+      const double sg = sigma[h];
+      w[h] = !(sg > 0) || !std::isfinite(sg) ? 0.0
+             : beta == 0.75                  ? std::sqrt(sg * std::sqrt(sg))  // the default, fast
+                                             : std::pow(sg, beta);
       total += w[h];
     }
   }
   if (!(total > 0) || !std::isfinite(total)) {
-    // Even: floor((h + 1) n / H) - floor(h n / H), exactly in integers.
-    for (std::uint64_t h = 0; h < H; ++h)
-      out[h] = static_cast<std::uint32_t>(static_cast<unsigned __int128>(h + 1) * n / H -
-                                          static_cast<unsigned __int128>(h) * n / H);
+    // Even: the first n mod H hypercubes get one more.
+    const std::uint64_t base = n / H, extra = n % H;
+    for (std::uint64_t h = 0; h < H; ++h) out[h] = static_cast<std::uint32_t>(base + (h < extra));
     return out;
   }
   const double spare = static_cast<double>(n - 2 * H);

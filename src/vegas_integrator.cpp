@@ -22,10 +22,10 @@ std::vector<cl_uint> make_parts(const std::vector<cl_uint>& start) {
   return first;
 }
 
-template <class T>
-cl::Buffer upload(Device& d, const std::vector<T>& v) {
-  return cl::Buffer(d.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * sizeof(T),
-                    const_cast<T*>(v.data()));
+template <class V>
+cl::Buffer upload_vector(Device& d, const std::vector<V>& v) {
+  return cl::Buffer(d.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * sizeof(V),
+                    const_cast<V*>(v.data()));
 }
 
 }  // namespace
@@ -35,34 +35,44 @@ VegasOutcome run_vegas(Device& device, const PreparedJob& pj, const RunOptions& 
   const auto t0 = Clock::now();
   VegasOutcome out;
   const int U = job.point_dims();
-  const int B = job.vegas_bins();
-  const std::uint64_t n = job.batch;
+  const int B = vegas_bins(job);
   const int T = job.vegas.total_iterations();
-  out.strata = plan_vegas_strata(n, U);
-  const std::uint64_t H = out.strata.hypercubes;
+  // The hypercubes of each kind of iteration; buffers fit the larger.
+  const VegasStrata warm = plan_vegas_strata(job.vegas.warmup_samples, U, B);
+  const VegasStrata main = plan_vegas_strata(job.batch, U, B);
+  out.strata = main;
+  const std::uint64_t max_h = std::max(job.vegas.warmup ? warm.hypercubes : 1, main.hypercubes);
+  const std::uint64_t max_n = std::max(job.vegas.warmup_samples, job.batch);
   const double volume = job.volume();
   const bool single = job.precision == Precision::Single;
   try {
     cl::Kernel kernel(pj.program, "strata_vegas");
     const DataBuffers data = upload_job_data(device, job);
     auto& q = device.queue();
-    cl::Buffer moments(device.context(), CL_MEM_WRITE_ONLY, 2 * H * sizeof(double));
-    cl::Buffer counts(device.context(), CL_MEM_WRITE_ONLY, 2 * H * sizeof(cl_uint));
+    cl::Buffer sigma_buf(device.context(), CL_MEM_WRITE_ONLY, max_h * sizeof(double));
     // Parts per launch: their histograms under 32 MiB.
     const std::uint64_t per_launch =
         std::max<std::uint64_t>(1, (std::uint64_t{1} << 22) / (static_cast<std::uint64_t>(U) * B));
-    const std::uint64_t most_parts = n / kVegasPart + 1;
+    const std::uint64_t most_parts = max_n / kVegasPart + 1;
     const std::uint64_t hist_parts = std::min(per_launch, most_parts);
     cl::Buffer hist_buf(device.context(), CL_MEM_WRITE_ONLY, hist_parts * U * B * sizeof(double));
-    std::vector<double> host_moments(2 * H), host_hist(hist_parts * U * B);
-    std::vector<cl_uint> host_counts(2 * H);
+    cl::Buffer parts_out(device.context(), CL_MEM_WRITE_ONLY, hist_parts * 2 * sizeof(double));
+    cl::Buffer parts_counts(device.context(), CL_MEM_WRITE_ONLY, hist_parts * 2 * sizeof(cl_uint));
+    std::vector<double> host_hist(hist_parts * U * B), host_parts(hist_parts * 2);
+    std::vector<cl_uint> host_part_counts(hist_parts * 2);
     const std::size_t wg = vegas_work_group_size(device, opts.work_group_size);
 
     VegasMap map(U, B);
     std::vector<double> sigma;  // per hypercube, from the iteration before
-    std::uint64_t done = 0;
+    std::uint64_t done = 0, first_sample = 0;
     std::vector<VegasIteration> averaged;
     for (int it = 0; it < T; ++it) {
+      const std::uint64_t n = job.vegas_iteration_samples(it);
+      const VegasStrata& strata = it < job.vegas.warmup ? warm : main;
+      const std::uint64_t H = strata.hypercubes;
+      // The first averaged iteration may cut the cube differently from the
+      // warm-up: its sigmas do not carry over.
+      if (sigma.size() != H) sigma.clear();
       const std::vector<std::uint32_t> alloc = allocate_vegas(n, H, sigma, job.vegas.beta);
       std::vector<cl_uint> start(H + 1, 0);
       for (std::uint64_t h = 0; h < H; ++h) start[h + 1] = start[h] + alloc[h];
@@ -72,20 +82,33 @@ VegasOutcome run_vegas(Device& device, const PreparedJob& pj, const RunOptions& 
       cl::Buffer grid_buf;
       if (single) {
         std::vector<cl_float> g(map.edges().begin(), map.edges().end());
-        grid_buf = upload(device, g);
+        grid_buf = upload_vector(device, g);
       } else {
-        grid_buf = upload(device, map.edges());
+        grid_buf = upload_vector(device, map.edges());
       }
-      const cl::Buffer start_buf = upload(device, start), parts_buf = upload(device, parts);
+      const cl::Buffer start_buf = upload_vector(device, start),
+                       parts_buf = upload_vector(device, parts);
+      // The next iteration moves samples by this one's sigmas only if it has
+      // the same hypercubes and samples to spare beyond 2 each.
+      const bool next_adapts = it + 1 < T && job.vegas.beta > 0 &&
+                               (it + 1 < job.vegas.warmup ? warm : main).hypercubes == H &&
+                               job.vegas_iteration_samples(it + 1) > 2 * H;
       std::vector<double> train(static_cast<std::size_t>(U) * B, 0.0);
+      VegasIteration r;
+      r.samples = n;
+      double sum = 0, var = 0;
       for (std::uint64_t p0 = 0; p0 < n_parts; p0 += hist_parts) {
         const std::uint64_t np = std::min(hist_parts, n_parts - p0);
         int a = 0;
-        kernel.setArg(a++, static_cast<cl_ulong>(it * n));
+        kernel.setArg(a++, static_cast<cl_ulong>(first_sample));
         kernel.setArg(a++, static_cast<cl_uint>(p0));
         kernel.setArg(a++, static_cast<cl_uint>(np));
-        kernel.setArg(a++, static_cast<cl_uint>(out.strata.per_axis));
+        kernel.setArg(a++, static_cast<cl_uint>(strata.per_axis));
         kernel.setArg(a++, static_cast<cl_uint>(B));
+        kernel.setArg(a++, static_cast<cl_uint>(strata.per_axis >= B && strata.per_axis % B == 0
+                                                    ? strata.per_axis / B
+                                                    : 0));
+        kernel.setArg(a++, static_cast<cl_uint>(next_adapts));
         kernel.setArg(a++, static_cast<cl_uint>(job.seed));
         kernel.setArg(a++, static_cast<cl_uint>(job.seed >> 32));
         kernel.setArg(a++, static_cast<cl_uint>(job.stream()));
@@ -94,38 +117,35 @@ VegasOutcome run_vegas(Device& device, const PreparedJob& pj, const RunOptions& 
         kernel.setArg(a++, parts_buf);
         kernel.setArg(a++, start_buf);
         kernel.setArg(a++, grid_buf);
-        kernel.setArg(a++, moments);
-        kernel.setArg(a++, counts);
+        kernel.setArg(a++, sigma_buf);
+        kernel.setArg(a++, parts_out);
+        kernel.setArg(a++, parts_counts);
         kernel.setArg(a++, hist_buf);
         if (wg > 0)
           q.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange((np + wg - 1) / wg * wg),
                                  cl::NDRange(wg));
         else
           q.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(np), cl::NullRange);
+        q.enqueueReadBuffer(parts_out, CL_FALSE, 0, np * 2 * sizeof(double), host_parts.data());
+        q.enqueueReadBuffer(parts_counts, CL_FALSE, 0, np * 2 * sizeof(cl_uint),
+                            host_part_counts.data());
         q.enqueueReadBuffer(hist_buf, CL_TRUE, 0, np * U * B * sizeof(double), host_hist.data());
-        // The training data of the parts, summed in part order.
-        for (std::uint64_t p = 0; p < np; ++p)
+        // The parts' sums and training data, in part order.
+        for (std::uint64_t p = 0; p < np; ++p) {
+          sum += host_parts[2 * p];
+          var += host_parts[2 * p + 1];
+          r.nonfinite += host_part_counts[2 * p + 1];
           for (std::size_t i = 0; i < train.size(); ++i)
             train[i] += host_hist[p * train.size() + i];
-      }
-      q.enqueueReadBuffer(moments, CL_FALSE, 0, 2 * H * sizeof(double), host_moments.data());
-      q.enqueueReadBuffer(counts, CL_TRUE, 0, 2 * H * sizeof(cl_uint), host_counts.data());
-
-      // The iteration's estimate, hypercube by hypercube in order.
-      VegasIteration r;
-      r.samples = n;
-      double sum = 0, var = 0;
-      sigma.assign(H, 0.0);
-      for (std::uint64_t h = 0; h < H; ++h) {
-        const double nf = host_counts[2 * h];
-        r.nonfinite += host_counts[2 * h + 1];
-        sum += host_moments[2 * h];
-        if (nf > 1) {
-          const double v = host_moments[2 * h + 1] / (nf - 1);
-          sigma[h] = std::sqrt(v);
-          var += v / nf;
         }
       }
+      if (next_adapts) {
+        sigma.resize(H);
+        q.enqueueReadBuffer(sigma_buf, CL_TRUE, 0, H * sizeof(double), sigma.data());
+      } else {
+        sigma.clear();
+      }
+
       const double inv_h = 1.0 / static_cast<double>(H);
       r.estimate = sum * inv_h;
       r.stderr_ = std::sqrt(var) * inv_h;
@@ -136,7 +156,8 @@ VegasOutcome run_vegas(Device& device, const PreparedJob& pj, const RunOptions& 
       if (it + 1 < T) map.refine(train, job.vegas.alpha);
 
       done += n;
-      if (opts.progress) opts.progress(done, n * T);
+      first_sample += n;
+      if (opts.progress) opts.progress(done, job.samples);
       if (it + 1 < T && opts.after_launch && !opts.after_launch(it + 1, Reducer{})) {
         out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
         return out;

@@ -57,12 +57,29 @@ TEST(VegasMap, FlatWeightKeepsEvenIntervals) {
   for (int i = 0; i <= 32; ++i) EXPECT_NEAR(m.edge(0, i), i / 32.0, 1e-12);
 }
 
-TEST(VegasStrata, AsManyHypercubesAsFourSamplesEachAllow) {
-  EXPECT_EQ(plan_vegas_strata(1000, 2).per_axis, 15);  // 225 <= 250 < 256
-  EXPECT_EQ(plan_vegas_strata(1000, 2).hypercubes, 225u);
-  EXPECT_EQ(plan_vegas_strata(279620, 8).per_axis, 4);
-  EXPECT_EQ(plan_vegas_strata(100, 20).hypercubes, 1u);
-  EXPECT_EQ(plan_vegas_strata(std::uint64_t{1} << 30, 1).hypercubes, kMaxVegasHypercubes);
+TEST(VegasStrata, AsManyHypercubesAsTwoSamplesEachAllowCommensurateWithTheMap) {
+  EXPECT_EQ(most_vegas_strata(1000, 2), 22);  // 484 <= 500 < 529
+  EXPECT_EQ(most_vegas_strata(754974, 8), 4);
+  EXPECT_EQ(most_vegas_strata(100, 20), 1);
+  // Fewer strata than intervals: strata made of whole intervals; more:
+  // intervals cut into equal strata.
+  EXPECT_EQ(plan_vegas_strata(1000, 2, 256).per_axis, 16);
+  EXPECT_EQ(plan_vegas_strata(1000, 2, 256).hypercubes, 256u);
+  EXPECT_EQ(plan_vegas_strata(1000, 2, 7).per_axis, 21);
+
+  EXPECT_EQ(plan_vegas_strata(754974, 2, 204).per_axis, 612);
+  EXPECT_EQ(plan_vegas_strata(std::uint64_t{1} << 30, 1, 256).hypercubes, kMaxVegasHypercubes);
+  // The default map: 256 intervals, or a multiple of the strata below it,
+  // or a divisor of them near it.
+  EXPECT_EQ(default_vegas_bins(754974, 8), 256);
+  EXPECT_EQ(default_vegas_bins(1000, 2), 242);    // 22 * 11
+  EXPECT_EQ(default_vegas_bins(754974, 2), 204);  // 612 = 3 * 204
+  for (std::uint64_t n : {1000ull, 50000ull, 754974ull, 1ull << 24})
+    for (int d : {1, 2, 3, 5, 8}) {
+      const int b = default_vegas_bins(n, d);
+      const int m = plan_vegas_strata(n, d, b).per_axis;
+      EXPECT_TRUE(m % b == 0 || b % m == 0) << n << " " << d;
+    }
 }
 
 TEST(VegasAllocation, SumsExactlyAndGivesEachAtLeastTwo) {
@@ -137,7 +154,7 @@ TEST(Vegas, PeakWithinFourSigmaInBothPrecisions) {
     const Estimate e = test::integrate(vegas_job(kGauss4, 1 << 20, 1, p));
     EXPECT_LT(std::abs(z_score(e, gauss4_exact())), 4) << p << ": " << e.estimate;
     EXPECT_LT(e.stderr_, 1e-3 * gauss4_exact()) << p;
-    EXPECT_EQ(e.batches, 10u);
+    EXPECT_EQ(e.batches, 5u);  // the averaged iterations
   }
 }
 

@@ -43,20 +43,19 @@ struct Importance {
 };
 const char* to_string(Importance::Method m);
 
-// The keys of a vegas job (docs/SAMPLERS.md). Its samples are split evenly
-// over warmup + iterations iterations; the estimate averages the last
-// `iterations` of them.
+// The keys of a vegas job (docs/SAMPLERS.md). The warm-up iterations share
+// warmup_fraction of the samples and only train the map; the other
+// iterations split the rest evenly and are averaged into the estimate.
 struct VegasSettings {
-  int iterations = 10;  // averaged into the estimate
-  int warmup = 5;       // adapt only
-  int bins = 0;         // intervals of the map per axis; 0: default_vegas_bins
-  double alpha = 0.5;   // damping of the map's refinement (0: none)
-  double beta = 0.75;   // damping of the samples' allocation to hypercubes (0: even)
+  int iterations = 5;                // averaged into the estimate
+  int warmup = 5;                    // train the map only
+  double warmup_fraction = 0.1;      // of samples, for all the warm-up iterations
+  int bins = 0;                      // map intervals per axis; 0: chosen with the hypercubes
+  double alpha = 1.0;                // damping of the map's refinement (0: none)
+  double beta = 0.75;                // damping of the samples' allocation to hypercubes (0: even)
+  std::uint64_t warmup_samples = 0;  // per warm-up iteration, set by Job::split_vegas
   int total_iterations() const { return iterations + warmup; }
 };
-// The default number of map intervals per axis for a vegas iteration of n
-// samples: about 64 samples to an interval, between 8 and 256.
-int default_vegas_bins(std::uint64_t samples_per_iteration);
 
 const char* to_string(Sampler s);
 // The sampler a config or the command line names, or nullopt.
@@ -116,8 +115,14 @@ struct Job {
   std::vector<Sampler> sweep_samplers;
 
   std::uint64_t batches() const { return (samples + batch - 1) / batch; }
-  // The map intervals per axis of a vegas job (its batch is one iteration).
-  int vegas_bins() const { return vegas.bins ? vegas.bins : default_vegas_bins(batch); }
+  // A vegas job: batch becomes the samples of each averaged iteration and
+  // vegas.warmup_samples those of each warm-up one; samples is rounded
+  // down to their total (requested_samples keeps what was asked).
+  void split_vegas();
+  // The samples of vegas iteration `it` (warm-up ones first).
+  std::uint64_t vegas_iteration_samples(int it) const {
+    return it < vegas.warmup ? vegas.warmup_samples : batch;
+  }
   // A replicated sampler's batches must be alike for their spread to be its
   // error (a short last batch of a Sobol' job is no net at all), so its
   // samples are rounded down to whole batches; plain jobs keep a short one.

@@ -40,15 +40,30 @@ class VegasMap {
 
 // The adaptive stratification: the y cube cut into per_axis^dims equal
 // hypercubes, as many as allow kVegasPerHypercube samples to each on
-// average (but no more than kMaxVegasHypercubes), so that at least 2 each
-// remain after the allocation moves samples to where the variance is.
-constexpr std::uint64_t kVegasPerHypercube = 4;
+// average (but no more than kMaxVegasHypercubes). Two, the fewest that give
+// a hypercube a variance, measured best on the Genz battery: in few
+// dimensions the depth of the stratification is worth more than room to
+// move samples, and in many the hypercubes are few anyway.
+// per_axis and the map's bins are kept commensurate (one divides the other):
+// then no hypercube straddles an interval edge, where the Jacobian jumps,
+// and inside each the integrand is as smooth as f itself. Without that, the
+// jumps alone keep the variance of a sharp peak 10-100 times higher.
+constexpr std::uint64_t kVegasPerHypercube = 2;
 constexpr std::uint64_t kMaxVegasHypercubes = std::uint64_t{1} << 20;
+constexpr int kDefaultVegasBins = 256;
 struct VegasStrata {
   int per_axis = 1;
   std::uint64_t hypercubes = 1;
 };
-VegasStrata plan_vegas_strata(std::uint64_t samples_per_iteration, int dims);
+// The most hypercubes per axis n samples allow in `dims` dimensions.
+int most_vegas_strata(std::uint64_t n, int dims);
+// The map's intervals per axis when the config sets none, for averaged
+// iterations of n samples: kDefaultVegasBins, or a multiple of the
+// hypercubes per axis below it.
+int default_vegas_bins(std::uint64_t n, int dims);
+// The hypercubes of an iteration of n samples on a map of `bins` intervals:
+// the most per axis that n allows and that is commensurate with bins.
+VegasStrata plan_vegas_strata(std::uint64_t n, int dims, int bins);
 
 // Samples per hypercube for one iteration of n: 2 to each, and the other n -
 // 2H in proportion to sigma_h^beta (Lepage 2021, section 3; beta = 1 is

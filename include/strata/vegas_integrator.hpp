@@ -17,6 +17,12 @@ namespace strata {
 // this many samples): fixed, so results do not depend on the device.
 constexpr std::uint64_t kVegasPart = 4096;
 
+// The map's intervals per axis: the config's bins, or the default for its
+// averaged iterations.
+inline int vegas_bins(const Job& job) {
+  return job.vegas.bins ? job.vegas.bins : default_vegas_bins(job.batch, job.point_dims());
+}
+
 struct VegasOutcome {
   Estimate estimate;                       // the average, over the job's domain
   VegasAverage average;                    // of the averaged iterations, unit cube
