@@ -6,12 +6,17 @@
 
 #include <gtest/gtest.h>
 
+#include <signal.h>
+
+#include <chrono>
 #include <cmath>
+#include <thread>
 #include <numbers>
 #include <numeric>
 #include <sstream>
 
 #include "cli_support.hpp"
+#include "strata/config.hpp"
 #include "strata/vegas_integrator.hpp"
 #include "test_support.hpp"
 
@@ -250,6 +255,144 @@ TEST(Vegas, CountsNonFiniteSamplesAndDistrustsTheResult) {
   EXPECT_FALSE(o.reliable);
   EXPECT_TRUE(std::isfinite(o.estimate.estimate));
   EXPECT_NEAR(o.estimate.estimate, 0.5, 0.01);
+}
+
+}  // namespace
+}  // namespace strata
+
+namespace strata {
+namespace {
+
+std::vector<ConfigIssue> vegas_issues(const std::string& text) {
+  std::vector<ConfigIssue> issues;
+  parse_config(text, "v.toml", Overrides{}, issues);
+  return issues;
+}
+
+// The issue of `text` that names `key`, checked to mention `words`.
+void expect_vegas_issue(const std::string& text, const std::string& key,
+                        const std::string& words) {
+  const auto issues = vegas_issues(text);
+  bool found = false;
+  for (const auto& i : issues)
+    found = found || (i.key.find(key) != std::string::npos &&
+                      i.reason.find(words) != std::string::npos && i.file == "v.toml");
+  EXPECT_TRUE(found) << "wanted " << key << " / " << words << " in:\n" << text;
+}
+
+const char* kHead = "[[job]]\nname = \"v\"\ndims = 2\nintegrand = \"x[0]\"\nsamples = 100000\n";
+
+TEST(VegasConfig, KeysAreCheckedAndDefaulted) {
+  std::vector<ConfigIssue> issues;
+  const auto jobs = parse_config(std::string(kHead) + "sampler = \"vegas\"\n", "v.toml", {}, issues);
+  ASSERT_TRUE(issues.empty());
+  const Job& j = jobs.at(0);
+  EXPECT_EQ(j.vegas.iterations, 5);
+  EXPECT_EQ(j.vegas.warmup, 5);
+  EXPECT_EQ(j.vegas.warmup_samples, 2000u);  // a tenth, over 5
+  EXPECT_EQ(j.batch, 18000u);                // the rest, over 5
+  EXPECT_EQ(j.samples, 100000u);
+  expect_vegas_issue(std::string(kHead) + "iterations = 3\n", "iterations", "sampler = \"vegas\"");
+  expect_vegas_issue(std::string(kHead) + "sampler = \"vegas\"\nbatch = 1000\n", "batch",
+                     "iterations");
+  expect_vegas_issue(std::string(kHead) + "sampler = \"vegas\"\nbins = 1\n", "bins", "from 2");
+  expect_vegas_issue(std::string(kHead) + "sampler = \"vegas\"\niterations = 0\n", "iterations",
+                     "from 1");
+  expect_vegas_issue(std::string(kHead) + "sampler = \"vegas\"\nbeta = 2.0\n", "beta", "0 to 1");
+  expect_vegas_issue(std::string(kHead) + "sampler = \"vegas\"\ntarget_rel_error = 0.01\n",
+                     "target", "not supported");
+  expect_vegas_issue(
+      "[[job]]\nname = \"v\"\ndims = 2\nintegrand = \"x[0]\"\nsamples = 1000\nsampler = "
+      "\"vegas\"\n",
+      "samples", "at least 64");
+}
+
+TEST(VegasConfig, SamplerOverrideSplitsSamplesToo) {
+  std::vector<ConfigIssue> issues;
+  Overrides ov;
+  ov.sampler = Sampler::Vegas;
+  const auto jobs =
+      parse_config(std::string(kHead) + "batch = 1000\nsampler = \"plain\"\n", "v.toml", ov, issues);
+  ASSERT_TRUE(issues.empty()) << issues[0].str();
+  EXPECT_EQ(jobs.at(0).batch, 18000u);
+}
+
+TEST(Vegas, FlagsIterationsThatDisagree) {
+  // A 4-d spike of width 0.01 with too few samples to find it steadily.
+  const std::string body = R"toml(dims = 4
+integrand = "real s = 0; for (int i = 0; i < DIMS; ++i) { real d = x[i] - 0.7; s += d * d; } return exp(-s / (2 * 0.01 * 0.01));"
+)toml";
+  const double exact = std::pow(0.01 * std::sqrt(2 * std::numbers::pi), 4);
+  int flagged = 0;
+  for (int seed = 1; seed <= 8; ++seed) {
+    PreparedJob p = prepare(test::device(), test::cache(), vegas_job(body, 20000, seed));
+    const VegasOutcome o = run_vegas(test::device(), p, {});
+    if (!o.reliable) {
+      ++flagged;
+      EXPECT_LT(o.average.q, kVegasMinQ);
+      ASSERT_FALSE(o.doubts.empty());
+      EXPECT_NE(o.doubts[0].find("disagree"), std::string::npos);
+    }
+  }
+  EXPECT_GE(flagged, 5) << "of 8 seeds at 20000 samples";
+  // With twenty times the samples the map finds it, and the estimates are
+  // trusted.
+  for (int seed = 1; seed <= 4; ++seed) {
+    PreparedJob p = prepare(test::device(), test::cache(), vegas_job(body, 400000, seed));
+    const VegasOutcome o = run_vegas(test::device(), p, {});
+    EXPECT_TRUE(o.reliable) << "seed " << seed << ", chi2/dof " << o.average.chi2_dof;
+    EXPECT_LT(std::abs(z_score(o.estimate, exact)), 4) << "seed " << seed;
+  }
+}
+
+class VegasCli : public test::Cli {};
+
+TEST_F(VegasCli, ResultCarriesTheIterationsAndRefusesShards) {
+  const auto cfg = write("v.toml", std::string(kHead) + "sampler = \"vegas\"\nexact = 0.5\n");
+  test::Proc r = test::run_strata("run " + cfg.string() + " --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = test::read_json(out / "v.json");
+  EXPECT_EQ(j["sampler"], "vegas");
+  EXPECT_EQ(j["batches"], 10);
+  EXPECT_EQ(j["iterations"].size(), 10u);
+  EXPECT_EQ(j["iterations"][4]["averaged"], false);
+  EXPECT_EQ(j["iterations"][5]["averaged"], true);
+  EXPECT_TRUE(j["reliable"].get<bool>());
+  EXPECT_TRUE(j.contains("chi2_dof"));
+  EXPECT_TRUE(j.contains("chi2_p"));
+  EXPECT_EQ(j["sampler_params"]["bins"], default_vegas_bins(18000, 2));
+  EXPECT_LT(std::abs(j["estimate"].get<double>() - 0.5), 4 * j["stderr"].get<double>());
+  // Same config and seed: the same bits.
+  test::Proc again = test::run_strata("run " + cfg.string() + " --out " + (dir / "b").string());
+  ASSERT_EQ(again.status, 0);
+  EXPECT_EQ(test::numbers_of(j), test::numbers_of(test::read_json(dir / "b" / "v.json")));
+
+  test::Proc s = test::run_strata("run " + cfg.string() + " --shard 0/2 --out " +
+                                  (dir / "s").string());
+  EXPECT_EQ(s.status, 2);
+  EXPECT_NE(s.err.find("cannot be sharded"), std::string::npos) << s.err;
+}
+
+
+TEST_F(VegasCli, InterruptedRunLeavesThePreviousResultAlone) {
+  const auto cfg = write("long.toml", R"toml([[job]]
+name = "long"
+dims = 3
+integrand = "x[0] * x[1] + sin(x[2])"
+samples = 1e9
+sampler = "vegas"
+)toml");
+  // A short run first: its result must survive the interrupted one.
+  test::Proc first = test::run_strata("run " + cfg.string() + " --samples 1e5 --out " + out.string());
+  ASSERT_EQ(first.status, 0) << first.err;
+  const std::string before = test::read_text(out / "long.json");
+  auto c = test::start_strata("run " + cfg.string() + " --out " + out.string(), dir);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  ::kill(c.pid, SIGINT);
+  const test::Proc p = test::wait_for(c);
+  EXPECT_EQ(p.status, 130) << p.err;
+  EXPECT_NE(p.err.find("nothing was saved"), std::string::npos) << p.err;
+  EXPECT_EQ(test::read_text(out / "long.json"), before);
 }
 
 }  // namespace
