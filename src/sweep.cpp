@@ -16,6 +16,7 @@
 #include "strata/integrator.hpp"
 #include "strata/plot.hpp"
 #include "strata/progress.hpp"
+#include "strata/vegas_integrator.hpp"
 #include "strata/version.hpp"
 
 namespace strata {
@@ -38,7 +39,9 @@ struct Plan {
   std::vector<Sampler> samplers;
   std::uint64_t batch = 1;  // of the extending samplers
 
-  bool extends(Sampler s) const { return s == Sampler::Plain || base.batch_given; }
+  bool extends(Sampler s) const {
+    return s != Sampler::Vegas && (s == Sampler::Plain || base.batch_given);
+  }
   std::uint64_t batch_for(Sampler s, std::uint64_t n) const {
     return extends(s) ? batch : default_batch(n, s);
   }
@@ -47,6 +50,10 @@ struct Plan {
     j.sampler = s;
     j.samples = n;
     j.requested_samples = 0;
+    if (s == Sampler::Vegas) {
+      j.split_vegas();  // each point its own run, iterations and all
+      return j;
+    }
     j.batch = batch_for(s, n);
     j.round_to_batches();
     return j;
@@ -94,8 +101,23 @@ std::optional<Plan> plan_for(const Job& job, const SweepRequest& req, std::strin
                                              : std::vector<Sampler>{job.sampler};
   // The smallest N still gets 16 batches to estimate its error from.
   p.batch = job.batch_given ? job.batch : default_batch(p.ns[0]);
+  for (auto s : p.samplers) {
+    if (s != Sampler::Vegas) continue;
+    if (req.run.shard) {
+      *why = "sweeps vegas, which cannot be sharded (each iteration trains the next); sweep it "
+             "whole, or shard the other samplers alone";
+      return std::nullopt;
+    }
+    const Job smallest = p.at(s, p.ns[0]);
+    if (std::min(smallest.batch, smallest.vegas.warmup_samples) < kMinVegasIteration) {
+      *why = "its smallest sweep point, " + std::to_string(p.ns[0]) +
+             " samples, leaves a vegas iteration fewer than " +
+             std::to_string(kMinVegasIteration) + " samples; raise the smallest count";
+      return std::nullopt;
+    }
+  }
   for (auto s : p.samplers)
-    if (is_replicated(s) && p.at(s, p.ns[0]).batches() < 2) {
+    if (s != Sampler::Vegas && is_replicated(s) && p.at(s, p.ns[0]).batches() < 2) {
       *why = "its smallest sweep point, " + std::to_string(p.ns[0]) + " samples, has fewer than " +
              "2 batches of " + std::to_string(p.batch_for(s, p.ns[0])) + ", which a " +
              to_string(s) +
@@ -227,9 +249,14 @@ void run_points(Device& device, const PreparedJob& pj, const Plan& plan, Sampler
       RunOptions ro;
       ro.work_group_size = req.work_group_size;
       ro.progress = [&](std::uint64_t d, std::uint64_t) { bar.update(done + d, total); };
-      IntegrateOutcome o = run_integrate(device, at, ro);
+      if (s == Sampler::Vegas) {
+        const VegasOutcome o = run_vegas(device, at, ro);
+        pts.push_back({s, at.job.samples, at.job.batch, o.estimate, o.seconds});
+      } else {
+        const IntegrateOutcome o = run_integrate(device, at, ro);
+        pts.push_back({s, at.job.samples, at.job.batch, o.estimate, o.seconds});
+      }
       done += n;
-      pts.push_back({s, at.job.samples, at.job.batch, o.estimate, o.seconds});
     }
     bar.finish();
     return;

@@ -395,5 +395,26 @@ sampler = "vegas"
   EXPECT_EQ(test::read_text(out / "long.json"), before);
 }
 
+
+TEST_F(VegasCli, SweepsRunEachPointWhole) {
+  const auto cfg = write("s.toml", std::string(kHead) + "exact = 0.5\n");
+  test::Proc r = test::run_strata("sweep " + cfg.string() +
+                                  " --samples 1e4:1e6:x10 --sampler vegas --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = test::read_json(out / "v.sweep.json");
+  ASSERT_EQ(j["points"].size(), 3u);
+  double last = INFINITY;
+  for (const auto& p : j["points"]) {
+    EXPECT_EQ(p["sampler"], "vegas");
+    EXPECT_LT(p["stderr"].get<double>(), last);
+    last = p["stderr"].get<double>();
+  }
+  test::Proc small = test::run_strata("sweep " + cfg.string() +
+                                      " --samples 1e3:1e4:x10 --sampler vegas --out " +
+                                      out.string());
+  EXPECT_EQ(small.status, 2);
+  EXPECT_NE(small.err.find("fewer than 64"), std::string::npos) << small.err;
+}
+
 }  // namespace
 }  // namespace strata
