@@ -41,13 +41,16 @@ STRATA_INLINE real strata_u01(STRATA_ULANE a) {
 // The uniforms of one sample are Philox(counter = (index lo, index hi, block,
 // stream), key = seed): a pure function of the global sample index. The
 // counter words live in 64-bit lanes, as the rounds want them.
-STRATA_INLINE void strata_uniforms(real* x, STRATA_WLANE index, uint k0, uint k1, uint stream) {
+// `base` is added to the block word: 0 for a sample's own point; other
+// draws of the same sample (rejection's later candidates) set high bits.
+STRATA_INLINE void strata_uniforms_at(real* x, STRATA_WLANE index, uint k0, uint k1, uint stream,
+                                      uint base) {
 #if STRATA_UDIMS <= 64
 #pragma unroll
 #endif
   for (int b = 0; b < STRATA_BLOCKS; ++b) {
     STRATA_WLANE c0 = index & 0xffffffffUL, c1 = index >> 32;
-    STRATA_WLANE c2 = (STRATA_WLANE)((ulong)b), c3 = (STRATA_WLANE)((ulong)stream);
+    STRATA_WLANE c2 = (STRATA_WLANE)((ulong)(base + b)), c3 = (STRATA_WLANE)((ulong)stream);
     strata_philox4x32_10_wide(&c0, &c1, &c2, &c3, k0, k1);
     const STRATA_ULANE w0 = STRATA_CONVERT(uint, c0), w1 = STRATA_CONVERT(uint, c1);
     const STRATA_ULANE w2 = STRATA_CONVERT(uint, c2), w3 = STRATA_CONVERT(uint, c3);
@@ -61,6 +64,10 @@ STRATA_INLINE void strata_uniforms(real* x, STRATA_WLANE index, uint k0, uint k1
     if (4 * b + 3 < STRATA_UDIMS) x[4 * b + 3] = strata_u01(w3);
 #endif
   }
+}
+
+STRATA_INLINE void strata_uniforms(real* x, STRATA_WLANE index, uint k0, uint k1, uint stream) {
+  strata_uniforms_at(x, index, k0, k1, stream, 0);
 }
 
 typedef struct {
@@ -133,6 +140,7 @@ STRATA_INLINE STRATA_ULANE strata_permute(STRATA_ULANE i, uint n, uint key) {
 #define STRATA_IMPORTANCE_NONE 0
 #define STRATA_IMPORTANCE_COSINE 1
 #define STRATA_IMPORTANCE_INVERSE_CDF 2
+#define STRATA_IMPORTANCE_REJECTION 3
 
 #if STRATA_DOMAIN == STRATA_DOMAIN_HEMISPHERE || STRATA_DOMAIN == STRATA_DOMAIN_SPHERE
 // A unit direction from two uniforms: z = cos(theta) from u[0], the azimuth
@@ -210,11 +218,70 @@ STRATA_INLINE real strata_value(real* u, const strata_job* job) {
 #endif
 }
 
+#if STRATA_IMPORTANCE == STRATA_IMPORTANCE_REJECTION
+// A uniform point of the domain for the unit-cube point u.
+STRATA_INLINE void strata_place(real* u, real* x, const strata_job* job) {
+#if STRATA_DOMAIN == STRATA_DOMAIN_BOX
+  for (int i = 0; i < DIMS; ++i) x[i] = job->reals[i] + job->reals[DIMS + i] * u[i];
+#else
+  strata_warp(u, x);
+#endif
+}
+
+// Rejection from the uniform envelope: candidate x is uniform on the
+// domain, kept with probability pdf(x) / max, so a kept x has density
+// pdf (if pdf <= max everywhere); the sample is f(x) / pdf(x). The first
+// candidate is the point set's u; candidate k >= 1 and every acceptance
+// uniform are Philox draws of the same sample index with block words
+// 0x40000000 + 1024 k + b (b = 1023: the acceptance uniform), apart from the
+// point's own. A lane still rejected after STRATA_MAX_TRIES candidates
+// gives NaN, which the moments count and leave out. *tries gains each
+// valid lane's candidates.
+#define STRATA_MAX_TRIES 4096
+#define STRATA_TRY_BASE 0x40000000u
+// One uniform of Philox at (index, block word c2).
+STRATA_INLINE real strata_uniform1(STRATA_WLANE index, const strata_job* job, uint c2) {
+  STRATA_WLANE c0 = index & 0xffffffffUL, c1 = index >> 32;
+  STRATA_WLANE w2 = (STRATA_WLANE)((ulong)c2), w3 = (STRATA_WLANE)((ulong)job->stream);
+  strata_philox4x32_10_wide(&c0, &c1, &w2, &w3, job->key0, job->key1);
+#if STRATA_DOUBLE
+  return strata_u01(STRATA_CONVERT(uint, c0), STRATA_CONVERT(uint, c1));
+#else
+  return strata_u01(STRATA_CONVERT(uint, c0));
+#endif
+}
+STRATA_INLINE real strata_rejection(real* u, STRATA_WLANE index, STRATA_ILANE valid,
+                                    const strata_job* job, STRATA_ULANE* tries) {
+  real x[DIMS], cand[DIMS];
+  strata_place(u, x, job);
+  real p = strata_pdf_x(x, job->reals, job->ints);
+  STRATA_ILANE kept = STRATA_MASK(strata_uniform1(index, job, STRATA_TRY_BASE + 1023) *
+                                      (strata_scalar)STRATA_REJECTION_MAX <
+                                  p);
+  STRATA_ULANE n = 1;
+  for (uint k = 1; k < STRATA_MAX_TRIES && STRATA_ANY(~kept & valid); ++k) {
+    real w[STRATA_UDIMS];
+    strata_uniforms_at(w, index, job->key0, job->key1, job->stream, STRATA_TRY_BASE + 1024 * k);
+    strata_place(w, cand, job);
+    const real a = strata_uniform1(index, job, STRATA_TRY_BASE + 1024 * k + 1023);
+    const real pc = strata_pdf_x(cand, job->reals, job->ints);
+    const STRATA_ILANE take = ~kept & STRATA_MASK(a * (strata_scalar)STRATA_REJECTION_MAX < pc);
+    for (int i = 0; i < DIMS; ++i) x[i] = STRATA_RSELECT(x[i], cand[i], take);
+    p = STRATA_RSELECT(p, pc, take);
+    n += STRATA_AS(uint, STRATA_MASK(~kept != 0)) & 1u;
+    kept |= take;
+  }
+  *tries += select((STRATA_ULANE)0, n, STRATA_AS(uint, valid) != 0);
+  const real v = strata_integrand(x, job->reals, job->ints) / p;
+  return STRATA_RSELECT((real)NAN, v, kept);
+}
+#endif
+
 // The integrand at the STRATA_WIDTH samples jb .. jb+W-1 of a batch whose
 // sample 0 has global index g - jb. *s_base is jb's stratum (j mod S),
 // advanced here for the next step.
 STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, const strata_batch* bt,
-                               uint* s_base) {
+                               uint* s_base, STRATA_ULANE* tries) {
   const STRATA_ULANE iota = STRATA_IOTA;
   real u[STRATA_UDIMS];
 #if STRATA_SAMPLER == STRATA_SAMPLER_SOBOL
@@ -287,7 +354,12 @@ STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, const st
   }
 #endif
 
+#if STRATA_IMPORTANCE == STRATA_IMPORTANCE_REJECTION
+  return strata_rejection(u, g + STRATA_CONVERT(ulong, iota),
+                          STRATA_AS(int, STRATA_MASK(jb + iota < bt->size)), job, tries);
+#else
   return strata_value(u, job);
+#endif
 }
 
 // Lane-wise accumulation of one step. Shifted sums: accumulating v - K with K
@@ -310,15 +382,16 @@ STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, const st
 #define STRATA_TWO_STEPS(it)                                                                \
   const uint ja = j0 + (it)*STRATA_WIDTH, jb = ja + STRATA_WIDTH;                           \
   const ulong ga = g0 + (it)*STRATA_WIDTH;                                                  \
-  const real va = strata_eval(ja, ga, job, &bt, &s_base);                                   \
-  const real vb = strata_eval(jb, ga + STRATA_WIDTH, job, &bt, &s_base)
+  const real va = strata_eval(ja, ga, job, &bt, &s_base, &tries);                           \
+  const real vb = strata_eval(jb, ga + STRATA_WIDTH, job, &bt, &s_base, &tries)
 
 // strata_layout: [0] stratified axes k, [1] strata S = prod radix, [2] samples
 // that fall in a stratum (n*S; the rest of the batch is drawn uniformly),
 // [3 .. 3+k) radix per axis. strata_inv[a] = 1 / radix[a].
 STRATA_INLINE void strata_chunk(uint gid, ulong first_sample, uint batch_size,
                                 uint chunks_per_batch, const strata_job* job,
-                                __global double* out_moments, __global uint* out_counts) {
+                                __global double* out_moments, __global uint* out_counts,
+                                __global ulong* out_tries) {
   const uint batch = gid / chunks_per_batch;
   const uint j0 = (gid - batch * chunks_per_batch) * STRATA_CHUNK;
   const ulong g0 = first_sample + (ulong)batch * batch_size + j0;
@@ -337,6 +410,7 @@ STRATA_INLINE void strata_chunk(uint gid, ulong first_sample, uint batch_size,
 
   STRATA_DLANE shift = 0, s1 = 0, s2 = 0;
   STRATA_ILANE count = 0, nonfinite = 0;
+  STRATA_ULANE tries = 0;  // rejection: candidates drawn by valid lanes
   // Fast path, for a chunk that lies inside its batch: no lane masks and no
   // per-sample NaN test. If a NaN or Inf did occur, the lane sums show it at
   // the end, and the careful path below redoes the chunk. Without one, both
@@ -365,6 +439,7 @@ STRATA_INLINE void strata_chunk(uint gid, ulong first_sample, uint batch_size,
       s1 = 0;
       s2 = 0;
       count = 0;
+      tries = 0;
     }
   }
   if (careful) {
@@ -405,6 +480,13 @@ STRATA_INLINE void strata_chunk(uint gid, ulong first_sample, uint batch_size,
   out_moments[2 * gid + 1] = m2;
   out_counts[2 * gid] = (uint)n;
   out_counts[2 * gid + 1] = bad;
+#if STRATA_IMPORTANCE == STRATA_IMPORTANCE_REJECTION
+  uint tries_l[STRATA_WIDTH];
+  STRATA_STORE(tries, tries_l);
+  ulong all = 0;
+  for (int l = 0; l < STRATA_WIDTH; ++l) all += tries_l[l];
+  out_tries[gid] = all;
+#endif
 }
 
 // Work-item w computes chunks w*per_item .. w*per_item + per_item - 1. The
@@ -417,10 +499,12 @@ __kernel void strata_integrate(ulong first_sample, uint batch_size, uint chunks_
                                __constant uint* strata_layout, __constant double* strata_inv,
                                __constant strata_scalar* reals, __constant long* ints,
                                __global const uint* sobol, uint sobol_bits,
-                               __global double* out_moments, __global uint* out_counts) {
+                               __global double* out_moments, __global uint* out_counts,
+                               __global ulong* out_tries) {
   const strata_job job = {key0,       key1, stream, reals, ints, strata_layout, strata_inv,
                           sobol, sobol_bits};
   const uint first = get_global_id(0) * per_item;
   for (uint c = first; c < min(first + per_item, chunks); ++c)
-    strata_chunk(c, first_sample, batch_size, chunks_per_batch, &job, out_moments, out_counts);
+    strata_chunk(c, first_sample, batch_size, chunks_per_batch, &job, out_moments, out_counts,
+                 out_tries);
 }

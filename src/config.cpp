@@ -43,7 +43,8 @@ const std::vector<std::string> kJobKeys = {"name",
                                            "alpha",
                                            "beta"};
 const std::vector<std::string> kSweepKeys = {"samples", "samplers"};
-const std::vector<std::string> kImportanceKeys = {"method", "exponent", "pdf", "inverse_cdf"};
+const std::vector<std::string> kImportanceKeys = {"method", "exponent", "pdf", "inverse_cdf",
+                                                  "max"};
 
 // Names the integrand may not take for a parameter: the ones strata defines
 // itself around the integrand, and C keywords.
@@ -241,6 +242,9 @@ void parse_vegas(Ctx& c, const toml::table& t, const std::string& where, Job& jo
               "a vegas job splits its samples evenly over its iterations; drop batch and set "
               "iterations and warmup");
     job.batch_given = false;  // a --sampler vegas override splits samples the same way
+    if (job.importance.method == Importance::Method::Rejection)
+      c.error(line_of(*t.get("importance")), where + ".importance",
+              "rejection sampling does not compose with vegas yet; use another sampler");
     if (job.has_target())
       c.error(job.line, where + ".target_rel_error",
               "a vegas job runs a fixed number of iterations; a target error is not supported "
@@ -260,7 +264,7 @@ void parse_importance(Ctx& c, const toml::node* n, const std::string& key, Job& 
   unknown_keys(c, *t, kImportanceKeys, key);
   const toml::node* m = t->get("method");
   const auto* name = m ? m->as_string() : nullptr;
-  const char* methods = "expected \"cosine\" or \"inverse_cdf\"";
+  const char* methods = "expected \"cosine\", \"inverse_cdf\" or \"rejection\"";
   if (!name) {
     c.error(m ? line_of(*m) : line_of(*n), key + ".method",
             std::string("is missing or not a string; ") + methods);
@@ -279,9 +283,35 @@ void parse_importance(Ctx& c, const toml::node* n, const std::string& key, Job& 
       else
         imp.exponent = *v;
     }
-    for (const char* k : {"pdf", "inverse_cdf"})
+    for (const char* k : {"pdf", "inverse_cdf", "max"})
       if (const toml::node* e = t->get(k))
-        c.error(line_of(*e), key + "." + k, "belongs to method = \"inverse_cdf\", not cosine");
+        c.error(line_of(*e), key + "." + k, "is not a key of method = \"cosine\"");
+    return;
+  }
+  if (name->get() == "rejection") {
+    // pdf: one expression of the point x; max: a bound on it.
+    imp.method = Importance::Method::Rejection;
+    for (const char* k : {"exponent", "inverse_cdf"})
+      if (const toml::node* e = t->get(k))
+        c.error(line_of(*e), key + "." + k, "is not a key of method = \"rejection\"");
+    const toml::node* e = t->get("pdf");
+    if (!e || !e->as_string() ||
+        e->as_string()->get().find_first_not_of(" \t\r\n") == std::string::npos) {
+      c.error(e ? line_of(*e) : line_of(*n), key + ".pdf",
+              "must be an OpenCL C expression of the point x (x[0], x[1], ...), the density "
+              "normalized over the domain");
+    } else {
+      imp.pdf = {e->as_string()->get()};
+      imp.pdf_lines = {line_of(*e)};
+    }
+    const toml::node* mx = t->get("max");
+    auto v = mx ? as_number(*mx) : std::nullopt;
+    if (!v || !(*v > 0) || !std::isfinite(*v))
+      c.error(mx ? line_of(*mx) : line_of(*n), key + ".max",
+              "must be a number above 0: a bound on pdf over the domain (candidates are kept "
+              "with probability pdf / max)");
+    else
+      imp.max = *v;
     return;
   }
   if (name->get() != "inverse_cdf") {
@@ -292,8 +322,9 @@ void parse_importance(Ctx& c, const toml::node* n, const std::string& key, Job& 
   if (job.domain != Domain::Box)
     c.error(line_of(*m), key + ".method",
             "inverse_cdf warps the axes of a box; it needs domain = \"box\"");
-  if (const toml::node* e = t->get("exponent"))
-    c.error(line_of(*e), key + ".exponent", "belongs to method = \"cosine\"");
+  for (const char* k : {"exponent", "max"})
+    if (const toml::node* e = t->get(k))
+      c.error(line_of(*e), key + "." + k, "is not a key of method = \"inverse_cdf\"");
   // One expression for every axis, or an array of one per axis.
   auto exprs = [&](const char* k, const char* var, std::vector<std::string>& out,
                    std::vector<int>& lines) {

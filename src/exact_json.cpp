@@ -31,11 +31,9 @@ Moments moments_from_json(const nlohmann::json& j) {
 }
 
 nlohmann::json to_json(const ReducerState& s) {
-  return {{"samples", to_json(s.samples)},
-          {"batches", to_json(s.batches)},
-          {"nonfinite", s.nonfinite},
-          {"count", s.count},
-          {"nonempty", s.nonempty}};
+  return {{"samples", to_json(s.samples)}, {"batches", to_json(s.batches)},
+          {"nonfinite", s.nonfinite},      {"count", s.count},
+          {"nonempty", s.nonempty},        {"attempts", s.attempts}};
 }
 
 ReducerState reducer_state_from_json(const nlohmann::json& j) {
@@ -45,16 +43,21 @@ ReducerState reducer_state_from_json(const nlohmann::json& j) {
   s.nonfinite = j.at("nonfinite").get<std::uint64_t>();
   s.count = j.at("count").get<std::uint64_t>();
   s.nonempty = j.at("nonempty").get<std::uint64_t>();
+  s.attempts = j.value("attempts", std::uint64_t{0});
   return s;
 }
 
 nlohmann::json records_json(const std::vector<BatchRecord>& records) {
   // One row per batch: [n, mean, m2, nonfinite], n and nonfinite as integers
-  // (n is a count, exact in a double up to 2^53).
+  // (n is a count, exact in a double up to 2^53), and a fifth, the
+  // candidates drawn, for rejection sampling.
   nlohmann::json a = nlohmann::json::array();
-  for (const auto& r : records)
-    a.push_back({static_cast<std::uint64_t>(r.moments.n), double_bits(r.moments.mean),
-                 double_bits(r.moments.m2), r.nonfinite});
+  for (const auto& r : records) {
+    nlohmann::json row = {static_cast<std::uint64_t>(r.moments.n), double_bits(r.moments.mean),
+                          double_bits(r.moments.m2), r.nonfinite};
+    if (r.attempts) row.push_back(r.attempts);
+    a.push_back(row);
+  }
   return a;
 }
 
@@ -63,13 +66,14 @@ std::vector<BatchRecord> records_from_json(const nlohmann::json& j) {
   std::vector<BatchRecord> out;
   out.reserve(j.size());
   for (const auto& row : j) {
-    if (!row.is_array() || row.size() != 4)
-      throw std::runtime_error("a batch record must be [n, mean, m2, nonfinite]");
+    if (!row.is_array() || (row.size() != 4 && row.size() != 5))
+      throw std::runtime_error("a batch record must be [n, mean, m2, nonfinite(, attempts)]");
     BatchRecord r;
     r.moments.n = static_cast<double>(row[0].get<std::uint64_t>());
     r.moments.mean = double_from_bits(row[1].get<std::string>());
     r.moments.m2 = double_from_bits(row[2].get<std::string>());
     r.nonfinite = row[3].get<std::uint64_t>();
+    if (row.size() == 5) r.attempts = row[4].get<std::uint64_t>();
     out.push_back(r);
   }
   return out;

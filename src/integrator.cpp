@@ -100,6 +100,7 @@ struct KernelArgs {
   cl_uint sobol_bits = 0;
   const cl::Buffer* moments = nullptr;
   const cl::Buffer* counts = nullptr;
+  const cl::Buffer* tries = nullptr;
 };
 
 // Sets the arguments and enqueues one work-item per per_item chunks, padded to whole
@@ -121,6 +122,7 @@ void enqueue_integrate(cl::CommandQueue& q, cl::Kernel& k, const KernelArgs& a, 
   k.setArg(13, a.sobol_bits);
   k.setArg(14, *a.moments);
   k.setArg(15, *a.counts);
+  k.setArg(16, *a.tries);
   const std::uint64_t items = std::max<std::uint64_t>((a.chunks + a.per_item - 1) / a.per_item, 1);
   if (wg > 0)
     q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange((items + wg - 1) / wg * wg),
@@ -204,7 +206,7 @@ void warm_up(Device& device, PreparedJob& p, std::size_t requested_wg) {
     } else {
       cl::Kernel kernel(p.program, "strata_integrate");
       KernelArgs a;  // no chunks: every work-item returns at once
-      a.layout = a.inv = a.reals = a.ints = a.sobol = a.moments = a.counts = &dummy;
+      a.layout = a.inv = a.reals = a.ints = a.sobol = a.moments = a.counts = a.tries = &dummy;
       enqueue_integrate(device.queue(), kernel, a, work_group_size(device, requested_wg));
     }
     device.queue().finish();
@@ -265,10 +267,12 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
 
     const std::uint64_t max_sobol =
         sobol ? std::max(per_launch * sobol_words(job.batch), run_tail ? sobol_words(tail) : 0) : 1;
+    const bool rejection = job.importance.method == Importance::Method::Rejection;
     struct Slot {
-      cl::Buffer moments, counts, sobol;
+      cl::Buffer moments, counts, sobol, tries;
       std::vector<double> host_moments;
       std::vector<cl_uint> host_counts;
+      std::vector<cl_ulong> host_tries;
       std::vector<std::uint32_t> host_sobol;
       cl::Event done;
       const Launch* launch = nullptr;
@@ -281,6 +285,10 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
       s.host_moments.resize(max_chunks * 2);
       s.host_counts.resize(max_chunks * 2);
       s.sobol = cl::Buffer(device.context(), CL_MEM_READ_ONLY, max_sobol * sizeof(cl_uint));
+      // Candidates per chunk, which only rejection sampling writes.
+      s.tries = cl::Buffer(device.context(), CL_MEM_WRITE_ONLY,
+                           (rejection ? max_chunks : 1) * sizeof(cl_ulong));
+      s.host_tries.resize(rejection ? max_chunks : 0);
     }
 
     IntegrateOutcome out;
@@ -301,8 +309,9 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
           r.moments.merge(Moments{static_cast<double>(s.host_counts[2 * i]), s.host_moments[2 * i],
                                   s.host_moments[2 * i + 1]});
           r.nonfinite += s.host_counts[2 * i + 1];
+          if (rejection) r.attempts += s.host_tries[i];
         }
-        out.reducer.add_batch(r.moments, r.nonfinite);
+        out.reducer.add_batch(r.moments, r.nonfinite, r.attempts);
         if (opts.on_batch) opts.on_batch(l.first_batch + b, r);
         out.next_batch = l.first_batch + b + 1;
         if (opts.stop_after_batch && opts.stop_after_batch(out.reducer)) {
@@ -357,10 +366,13 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
       }
       a.moments = &s.moments;
       a.counts = &s.counts;
+      a.tries = &s.tries;
       enqueue_integrate(q, kernel, a, wg);
       const std::uint64_t chunks = a.chunks;
       q.enqueueReadBuffer(s.moments, CL_FALSE, 0, chunks * 2 * sizeof(double),
                           s.host_moments.data());
+      if (rejection)
+        q.enqueueReadBuffer(s.tries, CL_FALSE, 0, chunks * sizeof(cl_ulong), s.host_tries.data());
       q.enqueueReadBuffer(s.counts, CL_FALSE, 0, chunks * 2 * sizeof(cl_uint), s.host_counts.data(),
                           nullptr, &s.done);
       q.flush();

@@ -85,12 +85,15 @@ const char* to_string(Importance::Method m) {
       return "cosine";
     case Importance::Method::InverseCdf:
       return "inverse_cdf";
+    case Importance::Method::Rejection:
+      return "rejection";
   }
   return "?";
 }
 
-double Job::volume() const {
-  if (importance.method != Importance::Method::None) return 1;
+double Job::volume() const { return importance.method != Importance::Method::None ? 1 : measure(); }
+
+double Job::measure() const {
   switch (domain) {
     case Domain::Hemisphere:
       return 2 * std::numbers::pi;
@@ -161,6 +164,8 @@ nlohmann::json Job::resolved() const {
     j["importance"] = {{"method", "inverse_cdf"},
                        {"pdf", importance.pdf},
                        {"inverse_cdf", importance.inverse_cdf}};
+  if (importance.method == Importance::Method::Rejection)
+    j["importance"] = {{"method", "rejection"}, {"pdf", importance.pdf}, {"max", importance.max}};
   if (sampler == Sampler::Vegas)
     j["vegas"] = {{"iterations", vegas.iterations},
                   {"warmup", vegas.warmup},
@@ -219,6 +224,10 @@ Job job_from_resolved(const nlohmann::json& r) {
         j.importance.method = Importance::Method::InverseCdf;
         j.importance.pdf = imp.at("pdf").get<std::vector<std::string>>();
         j.importance.inverse_cdf = imp.at("inverse_cdf").get<std::vector<std::string>>();
+      } else if (method == "rejection") {
+        j.importance.method = Importance::Method::Rejection;
+        j.importance.pdf = imp.at("pdf").get<std::vector<std::string>>();
+        j.importance.max = imp.at("max").get<double>();
       } else {
         throw std::runtime_error("unknown importance method '" + method + "'");
       }

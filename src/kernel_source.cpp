@@ -64,6 +64,7 @@ std::string integrate_source(const Job& job, int width, bool positions) {
     << "#define STRATA_IMPORTANCE " << static_cast<int>(job.importance.method) << "\n"
     << "#define STRATA_COS_EXPONENT " << exponent_literal(job.importance.exponent) << "\n"
     << "#define STRATA_COS_EXPONENT_IS_ONE " << (job.importance.exponent == 1 ? 1 : 0) << "\n"
+    << "#define STRATA_REJECTION_MAX " << exponent_literal(job.importance.max) << "\n"
     << "#define STRATA_CHUNK " << kChunk << "\n"
     << "#define STRATA_SAMPLER " << static_cast<int>(job.sampler) << "\n"
     << "#define STRATA_UNIT_BOX " << (job.unit_box() ? 1 : 0) << "\n";
@@ -105,6 +106,19 @@ std::string integrate_source(const Job& job, int width, bool positions) {
     };
     function("strata_pdf", "t", imp.pdf, imp.pdf_lines);
     function("strata_icdf", "u", imp.inverse_cdf, imp.inverse_cdf_lines);
+  }
+  if (job.importance.method == Importance::Method::Rejection) {
+    // The user's density of the point x, for rejection.
+    const int line = positions && !job.importance.pdf_lines.empty()
+                         ? std::max(job.importance.pdf_lines[0], 1)
+                         : 1;
+    const std::string file =
+        quoted(positions && !job.file.empty() ? job.file : std::string("<importance>"));
+    s << "#line 1 \"<strata prelude>\"\n"
+      << "STRATA_INLINE real strata_pdf_x(const real* x, " << args << ") {\n";
+    params();
+    s << "  return (\n#line " << line << " " << file << "\n"
+      << job.importance.pdf[0] << "\n);\n}\n";
   }
   s << "#line 1 \"<strata prelude>\"\n"
     << "STRATA_INLINE real strata_integrand(const real* x, " << args << ") {\n";

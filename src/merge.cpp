@@ -113,7 +113,7 @@ nlohmann::json merge_job(std::vector<Part>& parts) {
       throw std::runtime_error(p.file + " holds " + std::to_string(records.size()) +
                                " batch records for batches [" + std::to_string(p.first) + ", " +
                                std::to_string(p.end) + ")");
-    for (const auto& r : records) reducer.add_batch(r.moments, r.nonfinite);
+    for (const auto& r : records) reducer.add_batch(r.moments, r.nonfinite, r.attempts);
     at = p.end;
     seconds += p.result.value("seconds", 0.0);
     build_seconds += p.result.value("kernel_build_seconds", 0.0);

@@ -23,7 +23,8 @@ double t975(double dof) {
   return z + g1 / v + g2 / (v * v) + g3 / (v * v * v) + g4 / (v * v * v * v);
 }
 
-void Reducer::add_batch(const Moments& m, std::uint64_t nonfinite) {
+void Reducer::add_batch(const Moments& m, std::uint64_t nonfinite, std::uint64_t attempts) {
+  s_.attempts += attempts;
   s_.samples.merge(m);
   if (m.n > 0) {
     s_.batches.merge(Moments{m.n, m.mean, 0.0});
@@ -39,6 +40,7 @@ Estimate Reducer::finish(Sampler sampler, double volume) const {
   const std::uint64_t nonempty = s_.nonempty;
   e.batches = s_.count;
   e.nonfinite = s_.nonfinite;
+  e.attempts = s_.attempts;
   e.used = static_cast<std::uint64_t>(samples.n);
   const double n = samples.n;
   e.estimate = n > 0 ? volume * samples.mean : NAN;  // no samples, no estimate

@@ -1,6 +1,7 @@
 #include "strata/result.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 #include "strata/atomic_file.hpp"
 #include "strata/stratify.hpp"
@@ -94,6 +95,13 @@ nlohmann::json result_json(const Job& job, const Estimate& e, const RunInfo& inf
     if (job.target_abs) r["target_abs_error"] = *job.target_abs;
     r["min_batches"] = kMinTargetBatches;
   }
+  if (job.importance.method == Importance::Method::Rejection) {
+    // Samples kept per candidate drawn: 1 / (max * measure of the domain)
+    // when pdf is normalized and below max.
+    r["attempts"] = e.attempts;
+    r["acceptance"] =
+        e.attempts ? num(static_cast<double>(e.used + e.nonfinite) / e.attempts) : nlohmann::json();
+  }
   if (job.exact) {
     r["exact"] = *job.exact;
     r["error"] = num(e.estimate - *job.exact);
@@ -111,6 +119,21 @@ nlohmann::json result_json(const Job& job, const Estimate& e, const RunInfo& inf
   if (job.has_target() && !info.converged)
     warnings.push_back("the target error was not reached within " + std::to_string(job.samples) +
                        " samples; raise samples (the ceiling) or loosen the target");
+  // A normalized pdf below max keeps 1 / (max * measure) of the candidates;
+  // more than 5 binomial sigmas away from that, it is not both.
+  if (job.importance.method == Importance::Method::Rejection && e.attempts > 0) {
+    const double want = 1 / (job.importance.max * job.measure());
+    const double got = static_cast<double>(e.used + e.nonfinite) / e.attempts;
+    const double sd = std::sqrt(std::max(want * (1 - want), 0.0) / e.attempts);
+    if (std::abs(got - want) > 5 * sd + 1e-12) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "the acceptance, %.6g, is not 1 / (max * measure) = %.6g", got,
+                    want);
+      warnings.push_back(std::string(buf) +
+                         ": the pdf is not normalized over the domain, or exceeds max somewhere; "
+                         "either way the estimate is biased");
+    }
+  }
   // Single precision resolves about 7 digits: below that, rounding in the
   // integrand biases the estimate by more than its standard error says.
   if (job.precision == Precision::Single && std::isfinite(e.stderr_) &&

@@ -104,15 +104,16 @@ std::optional<Plan> plan_for(const Job& job, const SweepRequest& req, std::strin
   for (auto s : p.samplers) {
     if (s != Sampler::Vegas) continue;
     if (req.run.shard) {
-      *why = "sweeps vegas, which cannot be sharded (each iteration trains the next); sweep it "
-             "whole, or shard the other samplers alone";
+      *why =
+          "sweeps vegas, which cannot be sharded (each iteration trains the next); sweep it "
+          "whole, or shard the other samplers alone";
       return std::nullopt;
     }
     const Job smallest = p.at(s, p.ns[0]);
     if (std::min(smallest.batch, smallest.vegas.warmup_samples) < kMinVegasIteration) {
       *why = "its smallest sweep point, " + std::to_string(p.ns[0]) +
-             " samples, leaves a vegas iteration fewer than " +
-             std::to_string(kMinVegasIteration) + " samples; raise the smallest count";
+             " samples, leaves a vegas iteration fewer than " + std::to_string(kMinVegasIteration) +
+             " samples; raise the smallest count";
       return std::nullopt;
     }
   }
@@ -363,11 +364,11 @@ std::vector<Point> replay(const Plan& plan, Sampler s, const std::vector<BatchRe
   for (const std::uint64_t n : plan.ns) {
     const Job job = plan.at(s, n);
     for (const std::uint64_t full = n / plan.batch; at < full; ++at)
-      reducer.add_batch(records[at].moments, records[at].nonfinite);
+      reducer.add_batch(records[at].moments, records[at].nonfinite, records[at].attempts);
     Reducer r = reducer;
     if (job.samples % plan.batch) {
       const BatchRecord& t = tails.at(n);
-      r.add_batch(t.moments, t.nonfinite);
+      r.add_batch(t.moments, t.nonfinite, t.attempts);
     }
     pts.push_back({s, job.samples, plan.batch, r.finish(s, job.volume()), NAN});
   }
@@ -607,7 +608,7 @@ int merge_sweeps(const std::vector<std::string>& files, const fs::path& out_dir,
                 throw std::runtime_error("the shards' batches of N = " +
                                          std::to_string(plan.ns[k]) + " do not follow on");
               for (const auto& rec : records_from_json(pt.at("records")))
-                r.add_batch(rec.moments, rec.nonfinite);
+                r.add_batch(rec.moments, rec.nonfinite, rec.attempts);
               next = pt.at("end_batch").get<std::uint64_t>();
             }
             if (next != job.batches() || r.state().count != job.batches())

@@ -215,7 +215,7 @@ TEST(InverseCdf, BadSettingsAreRefused) {
        "inverse_cdf = \"u\" }\n",
        "job[0].importance.method", "needs domain = \"box\""},
       {"domain = \"hemisphere\"\nimportance = { method = \"cosine\", pdf = \"1\" }\n",
-       "job[0].importance.pdf", "belongs to method = \"inverse_cdf\""},
+       "job[0].importance.pdf", "is not a key of method = \"cosine\""},
       {"dims = 1\nparams = { u = 0.5 }\nimportance = { method = \"inverse_cdf\", pdf = \"1\", "
        "inverse_cdf = \"u\" }\n",
        "job[0].params.u", "argument of the importance expressions"},

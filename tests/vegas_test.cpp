@@ -5,15 +5,14 @@
 #include "strata/vegas.hpp"
 
 #include <gtest/gtest.h>
-
 #include <signal.h>
 
 #include <chrono>
 #include <cmath>
-#include <thread>
 #include <numbers>
 #include <numeric>
 #include <sstream>
+#include <thread>
 
 #include "cli_support.hpp"
 #include "strata/config.hpp"
@@ -270,8 +269,7 @@ std::vector<ConfigIssue> vegas_issues(const std::string& text) {
 }
 
 // The issue of `text` that names `key`, checked to mention `words`.
-void expect_vegas_issue(const std::string& text, const std::string& key,
-                        const std::string& words) {
+void expect_vegas_issue(const std::string& text, const std::string& key, const std::string& words) {
   const auto issues = vegas_issues(text);
   bool found = false;
   for (const auto& i : issues)
@@ -284,7 +282,8 @@ const char* kHead = "[[job]]\nname = \"v\"\ndims = 2\nintegrand = \"x[0]\"\nsamp
 
 TEST(VegasConfig, KeysAreCheckedAndDefaulted) {
   std::vector<ConfigIssue> issues;
-  const auto jobs = parse_config(std::string(kHead) + "sampler = \"vegas\"\n", "v.toml", {}, issues);
+  const auto jobs =
+      parse_config(std::string(kHead) + "sampler = \"vegas\"\n", "v.toml", {}, issues);
   ASSERT_TRUE(issues.empty());
   const Job& j = jobs.at(0);
   EXPECT_EQ(j.vegas.iterations, 5);
@@ -311,8 +310,8 @@ TEST(VegasConfig, SamplerOverrideSplitsSamplesToo) {
   std::vector<ConfigIssue> issues;
   Overrides ov;
   ov.sampler = Sampler::Vegas;
-  const auto jobs =
-      parse_config(std::string(kHead) + "batch = 1000\nsampler = \"plain\"\n", "v.toml", ov, issues);
+  const auto jobs = parse_config(std::string(kHead) + "batch = 1000\nsampler = \"plain\"\n",
+                                 "v.toml", ov, issues);
   ASSERT_TRUE(issues.empty()) << issues[0].str();
   EXPECT_EQ(jobs.at(0).batch, 18000u);
 }
@@ -367,12 +366,11 @@ TEST_F(VegasCli, ResultCarriesTheIterationsAndRefusesShards) {
   ASSERT_EQ(again.status, 0);
   EXPECT_EQ(test::numbers_of(j), test::numbers_of(test::read_json(dir / "b" / "v.json")));
 
-  test::Proc s = test::run_strata("run " + cfg.string() + " --shard 0/2 --out " +
-                                  (dir / "s").string());
+  test::Proc s =
+      test::run_strata("run " + cfg.string() + " --shard 0/2 --out " + (dir / "s").string());
   EXPECT_EQ(s.status, 2);
   EXPECT_NE(s.err.find("cannot be sharded"), std::string::npos) << s.err;
 }
-
 
 TEST_F(VegasCli, InterruptedRunLeavesThePreviousResultAlone) {
   const auto cfg = write("long.toml", R"toml([[job]]
@@ -383,7 +381,8 @@ samples = 1e9
 sampler = "vegas"
 )toml");
   // A short run first: its result must survive the interrupted one.
-  test::Proc first = test::run_strata("run " + cfg.string() + " --samples 1e5 --out " + out.string());
+  test::Proc first =
+      test::run_strata("run " + cfg.string() + " --samples 1e5 --out " + out.string());
   ASSERT_EQ(first.status, 0) << first.err;
   const std::string before = test::read_text(out / "long.json");
   auto c = test::start_strata("run " + cfg.string() + " --out " + out.string(), dir);
@@ -394,7 +393,6 @@ sampler = "vegas"
   EXPECT_NE(p.err.find("nothing was saved"), std::string::npos) << p.err;
   EXPECT_EQ(test::read_text(out / "long.json"), before);
 }
-
 
 TEST_F(VegasCli, SweepsRunEachPointWhole) {
   const auto cfg = write("s.toml", std::string(kHead) + "exact = 0.5\n");
@@ -409,9 +407,8 @@ TEST_F(VegasCli, SweepsRunEachPointWhole) {
     EXPECT_LT(p["stderr"].get<double>(), last);
     last = p["stderr"].get<double>();
   }
-  test::Proc small = test::run_strata("sweep " + cfg.string() +
-                                      " --samples 1e3:1e4:x10 --sampler vegas --out " +
-                                      out.string());
+  test::Proc small = test::run_strata(
+      "sweep " + cfg.string() + " --samples 1e3:1e4:x10 --sampler vegas --out " + out.string());
   EXPECT_EQ(small.status, 2);
   EXPECT_NE(small.err.find("fewer than 64"), std::string::npos) << small.err;
 }

@@ -38,6 +38,7 @@ void warm_up(Device& device, PreparedJob& job, std::size_t work_group_size = 0);
 struct BatchRecord {
   Moments moments;
   std::uint64_t nonfinite = 0;
+  std::uint64_t attempts = 0;  // rejection: candidates drawn
 };
 
 struct RunOptions {

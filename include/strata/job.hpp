@@ -32,7 +32,7 @@ std::optional<Domain> domain_from_string(std::string_view name);
 // warps u into x with density p, and each sample is f(x) / p(x).
 struct Importance {
   // The kernel's STRATA_IMPORTANCE_* numbers.
-  enum class Method { None, Cosine, InverseCdf };
+  enum class Method { None, Cosine, InverseCdf, Rejection };
   Method method = Method::None;
   double exponent = 1;  // cosine: p proportional to cos^exponent of the angle to z
   // inverse_cdf: OpenCL C expressions of t (the density on an axis, over its
@@ -40,6 +40,9 @@ struct Importance {
   // per axis; where each was written, for compiler messages.
   std::vector<std::string> pdf, inverse_cdf;
   std::vector<int> pdf_lines, inverse_cdf_lines;
+  // rejection: pdf[0] is an expression of the point x, normalized over the
+  // domain, and `max` a bound on it.
+  double max = 0;
 };
 const char* to_string(Importance::Method m);
 
@@ -130,6 +133,8 @@ struct Job {
   // The measure of the domain: the box's volume, 2 pi or 4 pi steradians,
   // or 1/dims! for the simplex; 1 when importance sampling weighs each sample.
   double volume() const;
+  // The measure of the domain itself, importance or not.
+  double measure() const;
   // Dimensions of the point set: 2 for directions, dims + 1 for the simplex
   // (its points come from dims + 1 exponential spacings), else dims.
   int point_dims() const;

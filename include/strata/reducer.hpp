@@ -25,6 +25,7 @@ struct Estimate {
   std::uint64_t used = 0;  // finite samples that went into the estimate
   std::uint64_t nonfinite = 0;
   std::uint64_t batches = 0;
+  std::uint64_t attempts = 0;  // rejection: candidates drawn (0 otherwise)
 };
 
 // The 97.5% quantile of Student's t with `dof` degrees of freedom.
@@ -37,6 +38,7 @@ struct ReducerState {
   std::uint64_t nonfinite = 0;
   std::uint64_t count = 0;     // batches added
   std::uint64_t nonempty = 0;  // batches with at least one finite sample
+  std::uint64_t attempts = 0;  // rejection: candidates drawn
 };
 
 class Reducer {
@@ -44,7 +46,7 @@ class Reducer {
   Reducer() = default;
   explicit Reducer(const ReducerState& s) : s_(s) {}
 
-  void add_batch(const Moments& m, std::uint64_t nonfinite);
+  void add_batch(const Moments& m, std::uint64_t nonfinite, std::uint64_t attempts = 0);
   // `volume` scales the unit-cube mean to the integral over the domain.
   Estimate finish(Sampler sampler, double volume) const;
 
