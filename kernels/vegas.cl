@@ -45,7 +45,8 @@ STRATA_INLINE void strata_vegas_flush(uint h, uint n, uint bad, double shift, do
 }
 
 __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint nstrat, uint bins,
-                           uint cells_per_bin, uint want_sigma, uint key0, uint key1, uint stream,
+                           uint cells_per_bin, uint want_sigma, uint train_abs, uint key0,
+                           uint key1, uint stream,
                            __constant strata_scalar* reals, __constant long* ints,
                            __global const uint* part_first, __global const uint* hcube_start,
                            __global const strata_scalar* grid, __global double* out_sigma,
@@ -161,7 +162,8 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
       s2 = fma(e, e, s2);
       ++acc_n;
       if (!cells_per_bin) {
-        const double w = x * x * acc_inv_nh;
+        // (f J)^2, or |f J| for a tabulation pilot, per the sampling density.
+        const double w = (train_abs ? fabs(x) : x * x) * acc_inv_nh;
         for (int d = 0; d < STRATA_UDIMS; ++d) hist[d * bins + bin[d * STRATA_WIDTH + l]] += w;
       }
     }

@@ -14,7 +14,7 @@ VegasMap::VegasMap(int dims, int bins) : dims_(dims), bins_(bins) {
 
 void VegasMap::refine(const std::vector<double>& hist, double alpha) {
   const int B = bins_;
-  std::vector<double> s(B), r(B), row(B + 1);
+  std::vector<double> s(B), r(B);
   for (int d = 0; d < dims_; ++d) {
     const double* h = hist.data() + static_cast<std::size_t>(d) * B;
     // Smoothed over neighbours, so that one lucky sample moves no edge far.
@@ -26,34 +26,55 @@ void VegasMap::refine(const std::vector<double>& hist, double alpha) {
       total += s[i];
     }
     if (!(total > 0) || !std::isfinite(total)) continue;
-    double sum_r = 0;
     for (int i = 0; i < B; ++i) {
       const double x = s[i] / total;
       r[i] = x <= 0 ? 0 : x >= 1 ? 1 : std::pow((1 - x) / -std::log(x), alpha);
-      sum_r += r[i];
     }
-    // New edges at equal steps of the cumulative r, taken as uniform inside
-    // each old interval.
-    double* e = edges_.data() + static_cast<std::size_t>(d) * (B + 1);
-    const double step = sum_r / B;
-    row[0] = 0;
-    row[B] = 1;
-    double acc = 0;
-    int i = 0;
-    for (int k = 1; k < B; ++k) {
-      const double target = step * k;
-      while (i < B - 1 && acc + r[i] < target) acc += r[i++];
-      const double frac = r[i] > 0 ? std::clamp((target - acc) / r[i], 0.0, 1.0) : 0.0;
-      row[k] = e[i] + frac * (e[i + 1] - e[i]);
-    }
-    // Rounding must never leave an interval empty: a zero width is a zero
-    // density where f may not vanish.
-    for (int k = 1; k <= B; ++k)
-      if (!(row[k] > row[k - 1])) row[k] = std::nextafter(row[k - 1], 2.0);
-    if (row[B] > 1 || row[B - 1] >= 1) continue;  // could not keep the intervals apart
-    row[B] = 1;
-    std::copy(row.begin(), row.end(), e);
+    rebin_axis(d, r);
   }
+}
+
+void VegasMap::rebin_axis(int d, const std::vector<double>& r) {
+  const int B = bins_;
+  std::vector<double> row(B + 1);
+  double sum_r = 0;
+  for (int i = 0; i < B; ++i) sum_r += r[i];
+  if (!(sum_r > 0) || !std::isfinite(sum_r)) return;
+  // New edges at equal steps of the cumulative r, taken as uniform inside
+  // each old interval.
+  double* e = edges_.data() + static_cast<std::size_t>(d) * (B + 1);
+  const double step = sum_r / B;
+  row[0] = 0;
+  row[B] = 1;
+  double acc = 0;
+  int i = 0;
+  for (int k = 1; k < B; ++k) {
+    const double target = step * k;
+    while (i < B - 1 && acc + r[i] < target) acc += r[i++];
+    const double frac = r[i] > 0 ? std::clamp((target - acc) / r[i], 0.0, 1.0) : 0.0;
+    row[k] = e[i] + frac * (e[i + 1] - e[i]);
+  }
+  // Rounding must never leave an interval empty: a zero width is a zero
+  // density where f may not vanish.
+  for (int k = 1; k <= B; ++k)
+    if (!(row[k] > row[k - 1])) row[k] = std::nextafter(row[k - 1], 2.0);
+  if (row[B] > 1 || row[B - 1] >= 1) return;  // could not keep the intervals apart
+  row[B] = 1;
+  std::copy(row.begin(), row.end(), e);
+}
+
+VegasMap tabulated_map(int dims, int bins, const std::vector<double>& hist, double floor) {
+  VegasMap m(dims, bins);
+  std::vector<double> w(bins);
+  for (int d = 0; d < dims; ++d) {
+    const double* h = hist.data() + static_cast<std::size_t>(d) * bins;
+    double total = 0;
+    for (int i = 0; i < bins; ++i) total += h[i];
+    if (!(total > 0) || !std::isfinite(total)) continue;  // nothing seen: stay uniform
+    for (int i = 0; i < bins; ++i) w[i] = (1 - floor) * h[i] / total + floor / bins;
+    m.rebin_axis(d, w);
+  }
+  return m;
 }
 
 double VegasMap::map(const double* y, double* x) const {

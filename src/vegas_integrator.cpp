@@ -28,6 +28,132 @@ cl::Buffer upload_vector(Device& d, const std::vector<V>& v) {
                     const_cast<V*>(v.data()));
 }
 
+// One iteration's outputs, in fixed order.
+struct IterationOut {
+  VegasIteration r;           // over the unit cube
+  std::vector<double> train;  // dims rows of bins: the map's training data
+  std::vector<double> sigma;  // per hypercube, when asked for
+};
+
+// Runs iterations of kernels/vegas.cl, with buffers for iterations of up to
+// max_n samples and max_h hypercubes.
+class Iterator {
+ public:
+  Iterator(Device& device, const PreparedJob& pj, std::size_t requested_wg, std::uint64_t max_n,
+           std::uint64_t max_h, int bins)
+      : device_(device),
+        job_(pj.job),
+        kernel_(pj.program, "strata_vegas"),
+        data_(upload_job_data(device, pj.job)),
+        U_(pj.job.point_dims()),
+        B_(bins),
+        wg_(vegas_work_group_size(device, requested_wg)) {
+    // Parts per launch: their histograms under 32 MiB.
+    const std::uint64_t per_launch = std::max<std::uint64_t>(
+        1, (std::uint64_t{1} << 22) / (static_cast<std::uint64_t>(U_) * B_));
+    hist_parts_ = std::min(per_launch, max_n / kVegasPart + 1);
+    const auto wo = CL_MEM_WRITE_ONLY;
+    sigma_buf_ = cl::Buffer(device.context(), wo, max_h * sizeof(double));
+    hist_buf_ = cl::Buffer(device.context(), wo, hist_parts_ * U_ * B_ * sizeof(double));
+    parts_out_ = cl::Buffer(device.context(), wo, hist_parts_ * 2 * sizeof(double));
+    parts_counts_ = cl::Buffer(device.context(), wo, hist_parts_ * 2 * sizeof(cl_uint));
+    host_hist_.resize(hist_parts_ * U_ * B_);
+    host_parts_.resize(hist_parts_ * 2);
+    host_part_counts_.resize(hist_parts_ * 2);
+  }
+
+  // n samples from first_sample on, over `strata`, on `map`, allocated by
+  // sigma (empty: evenly). train_abs: train on |f J| per sample (a
+  // tabulated pilot) rather than the VEGAS rule.
+  IterationOut run(const VegasMap& map, const VegasStrata& strata, std::uint64_t n,
+                   std::uint64_t first_sample, const std::vector<double>& sigma, bool want_sigma,
+                   bool train_abs = false) {
+    const std::uint64_t H = strata.hypercubes;
+    const std::vector<std::uint32_t> alloc = allocate_vegas(n, H, sigma, job_.vegas.beta);
+    std::vector<cl_uint> start(H + 1, 0);
+    for (std::uint64_t h = 0; h < H; ++h) start[h + 1] = start[h] + alloc[h];
+    const std::vector<cl_uint> parts = make_parts(start);
+    const std::uint64_t n_parts = parts.size() - 1;
+    cl::Buffer grid_buf;
+    if (job_.precision == Precision::Single) {
+      std::vector<cl_float> g(map.edges().begin(), map.edges().end());
+      grid_buf = upload_vector(device_, g);
+    } else {
+      grid_buf = upload_vector(device_, map.edges());
+    }
+    const cl::Buffer start_buf = upload_vector(device_, start),
+                     parts_buf = upload_vector(device_, parts);
+    const cl_uint cells_per_bin =
+        !train_abs && strata.per_axis >= B_ && strata.per_axis % B_ == 0 ? strata.per_axis / B_ : 0;
+    IterationOut o;
+    o.train.assign(static_cast<std::size_t>(U_) * B_, 0.0);
+    o.r.samples = n;
+    double sum = 0, var = 0;
+    auto& q = device_.queue();
+    for (std::uint64_t p0 = 0; p0 < n_parts; p0 += hist_parts_) {
+      const std::uint64_t np = std::min(hist_parts_, n_parts - p0);
+      int a = 0;
+      kernel_.setArg(a++, static_cast<cl_ulong>(first_sample));
+      kernel_.setArg(a++, static_cast<cl_uint>(p0));
+      kernel_.setArg(a++, static_cast<cl_uint>(np));
+      kernel_.setArg(a++, static_cast<cl_uint>(strata.per_axis));
+      kernel_.setArg(a++, static_cast<cl_uint>(B_));
+      kernel_.setArg(a++, cells_per_bin);
+      kernel_.setArg(a++, static_cast<cl_uint>(want_sigma));
+      kernel_.setArg(a++, static_cast<cl_uint>(train_abs));
+      kernel_.setArg(a++, static_cast<cl_uint>(job_.seed));
+      kernel_.setArg(a++, static_cast<cl_uint>(job_.seed >> 32));
+      kernel_.setArg(a++, static_cast<cl_uint>(job_.stream()));
+      kernel_.setArg(a++, data_.reals);
+      kernel_.setArg(a++, data_.ints);
+      kernel_.setArg(a++, parts_buf);
+      kernel_.setArg(a++, start_buf);
+      kernel_.setArg(a++, grid_buf);
+      kernel_.setArg(a++, sigma_buf_);
+      kernel_.setArg(a++, parts_out_);
+      kernel_.setArg(a++, parts_counts_);
+      kernel_.setArg(a++, hist_buf_);
+      if (wg_ > 0)
+        q.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange((np + wg_ - 1) / wg_ * wg_),
+                               cl::NDRange(wg_));
+      else
+        q.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(np), cl::NullRange);
+      q.enqueueReadBuffer(parts_out_, CL_FALSE, 0, np * 2 * sizeof(double), host_parts_.data());
+      q.enqueueReadBuffer(parts_counts_, CL_FALSE, 0, np * 2 * sizeof(cl_uint),
+                          host_part_counts_.data());
+      q.enqueueReadBuffer(hist_buf_, CL_TRUE, 0, np * U_ * B_ * sizeof(double), host_hist_.data());
+      // The parts' sums and training data, in part order.
+      for (std::uint64_t p = 0; p < np; ++p) {
+        sum += host_parts_[2 * p];
+        var += host_parts_[2 * p + 1];
+        o.r.nonfinite += host_part_counts_[2 * p + 1];
+        for (std::size_t i = 0; i < o.train.size(); ++i)
+          o.train[i] += host_hist_[p * o.train.size() + i];
+      }
+    }
+    if (want_sigma) {
+      o.sigma.resize(H);
+      q.enqueueReadBuffer(sigma_buf_, CL_TRUE, 0, H * sizeof(double), o.sigma.data());
+    }
+    const double inv_h = 1.0 / static_cast<double>(H);
+    o.r.estimate = sum * inv_h;
+    o.r.stderr_ = std::sqrt(var) * inv_h;
+    return o;
+  }
+
+ private:
+  Device& device_;
+  const Job& job_;
+  cl::Kernel kernel_;
+  DataBuffers data_;
+  int U_, B_;
+  std::size_t wg_;
+  std::uint64_t hist_parts_ = 1;
+  cl::Buffer sigma_buf_, hist_buf_, parts_out_, parts_counts_;
+  std::vector<double> host_hist_, host_parts_;
+  std::vector<cl_uint> host_part_counts_;
+};
+
 }  // namespace
 
 VegasOutcome run_vegas(Device& device, const PreparedJob& pj, const RunOptions& opts) {
@@ -44,27 +170,11 @@ VegasOutcome run_vegas(Device& device, const PreparedJob& pj, const RunOptions& 
   const std::uint64_t max_h = std::max(job.vegas.warmup ? warm.hypercubes : 1, main.hypercubes);
   const std::uint64_t max_n = std::max(job.vegas.warmup_samples, job.batch);
   const double volume = job.volume();
-  const bool single = job.precision == Precision::Single;
   try {
-    cl::Kernel kernel(pj.program, "strata_vegas");
-    const DataBuffers data = upload_job_data(device, job);
-    auto& q = device.queue();
-    cl::Buffer sigma_buf(device.context(), CL_MEM_WRITE_ONLY, max_h * sizeof(double));
-    // Parts per launch: their histograms under 32 MiB.
-    const std::uint64_t per_launch =
-        std::max<std::uint64_t>(1, (std::uint64_t{1} << 22) / (static_cast<std::uint64_t>(U) * B));
-    const std::uint64_t most_parts = max_n / kVegasPart + 1;
-    const std::uint64_t hist_parts = std::min(per_launch, most_parts);
-    cl::Buffer hist_buf(device.context(), CL_MEM_WRITE_ONLY, hist_parts * U * B * sizeof(double));
-    cl::Buffer parts_out(device.context(), CL_MEM_WRITE_ONLY, hist_parts * 2 * sizeof(double));
-    cl::Buffer parts_counts(device.context(), CL_MEM_WRITE_ONLY, hist_parts * 2 * sizeof(cl_uint));
-    std::vector<double> host_hist(hist_parts * U * B), host_parts(hist_parts * 2);
-    std::vector<cl_uint> host_part_counts(hist_parts * 2);
-    const std::size_t wg = vegas_work_group_size(device, opts.work_group_size);
-
+    Iterator iterate(device, pj, opts.work_group_size, max_n, max_h, B);
     VegasMap map(U, B);
     std::vector<double> sigma;  // per hypercube, from the iteration before
-    std::uint64_t done = 0, first_sample = 0;
+    std::uint64_t first_sample = 0;
     std::vector<VegasIteration> averaged;
     for (int it = 0; it < T; ++it) {
       const std::uint64_t n = job.vegas_iteration_samples(it);
@@ -73,91 +183,22 @@ VegasOutcome run_vegas(Device& device, const PreparedJob& pj, const RunOptions& 
       // The first averaged iteration may cut the cube differently from the
       // warm-up: its sigmas do not carry over.
       if (sigma.size() != H) sigma.clear();
-      const std::vector<std::uint32_t> alloc = allocate_vegas(n, H, sigma, job.vegas.beta);
-      std::vector<cl_uint> start(H + 1, 0);
-      for (std::uint64_t h = 0; h < H; ++h) start[h + 1] = start[h] + alloc[h];
-      const std::vector<cl_uint> parts = make_parts(start);
-      const std::uint64_t n_parts = parts.size() - 1;
-
-      cl::Buffer grid_buf;
-      if (single) {
-        std::vector<cl_float> g(map.edges().begin(), map.edges().end());
-        grid_buf = upload_vector(device, g);
-      } else {
-        grid_buf = upload_vector(device, map.edges());
-      }
-      const cl::Buffer start_buf = upload_vector(device, start),
-                       parts_buf = upload_vector(device, parts);
       // The next iteration moves samples by this one's sigmas only if it has
       // the same hypercubes and samples to spare beyond 2 each.
       const bool next_adapts = it + 1 < T && job.vegas.beta > 0 &&
                                (it + 1 < job.vegas.warmup ? warm : main).hypercubes == H &&
                                job.vegas_iteration_samples(it + 1) > 2 * H;
-      std::vector<double> train(static_cast<std::size_t>(U) * B, 0.0);
-      VegasIteration r;
-      r.samples = n;
-      double sum = 0, var = 0;
-      for (std::uint64_t p0 = 0; p0 < n_parts; p0 += hist_parts) {
-        const std::uint64_t np = std::min(hist_parts, n_parts - p0);
-        int a = 0;
-        kernel.setArg(a++, static_cast<cl_ulong>(first_sample));
-        kernel.setArg(a++, static_cast<cl_uint>(p0));
-        kernel.setArg(a++, static_cast<cl_uint>(np));
-        kernel.setArg(a++, static_cast<cl_uint>(strata.per_axis));
-        kernel.setArg(a++, static_cast<cl_uint>(B));
-        kernel.setArg(a++, static_cast<cl_uint>(strata.per_axis >= B && strata.per_axis % B == 0
-                                                    ? strata.per_axis / B
-                                                    : 0));
-        kernel.setArg(a++, static_cast<cl_uint>(next_adapts));
-        kernel.setArg(a++, static_cast<cl_uint>(job.seed));
-        kernel.setArg(a++, static_cast<cl_uint>(job.seed >> 32));
-        kernel.setArg(a++, static_cast<cl_uint>(job.stream()));
-        kernel.setArg(a++, data.reals);
-        kernel.setArg(a++, data.ints);
-        kernel.setArg(a++, parts_buf);
-        kernel.setArg(a++, start_buf);
-        kernel.setArg(a++, grid_buf);
-        kernel.setArg(a++, sigma_buf);
-        kernel.setArg(a++, parts_out);
-        kernel.setArg(a++, parts_counts);
-        kernel.setArg(a++, hist_buf);
-        if (wg > 0)
-          q.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange((np + wg - 1) / wg * wg),
-                                 cl::NDRange(wg));
-        else
-          q.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(np), cl::NullRange);
-        q.enqueueReadBuffer(parts_out, CL_FALSE, 0, np * 2 * sizeof(double), host_parts.data());
-        q.enqueueReadBuffer(parts_counts, CL_FALSE, 0, np * 2 * sizeof(cl_uint),
-                            host_part_counts.data());
-        q.enqueueReadBuffer(hist_buf, CL_TRUE, 0, np * U * B * sizeof(double), host_hist.data());
-        // The parts' sums and training data, in part order.
-        for (std::uint64_t p = 0; p < np; ++p) {
-          sum += host_parts[2 * p];
-          var += host_parts[2 * p + 1];
-          r.nonfinite += host_part_counts[2 * p + 1];
-          for (std::size_t i = 0; i < train.size(); ++i)
-            train[i] += host_hist[p * train.size() + i];
-        }
-      }
-      if (next_adapts) {
-        sigma.resize(H);
-        q.enqueueReadBuffer(sigma_buf, CL_TRUE, 0, H * sizeof(double), sigma.data());
-      } else {
-        sigma.clear();
-      }
-
-      const double inv_h = 1.0 / static_cast<double>(H);
-      r.estimate = sum * inv_h;
-      r.stderr_ = std::sqrt(var) * inv_h;
+      IterationOut o = iterate.run(map, strata, n, first_sample, sigma, next_adapts);
+      sigma = std::move(o.sigma);
+      VegasIteration r = o.r;
       if (it >= job.vegas.warmup) averaged.push_back(r);
       r.estimate *= volume;
       r.stderr_ *= volume;
       out.iterations.push_back(r);
-      if (it + 1 < T) map.refine(train, job.vegas.alpha);
+      if (it + 1 < T) map.refine(o.train, job.vegas.alpha);
 
-      done += n;
       first_sample += n;
-      if (opts.progress) opts.progress(done, job.samples);
+      if (opts.progress) opts.progress(first_sample, job.samples);
       if (it + 1 < T && opts.after_launch && !opts.after_launch(it + 1, Reducer{})) {
         out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
         return out;
@@ -186,6 +227,24 @@ VegasOutcome run_vegas(Device& device, const PreparedJob& pj, const RunOptions& 
     e.ci95_hi = e.estimate + e.ci95_factor * e.stderr_;
     out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     return out;
+  } catch (const cl::Error& e) {
+    throw ClError(e.what(), e.err());
+  }
+}
+
+VegasMap run_tabulation_pilot(Device& device, const PreparedJob& pilot, int bins,
+                              std::uint64_t samples, double floor, std::size_t requested_wg) {
+  const Job& job = pilot.job;
+  const int U = job.point_dims();
+  // Strata aligned with the histogram's equal intervals: each interval of
+  // each axis then gets its share of the pilot exactly.
+  const VegasStrata strata = plan_vegas_strata(samples, U, bins);
+  try {
+    Iterator iterate(device, pilot, requested_wg, samples, strata.hypercubes, bins);
+    // Far from the main run's indices: the pilot's points are its own.
+    const IterationOut o =
+        iterate.run(VegasMap(U, bins), strata, samples, kPilotFirstSample, {}, false, true);
+    return tabulated_map(U, bins, o.train, floor);
   } catch (const cl::Error& e) {
     throw ClError(e.what(), e.err());
   }

@@ -32,11 +32,22 @@ class VegasMap {
   void refine(const std::vector<double>& hist, double alpha);
   // x for y, and the Jacobian; what the kernel does, for tests.
   double map(const double* y, double* x) const;
+  // Moves axis d's edges to equal steps of the cumulative weight r (bins
+  // values, one per current interval, spread evenly inside it).
+  void rebin_axis(int d, const std::vector<double>& r);
 
  private:
   int dims_, bins_;
   std::vector<double> edges_;
 };
+
+// The density of `tabulated` importance sampling: per axis, the pilot's
+// histogram `hist` (dims rows of bins sums of |f|, over equal intervals)
+// mixed with a share `floor` of the uniform density, so that nothing the
+// pilot missed has zero density, and cut at its quantiles into bins
+// intervals of equal probability. Sampled through the map, x has a
+// separable piecewise-constant density.
+VegasMap tabulated_map(int dims, int bins, const std::vector<double>& hist, double floor);
 
 // The adaptive stratification: the y cube cut into per_axis^dims equal
 // hypercubes, as many as allow kVegasPerHypercube samples to each on
