@@ -78,6 +78,7 @@ typedef struct {
   __constant double* inv;
   __global const uint* sobol;  // per batch of the launch, per axis: bits words + shift
   uint sobol_bits;
+  __global const strata_scalar* table;  // tabulated: per axis, STRATA_TAB_BINS + 1 edges
 } strata_job;
 
 // The batch a chunk belongs to.
@@ -141,6 +142,7 @@ STRATA_INLINE STRATA_ULANE strata_permute(STRATA_ULANE i, uint n, uint key) {
 #define STRATA_IMPORTANCE_COSINE 1
 #define STRATA_IMPORTANCE_INVERSE_CDF 2
 #define STRATA_IMPORTANCE_REJECTION 3
+#define STRATA_IMPORTANCE_TABULATED 4
 
 #if STRATA_DOMAIN == STRATA_DOMAIN_HEMISPHERE || STRATA_DOMAIN == STRATA_DOMAIN_SPHERE
 // A unit direction from two uniforms: z = cos(theta) from u[0], the azimuth
@@ -203,6 +205,21 @@ STRATA_INLINE real strata_value(real* u, const strata_job* job) {
     u[i] = t;
   }
   return strata_integrand(u, job->reals, job->ints) / p;
+#elif STRATA_IMPORTANCE == STRATA_IMPORTANCE_TABULATED
+  // The pilot's separable density: on each axis STRATA_TAB_BINS intervals
+  // of equal probability; u in interval i lands linearly inside it, where
+  // the density (over the box) is 1 / (bins * interval * box width).
+  real w = 1;
+  for (int d = 0; d < DIMS; ++d) {
+    const real t = u[d] * (strata_scalar)STRATA_TAB_BINS;
+    const STRATA_ILANE i = min(STRATA_CONVERT(int, t), STRATA_TAB_BINS - 1);
+    __global const strata_scalar* e = job->table + d * (STRATA_TAB_BINS + 1);
+    const real lo = STRATA_GATHER(e, i), width = STRATA_GATHER(e + 1, i) - lo;
+    const real xu = fmin(lo + width * (t - STRATA_CONVERT(STRATA_REAL_T, i)), (real)STRATA_ONE_BELOW);
+    w *= width * (strata_scalar)STRATA_TAB_BINS * job->reals[DIMS + d];
+    u[d] = job->reals[d] + job->reals[DIMS + d] * xu;
+  }
+  return strata_integrand(u, job->reals, job->ints) * w;
 #elif STRATA_DOMAIN == STRATA_DOMAIN_BOX
 #if !STRATA_UNIT_BOX
 #if DIMS <= 64
@@ -500,9 +517,9 @@ __kernel void strata_integrate(ulong first_sample, uint batch_size, uint chunks_
                                __constant strata_scalar* reals, __constant long* ints,
                                __global const uint* sobol, uint sobol_bits,
                                __global double* out_moments, __global uint* out_counts,
-                               __global ulong* out_tries) {
-  const strata_job job = {key0,       key1, stream, reals, ints, strata_layout, strata_inv,
-                          sobol, sobol_bits};
+                               __global ulong* out_tries, __global const strata_scalar* table) {
+  const strata_job job = {key0,  key1,       stream, reals, ints, strata_layout, strata_inv,
+                          sobol, sobol_bits, table};
   const uint first = get_global_id(0) * per_item;
   for (uint c = first; c < min(first + per_item, chunks); ++c)
     strata_chunk(c, first_sample, batch_size, chunks_per_batch, &job, out_moments, out_counts,

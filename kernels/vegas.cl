@@ -55,7 +55,7 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
   const uint gid = get_global_id(0);
   if (gid >= parts) return;
   const uint part = first_part + gid;
-  const strata_job job = {key0, key1, stream, reals, ints, 0, 0, 0, 0};
+  const strata_job job = {key0, key1, stream, reals, ints, 0, 0, 0, 0, 0};
   const STRATA_ULANE iota = STRATA_IOTA;
   const uint h_begin = part_first[part], h_end = part_first[part + 1];
   const uint j_end = hcube_start[h_end];

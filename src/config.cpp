@@ -43,8 +43,8 @@ const std::vector<std::string> kJobKeys = {"name",
                                            "alpha",
                                            "beta"};
 const std::vector<std::string> kSweepKeys = {"samples", "samplers"};
-const std::vector<std::string> kImportanceKeys = {"method", "exponent", "pdf", "inverse_cdf",
-                                                  "max"};
+const std::vector<std::string> kImportanceKeys = {"method", "exponent", "pdf",   "inverse_cdf",
+                                                  "max",    "bins",     "pilot", "floor"};
 
 // Names the integrand may not take for a parameter: the ones strata defines
 // itself around the integrand, and C keywords.
@@ -242,9 +242,12 @@ void parse_vegas(Ctx& c, const toml::table& t, const std::string& where, Job& jo
               "a vegas job splits its samples evenly over its iterations; drop batch and set "
               "iterations and warmup");
     job.batch_given = false;  // a --sampler vegas override splits samples the same way
-    if (job.importance.method == Importance::Method::Rejection)
+    if (job.importance.method == Importance::Method::Rejection ||
+        job.importance.method == Importance::Method::Tabulated)
       c.error(line_of(*t.get("importance")), where + ".importance",
-              "rejection sampling does not compose with vegas yet; use another sampler");
+              std::string(to_string(job.importance.method)) +
+                  " importance does not compose with vegas (which adapts its own density); use "
+                  "another sampler");
     if (job.has_target())
       c.error(job.line, where + ".target_rel_error",
               "a vegas job runs a fixed number of iterations; a target error is not supported "
@@ -264,7 +267,7 @@ void parse_importance(Ctx& c, const toml::node* n, const std::string& key, Job& 
   unknown_keys(c, *t, kImportanceKeys, key);
   const toml::node* m = t->get("method");
   const auto* name = m ? m->as_string() : nullptr;
-  const char* methods = "expected \"cosine\", \"inverse_cdf\" or \"rejection\"";
+  const char* methods = "expected \"cosine\", \"inverse_cdf\", \"rejection\" or \"tabulated\"";
   if (!name) {
     c.error(m ? line_of(*m) : line_of(*n), key + ".method",
             std::string("is missing or not a string; ") + methods);
@@ -286,6 +289,45 @@ void parse_importance(Ctx& c, const toml::node* n, const std::string& key, Job& 
     for (const char* k : {"pdf", "inverse_cdf", "max"})
       if (const toml::node* e = t->get(k))
         c.error(line_of(*e), key + "." + k, "is not a key of method = \"cosine\"");
+    return;
+  }
+  // Keys that belong to other methods than `method`.
+  auto foreign = [&](std::initializer_list<const char*> keys, const char* method) {
+    for (const char* k : keys)
+      if (const toml::node* e = t->get(k))
+        c.error(line_of(*e), key + "." + k,
+                std::string("is not a key of method = \"") + method + "\"");
+  };
+  if (name->get() == "tabulated") {
+    imp.method = Importance::Method::Tabulated;
+    foreign({"exponent", "pdf", "inverse_cdf", "max"}, "tabulated");
+    if (job.domain != Domain::Box)
+      c.error(line_of(*m), key + ".method",
+              "tabulated builds a density on the axes of a box; it needs domain = \"box\"");
+    if (const toml::node* e = t->get("bins")) {
+      auto i = e->as_integer();
+      if (!i || i->get() < 2 || i->get() > 4096)
+        c.error(line_of(*e), key + ".bins", "must be an integer from 2 to 4096");
+      else
+        imp.bins = static_cast<int>(i->get());
+    }
+    if (const toml::node* e = t->get("pilot")) {
+      if (auto v = as_count(c, *e, key + ".pilot")) {
+        if (*v < 64 || *v > kMaxBatch)
+          c.error(line_of(*e), key + ".pilot", "must be from 64 to 2^31 samples");
+        else
+          imp.pilot = *v;
+      }
+    }
+    if (const toml::node* e = t->get("floor")) {
+      auto v = as_number(*e);
+      if (!v || !(*v >= 0) || !(*v <= 1))
+        c.error(line_of(*e), key + ".floor",
+                "must be a number from 0 to 1: the share of the uniform density mixed in, so "
+                "that nothing the pilot missed has zero density");
+      else
+        imp.floor = *v;
+    }
     return;
   }
   if (name->get() == "rejection") {
@@ -678,6 +720,8 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
                     "inverse_cdf); rename the parameter");
 
   parse_vegas(c, t, where, job);
+  if (job.importance.method == Importance::Method::Tabulated && job.importance.pilot == 0)
+    job.importance.pilot = default_pilot(job.samples);
 
   if (job.sampler == Sampler::Vegas && job.samples > 0) {
     job.split_vegas();

@@ -8,6 +8,7 @@
 #include "strata/kernel_source.hpp"
 #include "strata/sobol.hpp"
 #include "strata/stratify.hpp"
+#include "strata/vegas_integrator.hpp"
 
 namespace strata {
 namespace {
@@ -101,6 +102,7 @@ struct KernelArgs {
   const cl::Buffer* moments = nullptr;
   const cl::Buffer* counts = nullptr;
   const cl::Buffer* tries = nullptr;
+  const cl::Buffer* table = nullptr;
 };
 
 // Sets the arguments and enqueues one work-item per per_item chunks, padded to whole
@@ -123,6 +125,7 @@ void enqueue_integrate(cl::CommandQueue& q, cl::Kernel& k, const KernelArgs& a, 
   k.setArg(14, *a.moments);
   k.setArg(15, *a.counts);
   k.setArg(16, *a.tries);
+  k.setArg(17, *a.table);
   const std::uint64_t items = std::max<std::uint64_t>((a.chunks + a.per_item - 1) / a.per_item, 1);
   if (wg > 0)
     q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange((items + wg - 1) / wg * wg),
@@ -177,8 +180,16 @@ PreparedJob prepare(Device& device, ProgramCache& cache, const Job& job) {
     if (auto prog = cache.try_build(device, integrate_source(job, width), opts, &log)) {
       p.program = *prog;
       p.width = width;
-      p.build_seconds = since(t0);
       p.cache = where();
+      if (job.importance.method == Importance::Method::Tabulated) {
+        Job pilot = job;
+        pilot.sampler = Sampler::Vegas;
+        pilot.importance = Importance{};
+        p.pilot = std::make_shared<PreparedJob>(prepare(device, cache, pilot));
+        p.table = std::make_shared<std::vector<double>>();
+        p.pilot_seconds = std::make_shared<double>(0.0);
+      }
+      p.build_seconds = since(t0);
       return p;
     }
   }
@@ -206,13 +217,15 @@ void warm_up(Device& device, PreparedJob& p, std::size_t requested_wg) {
     } else {
       cl::Kernel kernel(p.program, "strata_integrate");
       KernelArgs a;  // no chunks: every work-item returns at once
-      a.layout = a.inv = a.reals = a.ints = a.sobol = a.moments = a.counts = a.tries = &dummy;
+      a.layout = a.inv = a.reals = a.ints = a.sobol = a.moments = a.counts = a.tries = a.table =
+          &dummy;
       enqueue_integrate(device.queue(), kernel, a, work_group_size(device, requested_wg));
     }
     device.queue().finish();
   } catch (const cl::Error& e) {
     throw ClError(e.what(), e.err());
   }
+  if (p.pilot) warm_up(device, *p.pilot, requested_wg);
   p.build_seconds += since(t0);
 }
 
@@ -256,6 +269,28 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
         (std::min(end, full) - std::min(begin, full)) * job.batch + (run_tail ? tail : 0);
 
     const DataBuffers data = upload_job_data(device, job);
+    // tabulated importance: the pilot's map, made once per prepared job.
+    cl::Buffer table;
+    if (job.importance.method == Importance::Method::Tabulated) {
+      if (pj.table->empty()) {
+        const auto tp = Clock::now();
+        *pj.table =
+            run_tabulation_pilot(device, *pj.pilot, job.importance.bins, job.importance.pilot,
+                                 job.importance.floor, opts.work_group_size)
+                .edges();
+        *pj.pilot_seconds = since(tp);
+      }
+      if (job.precision == Precision::Single) {
+        std::vector<cl_float> f(pj.table->begin(), pj.table->end());
+        table = cl::Buffer(device.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                           f.size() * sizeof(cl_float), f.data());
+      } else {
+        table = cl::Buffer(device.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                           pj.table->size() * sizeof(cl_double), pj.table->data());
+      }
+    } else {
+      table = cl::Buffer(device.context(), CL_MEM_READ_ONLY, 64);
+    }
     const bool strat = job.sampler == Sampler::Stratified;  // only it needs a grid
     const int udims = strat ? job.point_dims() : 0;
     LayoutBuffers main_layout = upload_layout(device, job.batch, udims);
@@ -367,6 +402,7 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
       a.moments = &s.moments;
       a.counts = &s.counts;
       a.tries = &s.tries;
+      a.table = &table;
       enqueue_integrate(q, kernel, a, wg);
       const std::uint64_t chunks = a.chunks;
       q.enqueueReadBuffer(s.moments, CL_FALSE, 0, chunks * 2 * sizeof(double),

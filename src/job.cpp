@@ -87,8 +87,14 @@ const char* to_string(Importance::Method m) {
       return "inverse_cdf";
     case Importance::Method::Rejection:
       return "rejection";
+    case Importance::Method::Tabulated:
+      return "tabulated";
   }
   return "?";
+}
+
+std::uint64_t default_pilot(std::uint64_t n) {
+  return std::clamp<std::uint64_t>(n / 10, std::uint64_t{1} << 14, std::uint64_t{1} << 22);
 }
 
 double Job::volume() const { return importance.method != Importance::Method::None ? 1 : measure(); }
@@ -224,6 +230,11 @@ Job job_from_resolved(const nlohmann::json& r) {
         j.importance.method = Importance::Method::InverseCdf;
         j.importance.pdf = imp.at("pdf").get<std::vector<std::string>>();
         j.importance.inverse_cdf = imp.at("inverse_cdf").get<std::vector<std::string>>();
+      } else if (method == "tabulated") {
+        j.importance.method = Importance::Method::Tabulated;
+        j.importance.bins = imp.at("bins").get<int>();
+        j.importance.pilot = imp.at("pilot").get<std::uint64_t>();
+        j.importance.floor = imp.at("floor").get<double>();
       } else if (method == "rejection") {
         j.importance.method = Importance::Method::Rejection;
         j.importance.pdf = imp.at("pdf").get<std::vector<std::string>>();

@@ -65,6 +65,7 @@ std::string integrate_source(const Job& job, int width, bool positions) {
     << "#define STRATA_COS_EXPONENT " << exponent_literal(job.importance.exponent) << "\n"
     << "#define STRATA_COS_EXPONENT_IS_ONE " << (job.importance.exponent == 1 ? 1 : 0) << "\n"
     << "#define STRATA_REJECTION_MAX " << exponent_literal(job.importance.max) << "\n"
+    << "#define STRATA_TAB_BINS " << job.importance.bins << "\n"
     << "#define STRATA_CHUNK " << kChunk << "\n"
     << "#define STRATA_SAMPLER " << static_cast<int>(job.sampler) << "\n"
     << "#define STRATA_UNIT_BOX " << (job.unit_box() ? 1 : 0) << "\n";

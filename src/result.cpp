@@ -95,6 +95,11 @@ nlohmann::json result_json(const Job& job, const Estimate& e, const RunInfo& inf
     if (job.target_abs) r["target_abs_error"] = *job.target_abs;
     r["min_batches"] = kMinTargetBatches;
   }
+  if (job.importance.method == Importance::Method::Tabulated) {
+    r["pilot_samples"] = job.importance.pilot;
+    r["importance"] = {
+        {"method", "tabulated"}, {"bins", job.importance.bins}, {"floor", job.importance.floor}};
+  }
   if (job.importance.method == Importance::Method::Rejection) {
     // Samples kept per candidate drawn: 1 / (max * measure of the domain)
     // when pdf is normalized and below max.

@@ -21,7 +21,8 @@ add_executable(strata_tests
   program_cache_test.cpp
   stratify_test.cpp
   vegas_test.cpp
-  rejection_test.cpp)
+  rejection_test.cpp
+  tabulated_test.cpp)
 target_link_libraries(strata_tests PRIVATE strata_core GTest::gtest_main)
 target_compile_definitions(strata_tests PRIVATE
   STRATA_BINARY="$<TARGET_FILE:strata>"

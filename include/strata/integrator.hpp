@@ -4,6 +4,7 @@
 // splits the samples into batches, launches them, and reduces.
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "strata/device.hpp"
@@ -20,6 +21,12 @@ struct PreparedJob {
   double build_seconds = 0;
   // Where the program came from: "compiled", "disk" or "memory".
   std::string cache = "compiled";
+  // tabulated importance: the pilot's program (the job as a vegas one
+  // without importance), and the map its pilot made, once it has run (a
+  // function of the resolved job, so copies of this job share it).
+  std::shared_ptr<PreparedJob> pilot;
+  std::shared_ptr<std::vector<double>> table;
+  std::shared_ptr<double> pilot_seconds;
 };
 
 // Tries the vector build first and falls back to scalar work-items when the

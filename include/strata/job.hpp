@@ -32,7 +32,7 @@ std::optional<Domain> domain_from_string(std::string_view name);
 // warps u into x with density p, and each sample is f(x) / p(x).
 struct Importance {
   // The kernel's STRATA_IMPORTANCE_* numbers.
-  enum class Method { None, Cosine, InverseCdf, Rejection };
+  enum class Method { None, Cosine, InverseCdf, Rejection, Tabulated };
   Method method = Method::None;
   double exponent = 1;  // cosine: p proportional to cos^exponent of the angle to z
   // inverse_cdf: OpenCL C expressions of t (the density on an axis, over its
@@ -43,8 +43,16 @@ struct Importance {
   // rejection: pdf[0] is an expression of the point x, normalized over the
   // domain, and `max` a bound on it.
   double max = 0;
+  // tabulated: a pilot of `pilot` samples histograms |f| on `bins` equal
+  // intervals per axis; the density mixes in `floor` of the uniform one.
+  int bins = 64;
+  std::uint64_t pilot = 0;  // resolved: the config's, or default_pilot(samples)
+  double floor = 0.05;
 };
 const char* to_string(Importance::Method m);
+// The pilot of a tabulated job of n samples that sets none: a tenth of them,
+// between 2^14 and 2^22.
+std::uint64_t default_pilot(std::uint64_t samples);
 
 // The keys of a vegas job (docs/SAMPLERS.md). The warm-up iterations share
 // warmup_fraction of the samples and only train the map; the other
