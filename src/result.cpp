@@ -116,7 +116,13 @@ nlohmann::json result_json(const Job& job, const Estimate& e, const RunInfo& inf
     warnings.push_back(std::to_string(e.nonfinite) +
                        " samples were NaN or Inf and were left out of the estimate; if the "
                        "integrand is singular there, the estimate is biased");
-  if (job.requested_samples)
+  if (job.requested_samples && job.sampler == Sampler::Vegas)
+    warnings.push_back(
+        "samples rounded down from " + std::to_string(job.requested_samples) + " to " +
+        std::to_string(job.samples) + " (" + std::to_string(job.vegas.warmup) +
+        " warm-up iterations of " + std::to_string(job.vegas.warmup_samples) + " and " +
+        std::to_string(job.vegas.iterations) + " of " + std::to_string(job.batch) + ")");
+  else if (job.requested_samples)
     warnings.push_back("samples rounded down from " + std::to_string(job.requested_samples) +
                        " to " + std::to_string(job.samples) + " (" + std::to_string(job.batches()) +
                        " whole batches of " + std::to_string(job.batch) + "): a " +

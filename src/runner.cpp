@@ -389,8 +389,12 @@ int check_command(const RunRequest& req, std::ostream& out, std::ostream& err) {
   int status = kExitOk;
   if (!prepare_all(req, cache, p, out, err, &status, false)) return status;
   for (const auto& pj : p.jobs)
-    out << pj.job.name << ": ok (" << pj.job.samples << " samples in " << pj.job.batches()
-        << " batches, " << to_string(pj.job.sampler) << ", " << to_string(pj.job.precision) << ", "
+    out << pj.job.name << ": ok (" << pj.job.samples << " samples in "
+        << (pj.job.sampler == Sampler::Vegas
+                ? std::to_string(pj.job.vegas.warmup) + " warm-up and " +
+                      std::to_string(pj.job.vegas.iterations) + " averaged iterations"
+                : std::to_string(pj.job.batches()) + " batches")
+        << ", " << to_string(pj.job.sampler) << ", " << to_string(pj.job.precision) << ", "
         << (pj.width > 1 ? std::to_string(pj.width) + " lanes" : std::string("scalar")) << ")\n";
   return kExitOk;
 }
