@@ -63,18 +63,9 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
   for (uint i = 0; i < STRATA_UDIMS * bins; ++i) hist[i] = 0;
   strata_vegas_part sums = {0, 0, 0, 0};
 
-  // The walker: the hypercube of the next lane to place, and its digits
-  // in base nstrat (its cell on each axis).
+  // The walker: the hypercube of the next lane to place.
   uint h = h_begin;
   uint next = hcube_start[h + 1];
-  uint digit[STRATA_UDIMS];
-  {
-    uint r = h;
-    for (int d = 0; d < STRATA_UDIMS; ++d) {
-      digit[d] = r % nstrat;
-      r /= nstrat;
-    }
-  }
   // The hypercube being summed: shifted sums, as in integrate.cl.
   // (none yet: the first sample starts it)
   uint acc_h = 0xffffffffu, acc_n = 0, acc_bad = 0;
@@ -92,20 +83,11 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
   for (uint j0 = hcube_start[h_begin]; j0 < j_end; j0 += STRATA_WIDTH) {
     // Each lane's hypercube, walking forward (every hypercube has at least
     // 2 samples). Lanes past the part's end repeat the last.
-    const uint h_first = h;
     for (int l = 0; l < STRATA_WIDTH; ++l) {
       if (j0 + l < j_end)
         while (j0 + l >= next) next = hcube_start[++h + 1];
       hs[l] = h;
     }
-    // All lanes in one hypercube (most steps, past two or three
-    // dimensions): its digits, kept by stepping, serve every lane.
-    const bool one_cube = hs[0] == hs[STRATA_WIDTH - 1];
-    for (uint k = h_first; k < h; ++k)
-        for (int d = 0; d < STRATA_UDIMS; ++d) {
-          if (++digit[d] < nstrat) break;
-          digit[d] = 0;
-        }
     STRATA_ULANE hv = STRATA_LOAD(hs);
 
     real u[STRATA_UDIMS];
@@ -113,19 +95,13 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
     real jac = 1;
     for (int d = 0; d < STRATA_UDIMS; ++d) {
       // The hypercube's cell on axis d: the next digit of h in base nstrat.
-      // h < 2^24, so the float quotient is off by at most one, which the
+      // h < 2^20, so the float quotient is off by at most one, which the
       // remainder corrects.
-      real cell;
-      if (one_cube) {
-        cell = (real)((strata_scalar)digit[d]);
-      } else {
-        STRATA_ULANE q = STRATA_CONVERT(uint, STRATA_CONVERT(float, hv) * inv_mf);
-        const STRATA_ILANE r = STRATA_AS(int, hv - q * nstrat);
-        q = q - STRATA_AS(uint, STRATA_MASK(r >= (int)nstrat)) +
-            STRATA_AS(uint, STRATA_MASK(r < 0));
-        cell = STRATA_CONVERT(STRATA_REAL_T, hv - q * nstrat);
-        hv = q;
-      }
+      STRATA_ULANE q = STRATA_CONVERT(uint, STRATA_CONVERT(float, hv) * inv_mf);
+      const STRATA_ILANE r = STRATA_AS(int, hv - q * nstrat);
+      q = q - STRATA_AS(uint, STRATA_MASK(r >= (int)nstrat)) + STRATA_AS(uint, STRATA_MASK(r < 0));
+      const real cell = STRATA_CONVERT(STRATA_REAL_T, hv - q * nstrat);
+      hv = q;
       const real y = (cell + u[d]) * inv_m;
       const real t = y * fbins;
       const STRATA_ILANE b = min(STRATA_CONVERT(int, t), (int)bins - 1);
@@ -143,7 +119,7 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
       if (hs[l] != acc_h) {
         if (acc_h != 0xffffffffu)
           strata_vegas_flush(acc_h, acc_n, acc_bad, shift, s1, s2, cells_per_bin, want_sigma, bins,
-                           acc_bin, hist, out_sigma, &sums);
+                             acc_bin, hist, out_sigma, &sums);
         acc_h = hs[l];
         if (cells_per_bin)
           for (int d = 0; d < STRATA_UDIMS; ++d) acc_bin[d] = bin[d * STRATA_WIDTH + l];
