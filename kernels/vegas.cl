@@ -44,7 +44,8 @@ STRATA_INLINE void strata_vegas_flush(uint h, uint n, uint bad, double shift, do
     for (int d = 0; d < STRATA_UDIMS; ++d) hist[d * bins + cell_bin[d]] += var / n;
 }
 
-__kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint nstrat, uint bins,
+__kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint nstrat,
+                           uint strat_axes, uint bins,
                            uint cells_per_bin, uint want_sigma, uint train_abs, uint key0,
                            uint key1, uint stream,
                            __constant strata_scalar* reals, __constant long* ints,
@@ -92,27 +93,33 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
 
     real u[STRATA_UDIMS];
     strata_uniforms(u, first_sample + j0 + STRATA_CONVERT(ulong, iota), key0, key1, stream);
-    real jac = 1;
+    // The Jacobian in double: in single precision a product over a hundred
+    // axes would underflow or overflow.
+    STRATA_DLANE jac = 1;
     for (int d = 0; d < STRATA_UDIMS; ++d) {
       // The hypercube's cell on axis d: the next digit of h in base nstrat.
       // h < 2^20, so the float quotient is off by at most one, which the
       // remainder corrects.
-      STRATA_ULANE q = STRATA_CONVERT(uint, STRATA_CONVERT(float, hv) * inv_mf);
-      const STRATA_ILANE r = STRATA_AS(int, hv - q * nstrat);
-      q = q - STRATA_AS(uint, STRATA_MASK(r >= (int)nstrat)) + STRATA_AS(uint, STRATA_MASK(r < 0));
-      const real cell = STRATA_CONVERT(STRATA_REAL_T, hv - q * nstrat);
-      hv = q;
-      const real y = (cell + u[d]) * inv_m;
+      // Axes past strat_axes are one stratum.
+      real y = u[d];
+      if (d < (int)strat_axes) {
+        STRATA_ULANE q = STRATA_CONVERT(uint, STRATA_CONVERT(float, hv) * inv_mf);
+        const STRATA_ILANE r = STRATA_AS(int, hv - q * nstrat);
+        q = q - STRATA_AS(uint, STRATA_MASK(r >= (int)nstrat)) +
+            STRATA_AS(uint, STRATA_MASK(r < 0));
+        y = (STRATA_CONVERT(STRATA_REAL_T, hv - q * nstrat) + u[d]) * inv_m;
+        hv = q;
+      }
       const real t = y * fbins;
       const STRATA_ILANE b = min(STRATA_CONVERT(int, t), (int)bins - 1);
       STRATA_STORE(b, bin + d * STRATA_WIDTH);
       __global const strata_scalar* edges = grid + (ulong)d * (bins + 1);
       const real lo = STRATA_GATHER(edges, b), width = STRATA_GATHER(edges + 1, b) - lo;
       u[d] = fmin(lo + width * (t - STRATA_CONVERT(STRATA_REAL_T, b)), (real)STRATA_ONE_BELOW);
-      jac *= width * fbins;
+      jac *= STRATA_CONVERT(double, width * fbins);
     }
-    const real v = strata_value(u, &job) * jac;
-    STRATA_STORE(STRATA_CONVERT(double, v), val);
+    const STRATA_DLANE v = STRATA_CONVERT(double, strata_value(u, &job)) * jac;
+    STRATA_STORE(v, val);
 
     // In sample order: the hypercube sums and the map's training data.
     for (int l = 0; l < STRATA_WIDTH && j0 + l < j_end; ++l) {

@@ -227,8 +227,7 @@ void parse_vegas(Ctx& c, const toml::table& t, const std::string& where, Job& jo
     }
     auto v = as_number(*n);
     if (!v || !(*v >= 0) || !(*v <= hi))
-      c.error(line_of(*n), key,
-              "must be a number from 0 to " + std::to_string(static_cast<int>(hi)));
+      c.error(line_of(*n), key, "must be a number from 0 to " + nlohmann::json(hi).dump());
     else
       out = *v;
   };
@@ -729,9 +728,7 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
     job.batch = default_batch(job.samples, job.sampler, job.has_target());
   }
   job.round_to_batches();
-  if (c.ok && job.sampler == Sampler::Vegas &&
-      std::min(job.batch, job.vegas.warmup ? job.vegas.warmup_samples : job.batch) <
-          kMinVegasIteration)
+  if (c.ok && job.sampler == Sampler::Vegas && job.vegas_smallest_iteration() < kMinVegasIteration)
     c.error(job.line, key("samples"),
             "a vegas job needs at least " + std::to_string(kMinVegasIteration) +
                 " samples in each iteration, and samples = " + std::to_string(job.samples) +
@@ -739,11 +736,12 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
                 std::to_string(job.vegas.warmup) + " warm-up iterations and " +
                 std::to_string(job.batch) + " to each of " + std::to_string(job.vegas.iterations) +
                 "; raise samples (or lower iterations, warmup or warmup_fraction)");
-  if (c.ok && job.sampler == Sampler::Vegas && job.batch > kMaxBatch)
+  if (c.ok && job.sampler == Sampler::Vegas && job.vegas_largest_iteration() > kMaxBatch)
     c.error(job.line, key("samples"),
             "a vegas iteration may hold at most 2^31 samples, and samples = " +
-                std::to_string(job.samples) + " gives " + std::to_string(job.batch) +
-                " to each averaged iteration; raise iterations or lower samples");
+                std::to_string(job.samples) + " gives " +
+                std::to_string(job.vegas_largest_iteration()) +
+                " to one; raise iterations or warmup, or lower samples");
 
   if (c.ok && is_replicated(job.sampler) && job.batches() < 2) {
     const toml::node* n = t.get("batch");

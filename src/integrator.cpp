@@ -209,8 +209,8 @@ void warm_up(Device& device, PreparedJob& p, std::size_t requested_wg) {
       // No parts: every work-item returns at once.
       cl::Kernel kernel(p.program, "strata_vegas");
       kernel.setArg(0, cl_ulong{0});
-      for (cl_uint i = 1; i < 11; ++i) kernel.setArg(i, cl_uint{i == 3 || i == 4 ? 1u : 0u});
-      for (cl_uint i = 11; i < 20; ++i) kernel.setArg(i, dummy);
+      for (cl_uint i = 1; i < 12; ++i) kernel.setArg(i, cl_uint{i == 3 || i == 5 ? 1u : 0u});
+      for (cl_uint i = 12; i < 21; ++i) kernel.setArg(i, dummy);
       const std::size_t wg = vegas_work_group_size(device, requested_wg);
       device.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(wg ? wg : 1),
                                           wg ? cl::NDRange(wg) : cl::NullRange);

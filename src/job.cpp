@@ -172,6 +172,11 @@ nlohmann::json Job::resolved() const {
                        {"inverse_cdf", importance.inverse_cdf}};
   if (importance.method == Importance::Method::Rejection)
     j["importance"] = {{"method", "rejection"}, {"pdf", importance.pdf}, {"max", importance.max}};
+  if (importance.method == Importance::Method::Tabulated)
+    j["importance"] = {{"method", "tabulated"},
+                       {"bins", importance.bins},
+                       {"pilot", importance.pilot},
+                       {"floor", importance.floor}};
   if (sampler == Sampler::Vegas)
     j["vegas"] = {{"iterations", vegas.iterations},
                   {"warmup", vegas.warmup},

@@ -109,13 +109,26 @@ std::optional<Plan> plan_for(const Job& job, const SweepRequest& req, std::strin
           "whole, or shard the other samplers alone";
       return std::nullopt;
     }
-    const Job smallest = p.at(s, p.ns[0]);
-    if (std::min(smallest.batch, smallest.vegas.warmup_samples) < kMinVegasIteration) {
+    if (job.importance.method == Importance::Method::Rejection ||
+        job.importance.method == Importance::Method::Tabulated) {
+      *why = std::string("sweeps vegas with ") + to_string(job.importance.method) +
+             " importance, which do not compose (vegas adapts its own density); sweep the "
+             "other samplers";
+      return std::nullopt;
+    }
+    if (p.at(s, p.ns[0]).vegas_smallest_iteration() < kMinVegasIteration) {
       *why = "its smallest sweep point, " + std::to_string(p.ns[0]) +
              " samples, leaves a vegas iteration fewer than " + std::to_string(kMinVegasIteration) +
              " samples; raise the smallest count";
       return std::nullopt;
     }
+    for (const std::uint64_t n : p.ns)
+      if (p.at(s, n).vegas_largest_iteration() > kMaxBatch) {
+        *why = "its sweep point of " + std::to_string(n) +
+               " samples gives a vegas iteration more than 2^31 samples; lower the largest "
+               "count, or raise iterations";
+        return std::nullopt;
+      }
   }
   for (auto s : p.samplers)
     if (s != Sampler::Vegas && is_replicated(s) && p.at(s, p.ns[0]).batches() < 2) {

@@ -136,6 +136,20 @@ VegasStrata plan_vegas_strata(std::uint64_t n, int dims, int bins) {
   }
   VegasStrata s;
   s.per_axis = m;
+  s.axes = dims;
+  if (m == 1) {
+    // Not 2 per axis on every axis: 2 on as many axes as allow 2 samples
+    // to a hypercube.
+    s.axes = 0;
+    s.per_axis = 2;
+    while (s.axes < dims && s.hypercubes * 2 * kVegasPerHypercube <= n &&
+           s.hypercubes * 2 <= kMaxVegasHypercubes) {
+      s.hypercubes *= 2;
+      ++s.axes;
+    }
+    if (s.axes == 0) s.per_axis = 1;
+    return s;
+  }
   for (int d = 0; d < dims; ++d) s.hypercubes *= static_cast<std::uint64_t>(m);
   return s;
 }
@@ -238,6 +252,24 @@ std::vector<std::string> vegas_doubts(const VegasAverage& a,
                   ": the error is likely underestimated; raise warmup or samples, or look for a "
                   "discontinuity or a peak the map has not found");
   }
+  // Iterations without variance carry the average alone, with no error:
+  // right for an integrand the map or the strata make exact, wrong when
+  // they only saw nothing (a peak every sample missed).
+  std::size_t exact = 0;
+  bool disagree = false;
+  double first = 0;
+  for (const auto& i : averaged)
+    if (i.stderr_ == 0) {
+      if (exact == 0) first = i.estimate;
+      disagree = disagree || i.estimate != first;
+      ++exact;
+    }
+  if (exact > 0 && (exact < averaged.size() || disagree))
+    why.push_back(std::to_string(exact) + " of " + std::to_string(averaged.size()) +
+                  " iterations had no variance at all and " +
+                  (disagree ? "disagree with one another" : "the others do not") +
+                  ": their samples likely all missed where the integrand lives, so the error of 0 "
+                  "is not to be trusted; raise samples");
   std::uint64_t bad = 0;
   for (const auto& i : averaged) bad += i.nonfinite;
   if (bad > 0)

@@ -84,7 +84,9 @@ class Iterator {
     const cl::Buffer start_buf = upload_vector(device_, start),
                      parts_buf = upload_vector(device_, parts);
     const cl_uint cells_per_bin =
-        !train_abs && strata.per_axis >= B_ && strata.per_axis % B_ == 0 ? strata.per_axis / B_ : 0;
+        !train_abs && strata.axes == U_ && strata.per_axis >= B_ && strata.per_axis % B_ == 0
+            ? strata.per_axis / B_
+            : 0;
     IterationOut o;
     o.train.assign(static_cast<std::size_t>(U_) * B_, 0.0);
     o.r.samples = n;
@@ -97,6 +99,7 @@ class Iterator {
       kernel_.setArg(a++, static_cast<cl_uint>(p0));
       kernel_.setArg(a++, static_cast<cl_uint>(np));
       kernel_.setArg(a++, static_cast<cl_uint>(strata.per_axis));
+      kernel_.setArg(a++, static_cast<cl_uint>(strata.axes));
       kernel_.setArg(a++, static_cast<cl_uint>(B_));
       kernel_.setArg(a++, cells_per_bin);
       kernel_.setArg(a++, static_cast<cl_uint>(want_sigma));

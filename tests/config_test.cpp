@@ -1,8 +1,8 @@
 // Config parsing and validation: each kind of bad input gives an issue that
 // names the file, line and key.
-#include <gtest/gtest.h>
-
 #include "strata/config.hpp"
+
+#include <gtest/gtest.h>
 
 namespace strata {
 namespace {
@@ -33,7 +33,8 @@ void expect_issue(const std::string& text, const std::string& key, const std::st
       if (line >= 0) EXPECT_EQ(i.line, line) << i.str();
     }
   }
-  EXPECT_TRUE(found) << "wanted key '" << key << "' and '" << words << "', got: " << issues[0].str();
+  EXPECT_TRUE(found) << "wanted key '" << key << "' and '" << words
+                     << "', got: " << issues[0].str();
 }
 
 TEST(Config, GoodConfigHasDefaults) {
@@ -54,8 +55,10 @@ TEST(Config, GoodConfigHasDefaults) {
 
 TEST(Config, MultilineIntegrandStartsOnTheNextLine) {
   std::vector<ConfigIssue> issues;
-  auto jobs = parse_config("[[job]]\nname = \"m\"\ndims = 1\nintegrand = \"\"\"\n  return x[0];\n\"\"\"\nsamples = 100\n",
-                           "m.toml", Overrides{}, issues);
+  auto jobs = parse_config(
+      "[[job]]\nname = \"m\"\ndims = 1\nintegrand = \"\"\"\n  return x[0];\n\"\"\"\nsamples = "
+      "100\n",
+      "m.toml", Overrides{}, issues);
   ASSERT_EQ(jobs.size(), 1u);
   EXPECT_EQ(jobs[0].integrand_line, 5);
   EXPECT_EQ(jobs[0].integrand_column, 1);
@@ -88,21 +91,23 @@ TEST(Config, SyntaxErrorHasALine) {
 }
 
 TEST(Config, UnknownKeySuggestsTheClosest) {
-  expect_issue(std::string(kGood) + "sampels = 5\n", "job[0].sampels", "did you mean 'samples'",
-               6);
+  expect_issue(std::string(kGood) + "sampels = 5\n", "job[0].sampels", "did you mean 'samples'", 6);
 }
 
-TEST(Config, UnknownTopLevelKey) { expect_issue(std::string("jobs = 1\n") + kGood, "jobs", "unknown"); }
+TEST(Config, UnknownTopLevelKey) {
+  expect_issue(std::string("jobs = 1\n") + kGood, "jobs", "unknown");
+}
 
 TEST(Config, WrongTypes) {
   expect_issue("[[job]]\nname = \"a\"\ndims = \"two\"\nintegrand = \"1\"\nsamples = 10\n",
                "job[0].dims", "must be an integer", 3);
-  expect_issue("[[job]]\nname = \"a\"\ndims = 1\nintegrand = 3\nsamples = 10\n",
-               "job[0].integrand", "must be a string", 4);
+  expect_issue("[[job]]\nname = \"a\"\ndims = 1\nintegrand = 3\nsamples = 10\n", "job[0].integrand",
+               "must be a string", 4);
   expect_issue("[[job]]\nname = \"a\"\ndims = 1\nintegrand = \"1\"\nsamples = \"many\"\n",
                "job[0].samples", "must be an integer", 5);
-  expect_issue("[[job]]\nname = \"a\"\ndims = 1\nintegrand = \"1\"\nsamples = 10\nparams = { A = \"x\" }\n",
-               "job[0].params.A", "must be a number", 6);
+  expect_issue(
+      "[[job]]\nname = \"a\"\ndims = 1\nintegrand = \"1\"\nsamples = 10\nparams = { A = \"x\" }\n",
+      "job[0].params.A", "must be a number", 6);
 }
 
 TEST(Config, DimsOutOfRange) {
@@ -113,10 +118,13 @@ TEST(Config, DimsOutOfRange) {
 }
 
 TEST(Config, LowerNotBelowUpper) {
-  expect_issue("[[job]]\nname = \"a\"\ndims = 2\nlower = [0, 1]\nupper = [1, 1]\nintegrand = \"1\"\nsamples = 10\n",
-               "job[0].upper", "axis 1", 5);
-  expect_issue("[[job]]\nname = \"a\"\ndims = 2\nlower = [0, 0, 0]\nintegrand = \"1\"\nsamples = 10\n",
-               "job[0].lower", "dims = 2", 4);
+  expect_issue(
+      "[[job]]\nname = \"a\"\ndims = 2\nlower = [0, 1]\nupper = [1, 1]\nintegrand = \"1\"\nsamples "
+      "= 10\n",
+      "job[0].upper", "axis 1", 5);
+  expect_issue(
+      "[[job]]\nname = \"a\"\ndims = 2\nlower = [0, 0, 0]\nintegrand = \"1\"\nsamples = 10\n",
+      "job[0].lower", "dims = 2", 4);
 }
 
 TEST(Config, SamplesAndBatchAtLeastOne) {
@@ -133,9 +141,9 @@ TEST(Config, UnknownSampler) {
 
 TEST(Config, NameThatWouldEscapeTheOutDir) {
   for (const char* n : {"../evil", "a/b", "..", ""})
-    expect_issue(std::string("[[job]]\nname = \"") + n +
-                     "\"\ndims = 1\nintegrand = \"1\"\nsamples = 10\n",
-                 "job[0].name", "not a valid job name", 2);
+    expect_issue(
+        std::string("[[job]]\nname = \"") + n + "\"\ndims = 1\nintegrand = \"1\"\nsamples = 10\n",
+        "job[0].name", "not a valid job name", 2);
 }
 
 TEST(Config, StratifiedNeedsTwoBatches) {

@@ -36,7 +36,8 @@ struct Family {
 // prod (e^{i a_k} - 1) / (i a_k).
 double genz_oscillatory(double u, const std::vector<double>& a) {
   std::complex<double> p = std::exp(std::complex<double>(0, 2 * std::numbers::pi * u));
-  for (double ak : a) p *= (std::exp(std::complex<double>(0, ak)) - 1.0) / std::complex<double>(0, ak);
+  for (double ak : a)
+    p *= (std::exp(std::complex<double>(0, ak)) - 1.0) / std::complex<double>(0, ak);
   return p.real();
 }
 
@@ -55,7 +56,8 @@ const Family kFamilies[] = {
      "return cos(2 * M_PI_F * U + s);",
      "params = { U = 0.3 }\n", genz_oscillatory(0.3, {0.5, 0.75, 1.0, 1.25, 1.5})},
     {"productpeak4", 4, "",
-     "real p = 1;\n  for (int i = 0; i < DIMS; ++i) { real t = x[i] - W; p *= 1 / (1 / (C * C) + t * t); }\n  return p;",
+     "real p = 1;\n  for (int i = 0; i < DIMS; ++i) { real t = x[i] - W; p *= 1 / (1 / (C * C) + t "
+     "* t); }\n  return p;",
      "params = { C = 3.0, W = 0.4 }\n", genz_product_peak(3.0, 0.4, 4)},
 };
 
@@ -85,7 +87,8 @@ TEST_P(Analytic, WithinFourSigma) {
   // Single precision rounds each sample's value, a bias the sampling error
   // does not see: below kSingleResolution of the value the result warns of
   // it, and the test allows it.
-  const double floor = std::string(precision) == "single" ? kSingleResolution * std::abs(f.exact) : 0;
+  const double floor =
+      std::string(precision) == "single" ? kSingleResolution * std::abs(f.exact) : 0;
   EXPECT_LT(std::abs(e.estimate - f.exact), 4 * e.stderr_ + floor)
       << f.name << ": estimate " << e.estimate << " exact " << f.exact << " stderr " << e.stderr_;
   // The interval is the estimate +- t(0.975, dof) stderr, with dof the
@@ -138,8 +141,10 @@ TEST(Reducer, StudentQuantiles) {
 
 TEST(Stratified, BeatsPlainOnASmooth2dIntegrand) {
   const Family& f = kFamilies[1];
-  Estimate p = integrate(job_from_toml(family_toml(f, "plain", "double", 1u << 20, 1u << 16, 5, "-cmp")));
-  Estimate s = integrate(job_from_toml(family_toml(f, "stratified", "double", 1u << 20, 1u << 16, 5, "-cmp")));
+  Estimate p =
+      integrate(job_from_toml(family_toml(f, "plain", "double", 1u << 20, 1u << 16, 5, "-cmp")));
+  Estimate s = integrate(
+      job_from_toml(family_toml(f, "stratified", "double", 1u << 20, 1u << 16, 5, "-cmp")));
   EXPECT_LT(s.stderr_ * 10, p.stderr_) << "plain " << p.stderr_ << " stratified " << s.stderr_;
   EXPECT_LT(z_score(s, f.exact), 4.0);
 }
@@ -229,9 +234,12 @@ precision = "double"
 
 TEST(Determinism, SeedsAndNamesGiveIndependentStreams) {
   const Family& f = kFamilies[0];
-  Estimate a = integrate(job_from_toml(family_toml(f, "plain", "double", 1u << 14, 1u << 10, 1, "-s")));
-  Estimate b = integrate(job_from_toml(family_toml(f, "plain", "double", 1u << 14, 1u << 10, 2, "-s")));
-  Estimate c = integrate(job_from_toml(family_toml(f, "plain", "double", 1u << 14, 1u << 10, 1, "-t")));
+  Estimate a =
+      integrate(job_from_toml(family_toml(f, "plain", "double", 1u << 14, 1u << 10, 1, "-s")));
+  Estimate b =
+      integrate(job_from_toml(family_toml(f, "plain", "double", 1u << 14, 1u << 10, 2, "-s")));
+  Estimate c =
+      integrate(job_from_toml(family_toml(f, "plain", "double", 1u << 14, 1u << 10, 1, "-t")));
   EXPECT_NE(a.estimate, b.estimate);
   EXPECT_NE(a.estimate, c.estimate);
 }
@@ -240,7 +248,8 @@ TEST(Integrate, TailBatchAndTinyBatches) {
   const Family& f = kFamilies[2];
   // A plain job keeps its short last batch; a replicated one runs whole
   // batches only, and says how many samples it dropped.
-  Estimate p = integrate(job_from_toml(family_toml(f, "plain", "double", 100003, 10000, 3, "-tail")));
+  Estimate p =
+      integrate(job_from_toml(family_toml(f, "plain", "double", 100003, 10000, 3, "-tail")));
   EXPECT_EQ(p.used, 100003u);
   EXPECT_EQ(p.batches, 11u);
   EXPECT_LT(z_score(p, f.exact), 4.0);
@@ -315,7 +324,8 @@ sampler = "plain"
 }
 
 TEST(Integrate, ScalarLookingIntegrandsGetVectorLanes) {
-  Job job = job_from_toml(family_toml(kFamilies[4], "plain", "single", 1u << 14, 1u << 10, 1, "-lanes"));
+  Job job =
+      job_from_toml(family_toml(kFamilies[4], "plain", "single", 1u << 14, 1u << 10, 1, "-lanes"));
   EXPECT_EQ(prepare(test::device(), test::cache(), job).width, 16);
   job.precision = Precision::Double;
   EXPECT_EQ(prepare(test::device(), test::cache(), job).width, 8);

@@ -1,11 +1,11 @@
 // Chan's merge against a two-pass computation done in long double.
+#include "strata/moments.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 #include <vector>
-
-#include "strata/moments.hpp"
 
 namespace strata {
 namespace {

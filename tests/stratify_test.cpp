@@ -1,7 +1,7 @@
 // The stratification plan of a batch.
-#include <gtest/gtest.h>
-
 #include "strata/stratify.hpp"
+
+#include <gtest/gtest.h>
 
 namespace strata {
 namespace {

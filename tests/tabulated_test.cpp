@@ -103,9 +103,12 @@ TEST(Tabulated, ConfigErrorsNameTheKey) {
 
 class TabulatedCli : public test::Cli {};
 
+// (On a box that is not the unit cube, so that a merge which lost the
+// importance method would scale the estimate by the box's volume.)
 TEST_F(TabulatedCli, ShardsMergeToTheSameBits) {
   const auto cfg = write("t.toml", std::string("[[job]]\nname = \"t\"\nsamples = 400000\n"
                                                "batch = 25000\nsampler = \"stratified\"\n"
+                                               "upper = [1.0, 1.0, 1.0, 2.0]\n"
                                                "importance = { method = \"tabulated\" }\n") +
                                        kPeak);
   ASSERT_EQ(

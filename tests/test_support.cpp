@@ -64,8 +64,6 @@ void expect_honest_over_seeds(const std::function<Job(int seed)>& job_for, doubl
   EXPECT_LT(ratio, 1.3) << "reported sigma too small";
 }
 
-double z_score(const Estimate& e, double exact) {
-  return std::abs(e.estimate - exact) / e.stderr_;
-}
+double z_score(const Estimate& e, double exact) { return std::abs(e.estimate - exact) / e.stderr_; }
 
 }  // namespace strata::test

@@ -65,6 +65,11 @@ TEST(VegasStrata, AsManyHypercubesAsTwoSamplesEachAllowCommensurateWithTheMap) {
   EXPECT_EQ(most_vegas_strata(1000, 2), 22);  // 484 <= 500 < 529
   EXPECT_EQ(most_vegas_strata(754974, 8), 4);
   EXPECT_EQ(most_vegas_strata(100, 20), 1);
+  // Not 2 per axis on all 20: 2 on as many axes as keep 2 samples each.
+  EXPECT_EQ(plan_vegas_strata(100, 20, 256).hypercubes, 32u);
+  EXPECT_EQ(plan_vegas_strata(100, 20, 256).axes, 5);
+  EXPECT_EQ(plan_vegas_strata(1u << 30, 100, 256).hypercubes, kMaxVegasHypercubes);
+  EXPECT_EQ(plan_vegas_strata(754974, 8, 256).axes, 8);
   // Fewer strata than intervals: strata made of whole intervals; more:
   // intervals cut into equal strata.
   EXPECT_EQ(plan_vegas_strata(1000, 2, 256).per_axis, 16);
@@ -131,6 +136,15 @@ TEST(VegasAverage, DoubtsNameTheirReason) {
   EXPECT_NE(vegas_doubts(average_iterations(its), its)[0].find("NaN"), std::string::npos);
   its.resize(1);
   EXPECT_NE(vegas_doubts(average_iterations(its), its)[0].find("one iteration"), std::string::npos);
+  // Some iterations with no variance at all (they saw nothing) and some
+  // with: the 0 +- 0 they would give is not to be trusted.
+  its = {{0.0, 0.0, 100, 0}, {0.0, 0.0, 100, 0}, {1e-5, 1e-6, 100, 0}};
+  const auto some = vegas_doubts(average_iterations(its), its);
+  ASSERT_EQ(some.size(), 1u);
+  EXPECT_NE(some[0].find("no variance"), std::string::npos);
+  // All exact and agreeing (a constant integrand) is fine.
+  its = {{2.0, 0.0, 100, 0}, {2.0, 0.0, 100, 0}};
+  EXPECT_TRUE(vegas_doubts(average_iterations(its), its).empty());
 }
 
 // A vegas job: `body` holds dims, bounds, integrand and any other keys.
@@ -207,6 +221,18 @@ TEST(Vegas, ComposesWithTheCosineLobe) {
   const Estimate e = test::integrate(vegas_job(body, 1 << 18, 1));
   EXPECT_LT(std::abs(z_score(e, std::numbers::pi / 2)), 4) << e.estimate;
   EXPECT_LT(e.stderr_, 1e-3);
+}
+
+TEST(Vegas, ManyDimensionsStratifySomeAxesInBothPrecisions) {
+  // A 40-d product of (1 + (x - 1/2)/4) integrates to 1; 2^20 samples are
+  // too few for 2 strata on every axis, so the first ones get them.
+  const std::string body =
+      "dims = 40\nintegrand = \"real p = 1; for (int i = 0; i < DIMS; ++i) p *= 1 + (x[i] - "
+      "0.5f) / 4; return p;\"\n";
+  for (const char* p : {"double", "single"}) {
+    const Estimate e = test::integrate(vegas_job(body, 1 << 20, 3, p));
+    EXPECT_LT(std::abs(z_score(e, 1.0)), 4) << p << ": " << e.estimate << " ± " << e.stderr_;
+  }
 }
 
 TEST(Vegas, ErrorIsHonestOverSeeds) {
@@ -298,6 +324,10 @@ TEST(VegasConfig, KeysAreCheckedAndDefaulted) {
   expect_vegas_issue(std::string(kHead) + "sampler = \"vegas\"\niterations = 0\n", "iterations",
                      "from 1");
   expect_vegas_issue(std::string(kHead) + "sampler = \"vegas\"\nbeta = 2.0\n", "beta", "0 to 1");
+  expect_vegas_issue(
+      "[[job]]\nname = \"v\"\ndims = 2\nintegrand = \"x[0]\"\nsamples = 1e10\nsampler = "
+      "\"vegas\"\nwarmup = 1\nwarmup_fraction = 0.5\n",
+      "samples", "at most 2^31");
   expect_vegas_issue(std::string(kHead) + "sampler = \"vegas\"\ntarget_rel_error = 0.01\n",
                      "target", "not supported");
   expect_vegas_issue(
@@ -334,10 +364,10 @@ integrand = "real s = 0; for (int i = 0; i < DIMS; ++i) { real d = x[i] - 0.7; s
     }
   }
   EXPECT_GE(flagged, 5) << "of 8 seeds at 20000 samples";
-  // With twenty times the samples the map finds it, and the estimates are
+  // With fifty times the samples the map finds it, and the estimates are
   // trusted.
   for (int seed = 1; seed <= 4; ++seed) {
-    PreparedJob p = prepare(test::device(), test::cache(), vegas_job(body, 400000, seed));
+    PreparedJob p = prepare(test::device(), test::cache(), vegas_job(body, 1000000, seed));
     const VegasOutcome o = run_vegas(test::device(), p, {});
     EXPECT_TRUE(o.reliable) << "seed " << seed << ", chi2/dof " << o.average.chi2_dof;
     EXPECT_LT(std::abs(z_score(o.estimate, exact)), 4) << "seed " << seed;
@@ -411,6 +441,16 @@ TEST_F(VegasCli, SweepsRunEachPointWhole) {
       "sweep " + cfg.string() + " --samples 1e3:1e4:x10 --sampler vegas --out " + out.string());
   EXPECT_EQ(small.status, 2);
   EXPECT_NE(small.err.find("fewer than 64"), std::string::npos) << small.err;
+  test::Proc huge = test::run_strata("sweep " + cfg.string() +
+                                     " --samples 1e4,1e11 --sampler vegas --out " + out.string());
+  EXPECT_EQ(huge.status, 2);
+  EXPECT_NE(huge.err.find("more than 2^31"), std::string::npos) << huge.err;
+  const auto tab =
+      write("t.toml", std::string(kHead) + "importance = { method = \"tabulated\" }\n");
+  test::Proc mixed = test::run_strata("sweep " + tab.string() +
+                                      " --samples 1e5,1e6 --sampler vegas --out " + out.string());
+  EXPECT_EQ(mixed.status, 2);
+  EXPECT_NE(mixed.err.find("do not compose"), std::string::npos) << mixed.err;
 }
 
 }  // namespace

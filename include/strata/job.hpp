@@ -2,6 +2,7 @@
 // A job: the plain, fully resolved description of one [[job]] table, with
 // every default filled in. Everything downstream (kernel source, plan, result)
 // is a function of a Job, and its hash names it in results and caches.
+#include <algorithm>
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -133,6 +134,13 @@ struct Job {
   // The samples of vegas iteration `it` (warm-up ones first).
   std::uint64_t vegas_iteration_samples(int it) const {
     return it < vegas.warmup ? vegas.warmup_samples : batch;
+  }
+  // The fewest and the most samples of its iterations.
+  std::uint64_t vegas_smallest_iteration() const {
+    return vegas.warmup ? std::min(batch, vegas.warmup_samples) : batch;
+  }
+  std::uint64_t vegas_largest_iteration() const {
+    return vegas.warmup ? std::max(batch, vegas.warmup_samples) : batch;
   }
   // A replicated sampler's batches must be alike for their spread to be its
   // error (a short last batch of a Sobol' job is no net at all), so its

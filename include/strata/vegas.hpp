@@ -65,6 +65,11 @@ constexpr int kDefaultVegasBins = 256;
 struct VegasStrata {
   int per_axis = 1;
   std::uint64_t hypercubes = 1;
+  // Axes cut into per_axis strata: all of them, except in so many
+  // dimensions that not even 2 per axis fit, where the first log2(n / 2)
+  // axes get 2 each (so that an iteration still has many hypercubes, and
+  // many work-items).
+  int axes = 0;
 };
 // The most hypercubes per axis n samples allow in `dims` dimensions.
 int most_vegas_strata(std::uint64_t n, int dims);
@@ -73,7 +78,8 @@ int most_vegas_strata(std::uint64_t n, int dims);
 // hypercubes per axis below it.
 int default_vegas_bins(std::uint64_t n, int dims);
 // The hypercubes of an iteration of n samples on a map of `bins` intervals:
-// the most per axis that n allows and that is commensurate with bins.
+// the most per axis that n allows and that is commensurate with bins (see
+// VegasStrata::axes for many dimensions).
 VegasStrata plan_vegas_strata(std::uint64_t n, int dims, int bins);
 
 // Samples per hypercube for one iteration of n: 2 to each, and the other n -
