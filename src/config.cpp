@@ -736,6 +736,16 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
                 std::to_string(job.vegas.warmup) + " warm-up iterations and " +
                 std::to_string(job.batch) + " to each of " + std::to_string(job.vegas.iterations) +
                 "; raise samples (or lower iterations, warmup or warmup_fraction)");
+  if (c.ok && job.sampler == Sampler::Vegas && job.vegas.bins > 0 &&
+      static_cast<std::uint64_t>(job.vegas.bins) * 2 > job.vegas_smallest_iteration()) {
+    const toml::node* n = t.get("bins");
+    c.error(n ? line_of(*n) : job.line, key("bins"),
+            std::to_string(job.vegas.bins) + " intervals need at least " +
+                std::to_string(2 * job.vegas.bins) +
+                " samples in each iteration to train them, and the smallest has " +
+                std::to_string(job.vegas_smallest_iteration()) +
+                "; lower bins (or leave it out: the default fits the samples) or raise samples");
+  }
   if (c.ok && job.sampler == Sampler::Vegas && job.vegas_largest_iteration() > kMaxBatch)
     c.error(job.line, key("samples"),
             "a vegas iteration may hold at most 2^31 samples, and samples = " +
@@ -743,7 +753,9 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
                 std::to_string(job.vegas_largest_iteration()) +
                 " to one; raise iterations or warmup, or lower samples");
 
-  if (c.ok && is_replicated(job.sampler) && job.batches() < 2) {
+  // (A vegas job's error comes from each iteration itself: one is allowed,
+  // and its result says that nothing checks it.)
+  if (c.ok && is_replicated(job.sampler) && job.sampler != Sampler::Vegas && job.batches() < 2) {
     const toml::node* n = t.get("batch");
     c.error(n ? line_of(*n) : job.line, key("batch"),
             std::string("a ") + to_string(job.sampler) +

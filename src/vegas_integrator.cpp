@@ -159,6 +159,20 @@ class Iterator {
 
 }  // namespace
 
+int vegas_bins(const Job& job) {
+  if (job.vegas.bins) return job.vegas.bins;
+  const int b = default_vegas_bins(job.batch, job.point_dims());
+  const int most = static_cast<int>(
+      std::clamp<std::uint64_t>(job.vegas_smallest_iteration() / 2, 2, kDefaultVegasBins));
+  if (b <= most) return b;
+  // Fewer: a multiple of the strata per axis, or a divisor of them.
+  const int m = most_vegas_strata(job.batch, job.point_dims());
+  if (m <= most) return std::max(2, m * (most / m));
+  for (int k = most; k >= 2; --k)
+    if (m % k == 0) return k;
+  return 2;
+}
+
 VegasOutcome run_vegas(Device& device, const PreparedJob& pj, const RunOptions& opts) {
   const Job& job = pj.job;
   const auto t0 = Clock::now();

@@ -91,6 +91,23 @@ TEST(VegasStrata, AsManyHypercubesAsTwoSamplesEachAllowCommensurateWithTheMap) {
     }
 }
 
+TEST(VegasStrata, DefaultBinsFitTheSmallestIteration) {
+  Job j;
+  j.sampler = Sampler::Vegas;
+  j.dims = 2;
+  j.lower = {0, 0};
+  j.upper = {1, 1};
+  j.samples = 16384;
+  j.split_vegas();  // warm-up iterations of 327, averaged ones of 2949
+  const int b = vegas_bins(j);
+  EXPECT_LE(b, 327 / 2);
+  const int m = most_vegas_strata(j.batch, 2);  // 38
+  EXPECT_EQ(b % m, 0) << b << " intervals, " << m << " strata";
+  j.samples = 1 << 22;
+  j.split_vegas();
+  EXPECT_EQ(vegas_bins(j), default_vegas_bins(j.batch, 2));  // no cap at this size
+}
+
 TEST(VegasAllocation, SumsExactlyAndGivesEachAtLeastTwo) {
   const std::uint64_t n = 10007, H = 1000;
   auto even = allocate_vegas(n, H, {}, 0.75);
@@ -321,6 +338,9 @@ TEST(VegasConfig, KeysAreCheckedAndDefaulted) {
   expect_vegas_issue(std::string(kHead) + "sampler = \"vegas\"\nbatch = 1000\n", "batch",
                      "iterations");
   expect_vegas_issue(std::string(kHead) + "sampler = \"vegas\"\nbins = 1\n", "bins", "from 2");
+  // Warm-up iterations of 2000 samples cannot train 4096 intervals.
+  expect_vegas_issue(std::string(kHead) + "sampler = \"vegas\"\nbins = 4096\n", "bins",
+                     "at least 8192 samples");
   expect_vegas_issue(std::string(kHead) + "sampler = \"vegas\"\niterations = 0\n", "iterations",
                      "from 1");
   expect_vegas_issue(std::string(kHead) + "sampler = \"vegas\"\nbeta = 2.0\n", "beta", "0 to 1");
@@ -334,6 +354,15 @@ TEST(VegasConfig, KeysAreCheckedAndDefaulted) {
       "[[job]]\nname = \"v\"\ndims = 2\nintegrand = \"x[0]\"\nsamples = 1000\nsampler = "
       "\"vegas\"\n",
       "samples", "at least 64");
+}
+
+TEST(VegasConfig, OneIterationIsAllowed) {
+  std::vector<ConfigIssue> issues;
+  const auto jobs =
+      parse_config(std::string(kHead) + "sampler = \"vegas\"\niterations = 1\nwarmup = 0\n",
+                   "v.toml", {}, issues);
+  ASSERT_TRUE(issues.empty()) << issues[0].str();
+  EXPECT_EQ(jobs.at(0).batch, 100000u);
 }
 
 TEST(VegasConfig, SamplerOverrideSplitsSamplesToo) {

@@ -18,10 +18,10 @@ namespace strata {
 constexpr std::uint64_t kVegasPart = 4096;
 
 // The map's intervals per axis: the config's bins, or the default for its
-// averaged iterations.
-inline int vegas_bins(const Job& job) {
-  return job.vegas.bins ? job.vegas.bins : default_vegas_bins(job.batch, job.point_dims());
-}
+// averaged iterations, but no more than half the samples of its smallest
+// iteration (fewer than 2 samples to an interval leave most untrained),
+// kept commensurate with the averaged iterations' strata.
+int vegas_bins(const Job& job);
 
 struct VegasOutcome {
   Estimate estimate;                       // the average, over the job's domain
