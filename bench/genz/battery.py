@@ -275,9 +275,10 @@ def main():
             print(f"# {m}: {time.perf_counter() - t0:.1f} s", file=sys.stderr)
     if a.reuse:
         old = json.load(open(a.reuse))
+        names = {g["name"] for g in battery}
         for m, rows in old["runs"].items():
             if m not in results:
-                results[m] = rows
+                results[m] = [r for r in rows if r["name"] in names]
                 methods.append(m)
     report, per = summarize(battery, results)
     print(f"Genz battery: 6 families x d = 2, 5, 8; {a.calls} calls; seeds 1..{a.seeds}\n")
