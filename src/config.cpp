@@ -199,14 +199,20 @@ void parse_vegas(Ctx& c, const toml::table& t, const std::string& where, Job& jo
   const toml::node* sampler = t.get("sampler");
   const bool vegas =
       sampler && sampler->as_string() && sampler->as_string()->get() == std::string("vegas");
-  auto integer = [&](const char* k, int lo, int hi, int& out) {
+  // The key's node, if the config has it and its sampler is vegas.
+  auto vegas_key = [&](const char* k) -> const toml::node* {
     const toml::node* n = t.get(k);
+    if (n && !vegas) {
+      c.error(line_of(*n), where + "." + k,
+              "is a key of sampler = \"vegas\"; drop it or set that sampler");
+      return nullptr;
+    }
+    return n;
+  };
+  auto integer = [&](const char* k, int lo, int hi, int& out) {
+    const toml::node* n = vegas_key(k);
     if (!n) return;
     const std::string key = where + "." + k;
-    if (!vegas) {
-      c.error(line_of(*n), key, "is a key of sampler = \"vegas\"; drop it or set that sampler");
-      return;
-    }
     auto i = n->as_integer();
     if (!i || i->get() < lo || i->get() > hi)
       c.error(line_of(*n), key,
@@ -218,13 +224,9 @@ void parse_vegas(Ctx& c, const toml::table& t, const std::string& where, Job& jo
   integer("warmup", 0, 1000, job.vegas.warmup);
   integer("bins", 2, kMaxVegasBins, job.vegas.bins);
   auto real = [&](const char* k, double hi, double& out) {
-    const toml::node* n = t.get(k);
+    const toml::node* n = vegas_key(k);
     if (!n) return;
     const std::string key = where + "." + k;
-    if (!vegas) {
-      c.error(line_of(*n), key, "is a key of sampler = \"vegas\"; drop it or set that sampler");
-      return;
-    }
     auto v = as_number(*n);
     if (!v || !(*v >= 0) || !(*v <= hi))
       c.error(line_of(*n), key, "must be a number from 0 to " + nlohmann::json(hi).dump());
@@ -272,6 +274,25 @@ void parse_importance(Ctx& c, const toml::node* n, const std::string& key, Job& 
             std::string("is missing or not a string; ") + methods);
     return;
   }
+  // Each method's own keys; a key of another method is refused by name.
+  static const std::map<std::string, std::vector<std::string>> kOwnKeys = {
+      {"cosine", {"exponent"}},
+      {"inverse_cdf", {"pdf", "inverse_cdf"}},
+      {"rejection", {"pdf", "max"}},
+      {"tabulated", {"bins", "pilot", "floor"}}};
+  const auto own = kOwnKeys.find(name->get());
+  if (own == kOwnKeys.end()) {
+    c.error(line_of(*m), key + ".method", "unknown method '" + name->get() + "'; " + methods);
+    return;
+  }
+  for (auto&& [k, v] : *t) {
+    const std::string ks(k.str());
+    if (ks == "method" ||
+        std::find(kImportanceKeys.begin(), kImportanceKeys.end(), ks) == kImportanceKeys.end() ||
+        std::find(own->second.begin(), own->second.end(), ks) != own->second.end())
+      continue;  // (unknown keys are reported above)
+    c.error(line_of(v), key + "." + ks, "is not a key of method = \"" + name->get() + "\"");
+  }
   Importance& imp = job.importance;
   if (name->get() == "cosine") {
     imp.method = Importance::Method::Cosine;
@@ -285,21 +306,10 @@ void parse_importance(Ctx& c, const toml::node* n, const std::string& key, Job& 
       else
         imp.exponent = *v;
     }
-    for (const char* k : {"pdf", "inverse_cdf", "max"})
-      if (const toml::node* e = t->get(k))
-        c.error(line_of(*e), key + "." + k, "is not a key of method = \"cosine\"");
     return;
   }
-  // Keys that belong to other methods than `method`.
-  auto foreign = [&](std::initializer_list<const char*> keys, const char* method) {
-    for (const char* k : keys)
-      if (const toml::node* e = t->get(k))
-        c.error(line_of(*e), key + "." + k,
-                std::string("is not a key of method = \"") + method + "\"");
-  };
   if (name->get() == "tabulated") {
     imp.method = Importance::Method::Tabulated;
-    foreign({"exponent", "pdf", "inverse_cdf", "max"}, "tabulated");
     if (job.domain != Domain::Box)
       c.error(line_of(*m), key + ".method",
               "tabulated builds a density on the axes of a box; it needs domain = \"box\"");
@@ -332,9 +342,6 @@ void parse_importance(Ctx& c, const toml::node* n, const std::string& key, Job& 
   if (name->get() == "rejection") {
     // pdf: one expression of the point x; max: a bound on it.
     imp.method = Importance::Method::Rejection;
-    for (const char* k : {"exponent", "inverse_cdf"})
-      if (const toml::node* e = t->get(k))
-        c.error(line_of(*e), key + "." + k, "is not a key of method = \"rejection\"");
     const toml::node* e = t->get("pdf");
     if (!e || !e->as_string() ||
         e->as_string()->get().find_first_not_of(" \t\r\n") == std::string::npos) {
@@ -355,17 +362,10 @@ void parse_importance(Ctx& c, const toml::node* n, const std::string& key, Job& 
       imp.max = *v;
     return;
   }
-  if (name->get() != "inverse_cdf") {
-    c.error(line_of(*m), key + ".method", "unknown method '" + name->get() + "'; " + methods);
-    return;
-  }
   imp.method = Importance::Method::InverseCdf;
   if (job.domain != Domain::Box)
     c.error(line_of(*m), key + ".method",
             "inverse_cdf warps the axes of a box; it needs domain = \"box\"");
-  for (const char* k : {"exponent", "max"})
-    if (const toml::node* e = t->get(k))
-      c.error(line_of(*e), key + "." + k, "is not a key of method = \"inverse_cdf\"");
   // One expression for every axis, or an array of one per axis.
   auto exprs = [&](const char* k, const char* var, std::vector<std::string>& out,
                    std::vector<int>& lines) {

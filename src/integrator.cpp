@@ -46,17 +46,21 @@ LayoutBuffers upload_layout(Device& d, std::uint64_t batch, int dims) {
 
 }  // namespace
 
+cl::Buffer upload_reals(Device& d, Precision precision, const std::vector<double>& values) {
+  const auto flags = CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR;
+  if (precision == Precision::Single) {
+    std::vector<cl_float> f(values.begin(), values.end());
+    return cl::Buffer(d.context(), flags, f.size() * sizeof(cl_float), f.data());
+  }
+  std::vector<cl_double> r(values.begin(), values.end());
+  return cl::Buffer(d.context(), flags, r.size() * sizeof(cl_double), r.data());
+}
+
 DataBuffers upload_job_data(Device& d, const Job& job) {
   const JobData data = job_data(job);
   DataBuffers b;
   const auto flags = CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR;
-  if (job.precision == Precision::Single) {
-    std::vector<cl_float> f(data.reals.begin(), data.reals.end());
-    b.reals = cl::Buffer(d.context(), flags, f.size() * sizeof(cl_float), f.data());
-  } else {
-    std::vector<cl_double> r(data.reals.begin(), data.reals.end());
-    b.reals = cl::Buffer(d.context(), flags, r.size() * sizeof(cl_double), r.data());
-  }
+  b.reals = upload_reals(d, job.precision, data.reals);
   std::vector<cl_long> i(data.ints.begin(), data.ints.end());
   b.ints = cl::Buffer(d.context(), flags, i.size() * sizeof(cl_long), i.data());
   return b;
@@ -280,14 +284,7 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
                 .edges();
         *pj.pilot_seconds = since(tp);
       }
-      if (job.precision == Precision::Single) {
-        std::vector<cl_float> f(pj.table->begin(), pj.table->end());
-        table = cl::Buffer(device.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                           f.size() * sizeof(cl_float), f.data());
-      } else {
-        table = cl::Buffer(device.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                           pj.table->size() * sizeof(cl_double), pj.table->data());
-      }
+      table = upload_reals(device, job.precision, *pj.table);
     } else {
       table = cl::Buffer(device.context(), CL_MEM_READ_ONLY, 64);
     }

@@ -74,13 +74,7 @@ class Iterator {
     for (std::uint64_t h = 0; h < H; ++h) start[h + 1] = start[h] + alloc[h];
     const std::vector<cl_uint> parts = make_parts(start);
     const std::uint64_t n_parts = parts.size() - 1;
-    cl::Buffer grid_buf;
-    if (job_.precision == Precision::Single) {
-      std::vector<cl_float> g(map.edges().begin(), map.edges().end());
-      grid_buf = upload_vector(device_, g);
-    } else {
-      grid_buf = upload_vector(device_, map.edges());
-    }
+    const cl::Buffer grid_buf = upload_reals(device_, job_.precision, map.edges());
     const cl::Buffer start_buf = upload_vector(device_, start),
                      parts_buf = upload_vector(device_, parts);
     const cl_uint cells_per_bin =

@@ -72,14 +72,9 @@ TEST(Rejection, ConfigErrorsNameTheKey) {
   const std::string head =
       "[[job]]\nname = \"r\"\ndims = 1\nintegrand = \"x[0]\"\nsamples = 1000\n";
   auto expect = [&](const std::string& extra, const std::string& key, const std::string& words) {
-    std::vector<ConfigIssue> issues;
-    parse_config(head + extra, "r.toml", {}, issues);
-    bool found = false;
-    for (const auto& i : issues)
-      found = found ||
-              (i.key.find(key) != std::string::npos && i.reason.find(words) != std::string::npos);
-    EXPECT_TRUE(found) << extra;
+    test::expect_config_issue(head + extra, key, words);
   };
+
   expect("importance = { method = \"rejection\", pdf = \"1\" }\n", "importance.max", "above 0");
   expect("importance = { method = \"rejection\", max = 1.0 }\n", "importance.pdf", "expression");
   expect("importance = { method = \"rejection\", pdf = \"1\", max = -1.0 }\n", "importance.max",

@@ -77,14 +77,9 @@ TEST(Tabulated, ErrorIsHonestOverSeeds) {
 TEST(Tabulated, ConfigErrorsNameTheKey) {
   const std::string head = "[[job]]\nname = \"t\"\ndims = 1\nintegrand = \"x[0]\"\nsamples = 1e5\n";
   auto expect = [&](const std::string& extra, const std::string& key, const std::string& words) {
-    std::vector<ConfigIssue> issues;
-    parse_config(head + extra, "t.toml", {}, issues);
-    bool found = false;
-    for (const auto& i : issues)
-      found = found ||
-              (i.key.find(key) != std::string::npos && i.reason.find(words) != std::string::npos);
-    EXPECT_TRUE(found) << extra;
+    test::expect_config_issue(head + extra, key, words);
   };
+
   expect("importance = { method = \"tabulated\", bins = 1 }\n", "importance.bins", "from 2");
   expect("importance = { method = \"tabulated\", floor = 1.5 }\n", "importance.floor", "0 to 1");
   expect("importance = { method = \"tabulated\", pilot = 10 }\n", "importance.pilot", "from 64");

@@ -64,6 +64,18 @@ void expect_honest_over_seeds(const std::function<Job(int seed)>& job_for, doubl
   EXPECT_LT(ratio, 1.3) << "reported sigma too small";
 }
 
+void expect_config_issue(const std::string& toml, const std::string& key,
+                         const std::string& words) {
+  std::vector<ConfigIssue> issues;
+  parse_config(toml, "t.toml", Overrides{}, issues);
+  bool found = false;
+  for (const auto& i : issues)
+    found = found || (i.key.find(key) != std::string::npos &&
+                      i.reason.find(words) != std::string::npos && i.file == "t.toml");
+  EXPECT_TRUE(found) << "wanted an issue on " << key << " saying '" << words << "' for:\n"
+                     << toml << (issues.empty() ? "(no issue)" : "got: " + issues[0].str());
+}
+
 double z_score(const Estimate& e, double exact) { return std::abs(e.estimate - exact) / e.stderr_; }
 
 }  // namespace strata::test

@@ -24,6 +24,10 @@ Job job_from_toml(const std::string& toml);
 // *lanes (if given) receives the build's lanes per work-item.
 Estimate integrate(const Job& job, std::size_t work_group_size = 0, int* lanes = nullptr);
 
+// Parses `toml` (file "t.toml") and checks that some issue's key contains
+// `key` and its reason contains `words`.
+void expect_config_issue(const std::string& toml, const std::string& key, const std::string& words);
+
 // |estimate - exact| in units of the reported standard error.
 double z_score(const Estimate& e, double exact);
 

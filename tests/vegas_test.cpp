@@ -305,22 +305,6 @@ TEST(Vegas, CountsNonFiniteSamplesAndDistrustsTheResult) {
 namespace strata {
 namespace {
 
-std::vector<ConfigIssue> vegas_issues(const std::string& text) {
-  std::vector<ConfigIssue> issues;
-  parse_config(text, "v.toml", Overrides{}, issues);
-  return issues;
-}
-
-// The issue of `text` that names `key`, checked to mention `words`.
-void expect_vegas_issue(const std::string& text, const std::string& key, const std::string& words) {
-  const auto issues = vegas_issues(text);
-  bool found = false;
-  for (const auto& i : issues)
-    found = found || (i.key.find(key) != std::string::npos &&
-                      i.reason.find(words) != std::string::npos && i.file == "v.toml");
-  EXPECT_TRUE(found) << "wanted " << key << " / " << words << " in:\n" << text;
-}
-
 const char* kHead = "[[job]]\nname = \"v\"\ndims = 2\nintegrand = \"x[0]\"\nsamples = 100000\n";
 
 TEST(VegasConfig, KeysAreCheckedAndDefaulted) {
@@ -334,23 +318,26 @@ TEST(VegasConfig, KeysAreCheckedAndDefaulted) {
   EXPECT_EQ(j.vegas.warmup_samples, 2000u);  // a tenth, over 5
   EXPECT_EQ(j.batch, 18000u);                // the rest, over 5
   EXPECT_EQ(j.samples, 100000u);
-  expect_vegas_issue(std::string(kHead) + "iterations = 3\n", "iterations", "sampler = \"vegas\"");
-  expect_vegas_issue(std::string(kHead) + "sampler = \"vegas\"\nbatch = 1000\n", "batch",
-                     "iterations");
-  expect_vegas_issue(std::string(kHead) + "sampler = \"vegas\"\nbins = 1\n", "bins", "from 2");
+  test::expect_config_issue(std::string(kHead) + "iterations = 3\n", "iterations",
+                            "sampler = \"vegas\"");
+  test::expect_config_issue(std::string(kHead) + "sampler = \"vegas\"\nbatch = 1000\n", "batch",
+                            "iterations");
+  test::expect_config_issue(std::string(kHead) + "sampler = \"vegas\"\nbins = 1\n", "bins",
+                            "from 2");
   // Warm-up iterations of 2000 samples cannot train 4096 intervals.
-  expect_vegas_issue(std::string(kHead) + "sampler = \"vegas\"\nbins = 4096\n", "bins",
-                     "at least 8192 samples");
-  expect_vegas_issue(std::string(kHead) + "sampler = \"vegas\"\niterations = 0\n", "iterations",
-                     "from 1");
-  expect_vegas_issue(std::string(kHead) + "sampler = \"vegas\"\nbeta = 2.0\n", "beta", "0 to 1");
-  expect_vegas_issue(
+  test::expect_config_issue(std::string(kHead) + "sampler = \"vegas\"\nbins = 4096\n", "bins",
+                            "at least 8192 samples");
+  test::expect_config_issue(std::string(kHead) + "sampler = \"vegas\"\niterations = 0\n",
+                            "iterations", "from 1");
+  test::expect_config_issue(std::string(kHead) + "sampler = \"vegas\"\nbeta = 2.0\n", "beta",
+                            "0 to 1");
+  test::expect_config_issue(
       "[[job]]\nname = \"v\"\ndims = 2\nintegrand = \"x[0]\"\nsamples = 1e10\nsampler = "
       "\"vegas\"\nwarmup = 1\nwarmup_fraction = 0.5\n",
       "samples", "at most 2^31");
-  expect_vegas_issue(std::string(kHead) + "sampler = \"vegas\"\ntarget_rel_error = 0.01\n",
-                     "target", "not supported");
-  expect_vegas_issue(
+  test::expect_config_issue(std::string(kHead) + "sampler = \"vegas\"\ntarget_rel_error = 0.01\n",
+                            "target", "not supported");
+  test::expect_config_issue(
       "[[job]]\nname = \"v\"\ndims = 2\nintegrand = \"x[0]\"\nsamples = 1000\nsampler = "
       "\"vegas\"\n",
       "samples", "at least 64");

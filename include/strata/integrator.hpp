@@ -83,6 +83,9 @@ struct DataBuffers {
   cl::Buffer reals, ints;
 };
 DataBuffers upload_job_data(Device& device, const Job& job);
+// A read-only buffer of `values` in the precision a job's kernel reads its
+// reals in (float or double).
+cl::Buffer upload_reals(Device& device, Precision precision, const std::vector<double>& values);
 // The work-group size to launch with: `requested`, or strata's default for
 // the device when it is 0.
 std::size_t work_group_size(const Device& device, std::size_t requested);
