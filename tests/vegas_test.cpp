@@ -253,8 +253,11 @@ TEST(Vegas, ManyDimensionsStratifySomeAxesInBothPrecisions) {
 }
 
 TEST(Vegas, ErrorIsHonestOverSeeds) {
+  // 96 seeds: the spread of 32 estimates is itself only good to about 13%,
+  // too loose for the 0.7-1.3 band (seeds 1-32 alone give a ratio of 0.76,
+  // seeds 33-96 0.89).
   test::expect_honest_over_seeds([](int seed) { return vegas_job(kGauss4, 1 << 17, seed); },
-                                 gauss4_exact());
+                                 gauss4_exact(), 96);
 }
 
 TEST(Vegas, BeatsPlainTenfoldOnANarrowPeak) {
