@@ -103,8 +103,9 @@ def opencl_body(g):
     """The integrand as an OpenCL C body over x[0..d-1], constants inlined."""
     fam, d, a, u = g["family"], g["d"], g["a"], g["u"]
     L = []
+    ax = " + ".join(f"{lit(a[i])} * x[{i}]" for i in range(d))  # a.x
     if fam == "oscillatory":
-        L.append("real s = " + " + ".join(f"{lit(a[i])} * x[{i}]" for i in range(d)) + ";")
+        L.append("real s = " + ax + ";")
         L.append(f"return cos({lit(2 * math.pi * u[0])} + s);")
     elif fam == "product_peak":
         L.append("real p = 1, t;")
@@ -112,7 +113,7 @@ def opencl_body(g):
             L.append(f"t = x[{i}] - {lit(u[i])}; p *= 1 / ({lit(1 / a[i] ** 2)} + t * t);")
         L.append("return p;")
     elif fam == "corner_peak":
-        L.append("real s = 1 + " + " + ".join(f"{lit(a[i])} * x[{i}]" for i in range(d)) + ";")
+        L.append("real s = 1 + " + ax + ";")
         L.append("real s2 = s * s, s4 = s2 * s2;")
         # (1 + a.x)^-(d+1) by multiplications, which vectorize
         pw = {2: "s2 * s", 5: "s4 * s2", 8: "s4 * s4 * s"}[d]
@@ -127,7 +128,7 @@ def opencl_body(g):
                                         for i in range(d)) + ";")
         L.append("return exp(-s);")
     else:
-        L.append("real s = " + " + ".join(f"{lit(a[i])} * x[{i}]" for i in range(d)) + ";")
+        L.append("real s = " + ax + ";")
         L.append(f"return (x[0] > {lit(u[0])} || x[1] > {lit(u[1])}) ? (real)0 : exp(s);")
     return "\n  ".join(L)
 
