@@ -61,18 +61,20 @@ typedef STRATA_V(STRATA_REAL_T) real;
 // Lane l of the result is p[idx lane l]. Built from the components rather
 // than through a private array, whose scalar stores would stall the vector
 // load that reads them back.
+// STRATA_GATHER_AS makes a lane vector of type T (STRATA_V of the pointee).
 #if STRATA_WIDTH == 1
-#define STRATA_GATHER(p, i) ((p)[i])
+#define STRATA_GATHER_AS(T, p, i) ((p)[i])
 #elif STRATA_WIDTH == 8
-#define STRATA_GATHER(p, i)                                                              \
-  ((real)((p)[(i).s0], (p)[(i).s1], (p)[(i).s2], (p)[(i).s3], (p)[(i).s4], (p)[(i).s5], \
-          (p)[(i).s6], (p)[(i).s7]))
+#define STRATA_GATHER_AS(T, p, i)                                                     \
+  ((T)((p)[(i).s0], (p)[(i).s1], (p)[(i).s2], (p)[(i).s3], (p)[(i).s4], (p)[(i).s5], \
+       (p)[(i).s6], (p)[(i).s7]))
 #else
-#define STRATA_GATHER(p, i)                                                              \
-  ((real)((p)[(i).s0], (p)[(i).s1], (p)[(i).s2], (p)[(i).s3], (p)[(i).s4], (p)[(i).s5], \
-          (p)[(i).s6], (p)[(i).s7], (p)[(i).s8], (p)[(i).s9], (p)[(i).sa], (p)[(i).sb], \
-          (p)[(i).sc], (p)[(i).sd], (p)[(i).se], (p)[(i).sf]))
+#define STRATA_GATHER_AS(T, p, i)                                                     \
+  ((T)((p)[(i).s0], (p)[(i).s1], (p)[(i).s2], (p)[(i).s3], (p)[(i).s4], (p)[(i).s5], \
+       (p)[(i).s6], (p)[(i).s7], (p)[(i).s8], (p)[(i).s9], (p)[(i).sa], (p)[(i).sb], \
+       (p)[(i).sc], (p)[(i).sd], (p)[(i).se], (p)[(i).sf]))
 #endif
+#define STRATA_GATHER(p, i) STRATA_GATHER_AS(real, p, i)
 
 #if STRATA_WIDTH == 1
 #define STRATA_STORE(v, p) (*(p) = (v))

@@ -3,7 +3,7 @@
 // hypercubes, nstrat to an axis, and gives hypercube h the samples
 // hcube_start[h] .. hcube_start[h+1]-1 of the iteration; sample j's
 // uniforms are Philox at index first_sample + j, as in plain sampling. In
-// its hypercube they place y, the map's edges (`grid`) turn y into u with
+// its hypercube they place y, the packed map (`grid`) turns y into u with
 // Jacobian J, and the value f(x(u)) J is what the estimator averages.
 //
 // Work-item p owns the hypercubes part_first[p] .. part_first[p+1]-1. It
@@ -14,6 +14,18 @@
 // are made by the host from the allocation alone, so the bits never depend
 // on the device or its work-group size. Defined by the host before this
 // file, with integrate.cl: everything integrate.cl needs.
+
+// What an iteration trains the map on (kernel argument `train`): nothing
+// (the last iteration, after which the map is not refined), the VEGAS rule,
+// or |f J| (a tabulation pilot).
+#define STRATA_TRAIN_NONE 0
+#define STRATA_TRAIN_VEGAS 1
+#define STRATA_TRAIN_ABS 2
+
+// Samples per step of the kernel's loop: two vectors of lanes, as in
+// integrate.cl, whose independent chains (Philox rounds, the map, the
+// integrand) overlap in the core. Measured 10% faster than one.
+#define STRATA_STEP (2 * STRATA_WIDTH)
 
 // A part's running sums, in hypercube order.
 typedef struct {
@@ -46,11 +58,11 @@ STRATA_INLINE void strata_vegas_flush(uint h, uint n, uint bad, double shift, do
 
 __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint nstrat,
                            uint strat_axes, uint bins,
-                           uint cells_per_bin, uint want_sigma, uint train_abs, uint key0,
+                           uint cells_per_bin, uint want_sigma, uint train, uint key0,
                            uint key1, uint stream,
                            __constant strata_scalar* reals, __constant long* ints,
                            __global const uint* part_first, __global const uint* hcube_start,
-                           __global const strata_scalar* grid, __global double* out_sigma,
+                           __global const ulong* grid, __global double* out_sigma,
                            __global double* out_parts, __global uint* out_part_counts,
                            __global double* out_hist) {
   const uint gid = get_global_id(0);
@@ -76,60 +88,77 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
 
   const strata_scalar inv_m = (strata_scalar)1 / (strata_scalar)nstrat;
   const strata_scalar fbins = (strata_scalar)bins;
+  const strata_scalar unit = (strata_scalar)0x1p-31;  // kVegasEdgeUnit
   const float inv_mf = 1.0f / (float)nstrat;
-  int bin[STRATA_UDIMS * STRATA_WIDTH];
-  double val[STRATA_WIDTH];
-  uint hs[STRATA_WIDTH];
+  // nstrat = 2^log2m (as in many dimensions, where it divides the bins):
+  // then h's digits are bit fields, each found on its own.
+  const int pow2 = (nstrat & (nstrat - 1)) == 0;
+  const int log2m = 31 - clz(nstrat);
+  int bin[STRATA_UDIMS * STRATA_STEP];
+  double val[STRATA_STEP];
+  uint hs[STRATA_STEP];
 
-  for (uint j0 = hcube_start[h_begin]; j0 < j_end; j0 += STRATA_WIDTH) {
+  for (uint j0 = hcube_start[h_begin]; j0 < j_end; j0 += STRATA_STEP) {
     // Each lane's hypercube, walking forward (every hypercube has at least
     // 2 samples). Lanes past the part's end repeat the last.
-    for (int l = 0; l < STRATA_WIDTH; ++l) {
+    for (int l = 0; l < STRATA_STEP; ++l) {
       if (j0 + l < j_end)
         while (j0 + l >= next) next = hcube_start[++h + 1];
       hs[l] = h;
     }
-    STRATA_ULANE hv = STRATA_LOAD(hs);
-
-    real u[STRATA_UDIMS];
-    strata_uniforms(u, first_sample + j0 + STRATA_CONVERT(ulong, iota), key0, key1, stream);
-    // The Jacobian in double: in single precision a product over a hundred
-    // axes would underflow or overflow.
-    STRATA_DLANE jac = 1;
-    for (int d = 0; d < STRATA_UDIMS; ++d) {
-      // The hypercube's cell on axis d: the next digit of h in base nstrat.
-      // h < 2^20, so the float quotient is off by at most one, which the
-      // remainder corrects.
-      // Axes past strat_axes are one stratum.
-      real y = u[d];
-      if (d < (int)strat_axes) {
-        STRATA_ULANE q = STRATA_CONVERT(uint, STRATA_CONVERT(float, hv) * inv_mf);
-        const STRATA_ILANE r = STRATA_AS(int, hv - q * nstrat);
-        q = q - STRATA_AS(uint, STRATA_MASK(r >= (int)nstrat)) +
-            STRATA_AS(uint, STRATA_MASK(r < 0));
-        y = (STRATA_CONVERT(STRATA_REAL_T, hv - q * nstrat) + u[d]) * inv_m;
-        hv = q;
+#pragma unroll
+    for (int k = 0; k < 2; ++k) {
+      STRATA_ULANE hv = STRATA_LOAD(hs + k * STRATA_WIDTH);
+      const STRATA_ULANE h0 = hv;
+      real u[STRATA_UDIMS];
+      strata_uniforms(u, first_sample + j0 + k * STRATA_WIDTH + STRATA_CONVERT(ulong, iota), key0,
+                      key1, stream);
+      // The Jacobian in double: in single precision a product over a hundred
+      // axes would underflow or overflow.
+      STRATA_DLANE jac = 1;
+#if STRATA_UDIMS <= 64
+#pragma unroll
+#endif
+      for (int d = 0; d < STRATA_UDIMS; ++d) {
+        // The hypercube's cell on axis d: digit d of h in base nstrat. In
+        // general the next of a chain of remainders: h < 2^20, so the float
+        // quotient is off by at most one, which the remainder corrects.
+        // Axes past strat_axes are one stratum.
+        real y = u[d];
+        if (d < (int)strat_axes && pow2) {
+          y = (STRATA_CONVERT(STRATA_REAL_T, (h0 >> (uint)(d * log2m)) & (nstrat - 1)) + u[d]) *
+              inv_m;
+        } else if (d < (int)strat_axes) {
+          STRATA_ULANE q = STRATA_CONVERT(uint, STRATA_CONVERT(float, hv) * inv_mf);
+          const STRATA_ILANE r = STRATA_AS(int, hv - q * nstrat);
+          q = q - STRATA_AS(uint, STRATA_MASK(r >= (int)nstrat)) +
+              STRATA_AS(uint, STRATA_MASK(r < 0));
+          y = (STRATA_CONVERT(STRATA_REAL_T, hv - q * nstrat) + u[d]) * inv_m;
+          hv = q;
+        }
+        const real t = y * fbins;
+        const STRATA_ILANE b = min(STRATA_CONVERT(int, t), (int)bins - 1);
+        STRATA_STORE(b, bin + d * STRATA_STEP + k * STRATA_WIDTH);
+        // The interval's edge and width in one word (VegasMap::packed).
+        const STRATA_WLANE g = STRATA_GATHER_AS(STRATA_WLANE, grid + (ulong)d * bins, b);
+        const real lo = STRATA_CONVERT(STRATA_REAL_T, STRATA_CONVERT(uint, g)) * unit;
+        const real width = STRATA_CONVERT(STRATA_REAL_T, STRATA_CONVERT(uint, g >> 32)) * unit;
+        u[d] = fmin(lo + width * (t - STRATA_CONVERT(STRATA_REAL_T, b)), (real)STRATA_ONE_BELOW);
+        jac *= STRATA_CONVERT(double, width) * (double)bins;
       }
-      const real t = y * fbins;
-      const STRATA_ILANE b = min(STRATA_CONVERT(int, t), (int)bins - 1);
-      STRATA_STORE(b, bin + d * STRATA_WIDTH);
-      __global const strata_scalar* edges = grid + (ulong)d * (bins + 1);
-      const real lo = STRATA_GATHER(edges, b), width = STRATA_GATHER(edges + 1, b) - lo;
-      u[d] = fmin(lo + width * (t - STRATA_CONVERT(STRATA_REAL_T, b)), (real)STRATA_ONE_BELOW);
-      jac *= STRATA_CONVERT(double, width * fbins);
+      const STRATA_DLANE v = STRATA_CONVERT(double, strata_value(u, &job)) * jac;
+      STRATA_STORE(v, val + k * STRATA_WIDTH);
     }
-    const STRATA_DLANE v = STRATA_CONVERT(double, strata_value(u, &job)) * jac;
-    STRATA_STORE(v, val);
 
     // In sample order: the hypercube sums and the map's training data.
-    for (int l = 0; l < STRATA_WIDTH && j0 + l < j_end; ++l) {
+    for (int l = 0; l < STRATA_STEP && j0 + l < j_end; ++l) {
       if (hs[l] != acc_h) {
         if (acc_h != 0xffffffffu)
           strata_vegas_flush(acc_h, acc_n, acc_bad, shift, s1, s2, cells_per_bin, want_sigma, bins,
                              acc_bin, hist, out_sigma, &sums);
         acc_h = hs[l];
         if (cells_per_bin)
-          for (int d = 0; d < STRATA_UDIMS; ++d) acc_bin[d] = bin[d * STRATA_WIDTH + l];
+          for (int d = 0; d < STRATA_UDIMS; ++d) acc_bin[d] = bin[d * STRATA_STEP + l];
         acc_inv_nh = 1.0 / (double)(hcube_start[acc_h + 1] - hcube_start[acc_h]);
         acc_n = acc_bad = 0;
         s1 = s2 = 0;
@@ -144,10 +173,10 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
       s1 += e;
       s2 = fma(e, e, s2);
       ++acc_n;
-      if (!cells_per_bin) {
+      if (train && !cells_per_bin) {
         // (f J)^2, or |f J| for a tabulation pilot, per the sampling density.
-        const double w = (train_abs ? fabs(x) : x * x) * acc_inv_nh;
-        for (int d = 0; d < STRATA_UDIMS; ++d) hist[d * bins + bin[d * STRATA_WIDTH + l]] += w;
+        const double w = (train == STRATA_TRAIN_ABS ? fabs(x) : x * x) * acc_inv_nh;
+        for (int d = 0; d < STRATA_UDIMS; ++d) hist[d * bins + bin[d * STRATA_STEP + l]] += w;
       }
     }
   }

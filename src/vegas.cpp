@@ -77,12 +77,33 @@ VegasMap tabulated_map(int dims, int bins, const std::vector<double>& hist, doub
   return m;
 }
 
+std::vector<std::uint64_t> VegasMap::packed() const {
+  std::vector<std::uint64_t> out(static_cast<std::size_t>(dims_) * bins_);
+  const double scale = 1 / kVegasEdgeUnit;
+  for (int d = 0; d < dims_; ++d) {
+    // Rounding is monotone, so the widths are never negative, and they sum
+    // to the whole axis.
+    std::uint64_t lo = 0;
+    for (int i = 0; i < bins_; ++i) {
+      const std::uint64_t hi =
+          i + 1 == bins_ ? static_cast<std::uint64_t>(scale)
+                         : static_cast<std::uint64_t>(std::llround(edge(d, i + 1) * scale));
+      out[static_cast<std::size_t>(d) * bins_ + i] = lo | (hi - lo) << 32;
+      lo = hi;
+    }
+  }
+  return out;
+}
+
 double VegasMap::map(const double* y, double* x) const {
+  const std::vector<std::uint64_t> p = packed();
   double jac = 1;
   for (int d = 0; d < dims_; ++d) {
     const double t = y[d] * bins_;
     const int i = std::min(static_cast<int>(t), bins_ - 1);
-    const double lo = edge(d, i), w = edge(d, i + 1) - lo;
+    const std::uint64_t g = p[static_cast<std::size_t>(d) * bins_ + i];
+    const double lo = static_cast<double>(g & 0xffffffffu) * kVegasEdgeUnit,
+                 w = static_cast<double>(g >> 32) * kVegasEdgeUnit;
     x[d] = lo + w * (t - i);
     jac *= w * bins_;
   }

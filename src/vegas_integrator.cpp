@@ -28,6 +28,9 @@ cl::Buffer upload_vector(Device& d, const std::vector<V>& v) {
                     const_cast<V*>(v.data()));
 }
 
+// What an iteration trains the map on: kernels/vegas.cl's STRATA_TRAIN_*.
+enum class Training : cl_uint { None = 0, Vegas = 1, Abs = 2 };
+
 // One iteration's outputs, in fixed order.
 struct IterationOut {
   VegasIteration r;           // over the unit cube
@@ -63,22 +66,22 @@ class Iterator {
   }
 
   // n samples from first_sample on, over `strata`, on `map`, allocated by
-  // sigma (empty: evenly). train_abs: train on |f J| per sample (a
-  // tabulated pilot) rather than the VEGAS rule.
+  // sigma (empty: evenly), training the map as `train` says (Abs: on |f J|
+  // per sample, for a tabulation pilot).
   IterationOut run(const VegasMap& map, const VegasStrata& strata, std::uint64_t n,
                    std::uint64_t first_sample, const std::vector<double>& sigma, bool want_sigma,
-                   bool train_abs = false) {
+                   Training train) {
     const std::uint64_t H = strata.hypercubes;
     const std::vector<std::uint32_t> alloc = allocate_vegas(n, H, sigma, job_.vegas.beta);
     std::vector<cl_uint> start(H + 1, 0);
     for (std::uint64_t h = 0; h < H; ++h) start[h + 1] = start[h] + alloc[h];
     const std::vector<cl_uint> parts = make_parts(start);
     const std::uint64_t n_parts = parts.size() - 1;
-    const cl::Buffer grid_buf = upload_reals(device_, job_.precision, map.edges());
+    const cl::Buffer grid_buf = upload_vector(device_, map.packed());
     const cl::Buffer start_buf = upload_vector(device_, start),
                      parts_buf = upload_vector(device_, parts);
     const cl_uint cells_per_bin =
-        !train_abs && strata.axes == U_ && strata.per_axis >= B_ && strata.per_axis % B_ == 0
+        train == Training::Vegas && strata.axes == U_ && strata.per_axis >= B_ && strata.per_axis % B_ == 0
             ? strata.per_axis / B_
             : 0;
     IterationOut o;
@@ -97,7 +100,7 @@ class Iterator {
       kernel_.setArg(a++, static_cast<cl_uint>(B_));
       kernel_.setArg(a++, cells_per_bin);
       kernel_.setArg(a++, static_cast<cl_uint>(want_sigma));
-      kernel_.setArg(a++, static_cast<cl_uint>(train_abs));
+      kernel_.setArg(a++, static_cast<cl_uint>(train));
       kernel_.setArg(a++, static_cast<cl_uint>(job_.seed));
       kernel_.setArg(a++, static_cast<cl_uint>(job_.seed >> 32));
       kernel_.setArg(a++, static_cast<cl_uint>(job_.stream()));
@@ -195,11 +198,13 @@ VegasOutcome run_vegas(Device& device, const PreparedJob& pj, const RunOptions& 
       // warm-up: its sigmas do not carry over.
       if (sigma.size() != H) sigma.clear();
       // The next iteration moves samples by this one's sigmas only if it has
-      // the same hypercubes and samples to spare beyond 2 each.
+      // the same hypercubes and samples enough to spare (vegas_adapts).
       const bool next_adapts = it + 1 < T && job.vegas.beta > 0 &&
                                (it + 1 < job.vegas.warmup ? warm : main).hypercubes == H &&
-                               job.vegas_iteration_samples(it + 1) > 2 * H;
-      IterationOut o = iterate.run(map, strata, n, first_sample, sigma, next_adapts);
+                               vegas_adapts(job.vegas_iteration_samples(it + 1), H);
+      // The map is refined after every iteration but the last.
+      IterationOut o = iterate.run(map, strata, n, first_sample, sigma, next_adapts,
+                                   it + 1 < T ? Training::Vegas : Training::None);
       sigma = std::move(o.sigma);
       VegasIteration r = o.r;
       if (it >= job.vegas.warmup) averaged.push_back(r);
@@ -254,7 +259,7 @@ VegasMap run_tabulation_pilot(Device& device, const PreparedJob& pilot, int bins
     Iterator iterate(device, pilot, requested_wg, samples, strata.hypercubes, bins);
     // Far from the main run's indices: the pilot's points are its own.
     const IterationOut o =
-        iterate.run(VegasMap(U, bins), strata, samples, kPilotFirstSample, {}, false, true);
+        iterate.run(VegasMap(U, bins), strata, samples, kPilotFirstSample, {}, false, Training::Abs);
     return tabulated_map(U, bins, o.train, floor);
   } catch (const cl::Error& e) {
     throw ClError(e.what(), e.err());

@@ -107,8 +107,10 @@ TEST_P(Matrix, WithinFourSigmaAndHonest) {
   const char* sampler = kSamplers[std::get<1>(GetParam())];
   const Estimate e = test::integrate(job_for(c, sampler, 1, 1 << 18));
   EXPECT_LT(std::abs(test::z_score(e, c.exact)), 4) << e.estimate << " vs " << c.exact;
+  // 64 seeds: with 32, an honest sampler's mean z^2 leaves [0.5, 1.6] in
+  // one case of 40, about once over this matrix; with 64, in one of 500.
   test::expect_honest_over_seeds([&](int seed) { return job_for(c, sampler, seed, 1 << 14); },
-                                 c.exact);
+                                 c.exact, 64);
 }
 
 INSTANTIATE_TEST_SUITE_P(Combinations, Matrix, ::testing::ValuesIn(combinations()),

@@ -33,6 +33,37 @@ TEST(VegasMap, StartsAsTheIdentity) {
   for (int d = 0; d < 3; ++d) EXPECT_NEAR(x[d], y[d], 1e-15);
 }
 
+TEST(VegasMap, PackedMapIsContinuousAndCoversTheAxis) {
+  const int B = 64;
+  VegasMap m(2, B);
+  // A sharp peak on axis 0 squeezes intervals far below the packed unit.
+  std::vector<double> hist(2 * B, 1e-300);
+  hist[10] = 1;
+  for (int i = 0; i < 12; ++i) m.refine(hist, 1.0);
+  const std::vector<std::uint64_t> p = m.packed();
+  ASSERT_EQ(p.size(), 2u * B);
+  for (int d = 0; d < 2; ++d) {
+    std::uint64_t next = 0;
+    for (int i = 0; i < B; ++i) {
+      const std::uint64_t g = p[d * B + i];
+      EXPECT_EQ(g & 0xffffffffu, next) << "axis " << d << " interval " << i;
+      next = (g & 0xffffffffu) + (g >> 32);
+      // Each edge within half a unit of the unpacked one.
+      EXPECT_NEAR(static_cast<double>(next) * kVegasEdgeUnit, m.edge(d, i + 1), kVegasEdgeUnit);
+    }
+    EXPECT_EQ(next, std::uint64_t{1} << 31);
+  }
+  // The Jacobian is the packed interval's width times B.
+  const double y[2] = {10.5 / B, 0.5};
+  double x[2];
+  const double jac = m.map(y, x);
+  const std::uint64_t g0 = p[10], g1 = p[B + 32];
+  EXPECT_DOUBLE_EQ(jac, static_cast<double>(g0 >> 32) * kVegasEdgeUnit * B *
+                            static_cast<double>(g1 >> 32) * kVegasEdgeUnit * B);
+  EXPECT_GE(x[0], m.edge(0, 10) - kVegasEdgeUnit);
+  EXPECT_LE(x[0], m.edge(0, 11) + kVegasEdgeUnit);
+}
+
 TEST(VegasMap, RefineMovesIntervalsToTheWeight) {
   const int B = 50;
   VegasMap m(2, B);

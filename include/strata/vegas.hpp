@@ -30,7 +30,15 @@ class VegasMap {
   // ((1 - d_i) / -ln d_i)^alpha, the 1978 paper's rule, which keeps a noisy
   // histogram from collapsing the grid. A row with no weight is left alone.
   void refine(const std::vector<double>& hist, double alpha);
-  // x for y, and the Jacobian; what the kernel does, for tests.
+  // The map as kernels/vegas.cl reads it: per axis and interval, one word
+  // holding the interval's lower edge (low 32 bits) and width (high 32
+  // bits) in units of kVegasEdgeUnit, so that one load per axis finds both.
+  // Edges rounded to the unit keep the map continuous and onto [0, 1], so
+  // the estimate stays unbiased; an interval narrower than the unit
+  // becomes empty and its samples weigh 0.
+  std::vector<std::uint64_t> packed() const;
+  // x for y, and the Jacobian, on the packed map; what the kernel does, for
+  // tests.
   double map(const double* y, double* x) const;
   // Moves axis d's edges to equal steps of the cumulative weight r (bins
   // values, one per current interval, spread evenly inside it).
@@ -40,6 +48,10 @@ class VegasMap {
   int dims_, bins_;
   std::vector<double> edges_;
 };
+
+// The resolution of the packed map: 2^-31, so that one interval can span
+// the whole axis within 32 bits.
+constexpr double kVegasEdgeUnit = 1.0 / 2147483648.0;
 
 // The density of `tabulated` importance sampling: per axis, the pilot's
 // histogram `hist` (dims rows of bins sums of |f|, over equal intervals)
@@ -87,6 +99,13 @@ VegasStrata plan_vegas_strata(std::uint64_t n, int dims, int bins);
 // Neyman's optimal allocation, less damps the noise of small-sample sigmas).
 // Cumulative rounding makes them sum to n exactly. With no sigmas (the first
 // iteration), or none above 0, the allocation is even.
+// Whether an iteration of n samples over H hypercubes allocates them by
+// the sigmas of the one before: only if at least a third of its samples are
+// spare (n >= 3H). With fewer, the few that move change the variance by
+// under 1% on the Genz battery (at 2 per hypercube, in 2 and 5 dimensions),
+// while the sigmas and the allocation cost a quarter of the iteration's time.
+constexpr std::uint64_t kVegasAdaptFrom = 3;
+inline bool vegas_adapts(std::uint64_t n, std::uint64_t H) { return n >= kVegasAdaptFrom * H; }
 std::vector<std::uint32_t> allocate_vegas(std::uint64_t n, std::uint64_t hypercubes,
                                           const std::vector<double>& sigma, double beta);
 
