@@ -188,3 +188,185 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
   out_part_counts[2 * gid] = sums.n;
   out_part_counts[2 * gid + 1] = sums.bad;
 }
+
+// ---------------------------------------------------------------------------
+// strata_vegas_lanes: the same iteration with hypercubes, not samples, in
+// the lanes. Lane l of a group holds one hypercube and draws its samples in
+// order, so its sums stay in registers and its cell is found once. That
+// wastes the lanes whose hypercube has fewer samples than the group's
+// largest, so it runs where the counts are (nearly) equal: the even
+// allocation, where hypercube h has k + (h < r) samples and the first
+// start[h] = h k + min(h, r), all found here without a table. Part p is
+// the groups p * groups_per_part .. (p + 1) * groups_per_part - 1 of W
+// hypercubes.
+
+// Lane-wise shifted sums (as in integrate.cl: accumulating v - K with K the
+// lane's first finite value keeps the variance free of cancellation), with
+// negated counts (masks are -1).
+typedef struct {
+  STRATA_DLANE shift, s1, s2;
+  STRATA_ILANE cnt, bad;
+} strata_vegas_acc;
+
+// Each lane's cell of hypercube h on every stratified axis (the digits of h
+// in base nstrat, by the remainder chain of strata_vegas), as a real, and,
+// when hypercubes lie inside the map's intervals, that interval.
+STRATA_INLINE void strata_vegas_corner(STRATA_ULANE h, uint nstrat, uint strat_axes,
+                                       uint cells_per_bin, real* corner, int* cell) {
+  const float inv_mf = 1.0f / (float)nstrat;
+  for (int d = 0; d < STRATA_UDIMS; ++d) {
+    if (d >= (int)strat_axes) break;
+    STRATA_ULANE q = STRATA_CONVERT(uint, STRATA_CONVERT(float, h) * inv_mf);
+    const STRATA_ILANE r = STRATA_AS(int, h - q * nstrat);
+    q = q - STRATA_AS(uint, STRATA_MASK(r >= (int)nstrat)) + STRATA_AS(uint, STRATA_MASK(r < 0));
+    const STRATA_ULANE digit = h - q * nstrat;
+    corner[d] = STRATA_CONVERT(STRATA_REAL_T, digit);
+    if (cells_per_bin) STRATA_STORE(STRATA_AS(int, digit / cells_per_bin), cell + d * STRATA_WIDTH);
+    h = q;
+  }
+}
+
+// One sample per lane: uniforms at `index`, placed in the lane's cell,
+// through the packed map, f J accumulated where `active`, and, when the map
+// trains per sample, its training data (weighted by the lane's 1/n).
+STRATA_INLINE void strata_vegas_draw(STRATA_WLANE index, STRATA_ILANE active, const real* corner,
+                                     strata_scalar inv_m, uint strat_axes, uint bins,
+                                     __global const ulong* grid, uint train_per_sample,
+                                     uint train, STRATA_DLANE inv_n, __global double* hist,
+                                     const strata_job* job, strata_vegas_acc* a) {
+  const strata_scalar fbins = (strata_scalar)bins;
+  const strata_scalar unit = (strata_scalar)0x1p-31;  // kVegasEdgeUnit
+  real u[STRATA_UDIMS];
+  int bin[STRATA_UDIMS * STRATA_WIDTH];
+  strata_uniforms(u, index, job->key0, job->key1, job->stream);
+  STRATA_DLANE jac = 1;
+#if STRATA_UDIMS <= 64
+#pragma unroll
+#endif
+  for (int d = 0; d < STRATA_UDIMS; ++d) {
+    const real y = d < (int)strat_axes ? (corner[d] + u[d]) * inv_m : u[d];
+    const real t = y * fbins;
+    const STRATA_ILANE b = min(STRATA_CONVERT(int, t), (int)bins - 1);
+    if (train_per_sample) STRATA_STORE(b, bin + d * STRATA_WIDTH);
+    const STRATA_WLANE g = STRATA_GATHER_AS(STRATA_WLANE, grid + (ulong)d * bins, b);
+    const real lo = STRATA_CONVERT(STRATA_REAL_T, STRATA_CONVERT(uint, g)) * unit;
+    const real width = STRATA_CONVERT(STRATA_REAL_T, STRATA_CONVERT(uint, g >> 32)) * unit;
+    u[d] = fmin(lo + width * (t - STRATA_CONVERT(STRATA_REAL_T, b)), (real)STRATA_ONE_BELOW);
+    jac *= STRATA_CONVERT(double, width) * (double)bins;
+  }
+  const STRATA_DLANE v = STRATA_CONVERT(double, strata_value(u, job)) * jac;
+
+  const STRATA_ILANE finite = STRATA_MASK(isfinite(v)) & active;
+  a->bad += active & ~finite;
+  a->shift = STRATA_DSELECT(a->shift, v, finite & STRATA_MASK(a->cnt == 0));
+  a->cnt += finite;
+  const STRATA_DLANE e = STRATA_DSELECT((STRATA_DLANE)0.0, v - a->shift, finite);
+  a->s1 += e;
+  a->s2 = fma(e, e, a->s2);
+
+  if (train_per_sample) {
+    // (f J)^2, or |f J| for a tabulation pilot, per the sampling density.
+    double w[STRATA_WIDTH];
+    STRATA_STORE(STRATA_DSELECT((STRATA_DLANE)0.0,
+                                (train == STRATA_TRAIN_ABS ? fabs(v) : v * v) * inv_n, finite),
+                 w);
+    for (int l = 0; l < STRATA_WIDTH; ++l)
+      if (w[l] != 0)
+        for (int d = 0; d < STRATA_UDIMS; ++d) hist[d * bins + bin[d * STRATA_WIDTH + l]] += w[l];
+  }
+}
+
+__kernel void strata_vegas_lanes(ulong first_sample, uint first_part, uint parts, uint nstrat,
+                                 uint strat_axes, uint bins, uint cells_per_bin, uint want_sigma,
+                                 uint train, uint key0, uint key1, uint stream, uint H, uint k,
+                                 uint r, uint groups_per_part, __constant strata_scalar* reals,
+                                 __constant long* ints, __global const ulong* grid,
+                                 __global double* out_sigma, __global double* out_parts,
+                                 __global uint* out_part_counts, __global double* out_hist) {
+  const uint gid = get_global_id(0);
+  if (gid >= parts) return;
+  const uint part = first_part + gid;
+  const strata_job job = {key0, key1, stream, reals, ints, 0, 0, 0, 0, 0};
+  const STRATA_ULANE iota = STRATA_IOTA;
+  __global double* hist = out_hist + (ulong)gid * STRATA_UDIMS * bins;
+  for (uint i = 0; i < STRATA_UDIMS * bins; ++i) hist[i] = 0;
+  const uint train_per_sample = train && !cells_per_bin;
+  const strata_scalar inv_m = (strata_scalar)1 / (strata_scalar)nstrat;
+
+  // The part's sums, lane by lane over its groups, then across the lanes.
+  STRATA_DLANE part_mean = 0, part_var = 0;
+  STRATA_ILANE part_n = 0, part_bad = 0;
+  const uint groups = (H + STRATA_WIDTH - 1) / STRATA_WIDTH;
+  const uint g_end = min(groups, (part + 1) * groups_per_part);
+  for (uint g = part * groups_per_part; g < g_end; ++g) {
+    const STRATA_ULANE h = g * STRATA_WIDTH + iota;
+    const STRATA_ILANE valid = STRATA_MASK(h < H);
+    const STRATA_ULANE n = select((STRATA_ULANE)0, k - STRATA_AS(uint, STRATA_MASK(h < r)),
+                                  STRATA_AS(uint, valid) != 0);
+    const STRATA_ULANE start = h * k + min(h, (STRATA_ULANE)r);
+    // The group's largest: its first lane's.
+    const uint most = k + (g * STRATA_WIDTH < r);
+    const STRATA_DLANE inv_n = (STRATA_DLANE)1.0 / STRATA_CONVERT(double, max(n, 1u));
+    real corner[STRATA_UDIMS];
+    int cell[STRATA_UDIMS * STRATA_WIDTH];
+    strata_vegas_corner(h, nstrat, strat_axes, cells_per_bin, corner, cell);
+
+    strata_vegas_acc a = {0, 0, 0, 0, 0};
+    const STRATA_WLANE base = first_sample + STRATA_CONVERT(ulong, start);
+    uint i = 0;
+    // Two samples per lane and step, whose chains overlap in the core.
+    for (; i + 1 < most; i += 2) {
+      strata_vegas_draw(base + i, valid & STRATA_MASK(i < n), corner, inv_m, strat_axes, bins,
+                        grid, train_per_sample, train, inv_n, hist, &job, &a);
+      strata_vegas_draw(base + (i + 1), valid & STRATA_MASK(i + 1 < n), corner, inv_m, strat_axes,
+                        bins, grid, train_per_sample, train, inv_n, hist, &job, &a);
+    }
+    if (i < most)
+      strata_vegas_draw(base + i, valid & STRATA_MASK(i < n), corner, inv_m, strat_axes, bins,
+                        grid, train_per_sample, train, inv_n, hist, &job, &a);
+
+    // Each hypercube's mean and variance (as strata_vegas_flush).
+    const STRATA_DLANE cnt = -STRATA_CONVERT(double, a.cnt);
+    const STRATA_DLANE c1 = max(cnt, 1.0);
+    const STRATA_DLANE mean = a.shift + a.s1 / c1;
+    const STRATA_DLANE var = STRATA_DSELECT(
+        (STRATA_DLANE)0.0, fmax(a.s2 - a.s1 * a.s1 / c1, 0.0) / (cnt - 1), STRATA_MASK(cnt > 1));
+    part_n -= a.cnt;
+    part_bad -= a.bad;
+    part_mean += STRATA_DSELECT((STRATA_DLANE)0.0, mean, STRATA_MASK(cnt > 0));
+    const STRATA_DLANE vn = var / c1;
+    part_var += STRATA_DSELECT((STRATA_DLANE)0.0, vn, STRATA_MASK(cnt > 1));
+    if (want_sigma || cells_per_bin) {
+      double sg[STRATA_WIDTH], vl[STRATA_WIDTH], cl[STRATA_WIDTH];
+      STRATA_STORE(sqrt(var), sg);
+      STRATA_STORE(vn, vl);
+      STRATA_STORE(cnt, cl);
+      const uint lanes = min((uint)STRATA_WIDTH, H - g * STRATA_WIDTH);
+      for (uint l = 0; l < lanes; ++l) {
+        if (want_sigma) out_sigma[g * STRATA_WIDTH + l] = sg[l];
+        // Hypercubes inside the map's intervals train it on their variance
+        // (see strata_vegas_flush).
+        if (cells_per_bin && train && cl[l] > 1)
+          for (int d = 0; d < STRATA_UDIMS; ++d) hist[d * bins + cell[d * STRATA_WIDTH + l]] += vl[l];
+      }
+    }
+  }
+  double pm[STRATA_WIDTH], pv[STRATA_WIDTH];
+  int pn[STRATA_WIDTH], pb[STRATA_WIDTH];
+  STRATA_STORE(part_mean, pm);
+  STRATA_STORE(part_var, pv);
+  STRATA_STORE(part_n, pn);
+  STRATA_STORE(part_bad, pb);
+  double sm = 0, sv = 0;
+  uint sn = 0, sb = 0;
+  for (int l = 0; l < STRATA_WIDTH; ++l) {
+    sm += pm[l];
+    sv += pv[l];
+    sn += (uint)pn[l];
+    sb += (uint)pb[l];
+  }
+  out_parts[2 * gid] = sm;
+  out_parts[2 * gid + 1] = sv;
+  out_part_counts[2 * gid] = sn;
+  out_part_counts[2 * gid + 1] = sb;
+}

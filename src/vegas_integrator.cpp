@@ -47,6 +47,8 @@ class Iterator {
       : device_(device),
         job_(pj.job),
         kernel_(pj.program, "strata_vegas"),
+        lanes_kernel_(pj.program, "strata_vegas_lanes"),
+        W_(pj.width),
         data_(upload_job_data(device, pj.job)),
         U_(pj.job.point_dims()),
         B_(bins),
@@ -67,43 +69,60 @@ class Iterator {
 
   // n samples from first_sample on, over `strata`, on `map`, allocated by
   // sigma (empty: evenly), training the map as `train` says (Abs: on |f J|
-  // per sample, for a tabulation pilot).
+  // per sample, for a tabulation pilot). An even allocation runs on
+  // strata_vegas_lanes, which needs no tables; an adaptive one on
+  // strata_vegas, whose parts the allocation makes.
   IterationOut run(const VegasMap& map, const VegasStrata& strata, std::uint64_t n,
                    std::uint64_t first_sample, const std::vector<double>& sigma, bool want_sigma,
                    Training train) {
     const std::uint64_t H = strata.hypercubes;
-    const std::vector<std::uint32_t> alloc = allocate_vegas(n, H, sigma, job_.vegas.beta);
-    std::vector<cl_uint> start(H + 1, 0);
-    for (std::uint64_t h = 0; h < H; ++h) start[h + 1] = start[h] + alloc[h];
-    const std::vector<cl_uint> parts = make_parts(start);
-    const std::uint64_t n_parts = parts.size() - 1;
+    const cl_uint cells_per_bin = train == Training::Vegas && strata.axes == U_ &&
+                                          strata.per_axis >= B_ && strata.per_axis % B_ == 0
+                                      ? strata.per_axis / B_
+                                      : 0;
     const cl::Buffer grid_buf = upload_vector(device_, map.packed());
-    const cl::Buffer start_buf = upload_vector(device_, start),
-                     parts_buf = upload_vector(device_, parts);
-    const cl_uint cells_per_bin =
-        train == Training::Vegas && strata.axes == U_ && strata.per_axis >= B_ && strata.per_axis % B_ == 0
-            ? strata.per_axis / B_
-            : 0;
+    // The arguments both kernels start with, from index 3 on.
+    auto common = [&](cl::Kernel& k) {
+      int a = 3;
+      k.setArg(a++, static_cast<cl_uint>(strata.per_axis));
+      k.setArg(a++, static_cast<cl_uint>(strata.axes));
+      k.setArg(a++, static_cast<cl_uint>(B_));
+      k.setArg(a++, cells_per_bin);
+      k.setArg(a++, static_cast<cl_uint>(want_sigma));
+      k.setArg(a++, static_cast<cl_uint>(train));
+      k.setArg(a++, static_cast<cl_uint>(job_.seed));
+      k.setArg(a++, static_cast<cl_uint>(job_.seed >> 32));
+      k.setArg(a++, static_cast<cl_uint>(job_.stream()));
+      return a;
+    };
     IterationOut o;
-    o.train.assign(static_cast<std::size_t>(U_) * B_, 0.0);
-    o.r.samples = n;
-    double sum = 0, var = 0;
-    auto& q = device_.queue();
-    for (std::uint64_t p0 = 0; p0 < n_parts; p0 += hist_parts_) {
-      const std::uint64_t np = std::min(hist_parts_, n_parts - p0);
-      int a = 0;
-      kernel_.setArg(a++, static_cast<cl_ulong>(first_sample));
-      kernel_.setArg(a++, static_cast<cl_uint>(p0));
-      kernel_.setArg(a++, static_cast<cl_uint>(np));
-      kernel_.setArg(a++, static_cast<cl_uint>(strata.per_axis));
-      kernel_.setArg(a++, static_cast<cl_uint>(strata.axes));
-      kernel_.setArg(a++, static_cast<cl_uint>(B_));
-      kernel_.setArg(a++, cells_per_bin);
-      kernel_.setArg(a++, static_cast<cl_uint>(want_sigma));
-      kernel_.setArg(a++, static_cast<cl_uint>(train));
-      kernel_.setArg(a++, static_cast<cl_uint>(job_.seed));
-      kernel_.setArg(a++, static_cast<cl_uint>(job_.seed >> 32));
-      kernel_.setArg(a++, static_cast<cl_uint>(job_.stream()));
+    if (sigma.size() != H) {
+      // Even: hypercube h has k + (h < r) samples; parts of whole groups of
+      // W hypercubes, at least kVegasPart samples each.
+      const std::uint64_t k = n / H, r = n % H;
+      const std::uint64_t groups = (H + W_ - 1) / W_;
+      const std::uint64_t per_part = std::max<std::uint64_t>(1, (kVegasPart + W_ * k - 1) / (W_ * k));
+      int a = common(lanes_kernel_);
+      lanes_kernel_.setArg(a++, static_cast<cl_uint>(H));
+      lanes_kernel_.setArg(a++, static_cast<cl_uint>(k));
+      lanes_kernel_.setArg(a++, static_cast<cl_uint>(r));
+      lanes_kernel_.setArg(a++, static_cast<cl_uint>(per_part));
+      lanes_kernel_.setArg(a++, data_.reals);
+      lanes_kernel_.setArg(a++, data_.ints);
+      lanes_kernel_.setArg(a++, grid_buf);
+      lanes_kernel_.setArg(a++, sigma_buf_);
+      lanes_kernel_.setArg(a++, parts_out_);
+      lanes_kernel_.setArg(a++, parts_counts_);
+      lanes_kernel_.setArg(a++, hist_buf_);
+      launch(lanes_kernel_, first_sample, (groups + per_part - 1) / per_part, o);
+    } else {
+      const std::vector<std::uint32_t> alloc = allocate_vegas(n, H, sigma, job_.vegas.beta);
+      std::vector<cl_uint> start(H + 1, 0);
+      for (std::uint64_t h = 0; h < H; ++h) start[h + 1] = start[h] + alloc[h];
+      const std::vector<cl_uint> parts = make_parts(start);
+      const cl::Buffer start_buf = upload_vector(device_, start),
+                       parts_buf = upload_vector(device_, parts);
+      int a = common(kernel_);
       kernel_.setArg(a++, data_.reals);
       kernel_.setArg(a++, data_.ints);
       kernel_.setArg(a++, parts_buf);
@@ -113,38 +132,57 @@ class Iterator {
       kernel_.setArg(a++, parts_out_);
       kernel_.setArg(a++, parts_counts_);
       kernel_.setArg(a++, hist_buf_);
+      launch(kernel_, first_sample, parts.size() - 1, o);
+    }
+    o.r.samples = n;
+    if (want_sigma) {
+      o.sigma.resize(H);
+      device_.queue().enqueueReadBuffer(sigma_buf_, CL_TRUE, 0, H * sizeof(double),
+                                        o.sigma.data());
+    }
+    const double inv_h = 1.0 / static_cast<double>(H);
+    o.r.estimate *= inv_h;
+    o.r.stderr_ = std::sqrt(o.r.stderr_) * inv_h;
+    return o;
+  }
+
+ private:
+  // Runs `kernel` (its arguments from 3 on set) over n_parts parts, as many
+  // per launch as the histogram buffer holds, and adds up their outputs in
+  // part order: into o.r.estimate the sum of their hypercube means, into
+  // o.r.stderr_ that of var_h / n_h, and the training data into o.train.
+  void launch(cl::Kernel& kernel, std::uint64_t first_sample, std::uint64_t n_parts,
+              IterationOut& o) {
+    o.train.assign(static_cast<std::size_t>(U_) * B_, 0.0);
+    auto& q = device_.queue();
+    for (std::uint64_t p0 = 0; p0 < n_parts; p0 += hist_parts_) {
+      const std::uint64_t np = std::min(hist_parts_, n_parts - p0);
+      kernel.setArg(0, static_cast<cl_ulong>(first_sample));
+      kernel.setArg(1, static_cast<cl_uint>(p0));
+      kernel.setArg(2, static_cast<cl_uint>(np));
       if (wg_ > 0)
-        q.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange((np + wg_ - 1) / wg_ * wg_),
+        q.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange((np + wg_ - 1) / wg_ * wg_),
                                cl::NDRange(wg_));
       else
-        q.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(np), cl::NullRange);
+        q.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(np), cl::NullRange);
       q.enqueueReadBuffer(parts_out_, CL_FALSE, 0, np * 2 * sizeof(double), host_parts_.data());
       q.enqueueReadBuffer(parts_counts_, CL_FALSE, 0, np * 2 * sizeof(cl_uint),
                           host_part_counts_.data());
       q.enqueueReadBuffer(hist_buf_, CL_TRUE, 0, np * U_ * B_ * sizeof(double), host_hist_.data());
-      // The parts' sums and training data, in part order.
       for (std::uint64_t p = 0; p < np; ++p) {
-        sum += host_parts_[2 * p];
-        var += host_parts_[2 * p + 1];
+        o.r.estimate += host_parts_[2 * p];
+        o.r.stderr_ += host_parts_[2 * p + 1];
         o.r.nonfinite += host_part_counts_[2 * p + 1];
         for (std::size_t i = 0; i < o.train.size(); ++i)
           o.train[i] += host_hist_[p * o.train.size() + i];
       }
     }
-    if (want_sigma) {
-      o.sigma.resize(H);
-      q.enqueueReadBuffer(sigma_buf_, CL_TRUE, 0, H * sizeof(double), o.sigma.data());
-    }
-    const double inv_h = 1.0 / static_cast<double>(H);
-    o.r.estimate = sum * inv_h;
-    o.r.stderr_ = std::sqrt(var) * inv_h;
-    return o;
   }
 
- private:
   Device& device_;
   const Job& job_;
-  cl::Kernel kernel_;
+  cl::Kernel kernel_, lanes_kernel_;
+  int W_;  // lanes per work-item
   DataBuffers data_;
   int U_, B_;
   std::size_t wg_;
