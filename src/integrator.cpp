@@ -210,18 +210,15 @@ void warm_up(Device& device, PreparedJob& p, std::size_t requested_wg) {
   try {
     cl::Buffer dummy(device.context(), CL_MEM_READ_WRITE, 64);
     if (p.job.sampler == Sampler::Vegas) {
-      // No parts: every work-item returns at once. Both kernels: uint
-      // arguments from 1 (nstrat and bins 1), then the buffers.
+      // No parts: every work-item returns at once. Its uint arguments 1 ..
+      // 16 (nstrat and bins 1), then 11 buffers.
+      cl::Kernel kernel(p.program, "strata_vegas");
+      kernel.setArg(0, cl_ulong{0});
+      for (cl_uint i = 1; i <= 16; ++i) kernel.setArg(i, cl_uint{i == 3 || i == 5 ? 1u : 0u});
+      for (cl_uint i = 17; i < 28; ++i) kernel.setArg(i, dummy);
       const std::size_t wg = vegas_work_group_size(device, requested_wg);
-      for (const auto& [name, uints, buffers] :
-           {std::tuple{"strata_vegas", 11u, 9u}, std::tuple{"strata_vegas_lanes", 15u, 7u}}) {
-        cl::Kernel kernel(p.program, name);
-        kernel.setArg(0, cl_ulong{0});
-        for (cl_uint i = 1; i <= uints; ++i) kernel.setArg(i, cl_uint{i == 3 || i == 5 ? 1u : 0u});
-        for (cl_uint i = 0; i < buffers; ++i) kernel.setArg(uints + 1 + i, dummy);
-        device.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(wg ? wg : 1),
-                                            wg ? cl::NDRange(wg) : cl::NullRange);
-      }
+      device.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(wg ? wg : 1),
+                                          wg ? cl::NDRange(wg) : cl::NullRange);
     } else {
       cl::Kernel kernel(p.program, "strata_integrate");
       KernelArgs a;  // no chunks: every work-item returns at once

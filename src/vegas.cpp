@@ -211,6 +211,40 @@ std::vector<std::uint32_t> allocate_vegas(std::uint64_t n, std::uint64_t H,
   return out;
 }
 
+VegasLayout vegas_layout(const std::vector<std::uint32_t>& count, int W,
+                         std::uint64_t part_samples) {
+  const std::size_t H = count.size();
+  VegasLayout L;
+  std::uint32_t most = 0;
+  for (auto c : count) most = std::max(most, c);
+  std::vector<std::uint32_t> first(static_cast<std::size_t>(most) + 2, 0);
+  for (auto c : count) ++first[most - c + 1];
+  for (std::size_t i = 1; i < first.size(); ++i) first[i] += first[i - 1];
+  L.order.resize(H);
+  for (std::size_t h = 0; h < H; ++h)
+    L.order[first[most - count[h]]++] = static_cast<std::uint32_t>(h);
+
+  std::vector<std::uint64_t> cum(H + 1, 0);  // counts through the order
+  for (std::size_t q = 0; q < H; ++q) cum[q + 1] = cum[q] + count[L.order[q]];
+  L.part_first.push_back(0);
+  std::uint64_t in_part = 0;
+  for (std::size_t q = 0; q < H;) {
+    const std::uint64_t c = count[L.order[q]];
+    const std::size_t end = std::min(H, q + static_cast<std::size_t>(W));
+    const std::uint64_t useful = cum[end] - cum[q], draws = static_cast<std::uint64_t>(W) * c;
+    const bool alone = c >= 2 * static_cast<std::uint64_t>(W) && 3 * draws > 4 * useful;
+    L.groups.push_back(static_cast<std::uint32_t>(q) | (alone ? 0x80000000u : 0u));
+    in_part += alone ? c : useful;
+    q = alone ? q + 1 : end;
+    if (in_part >= part_samples && q < H) {
+      L.part_first.push_back(static_cast<std::uint32_t>(L.groups.size()));
+      in_part = 0;
+    }
+  }
+  L.part_first.push_back(static_cast<std::uint32_t>(L.groups.size()));
+  return L;
+}
+
 VegasAverage average_iterations(const std::vector<VegasIteration>& its) {
   VegasAverage a;
   if (its.empty()) return a;

@@ -11,17 +11,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Part boundaries: whole hypercubes, each part at least kVegasPart samples
-// (the last may be smaller). Returns parts + 1 first-hypercube indices.
-std::vector<cl_uint> make_parts(const std::vector<cl_uint>& start) {
-  const std::size_t H = start.size() - 1;
-  std::vector<cl_uint> first = {0};
-  for (std::size_t h = 1; h < H; ++h)
-    if (start[h] - start[first.back()] >= kVegasPart) first.push_back(static_cast<cl_uint>(h));
-  first.push_back(static_cast<cl_uint>(H));
-  return first;
-}
-
 template <class V>
 cl::Buffer upload_vector(Device& d, const std::vector<V>& v) {
   return cl::Buffer(d.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * sizeof(V),
@@ -39,7 +28,9 @@ struct IterationOut {
 };
 
 // Runs iterations of kernels/vegas.cl, with buffers for iterations of up to
-// max_n samples and max_h hypercubes.
+// max_n samples and max_h hypercubes. W_, the kernel's lanes, is the size
+// of its groups of hypercubes: the bits depend on it as on the lane order
+// of plain sampling's sums, and never on the work-group size.
 class Iterator {
  public:
   Iterator(Device& device, const PreparedJob& pj, std::size_t requested_wg, std::uint64_t max_n,
@@ -47,7 +38,6 @@ class Iterator {
       : device_(device),
         job_(pj.job),
         kernel_(pj.program, "strata_vegas"),
-        lanes_kernel_(pj.program, "strata_vegas_lanes"),
         W_(pj.width),
         data_(upload_job_data(device, pj.job)),
         U_(pj.job.point_dims()),
@@ -59,6 +49,7 @@ class Iterator {
     hist_parts_ = std::min(per_launch, max_n / kVegasPart + 1);
     const auto wo = CL_MEM_WRITE_ONLY;
     sigma_buf_ = cl::Buffer(device.context(), wo, max_h * sizeof(double));
+    no_table_ = cl::Buffer(device.context(), CL_MEM_READ_ONLY, sizeof(cl_uint));
     hist_buf_ = cl::Buffer(device.context(), wo, hist_parts_ * U_ * B_ * sizeof(double));
     parts_out_ = cl::Buffer(device.context(), wo, hist_parts_ * 2 * sizeof(double));
     parts_counts_ = cl::Buffer(device.context(), wo, hist_parts_ * 2 * sizeof(cl_uint));
@@ -69,9 +60,8 @@ class Iterator {
 
   // n samples from first_sample on, over `strata`, on `map`, allocated by
   // sigma (empty: evenly), training the map as `train` says (Abs: on |f J|
-  // per sample, for a tabulation pilot). An even allocation runs on
-  // strata_vegas_lanes, which needs no tables; an adaptive one on
-  // strata_vegas, whose parts the allocation makes.
+  // per sample, for a tabulation pilot). An even allocation needs no
+  // tables; an adaptive one sends the kernel its vegas_layout.
   IterationOut run(const VegasMap& map, const VegasStrata& strata, std::uint64_t n,
                    std::uint64_t first_sample, const std::vector<double>& sigma, bool want_sigma,
                    Training train) {
@@ -81,58 +71,55 @@ class Iterator {
                                       ? strata.per_axis / B_
                                       : 0;
     const cl::Buffer grid_buf = upload_vector(device_, map.packed());
-    // The arguments both kernels start with, from index 3 on.
-    auto common = [&](cl::Kernel& k) {
-      int a = 3;
-      k.setArg(a++, static_cast<cl_uint>(strata.per_axis));
-      k.setArg(a++, static_cast<cl_uint>(strata.axes));
-      k.setArg(a++, static_cast<cl_uint>(B_));
-      k.setArg(a++, cells_per_bin);
-      k.setArg(a++, static_cast<cl_uint>(want_sigma));
-      k.setArg(a++, static_cast<cl_uint>(train));
-      k.setArg(a++, static_cast<cl_uint>(job_.seed));
-      k.setArg(a++, static_cast<cl_uint>(job_.seed >> 32));
-      k.setArg(a++, static_cast<cl_uint>(job_.stream()));
-      return a;
-    };
+    int a = 3;  // after first_sample, first_part and parts, set per launch
+    kernel_.setArg(a++, static_cast<cl_uint>(strata.per_axis));
+    kernel_.setArg(a++, static_cast<cl_uint>(strata.axes));
+    kernel_.setArg(a++, static_cast<cl_uint>(B_));
+    kernel_.setArg(a++, cells_per_bin);
+    kernel_.setArg(a++, static_cast<cl_uint>(want_sigma));
+    kernel_.setArg(a++, static_cast<cl_uint>(train));
+    kernel_.setArg(a++, static_cast<cl_uint>(job_.seed));
+    kernel_.setArg(a++, static_cast<cl_uint>(job_.seed >> 32));
+    kernel_.setArg(a++, static_cast<cl_uint>(job_.stream()));
     IterationOut o;
+    kernel_.setArg(a++, static_cast<cl_uint>(H));
     if (sigma.size() != H) {
       // Even: hypercube h has k + (h < r) samples; parts of whole groups of
       // W hypercubes, at least kVegasPart samples each.
       const std::uint64_t k = n / H, r = n % H;
       const std::uint64_t groups = (H + W_ - 1) / W_;
-      const std::uint64_t per_part = std::max<std::uint64_t>(1, (kVegasPart + W_ * k - 1) / (W_ * k));
-      int a = common(lanes_kernel_);
-      lanes_kernel_.setArg(a++, static_cast<cl_uint>(H));
-      lanes_kernel_.setArg(a++, static_cast<cl_uint>(k));
-      lanes_kernel_.setArg(a++, static_cast<cl_uint>(r));
-      lanes_kernel_.setArg(a++, static_cast<cl_uint>(per_part));
-      lanes_kernel_.setArg(a++, data_.reals);
-      lanes_kernel_.setArg(a++, data_.ints);
-      lanes_kernel_.setArg(a++, grid_buf);
-      lanes_kernel_.setArg(a++, sigma_buf_);
-      lanes_kernel_.setArg(a++, parts_out_);
-      lanes_kernel_.setArg(a++, parts_counts_);
-      lanes_kernel_.setArg(a++, hist_buf_);
-      launch(lanes_kernel_, first_sample, (groups + per_part - 1) / per_part, o);
+      const std::uint64_t per_part =
+          std::max<std::uint64_t>(1, (kVegasPart + W_ * k - 1) / (W_ * k));
+      kernel_.setArg(a++, cl_uint{0});
+      kernel_.setArg(a++, static_cast<cl_uint>(k));
+      kernel_.setArg(a++, static_cast<cl_uint>(r));
+      kernel_.setArg(a++, static_cast<cl_uint>(per_part));
+      kernel_.setArg(a++, data_.reals);
+      kernel_.setArg(a++, data_.ints);
+      kernel_.setArg(a++, grid_buf);
+      for (int t = 0; t < 4; ++t) kernel_.setArg(a++, no_table_);
+      set_outputs(a);
+      launch(first_sample, (groups + per_part - 1) / per_part, o);
     } else {
       const std::vector<std::uint32_t> alloc = allocate_vegas(n, H, sigma, job_.vegas.beta);
       std::vector<cl_uint> start(H + 1, 0);
       for (std::uint64_t h = 0; h < H; ++h) start[h + 1] = start[h] + alloc[h];
-      const std::vector<cl_uint> parts = make_parts(start);
-      const cl::Buffer start_buf = upload_vector(device_, start),
-                       parts_buf = upload_vector(device_, parts);
-      int a = common(kernel_);
+      const VegasLayout L = vegas_layout(alloc, W_, kVegasPart);
+      // listed = 1; k, r and groups_per_part unused.
+      for (cl_uint t = 0; t < 4; ++t) kernel_.setArg(a++, cl_uint{t == 0});
       kernel_.setArg(a++, data_.reals);
       kernel_.setArg(a++, data_.ints);
-      kernel_.setArg(a++, parts_buf);
-      kernel_.setArg(a++, start_buf);
       kernel_.setArg(a++, grid_buf);
-      kernel_.setArg(a++, sigma_buf_);
-      kernel_.setArg(a++, parts_out_);
-      kernel_.setArg(a++, parts_counts_);
-      kernel_.setArg(a++, hist_buf_);
-      launch(kernel_, first_sample, parts.size() - 1, o);
+      const cl::Buffer order = upload_vector(device_, L.order),
+                       starts = upload_vector(device_, start),
+                       groups = upload_vector(device_, L.groups),
+                       part_first = upload_vector(device_, L.part_first);
+      kernel_.setArg(a++, order);
+      kernel_.setArg(a++, starts);
+      kernel_.setArg(a++, groups);
+      kernel_.setArg(a++, part_first);
+      set_outputs(a);
+      launch(first_sample, L.part_first.size() - 1, o);
     }
     o.r.samples = n;
     if (want_sigma) {
@@ -147,12 +134,20 @@ class Iterator {
   }
 
  private:
-  // Runs `kernel` (its arguments from 3 on set) over n_parts parts, as many
-  // per launch as the histogram buffer holds, and adds up their outputs in
-  // part order: into o.r.estimate the sum of their hypercube means, into
-  // o.r.stderr_ that of var_h / n_h, and the training data into o.train.
-  void launch(cl::Kernel& kernel, std::uint64_t first_sample, std::uint64_t n_parts,
-              IterationOut& o) {
+  void set_outputs(int a) {
+    kernel_.setArg(a++, sigma_buf_);
+    kernel_.setArg(a++, parts_out_);
+    kernel_.setArg(a++, parts_counts_);
+    kernel_.setArg(a++, hist_buf_);
+  }
+
+  // Runs the kernel (its arguments from 3 on set) over n_parts parts, as
+  // many per launch as the histogram buffer holds, and adds up their
+  // outputs in part order: into o.r.estimate the sum of their hypercube
+  // means, into o.r.stderr_ that of var_h / n_h, and the training data into
+  // o.train.
+  void launch(std::uint64_t first_sample, std::uint64_t n_parts, IterationOut& o) {
+    cl::Kernel& kernel = kernel_;
     o.train.assign(static_cast<std::size_t>(U_) * B_, 0.0);
     auto& q = device_.queue();
     for (std::uint64_t p0 = 0; p0 < n_parts; p0 += hist_parts_) {
@@ -181,13 +176,14 @@ class Iterator {
 
   Device& device_;
   const Job& job_;
-  cl::Kernel kernel_, lanes_kernel_;
+  cl::Kernel kernel_;
   int W_;  // lanes per work-item
   DataBuffers data_;
   int U_, B_;
   std::size_t wg_;
   std::uint64_t hist_parts_ = 1;
   cl::Buffer sigma_buf_, hist_buf_, parts_out_, parts_counts_;
+  cl::Buffer no_table_;  // for the tables an even allocation does without
   std::vector<double> host_hist_, host_parts_;
   std::vector<cl_uint> host_part_counts_;
 };

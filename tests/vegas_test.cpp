@@ -64,6 +64,69 @@ TEST(VegasMap, PackedMapIsContinuousAndCoversTheAxis) {
   EXPECT_LE(x[0], m.edge(0, 11) + kVegasEdgeUnit);
 }
 
+TEST(VegasLayout, SortsByCountAndCoversEveryHypercubeOnce) {
+  // Counts 2 .. 40 in a fixed scramble, and two large ones.
+  const int W = 8;
+  std::vector<std::uint32_t> count(1000);
+  for (std::size_t h = 0; h < count.size(); ++h) count[h] = 2 + (h * 7919) % 39;
+  count[17] = 900;
+  count[600] = 300;
+  std::uint64_t n = 0;
+  for (auto c : count) n += c;
+  const VegasLayout L = vegas_layout(count, W, 4096);
+
+  ASSERT_EQ(L.order.size(), count.size());
+  std::vector<int> seen(count.size(), 0);
+  for (std::size_t q = 0; q < L.order.size(); ++q) {
+    ++seen[L.order[q]];
+    if (q > 0) {
+      const auto a = count[L.order[q - 1]], b = count[L.order[q]];
+      EXPECT_TRUE(a > b || (a == b && L.order[q - 1] < L.order[q])) << "position " << q;
+    }
+  }
+  for (int s : seen) EXPECT_EQ(s, 1);
+  EXPECT_EQ(L.order[0], 17u);
+  EXPECT_EQ(L.order[1], 600u);
+
+  // Groups tile the order: one position when alone, else W (or to the end).
+  std::size_t next = 0;
+  int alone = 0;
+  for (auto g : L.groups) {
+    const std::size_t q = g & 0x7fffffffu;
+    EXPECT_EQ(q, next);
+    if (g >> 31) {
+      ++alone;
+      EXPECT_GE(count[L.order[q]], 2u * W);
+      next = q + 1;
+    } else {
+      next = std::min(count.size(), q + W);
+    }
+  }
+  EXPECT_EQ(next, count.size());
+  // The two large ones are alone (900 in a group with seven of at most 40
+  // would idle most lanes); groups of near-equal counts are not.
+  EXPECT_EQ(L.groups[0], 0x80000000u);
+  EXPECT_EQ(L.groups[1], 0x80000001u);
+  EXPECT_LT(alone, 10);
+
+  // Parts are whole groups of at least 4096 samples but the last, in order.
+  ASSERT_GE(L.part_first.size(), 2u);
+  EXPECT_EQ(L.part_first.front(), 0u);
+  EXPECT_EQ(L.part_first.back(), L.groups.size());
+  std::uint64_t total = 0;
+  for (std::size_t p = 0; p + 1 < L.part_first.size(); ++p) {
+    std::uint64_t in = 0;
+    for (auto g = L.part_first[p]; g < L.part_first[p + 1]; ++g) {
+      const std::size_t q = L.groups[g] & 0x7fffffffu;
+      const std::size_t end = L.groups[g] >> 31 ? q + 1 : std::min(count.size(), q + W);
+      for (std::size_t i = q; i < end; ++i) in += count[L.order[i]];
+    }
+    if (p + 2 < L.part_first.size()) EXPECT_GE(in, 4096u) << "part " << p;
+    total += in;
+  }
+  EXPECT_EQ(total, n);
+}
+
 TEST(VegasMap, RefineMovesIntervalsToTheWeight) {
   const int B = 50;
   VegasMap m(2, B);

@@ -109,6 +109,22 @@ inline bool vegas_adapts(std::uint64_t n, std::uint64_t H) { return n >= kVegasA
 std::vector<std::uint32_t> allocate_vegas(std::uint64_t n, std::uint64_t hypercubes,
                                           const std::vector<double>& sigma, double beta);
 
+// An adaptive iteration's layout for kernels/vegas.cl, which puts a
+// hypercube in each lane of a group of W: the hypercubes by count, largest
+// first (a stable counting sort, so the order is a function of the counts
+// alone), so that a group's lanes have about equal work; the groups, each
+// the position in `order` of its first hypercube, with the top bit set
+// when that hypercube fills all lanes alone (when it has 2W samples or
+// more and its group would leave more than a quarter of the lanes' draws
+// idle; otherwise the group is the W hypercubes from there); and parts,
+// whole groups of at least part_samples samples (the last may have fewer),
+// as their first groups and the end.
+struct VegasLayout {
+  std::vector<std::uint32_t> order, groups, part_first;
+};
+VegasLayout vegas_layout(const std::vector<std::uint32_t>& count, int W,
+                         std::uint64_t part_samples);
+
 // One iteration's estimate of the integral over the unit cube, from its
 // hypercubes: sum_h mean_h / H, with variance sum_h var_h / (n_h H^2).
 struct VegasIteration {
