@@ -11,12 +11,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-template <class V>
-cl::Buffer upload_vector(Device& d, const std::vector<V>& v) {
-  return cl::Buffer(d.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * sizeof(V),
-                    const_cast<V*>(v.data()));
-}
-
 // What an iteration trains the map on: kernels/vegas.cl's STRATA_TRAIN_*.
 enum class Training : cl_uint { None = 0, Vegas = 1, Abs = 2 };
 
@@ -49,7 +43,9 @@ class Iterator {
     hist_parts_ = std::min(per_launch, max_n / kVegasPart + 1);
     const auto wo = CL_MEM_WRITE_ONLY;
     sigma_buf_ = cl::Buffer(device.context(), wo, max_h * sizeof(double));
-    no_table_ = cl::Buffer(device.context(), CL_MEM_READ_ONLY, sizeof(cl_uint));
+    const auto ro = CL_MEM_READ_ONLY;
+    grid_buf_ = cl::Buffer(device.context(), ro, static_cast<std::size_t>(U_) * B_ * sizeof(cl_ulong));
+    for (auto& b : table_bufs_) b = cl::Buffer(device.context(), ro, (max_h + 1) * sizeof(cl_uint));
     hist_buf_ = cl::Buffer(device.context(), wo, hist_parts_ * U_ * B_ * sizeof(double));
     parts_out_ = cl::Buffer(device.context(), wo, hist_parts_ * 2 * sizeof(double));
     parts_counts_ = cl::Buffer(device.context(), wo, hist_parts_ * 2 * sizeof(cl_uint));
@@ -70,7 +66,12 @@ class Iterator {
                                           strata.per_axis >= B_ && strata.per_axis % B_ == 0
                                       ? strata.per_axis / B_
                                       : 0;
-    const cl::Buffer grid_buf = upload_vector(device_, map.packed());
+    // The queue runs in order, and launch() ends on a blocking read, so the
+    // host's copies (members) outlive these writes.
+    auto& queue = device_.queue();
+    packed_ = map.packed();
+    queue.enqueueWriteBuffer(grid_buf_, CL_FALSE, 0, packed_.size() * sizeof(cl_ulong),
+                             packed_.data());
     int a = 3;  // after first_sample, first_part and parts, set per launch
     kernel_.setArg(a++, static_cast<cl_uint>(strata.per_axis));
     kernel_.setArg(a++, static_cast<cl_uint>(strata.axes));
@@ -96,36 +97,34 @@ class Iterator {
       kernel_.setArg(a++, static_cast<cl_uint>(per_part));
       kernel_.setArg(a++, data_.reals);
       kernel_.setArg(a++, data_.ints);
-      kernel_.setArg(a++, grid_buf);
-      for (int t = 0; t < 4; ++t) kernel_.setArg(a++, no_table_);
+      kernel_.setArg(a++, grid_buf_);
+      for (const auto& b : table_bufs_) kernel_.setArg(a++, b);  // unused
       set_outputs(a);
       launch(first_sample, (groups + per_part - 1) / per_part, o);
     } else {
       const std::vector<std::uint32_t> alloc = allocate_vegas(n, H, sigma, job_.vegas.beta);
-      std::vector<cl_uint> start(H + 1, 0);
-      for (std::uint64_t h = 0; h < H; ++h) start[h + 1] = start[h] + alloc[h];
-      const VegasLayout L = vegas_layout(alloc, W_, kVegasPart);
+      start_.assign(H + 1, 0);
+      for (std::uint64_t h = 0; h < H; ++h) start_[h + 1] = start_[h] + alloc[h];
+      layout_ = vegas_layout(alloc, W_, kVegasPart);
       // listed = 1; k, r and groups_per_part unused.
       for (cl_uint t = 0; t < 4; ++t) kernel_.setArg(a++, cl_uint{t == 0});
       kernel_.setArg(a++, data_.reals);
       kernel_.setArg(a++, data_.ints);
-      kernel_.setArg(a++, grid_buf);
-      const cl::Buffer order = upload_vector(device_, L.order),
-                       starts = upload_vector(device_, start),
-                       groups = upload_vector(device_, L.groups),
-                       part_first = upload_vector(device_, L.part_first);
-      kernel_.setArg(a++, order);
-      kernel_.setArg(a++, starts);
-      kernel_.setArg(a++, groups);
-      kernel_.setArg(a++, part_first);
+      kernel_.setArg(a++, grid_buf_);
+      const std::vector<cl_uint>* tables[4] = {&layout_.order, &start_, &layout_.groups,
+                                               &layout_.part_first};
+      for (int t = 0; t < 4; ++t) {
+        queue.enqueueWriteBuffer(table_bufs_[t], CL_FALSE, 0, tables[t]->size() * sizeof(cl_uint),
+                                 tables[t]->data());
+        kernel_.setArg(a++, table_bufs_[t]);
+      }
       set_outputs(a);
-      launch(first_sample, L.part_first.size() - 1, o);
+      launch(first_sample, layout_.part_first.size() - 1, o);
     }
     o.r.samples = n;
     if (want_sigma) {
       o.sigma.resize(H);
-      device_.queue().enqueueReadBuffer(sigma_buf_, CL_TRUE, 0, H * sizeof(double),
-                                        o.sigma.data());
+      queue.enqueueReadBuffer(sigma_buf_, CL_TRUE, 0, H * sizeof(double), o.sigma.data());
     }
     const double inv_h = 1.0 / static_cast<double>(H);
     o.r.estimate *= inv_h;
@@ -183,7 +182,13 @@ class Iterator {
   std::size_t wg_;
   std::uint64_t hist_parts_ = 1;
   cl::Buffer sigma_buf_, hist_buf_, parts_out_, parts_counts_;
-  cl::Buffer no_table_;  // for the tables an even allocation does without
+  // The packed map, and the adaptive layout's tables (order, start, groups,
+  // part_first), with the host's copies they are written from.
+  cl::Buffer grid_buf_;
+  cl::Buffer table_bufs_[4];
+  std::vector<cl_ulong> packed_;
+  std::vector<cl_uint> start_;
+  VegasLayout layout_;
   std::vector<double> host_hist_, host_parts_;
   std::vector<cl_uint> host_part_counts_;
 };
