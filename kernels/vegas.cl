@@ -15,10 +15,11 @@
 //   and starts at h k + min(h, r), group g is hypercubes gW .. gW+W-1, and
 //   part p the groups p * groups_per_part onwards; no tables.
 // - an adaptive one (listed = 1): the host sorts the hypercubes by count
-//   (`order`, largest first), gives their starts (`start`), cuts the order
-//   into groups (`groups`: the group's first position, and in the top bit
-//   whether it is one large hypercube, whose samples then fill all lanes)
-//   and the groups into parts (`part_first`).
+//   (`order`, largest first), gives their first samples and counts by
+//   position in that order (`start`, `count`), cuts the order into groups
+//   (`groups`: the group's first position, and in the top bit whether it is
+//   one large hypercube, whose samples then fill all lanes) and the groups
+//   into parts (`part_first`).
 // Work-item p runs part first_part + p. It writes each hypercube's sigma
 // (the spread of its values, for the next allocation) when asked, and for
 // its part the sums of its hypercubes' means and of var_h / n_h, its finite
@@ -150,6 +151,7 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
                            uint k, uint r, uint groups_per_part, __constant strata_scalar* reals,
                            __constant long* ints, __global const ulong* grid,
                            __global const uint* order, __global const uint* start,
+                           __global const uint* count,
                            __global const uint* groups, __global const uint* part_first,
                            __global double* out_sigma, __global double* out_parts,
                            __global uint* out_part_counts, __global double* out_hist) {
@@ -186,7 +188,7 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
     if (desc >> 31) {
       // One large hypercube in every lane, its samples in order; the
       // lanes' sums merged in lane order (Chan, Golub and LeVeque).
-      const uint hb = order[q], sb = start[hb], nb = start[hb + 1] - sb;
+      const uint hb = order[q], sb = start[q], nb = count[q];
       strata_vegas_corner((STRATA_ULANE)hb, nstrat, strat_axes, cells_per_bin, corner, cell);
       const STRATA_DLANE inv_n = (STRATA_DLANE)(1.0 / nb);
       strata_vegas_acc a = {0, 0, 0, 0, 0};
@@ -229,10 +231,10 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
     }
 
     if (listed) {
-      h = STRATA_GATHER_AS(STRATA_ULANE, order, min(pos, H - 1));
-      s = STRATA_GATHER_AS(STRATA_ULANE, start, h);
-      n = select((STRATA_ULANE)0, STRATA_GATHER_AS(STRATA_ULANE, start, h + 1) - s,
-                 STRATA_AS(uint, valid) != 0);
+      // Tables by position, padded with W zeros past the end.
+      h = STRATA_LOAD(order + q);
+      s = STRATA_LOAD(start + q);
+      n = STRATA_LOAD(count + q);
     } else {
       h = pos;
       s = h * k + min(h, (STRATA_ULANE)r);

@@ -45,7 +45,7 @@ class Iterator {
     sigma_buf_ = cl::Buffer(device.context(), wo, max_h * sizeof(double));
     const auto ro = CL_MEM_READ_ONLY;
     grid_buf_ = cl::Buffer(device.context(), ro, static_cast<std::size_t>(U_) * B_ * sizeof(cl_ulong));
-    for (auto& b : table_bufs_) b = cl::Buffer(device.context(), ro, (max_h + 1) * sizeof(cl_uint));
+    for (auto& b : table_bufs_) b = cl::Buffer(device.context(), ro, (max_h + W_) * sizeof(cl_uint));
     hist_buf_ = cl::Buffer(device.context(), wo, hist_parts_ * U_ * B_ * sizeof(double));
     parts_out_ = cl::Buffer(device.context(), wo, hist_parts_ * 2 * sizeof(double));
     parts_counts_ = cl::Buffer(device.context(), wo, hist_parts_ * 2 * sizeof(cl_uint));
@@ -103,17 +103,26 @@ class Iterator {
       launch(first_sample, (groups + per_part - 1) / per_part, o);
     } else {
       const std::vector<std::uint32_t> alloc = allocate_vegas(n, H, sigma, job_.vegas.beta);
-      start_.assign(H + 1, 0);
-      for (std::uint64_t h = 0; h < H; ++h) start_[h + 1] = start_[h] + alloc[h];
       layout_ = vegas_layout(alloc, W_, kVegasPart);
+      // Each hypercube's first sample, and by position in the order its
+      // first sample and count; the order padded with W hypercubes of none.
+      first_.resize(H);
+      for (std::uint64_t h = 0, j = 0; h < H; j += alloc[h], ++h) first_[h] = static_cast<cl_uint>(j);
+      layout_.order.resize(H + W_, 0);
+      start_.assign(H + W_, 0);
+      count_.assign(H + W_, 0);
+      for (std::uint64_t q = 0; q < H; ++q) {
+        start_[q] = first_[layout_.order[q]];
+        count_[q] = alloc[layout_.order[q]];
+      }
       // listed = 1; k, r and groups_per_part unused.
       for (cl_uint t = 0; t < 4; ++t) kernel_.setArg(a++, cl_uint{t == 0});
       kernel_.setArg(a++, data_.reals);
       kernel_.setArg(a++, data_.ints);
       kernel_.setArg(a++, grid_buf_);
-      const std::vector<cl_uint>* tables[4] = {&layout_.order, &start_, &layout_.groups,
+      const std::vector<cl_uint>* tables[5] = {&layout_.order, &start_, &count_, &layout_.groups,
                                                &layout_.part_first};
-      for (int t = 0; t < 4; ++t) {
+      for (int t = 0; t < 5; ++t) {
         queue.enqueueWriteBuffer(table_bufs_[t], CL_FALSE, 0, tables[t]->size() * sizeof(cl_uint),
                                  tables[t]->data());
         kernel_.setArg(a++, table_bufs_[t]);
@@ -182,12 +191,12 @@ class Iterator {
   std::size_t wg_;
   std::uint64_t hist_parts_ = 1;
   cl::Buffer sigma_buf_, hist_buf_, parts_out_, parts_counts_;
-  // The packed map, and the adaptive layout's tables (order, start, groups,
-  // part_first), with the host's copies they are written from.
+  // The packed map, and the adaptive layout's tables (order, start, count,
+  // groups, part_first), with the host's copies they are written from.
   cl::Buffer grid_buf_;
-  cl::Buffer table_bufs_[4];
+  cl::Buffer table_bufs_[5];
   std::vector<cl_ulong> packed_;
-  std::vector<cl_uint> start_;
+  std::vector<cl_uint> first_, start_, count_;
   VegasLayout layout_;
   std::vector<double> host_hist_, host_parts_;
   std::vector<cl_uint> host_part_counts_;
