@@ -48,9 +48,10 @@ typedef struct {
   STRATA_ILANE cnt, bad;
 } strata_vegas_acc;
 
-// Each lane's cell of hypercube h on every stratified axis (the digits of h
-// in base nstrat, by the remainder chain of strata_vegas), as a real, and,
-// when hypercubes lie inside the map's intervals, that interval.
+// Each lane's cell of hypercube h on every stratified axis, as a real: the
+// digits of h in base nstrat, by a chain of remainders (h < 2^20, so the
+// float quotient is off by at most one, which the remainder corrects). And,
+// when hypercubes lie inside the map's intervals, the interval of each.
 STRATA_INLINE void strata_vegas_corner(STRATA_ULANE h, uint nstrat, uint strat_axes,
                                        uint cells_per_bin, real* corner, int* cell) {
   const float inv_mf = 1.0f / (float)nstrat;
@@ -71,8 +72,8 @@ STRATA_INLINE void strata_vegas_corner(STRATA_ULANE h, uint nstrat, uint strat_a
 // trains per sample, its training data (weighted by the lane's 1/n).
 STRATA_INLINE void strata_vegas_draw(STRATA_WLANE index, STRATA_ILANE active, const real* corner,
                                      strata_scalar inv_m, uint strat_axes, uint bins,
-                                     __global const ulong* grid, uint train_per_sample,
-                                     uint train, STRATA_DLANE inv_n, __global double* hist,
+                                     __global const ulong* grid, uint train_per_sample, uint train,
+                                     STRATA_DLANE inv_n, __global double* hist,
                                      const strata_job* job, strata_vegas_acc* a) {
   const strata_scalar fbins = (strata_scalar)bins;
   const strata_scalar unit = (strata_scalar)0x1p-31;  // kVegasEdgeUnit
@@ -124,8 +125,7 @@ STRATA_INLINE void strata_vegas_end(STRATA_ULANE h, STRATA_DLANE cnt, STRATA_DLA
                                     uint cells_per_bin, const int* cell, uint bins,
                                     __global double* hist, __global double* out_sigma,
                                     STRATA_DLANE* part_mean, STRATA_DLANE* part_var) {
-  const STRATA_DLANE var =
-      STRATA_DSELECT((STRATA_DLANE)0.0, m2 / (cnt - 1), STRATA_MASK(cnt > 1));
+  const STRATA_DLANE var = STRATA_DSELECT((STRATA_DLANE)0.0, m2 / (cnt - 1), STRATA_MASK(cnt > 1));
   const STRATA_DLANE vn = var / max(cnt, 1.0);
   *part_mean += STRATA_DSELECT((STRATA_DLANE)0.0, mean, STRATA_MASK(cnt > 0));
   *part_var += STRATA_DSELECT((STRATA_DLANE)0.0, vn, STRATA_MASK(cnt > 1));
@@ -151,10 +151,10 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
                            uint k, uint r, uint groups_per_part, __constant strata_scalar* reals,
                            __constant long* ints, __global const ulong* grid,
                            __global const uint* order, __global const uint* start,
-                           __global const uint* count,
-                           __global const uint* groups, __global const uint* part_first,
-                           __global double* out_sigma, __global double* out_parts,
-                           __global uint* out_part_counts, __global double* out_hist) {
+                           __global const uint* count, __global const uint* groups,
+                           __global const uint* part_first, __global double* out_sigma,
+                           __global double* out_parts, __global uint* out_part_counts,
+                           __global double* out_hist) {
   const uint gid = get_global_id(0);
   if (gid >= parts) return;
   const uint part = first_part + gid;
@@ -225,8 +225,8 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
       part_n -= lane0 & (int)c;
       part_bad += lane0 & bad;
       strata_vegas_end((STRATA_ULANE)hb, STRATA_DSELECT((STRATA_DLANE)0.0, (STRATA_DLANE)c, lane0),
-                       (STRATA_DLANE)mean, (STRATA_DLANE)m2, lane0, want_sigma, cells_per_bin,
-                       cell, bins, hist, out_sigma, &part_mean, &part_var);
+                       (STRATA_DLANE)mean, (STRATA_DLANE)m2, lane0, want_sigma, cells_per_bin, cell,
+                       bins, hist, out_sigma, &part_mean, &part_var);
       continue;
     }
 
@@ -271,8 +271,7 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
     part_n += a.cnt;
     part_bad += a.bad;
     strata_vegas_end(h, cnt, a.shift + a.s1 / c1, fmax(a.s2 - a.s1 * a.s1 / c1, 0.0), valid,
-                     want_sigma, cells_per_bin, cell, bins, hist, out_sigma, &part_mean,
-                     &part_var);
+                     want_sigma, cells_per_bin, cell, bins, hist, out_sigma, &part_mean, &part_var);
   }
   double pm[STRATA_WIDTH], pv[STRATA_WIDTH];
   int pn[STRATA_WIDTH], pb[STRATA_WIDTH];

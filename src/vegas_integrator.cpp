@@ -44,8 +44,10 @@ class Iterator {
     const auto wo = CL_MEM_WRITE_ONLY;
     sigma_buf_ = cl::Buffer(device.context(), wo, max_h * sizeof(double));
     const auto ro = CL_MEM_READ_ONLY;
-    grid_buf_ = cl::Buffer(device.context(), ro, static_cast<std::size_t>(U_) * B_ * sizeof(cl_ulong));
-    for (auto& b : table_bufs_) b = cl::Buffer(device.context(), ro, (max_h + W_) * sizeof(cl_uint));
+    grid_buf_ =
+        cl::Buffer(device.context(), ro, static_cast<std::size_t>(U_) * B_ * sizeof(cl_ulong));
+    for (auto& b : table_bufs_)
+      b = cl::Buffer(device.context(), ro, (max_h + W_) * sizeof(cl_uint));
     hist_buf_ = cl::Buffer(device.context(), wo, hist_parts_ * U_ * B_ * sizeof(double));
     parts_out_ = cl::Buffer(device.context(), wo, hist_parts_ * 2 * sizeof(double));
     parts_counts_ = cl::Buffer(device.context(), wo, hist_parts_ * 2 * sizeof(cl_uint));
@@ -83,6 +85,7 @@ class Iterator {
     kernel_.setArg(a++, static_cast<cl_uint>(job_.seed >> 32));
     kernel_.setArg(a++, static_cast<cl_uint>(job_.stream()));
     IterationOut o;
+    double sum = 0, var = 0;
     kernel_.setArg(a++, static_cast<cl_uint>(H));
     if (sigma.size() != H) {
       // Even: hypercube h has k + (h < r) samples; parts of whole groups of
@@ -100,14 +103,15 @@ class Iterator {
       kernel_.setArg(a++, grid_buf_);
       for (const auto& b : table_bufs_) kernel_.setArg(a++, b);  // unused
       set_outputs(a);
-      launch(first_sample, (groups + per_part - 1) / per_part, o);
+      launch(first_sample, (groups + per_part - 1) / per_part, o, sum, var);
     } else {
       const std::vector<std::uint32_t> alloc = allocate_vegas(n, H, sigma, job_.vegas.beta);
       layout_ = vegas_layout(alloc, W_, kVegasPart);
       // Each hypercube's first sample, and by position in the order its
       // first sample and count; the order padded with W hypercubes of none.
       first_.resize(H);
-      for (std::uint64_t h = 0, j = 0; h < H; j += alloc[h], ++h) first_[h] = static_cast<cl_uint>(j);
+      for (std::uint64_t h = 0, j = 0; h < H; j += alloc[h], ++h)
+        first_[h] = static_cast<cl_uint>(j);
       layout_.order.resize(H + W_, 0);
       start_.assign(H + W_, 0);
       count_.assign(H + W_, 0);
@@ -115,8 +119,8 @@ class Iterator {
         start_[q] = first_[layout_.order[q]];
         count_[q] = alloc[layout_.order[q]];
       }
-      // listed = 1; k, r and groups_per_part unused.
-      for (cl_uint t = 0; t < 4; ++t) kernel_.setArg(a++, cl_uint{t == 0});
+      kernel_.setArg(a++, cl_uint{1});                              // listed
+      for (int t = 0; t < 3; ++t) kernel_.setArg(a++, cl_uint{0});  // k, r, groups_per_part: unused
       kernel_.setArg(a++, data_.reals);
       kernel_.setArg(a++, data_.ints);
       kernel_.setArg(a++, grid_buf_);
@@ -128,7 +132,7 @@ class Iterator {
         kernel_.setArg(a++, table_bufs_[t]);
       }
       set_outputs(a);
-      launch(first_sample, layout_.part_first.size() - 1, o);
+      launch(first_sample, layout_.part_first.size() - 1, o, sum, var);
     }
     o.r.samples = n;
     if (want_sigma) {
@@ -136,8 +140,8 @@ class Iterator {
       queue.enqueueReadBuffer(sigma_buf_, CL_TRUE, 0, H * sizeof(double), o.sigma.data());
     }
     const double inv_h = 1.0 / static_cast<double>(H);
-    o.r.estimate *= inv_h;
-    o.r.stderr_ = std::sqrt(o.r.stderr_) * inv_h;
+    o.r.estimate = sum * inv_h;
+    o.r.stderr_ = std::sqrt(var) * inv_h;
     return o;
   }
 
@@ -151,30 +155,29 @@ class Iterator {
 
   // Runs the kernel (its arguments from 3 on set) over n_parts parts, as
   // many per launch as the histogram buffer holds, and adds up their
-  // outputs in part order: into o.r.estimate the sum of their hypercube
-  // means, into o.r.stderr_ that of var_h / n_h, and the training data into
-  // o.train.
-  void launch(std::uint64_t first_sample, std::uint64_t n_parts, IterationOut& o) {
-    cl::Kernel& kernel = kernel_;
+  // outputs in part order: into sum that of their hypercube means, into var
+  // that of var_h / n_h, the nonfinite counts and the training data into o.
+  void launch(std::uint64_t first_sample, std::uint64_t n_parts, IterationOut& o, double& sum,
+              double& var) {
     o.train.assign(static_cast<std::size_t>(U_) * B_, 0.0);
     auto& q = device_.queue();
     for (std::uint64_t p0 = 0; p0 < n_parts; p0 += hist_parts_) {
       const std::uint64_t np = std::min(hist_parts_, n_parts - p0);
-      kernel.setArg(0, static_cast<cl_ulong>(first_sample));
-      kernel.setArg(1, static_cast<cl_uint>(p0));
-      kernel.setArg(2, static_cast<cl_uint>(np));
+      kernel_.setArg(0, static_cast<cl_ulong>(first_sample));
+      kernel_.setArg(1, static_cast<cl_uint>(p0));
+      kernel_.setArg(2, static_cast<cl_uint>(np));
       if (wg_ > 0)
-        q.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange((np + wg_ - 1) / wg_ * wg_),
+        q.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange((np + wg_ - 1) / wg_ * wg_),
                                cl::NDRange(wg_));
       else
-        q.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(np), cl::NullRange);
+        q.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(np), cl::NullRange);
       q.enqueueReadBuffer(parts_out_, CL_FALSE, 0, np * 2 * sizeof(double), host_parts_.data());
       q.enqueueReadBuffer(parts_counts_, CL_FALSE, 0, np * 2 * sizeof(cl_uint),
                           host_part_counts_.data());
       q.enqueueReadBuffer(hist_buf_, CL_TRUE, 0, np * U_ * B_ * sizeof(double), host_hist_.data());
       for (std::uint64_t p = 0; p < np; ++p) {
-        o.r.estimate += host_parts_[2 * p];
-        o.r.stderr_ += host_parts_[2 * p + 1];
+        sum += host_parts_[2 * p];
+        var += host_parts_[2 * p + 1];
         o.r.nonfinite += host_part_counts_[2 * p + 1];
         for (std::size_t i = 0; i < o.train.size(); ++i)
           o.train[i] += host_hist_[p * o.train.size() + i];
@@ -306,8 +309,8 @@ VegasMap run_tabulation_pilot(Device& device, const PreparedJob& pilot, int bins
   try {
     Iterator iterate(device, pilot, requested_wg, samples, strata.hypercubes, bins);
     // Far from the main run's indices: the pilot's points are its own.
-    const IterationOut o =
-        iterate.run(VegasMap(U, bins), strata, samples, kPilotFirstSample, {}, false, Training::Abs);
+    const IterationOut o = iterate.run(VegasMap(U, bins), strata, samples, kPilotFirstSample, {},
+                                       false, Training::Abs);
     return tabulated_map(U, bins, o.train, floor);
   } catch (const cl::Error& e) {
     throw ClError(e.what(), e.err());
