@@ -307,6 +307,20 @@ std::vector<std::string> vegas_doubts(const VegasAverage& a,
                   ": the error is likely underestimated; raise warmup or samples, or look for a "
                   "discontinuity or a peak the map has not found");
   }
+  if (averaged.size() >= 3) {
+    std::vector<double> err;
+    for (const auto& i : averaged) err.push_back(i.stderr_);
+    std::sort(err.begin(), err.end());
+    const double median = err[err.size() / 2];
+    if (median > 0 && err.back() > kVegasMaxErrorSpread * median) {
+      std::snprintf(buf, sizeof buf, "one iteration's error is %.3g times the median iteration's",
+                    err.back() / median);
+      why.push_back(std::string(buf) +
+                    ": it drew rare large values that the others missed (a discontinuity or a "
+                    "peak the map has not resolved), so their errors, and the average's, are "
+                    "likely underestimated; raise warmup or samples");
+    }
+  }
   // Iterations without variance carry the average alone, with no error:
   // right for an integrand the map or the strata make exact, wrong when
   // they only saw nothing (a peak every sample missed).

@@ -487,6 +487,40 @@ integrand = "real s = 0; for (int i = 0; i < DIMS; ++i) { real d = x[i] - 0.7; s
   }
 }
 
+TEST(Vegas, FlagsAnIterationWhoseErrorStandsOut) {
+  // A step across the map's intervals: f = 2 x1 where x0 < 1/2, else 0. The
+  // interval that straddles the step is wide (most of it sees f = 0), so
+  // the samples that land in its other part are rare and large: an
+  // iteration that draws them reports about ten times the others' error,
+  // and the weighted average, which trusts the others, falls short. (The
+  // vegas package does no better here: 7 of 12 seeds 5-15 sigma off.)
+  const std::string body = R"toml(dims = 3
+integrand = "return 2 * x[1] * step(x[0], (real)0.5);"
+)toml";
+  int flagged = 0;
+  for (int seed = 1; seed <= 16; ++seed) {
+    PreparedJob p = prepare(test::device(), test::cache(), vegas_job(body, 400000, seed));
+    const VegasOutcome o = run_vegas(test::device(), p, {});
+    bool spread = false;
+    for (const auto& d : o.doubts)
+      spread = spread || d.find("median iteration") != std::string::npos;
+    if (!spread) continue;
+    ++flagged;
+    EXPECT_FALSE(o.reliable);
+    // The averaged iterations' errors, sorted: the largest over 5 times the
+    // median.
+    std::vector<double> err;
+    for (std::size_t i = o.iterations.size() - o.average.dof - 1; i < o.iterations.size(); ++i)
+      err.push_back(o.iterations[i].stderr_);
+    std::sort(err.begin(), err.end());
+    EXPECT_GT(err.back(), kVegasMaxErrorSpread * err[err.size() / 2]) << "seed " << seed;
+  }
+  // 7 of these 16 seeds draw the rare values in some iterations. (6 of the
+  // others are more than 4 sigma off: no iteration drew them, and nothing
+  // in their samples can tell.)
+  EXPECT_GE(flagged, 5) << "of 16 seeds";
+}
+
 class VegasCli : public test::Cli {};
 
 TEST_F(VegasCli, ResultCarriesTheIterationsAndRefusesShards) {

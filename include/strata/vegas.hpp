@@ -152,9 +152,19 @@ VegasAverage average_iterations(const std::vector<VegasIteration>& its);
 double chi2_upper_tail(double x, int k);
 
 // The reasons an average should not be trusted, empty if none: iterations
-// that disagree (q below kVegasMinQ), too few iterations to tell, samples
-// that were NaN or Inf.
+// that disagree (q below kVegasMinQ), one whose error stands out
+// (kVegasMaxErrorSpread), too few iterations to tell, samples that were NaN
+// or Inf.
 constexpr double kVegasMinQ = 0.01;
+// An averaged iteration whose error is more than this many times the
+// median iteration's: equal iterations on about the same map and
+// allocation give errors within a factor 2-3.5 of one another on the Genz
+// battery (the first averaged one, before the allocation adapts, the
+// largest), while one that drew a rare large value reports ten times the
+// others'. Then the others' errors missed that value too: the integrand
+// has a heavy tail (a discontinuity the map straddles, a peak it has not
+// found) and no error is to be trusted.
+constexpr double kVegasMaxErrorSpread = 5;
 std::vector<std::string> vegas_doubts(const VegasAverage& a,
                                       const std::vector<VegasIteration>& averaged);
 
