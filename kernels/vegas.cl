@@ -181,26 +181,62 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
   for (uint g = g_begin; g < g_end; ++g) {
     const uint desc = listed ? groups[g] : g * STRATA_WIDTH;
     const uint q = desc & 0x7fffffffu;
+    const uint alone = desc >> 31;
     const STRATA_ULANE pos = q + iota;
-    const STRATA_ILANE valid = STRATA_MASK(pos < H);
-    STRATA_ULANE h, s, n;
-
-    if (desc >> 31) {
-      // One large hypercube in every lane, its samples in order; the
-      // lanes' sums merged in lane order (Chan, Golub and LeVeque).
-      const uint hb = order[q], sb = start[q], nb = count[q];
-      strata_vegas_corner((STRATA_ULANE)hb, nstrat, strat_axes, cells_per_bin, corner, cell);
-      const STRATA_DLANE inv_n = (STRATA_DLANE)(1.0 / nb);
-      strata_vegas_acc a = {0, 0, 0, 0, 0};
-      const STRATA_WLANE base = first_sample + sb + STRATA_CONVERT(ulong, iota);
-      for (uint j = 0; j < nb; j += 2 * STRATA_WIDTH) {
-        strata_vegas_draw(base + j, STRATA_MASK(j + iota < nb), corner, inv_m, strat_axes, bins,
-                          grid, train_per_sample, train, inv_n, hist, &job, &a);
-        if (j + STRATA_WIDTH < nb)
-          strata_vegas_draw(base + (j + STRATA_WIDTH), STRATA_MASK(j + STRATA_WIDTH + iota < nb),
-                            corner, inv_m, strat_axes, bins, grid, train_per_sample, train, inv_n,
-                            hist, &job, &a);
+    // Per lane: its hypercube h, that one's first sample s and count n, and
+    // the lane's first sample p0 in it and its stride; the trips the group
+    // makes, two draws a trip, whose chains (Philox rounds, the map, the
+    // integrand) overlap in the core.
+    STRATA_ULANE h, s, n, p0;
+    uint stride, trips;
+    STRATA_ILANE valid;
+    if (alone) {
+      // One large hypercube in every lane, its samples in order.
+      h = (STRATA_ULANE)order[q];
+      s = (STRATA_ULANE)start[q];
+      n = (STRATA_ULANE)count[q];
+      p0 = iota;
+      stride = STRATA_WIDTH;
+      trips = (count[q] + 2 * STRATA_WIDTH - 1) / (2 * STRATA_WIDTH);
+      valid = STRATA_MASK(iota == 0);  // its results go to lane 0
+    } else {
+      valid = STRATA_MASK(pos < H);
+      if (listed) {
+        // Tables by position, padded with W zeros past the end.
+        h = STRATA_LOAD(order + q);
+        s = STRATA_LOAD(start + q);
+        n = STRATA_LOAD(count + q);
+      } else {
+        h = pos;
+        s = h * k + min(h, (STRATA_ULANE)r);
+        n = select((STRATA_ULANE)0, k - STRATA_AS(uint, STRATA_MASK(h < r)),
+                   STRATA_AS(uint, valid) != 0);
       }
+      p0 = 0;
+      stride = 1;
+      // The group's largest count is its first lane's: the order is by
+      // count, largest first.
+      uint nl[STRATA_WIDTH];
+      STRATA_STORE(n, nl);
+      trips = (nl[0] + 1) / 2;
+    }
+    const STRATA_DLANE inv_n = (STRATA_DLANE)1.0 / STRATA_CONVERT(double, max(n, 1u));
+    strata_vegas_corner(h, nstrat, strat_axes, cells_per_bin, corner, cell);
+    strata_vegas_acc a = {0, 0, 0, 0, 0};
+    const STRATA_WLANE base = first_sample + STRATA_CONVERT(ulong, s);
+    STRATA_ULANE p = p0;
+    for (uint t = 0; t < trips; ++t, p += 2 * stride) {
+      strata_vegas_draw(base + STRATA_CONVERT(ulong, p), STRATA_MASK(p < n), corner, inv_m,
+                        strat_axes, bins, grid, train_per_sample, train, inv_n, hist, &job, &a);
+      const STRATA_ULANE p1 = p + stride;
+      strata_vegas_draw(base + STRATA_CONVERT(ulong, p1), STRATA_MASK(p1 < n), corner, inv_m,
+                        strat_axes, bins, grid, train_per_sample, train, inv_n, hist, &job, &a);
+    }
+
+    STRATA_DLANE cnt, mean, m2;
+    if (alone) {
+      // The lanes' sums merged in lane order (Chan, Golub and LeVeque), into
+      // lane 0.
       double c_l[STRATA_WIDTH], sh_l[STRATA_WIDTH], s1_l[STRATA_WIDTH], s2_l[STRATA_WIDTH];
       int bad_l[STRATA_WIDTH];
       STRATA_STORE(-STRATA_CONVERT(double, a.cnt), c_l);
@@ -208,70 +244,34 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
       STRATA_STORE(a.s1, s1_l);
       STRATA_STORE(a.s2, s2_l);
       STRATA_STORE(a.bad, bad_l);
-      double c = 0, mean = 0, m2 = 0;
+      double c = 0, mc = 0, m2c = 0;
       int bad = 0;
       for (int l = 0; l < STRATA_WIDTH; ++l) {
         bad += bad_l[l];
         if (c_l[l] == 0) continue;
         const double ml = sh_l[l] + s1_l[l] / c_l[l];
         const double m2l = fmax(s2_l[l] - s1_l[l] * s1_l[l] / c_l[l], 0.0);
-        const double tot = c + c_l[l], delta = ml - mean;
-        mean += delta * c_l[l] / tot;
-        m2 += m2l + delta * delta * c * c_l[l] / tot;
+        const double tot = c + c_l[l], delta = ml - mc;
+        mc += delta * c_l[l] / tot;
+        m2c += m2l + delta * delta * c * c_l[l] / tot;
         c = tot;
       }
-      // Into lane 0 of the part's sums.
-      const STRATA_ILANE lane0 = STRATA_MASK(iota == 0);
-      part_n -= lane0 & (int)c;
-      part_bad += lane0 & bad;
-      strata_vegas_end((STRATA_ULANE)hb, STRATA_DSELECT((STRATA_DLANE)0.0, (STRATA_DLANE)c, lane0),
-                       (STRATA_DLANE)mean, (STRATA_DLANE)m2, lane0, want_sigma, cells_per_bin, cell,
-                       bins, hist, out_sigma, &part_mean, &part_var);
-      continue;
-    }
-
-    if (listed) {
-      // Tables by position, padded with W zeros past the end.
-      h = STRATA_LOAD(order + q);
-      s = STRATA_LOAD(start + q);
-      n = STRATA_LOAD(count + q);
+      part_n -= valid & (int)c;
+      part_bad += valid & bad;
+      cnt = STRATA_DSELECT((STRATA_DLANE)0.0, (STRATA_DLANE)c, valid);
+      mean = (STRATA_DLANE)mc;
+      m2 = (STRATA_DLANE)m2c;
     } else {
-      h = pos;
-      s = h * k + min(h, (STRATA_ULANE)r);
-      n = select((STRATA_ULANE)0, k - STRATA_AS(uint, STRATA_MASK(h < r)),
-                 STRATA_AS(uint, valid) != 0);
+      // Each hypercube's count, mean and sum of squared deviations.
+      cnt = -STRATA_CONVERT(double, a.cnt);
+      const STRATA_DLANE c1 = max(cnt, 1.0);
+      mean = a.shift + a.s1 / c1;
+      m2 = fmax(a.s2 - a.s1 * a.s1 / c1, 0.0);
+      part_n += a.cnt;
+      part_bad += a.bad;
     }
-    // The group's largest count: its first lane's, as the order is by
-    // count, largest first.
-    uint most;
-    {
-      uint nl[STRATA_WIDTH];
-      STRATA_STORE(n, nl);
-      most = nl[0];
-    }
-    const STRATA_DLANE inv_n = (STRATA_DLANE)1.0 / STRATA_CONVERT(double, max(n, 1u));
-    strata_vegas_corner(h, nstrat, strat_axes, cells_per_bin, corner, cell);
-    strata_vegas_acc a = {0, 0, 0, 0, 0};
-    const STRATA_WLANE base = first_sample + STRATA_CONVERT(ulong, s);
-    uint i = 0;
-    // Two samples per lane and step, whose chains (Philox rounds, the map,
-    // the integrand) overlap in the core.
-    for (; i + 1 < most; i += 2) {
-      strata_vegas_draw(base + i, STRATA_MASK(i < n), corner, inv_m, strat_axes, bins, grid,
-                        train_per_sample, train, inv_n, hist, &job, &a);
-      strata_vegas_draw(base + (i + 1), STRATA_MASK(i + 1 < n), corner, inv_m, strat_axes, bins,
-                        grid, train_per_sample, train, inv_n, hist, &job, &a);
-    }
-    if (i < most)
-      strata_vegas_draw(base + i, STRATA_MASK(i < n), corner, inv_m, strat_axes, bins, grid,
-                        train_per_sample, train, inv_n, hist, &job, &a);
-    // Each hypercube's count, mean and sum of squared deviations.
-    const STRATA_DLANE cnt = -STRATA_CONVERT(double, a.cnt);
-    const STRATA_DLANE c1 = max(cnt, 1.0);
-    part_n += a.cnt;
-    part_bad += a.bad;
-    strata_vegas_end(h, cnt, a.shift + a.s1 / c1, fmax(a.s2 - a.s1 * a.s1 / c1, 0.0), valid,
-                     want_sigma, cells_per_bin, cell, bins, hist, out_sigma, &part_mean, &part_var);
+    strata_vegas_end(h, cnt, mean, m2, valid, want_sigma, cells_per_bin, cell, bins, hist,
+                     out_sigma, &part_mean, &part_var);
   }
   double pm[STRATA_WIDTH], pv[STRATA_WIDTH];
   int pn[STRATA_WIDTH], pb[STRATA_WIDTH];
