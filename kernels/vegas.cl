@@ -184,11 +184,11 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
     const uint alone = desc >> 31;
     const STRATA_ULANE pos = q + iota;
     // Per lane: its hypercube h, that one's first sample s and count n, and
-    // the lane's first sample p0 in it and its stride; and the draws the
-    // group makes. (Two draws a trip, interleaved, measured no faster here
-    // and doubled the inlined code.)
+    // the lane's first sample p0 in it and its stride; the trips the group
+    // makes, two draws a trip, whose chains (Philox rounds, the map, the
+    // integrand) overlap in the core.
     STRATA_ULANE h, s, n, p0;
-    uint stride, draws;
+    uint stride, trips;
     STRATA_ILANE valid;
     if (alone) {
       // One large hypercube in every lane, its samples in order.
@@ -197,7 +197,7 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
       n = (STRATA_ULANE)count[q];
       p0 = iota;
       stride = STRATA_WIDTH;
-      draws = (count[q] + STRATA_WIDTH - 1) / STRATA_WIDTH;
+      trips = (count[q] + 2 * STRATA_WIDTH - 1) / (2 * STRATA_WIDTH);
       valid = STRATA_MASK(iota == 0);  // its results go to lane 0
     } else {
       valid = STRATA_MASK(pos < H);
@@ -218,15 +218,18 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
       // count, largest first.
       uint nl[STRATA_WIDTH];
       STRATA_STORE(n, nl);
-      draws = nl[0];
+      trips = (nl[0] + 1) / 2;
     }
     const STRATA_DLANE inv_n = (STRATA_DLANE)1.0 / STRATA_CONVERT(double, max(n, 1u));
     strata_vegas_corner(h, nstrat, strat_axes, cells_per_bin, corner, cell);
     strata_vegas_acc a = {0, 0, 0, 0, 0};
     const STRATA_WLANE base = first_sample + STRATA_CONVERT(ulong, s);
     STRATA_ULANE p = p0;
-    for (uint t = 0; t < draws; ++t, p += stride) {
+    for (uint t = 0; t < trips; ++t, p += 2 * stride) {
       strata_vegas_draw(base + STRATA_CONVERT(ulong, p), STRATA_MASK(p < n), corner, inv_m,
+                        strat_axes, bins, grid, train_per_sample, train, inv_n, hist, &job, &a);
+      const STRATA_ULANE p1 = p + stride;
+      strata_vegas_draw(base + STRATA_CONVERT(ulong, p1), STRATA_MASK(p1 < n), corner, inv_m,
                         strat_axes, bins, grid, train_per_sample, train, inv_n, hist, &job, &a);
     }
 
