@@ -13,8 +13,9 @@
 
 namespace strata {
 
-// Samples of an iteration per work-item part (whole hypercubes, at least
-// this many samples): fixed, so results do not depend on the device.
+// Samples of an iteration per work-item part (whole groups of hypercubes,
+// at least this many samples): fixed by the host, so results do not depend
+// on the work-group size.
 constexpr std::uint64_t kVegasPart = 4096;
 
 // The map's intervals per axis: the config's bins, or the default for its
