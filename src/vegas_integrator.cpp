@@ -84,9 +84,19 @@ class Iterator {
     kernel_.setArg(a++, static_cast<cl_uint>(job_.seed));
     kernel_.setArg(a++, static_cast<cl_uint>(job_.seed >> 32));
     kernel_.setArg(a++, static_cast<cl_uint>(job_.stream()));
+    kernel_.setArg(a++, static_cast<cl_uint>(H));
+    // a = 13: listed, k, r, groups_per_part; then the buffers from 17 on.
+    kernel_.setArg(17, data_.reals);
+    kernel_.setArg(18, data_.ints);
+    kernel_.setArg(19, grid_buf_);
+    for (int t = 0; t < 5; ++t) kernel_.setArg(20 + t, table_bufs_[t]);  // unused when even
+    kernel_.setArg(25, sigma_buf_);
+    kernel_.setArg(26, parts_out_);
+    kernel_.setArg(27, parts_counts_);
+    kernel_.setArg(28, hist_buf_);
     IterationOut o;
     double sum = 0, var = 0;
-    kernel_.setArg(a++, static_cast<cl_uint>(H));
+    std::uint64_t n_parts;
     if (sigma.size() != H) {
       // Even: hypercube h has k + (h < r) samples; parts of whole groups of
       // W hypercubes, at least kVegasPart samples each.
@@ -98,12 +108,7 @@ class Iterator {
       kernel_.setArg(a++, static_cast<cl_uint>(k));
       kernel_.setArg(a++, static_cast<cl_uint>(r));
       kernel_.setArg(a++, static_cast<cl_uint>(per_part));
-      kernel_.setArg(a++, data_.reals);
-      kernel_.setArg(a++, data_.ints);
-      kernel_.setArg(a++, grid_buf_);
-      for (const auto& b : table_bufs_) kernel_.setArg(a++, b);  // unused
-      set_outputs(a);
-      launch(first_sample, (groups + per_part - 1) / per_part, o, sum, var);
+      n_parts = (groups + per_part - 1) / per_part;
     } else {
       const std::vector<std::uint32_t> alloc = allocate_vegas(n, H, sigma, job_.vegas.beta);
       layout_ = vegas_layout(alloc, W_, kVegasPart);
@@ -121,19 +126,14 @@ class Iterator {
       }
       kernel_.setArg(a++, cl_uint{1});                              // listed
       for (int t = 0; t < 3; ++t) kernel_.setArg(a++, cl_uint{0});  // k, r, groups_per_part: unused
-      kernel_.setArg(a++, data_.reals);
-      kernel_.setArg(a++, data_.ints);
-      kernel_.setArg(a++, grid_buf_);
       const std::vector<cl_uint>* tables[5] = {&layout_.order, &start_, &count_, &layout_.groups,
                                                &layout_.part_first};
-      for (int t = 0; t < 5; ++t) {
+      for (int t = 0; t < 5; ++t)
         queue.enqueueWriteBuffer(table_bufs_[t], CL_FALSE, 0, tables[t]->size() * sizeof(cl_uint),
                                  tables[t]->data());
-        kernel_.setArg(a++, table_bufs_[t]);
-      }
-      set_outputs(a);
-      launch(first_sample, layout_.part_first.size() - 1, o, sum, var);
+      n_parts = layout_.part_first.size() - 1;
     }
+    launch(first_sample, n_parts, o, sum, var);
     o.r.samples = n;
     if (want_sigma) {
       o.sigma.resize(H);
@@ -146,13 +146,6 @@ class Iterator {
   }
 
  private:
-  void set_outputs(int a) {
-    kernel_.setArg(a++, sigma_buf_);
-    kernel_.setArg(a++, parts_out_);
-    kernel_.setArg(a++, parts_counts_);
-    kernel_.setArg(a++, hist_buf_);
-  }
-
   // Runs the kernel (its arguments from 3 on set) over n_parts parts, as
   // many per launch as the histogram buffer holds, and adds up their
   // outputs in part order: into sum that of their hypercube means, into var
