@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "strata/hash.hpp"
+#include "strata/vegas.hpp"
 
 namespace strata {
 
@@ -40,6 +41,7 @@ const std::vector<std::string>& sampler_names() {
 const char* to_string(Precision p) { return p == Precision::Single ? "single" : "double"; }
 
 void Job::split_vegas() {
+  if (vegas.iterations == 0) vegas.iterations = default_vegas_iterations(point_dims());
   const auto w = static_cast<std::uint64_t>(vegas.warmup);
   const auto i = static_cast<std::uint64_t>(vegas.iterations);
   vegas.warmup_samples =

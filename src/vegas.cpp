@@ -129,6 +129,17 @@ int most_vegas_strata(std::uint64_t n, int dims) {
   }
 }
 
+int default_vegas_iterations(int dims) { return dims <= 2 ? 2 : 5; }
+
+int deep_vegas_bins(int mw, int m) {
+  const int hi = std::max(2, std::min(mw, kDefaultVegasBins)), lo = std::max(2, hi / 2);
+  int best = 0;
+  for (int b = lo; b <= hi; ++b) best = std::max(best, b * (m / b));
+  for (int b = hi; b > lo; --b)
+    if (100LL * b * (m / b) >= 99LL * best) return b;
+  return lo;
+}
+
 int default_vegas_bins(std::uint64_t n, int dims) {
   const int m = most_vegas_strata(n, dims);
   const int b0 = kDefaultVegasBins;
@@ -307,11 +318,12 @@ std::vector<std::string> vegas_doubts(const VegasAverage& a,
                   ": the error is likely underestimated; raise warmup or samples, or look for a "
                   "discontinuity or a peak the map has not found");
   }
-  if (averaged.size() >= 3) {
+  if (averaged.size() >= 2) {
     std::vector<double> err;
     for (const auto& i : averaged) err.push_back(i.stderr_);
     std::sort(err.begin(), err.end());
-    const double median = err[err.size() / 2];
+    // The lower median: of two iterations, the smaller error.
+    const double median = err[(err.size() - 1) / 2];
     if (median > 0 && err.back() > kVegasMaxErrorSpread * median) {
       std::snprintf(buf, sizeof buf, "one iteration's error is %.3g times the median iteration's",
                     err.back() / median);

@@ -203,11 +203,19 @@ class Iterator {
 int vegas_bins(const Job& job) {
   if (job.vegas.bins) return job.vegas.bins;
   const int b = default_vegas_bins(job.batch, job.point_dims());
+  // When the averaged iterations' hypercubes lie inside the intervals, so
+  // must the warm-up's, so that every iteration trains the map on
+  // hypercube variances (see VegasStrata): intervals no finer than the
+  // warm-up's hypercubes, which the averaged ones cut further.
+  const int m = most_vegas_strata(job.batch, job.point_dims());
+  if (job.vegas.warmup && m >= b) {
+    const int mw = most_vegas_strata(job.vegas.warmup_samples, job.point_dims());
+    if (mw < b && mw >= kVegasDeepStrata) return deep_vegas_bins(mw, m);
+  }
   const int most = static_cast<int>(
       std::clamp<std::uint64_t>(job.vegas_smallest_iteration() / 2, 2, kDefaultVegasBins));
   if (b <= most) return b;
   // Fewer: a multiple of the strata per axis, or a divisor of them.
-  const int m = most_vegas_strata(job.batch, job.point_dims());
   if (m <= most) return std::max(2, m * (most / m));
   for (int k = most; k >= 2; --k)
     if (m % k == 0) return k;

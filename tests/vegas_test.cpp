@@ -199,7 +199,30 @@ TEST(VegasStrata, DefaultBinsFitTheSmallestIteration) {
   EXPECT_EQ(b % m, 0) << b << " intervals, " << m << " strata";
   j.samples = 1 << 22;
   j.split_vegas();
-  EXPECT_EQ(vegas_bins(j), default_vegas_bins(j.batch, 2));  // no cap at this size
+  // Warm-up iterations of 83886 allow 204 hypercubes per axis, the
+  // averaged ones 974: deep enough that each interval is one warm-up
+  // hypercube, which the averaged iterations cut in 5.
+  const int bw = vegas_bins(j);
+  EXPECT_EQ(bw, deep_vegas_bins(204, 974));
+  EXPECT_EQ(bw, 194);
+  EXPECT_EQ(plan_vegas_strata(j.vegas.warmup_samples, 2, bw).per_axis, bw);
+  EXPECT_EQ(plan_vegas_strata(j.batch, 2, bw).per_axis, 5 * bw);
+}
+
+TEST(VegasStrata, DeepBinsCutIntoWholeHypercubesOfBoth) {
+  for (int mw : {64, 100, 204, 255, 256, 700, 5000})
+    for (int m : {mw, 2 * mw + 1, 3 * mw - 1, 10 * mw}) {
+      const int b = deep_vegas_bins(mw, m);
+      EXPECT_LE(b, std::min(mw, kDefaultVegasBins)) << mw << " " << m;
+      EXPECT_GE(2 * b, std::min(mw, kDefaultVegasBins)) << mw << " " << m;
+      // Commensurate, and the averaged iterations lose under 1% per axis
+      // against the best b of the range.
+      EXPECT_EQ(plan_vegas_strata(2ull * m * m, 2, b).per_axis % b, 0);
+      int best = 0;
+      for (int c = std::min(mw, kDefaultVegasBins) / 2; c <= std::min(mw, kDefaultVegasBins); ++c)
+        best = std::max(best, c * (m / c));
+      EXPECT_GE(100.0 * b * (m / b), 99.0 * best) << mw << " " << m;
+    }
 }
 
 TEST(VegasAllocation, SumsExactlyAndGivesEachAtLeastTwo) {
@@ -284,6 +307,33 @@ TEST(Vegas, PeakWithinFourSigmaInBothPrecisions) {
     EXPECT_LT(std::abs(z_score(e, gauss4_exact())), 4) << p << ": " << e.estimate;
     EXPECT_LT(e.stderr_, 1e-3 * gauss4_exact()) << p;
     EXPECT_EQ(e.batches, 5u);  // the averaged iterations
+  }
+}
+
+TEST(Vegas, DeepStrataKeepEachIterationsErrorSteady) {
+  // A 2-d Gaussian at 2^20 samples: up to 102 hypercubes per axis in the
+  // warm-up. With 242 intervals (11 to each of 22 warm-up hypercubes per
+  // axis, trained on each sample's (f J)^2) the first averaged iteration's
+  // error was 1.8 times the second's (with 5 iterations and 153 intervals,
+  // 9 times the fifth's): the map's tail
+  // intervals had grown too wide for the hypercubes to cut, and the
+  // averaged iterations, trained on hypercube variances, were undoing it.
+  // With intervals no finer than the warm-up's hypercubes every iteration
+  // trains on hypercube variances, and the averaged iterations' errors
+  // agree.
+  const std::string body = R"toml(dims = 2
+integrand = "real a = 17.4 * (x[0] - 0.51), b = 32.6 * (x[1] - 0.83); return exp(-a * a - b * b);"
+)toml";
+  for (int seed = 1; seed <= 3; ++seed) {
+    PreparedJob p = prepare(test::device(), test::cache(), vegas_job(body, 1 << 20, seed));
+    const int bins = vegas_bins(p.job);
+    EXPECT_EQ(plan_vegas_strata(p.job.vegas.warmup_samples, 2, bins).per_axis % bins, 0);
+    const VegasOutcome o = run_vegas(test::device(), p, {});
+    ASSERT_EQ(o.average.dof, 1);  // 2 averaged iterations in 2 dimensions
+    const double first = o.iterations[o.iterations.size() - 2].stderr_;
+    const double last = o.iterations.back().stderr_;
+    EXPECT_LT(std::max(first, last) / std::min(first, last), 1.3) << "seed " << seed;
+    EXPECT_TRUE(o.reliable) << "seed " << seed;
   }
 }
 
@@ -410,11 +460,17 @@ TEST(VegasConfig, KeysAreCheckedAndDefaulted) {
       parse_config(std::string(kHead) + "sampler = \"vegas\"\n", "v.toml", {}, issues);
   ASSERT_TRUE(issues.empty());
   const Job& j = jobs.at(0);
-  EXPECT_EQ(j.vegas.iterations, 5);
+  EXPECT_EQ(j.vegas.iterations, 2);  // in 2 dimensions (default_vegas_iterations)
   EXPECT_EQ(j.vegas.warmup, 5);
   EXPECT_EQ(j.vegas.warmup_samples, 2000u);  // a tenth, over 5
-  EXPECT_EQ(j.batch, 18000u);                // the rest, over 5
+  EXPECT_EQ(j.batch, 45000u);                // the rest, over 2
   EXPECT_EQ(j.samples, 100000u);
+  std::string five(kHead);
+  five.replace(five.find("dims = 2"), 8, "dims = 5");
+  const auto jobs5 = parse_config(five + "sampler = \"vegas\"\n", "v.toml", {}, issues);
+  ASSERT_TRUE(issues.empty());
+  EXPECT_EQ(jobs5.at(0).vegas.iterations, 5);
+  EXPECT_EQ(jobs5.at(0).batch, 18000u);
   test::expect_config_issue(std::string(kHead) + "iterations = 3\n", "iterations",
                             "sampler = \"vegas\"");
   test::expect_config_issue(std::string(kHead) + "sampler = \"vegas\"\nbatch = 1000\n", "batch",
@@ -456,7 +512,7 @@ TEST(VegasConfig, SamplerOverrideSplitsSamplesToo) {
   const auto jobs = parse_config(std::string(kHead) + "batch = 1000\nsampler = \"plain\"\n",
                                  "v.toml", ov, issues);
   ASSERT_TRUE(issues.empty()) << issues[0].str();
-  EXPECT_EQ(jobs.at(0).batch, 18000u);
+  EXPECT_EQ(jobs.at(0).batch, 45000u);
 }
 
 TEST(Vegas, FlagsIterationsThatDisagree) {
@@ -529,14 +585,16 @@ TEST_F(VegasCli, ResultCarriesTheIterationsAndRefusesShards) {
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = test::read_json(out / "v.json");
   EXPECT_EQ(j["sampler"], "vegas");
-  EXPECT_EQ(j["batches"], 10);
-  EXPECT_EQ(j["iterations"].size(), 10u);
+  EXPECT_EQ(j["batches"], 7);  // 5 warm-up, 2 averaged (in 2 dimensions)
+  EXPECT_EQ(j["iterations"].size(), 7u);
   EXPECT_EQ(j["iterations"][4]["averaged"], false);
   EXPECT_EQ(j["iterations"][5]["averaged"], true);
   EXPECT_TRUE(j["reliable"].get<bool>());
   EXPECT_TRUE(j.contains("chi2_dof"));
   EXPECT_TRUE(j.contains("chi2_p"));
-  EXPECT_EQ(j["sampler_params"]["bins"], default_vegas_bins(18000, 2));
+  // The averaged iterations allow 150 hypercubes per axis, the warm-up's 31:
+  // intervals the warm-up's hypercubes fit.
+  EXPECT_EQ(j["sampler_params"]["bins"], deep_vegas_bins(31, 150));
   EXPECT_LT(std::abs(j["estimate"].get<double>() - 0.5), 4 * j["stderr"].get<double>());
   // Same config and seed: the same bits.
   test::Proc again = test::run_strata("run " + cfg.string() + " --out " + (dir / "b").string());

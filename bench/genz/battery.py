@@ -24,7 +24,8 @@ seed 1 .. SEEDS:
                                     made by bench/genz/run.sh): nitn=5 to adapt,
                                     then nitn=10 averaged, neval = CALLS/15
   strata-plain, strata-sobol,       build/strata run --sampler X, default keys
-  strata-vegas                      (vegas: 5 warm-up and 5 averaged iterations)
+  strata-vegas                      (vegas: 5 warm-up iterations, then 2 averaged
+                                    in 2 dimensions, 5 in more)
 and the report gives per method, over the battery: the coverage of the
 reported 95% intervals (|est - exact| <= 1.96 sigma), the median relative
 error at equal calls, and the median over integrands of the efficiency

@@ -59,7 +59,7 @@ std::uint64_t default_pilot(std::uint64_t samples);
 // warmup_fraction of the samples and only train the map; the other
 // iterations split the rest evenly and are averaged into the estimate.
 struct VegasSettings {
-  int iterations = 5;                // averaged into the estimate
+  int iterations = 0;                // averaged; 0: default_vegas_iterations, set by split_vegas
   int warmup = 5;                    // train the map only
   double warmup_fraction = 0.1;      // of samples, for all the warm-up iterations
   int bins = 0;                      // map intervals per axis; 0: chosen with the hypercubes

@@ -70,7 +70,15 @@ VegasMap tabulated_map(int dims, int bins, const std::vector<double>& hist, doub
 // per_axis and the map's bins are kept commensurate (one divides the other):
 // then no hypercube straddles an interval edge, where the Jacobian jumps,
 // and inside each the integrand is as smooth as f itself. Without that, the
-// jumps alone keep the variance of a sharp peak 10-100 times higher.
+// jumps alone keep the variance of a sharp peak 10-100 times higher. And
+// when they are many, a hypercube should lie inside one interval per axis,
+// not span several: then the map trains on the hypercubes' variances,
+// where stratification still leaves error. Trained on each sample's
+// (f J)^2 instead, it converges to intervals of equal probability, whose
+// tail intervals span ranges where f falls by orders of magnitude; a
+// hypercube of several intervals cannot cut those, and on a 2-d Gaussian
+// with 128 hypercubes and 256 intervals per axis each iteration's
+// variance then grows 50-fold as the map converges.
 constexpr std::uint64_t kVegasPerHypercube = 2;
 constexpr std::uint64_t kMaxVegasHypercubes = std::uint64_t{1} << 20;
 constexpr int kDefaultVegasBins = 256;
@@ -85,6 +93,28 @@ struct VegasStrata {
 };
 // The most hypercubes per axis n samples allow in `dims` dimensions.
 int most_vegas_strata(std::uint64_t n, int dims);
+// The averaged iterations when the config sets none: 2 in one or two
+// dimensions, 5 from three on. Deeply stratified, an iteration of n samples
+// has a variance falling as n^-(1 + 2/d), so k iterations instead of one of
+// all their samples cost a factor k^(2/d): 2.5 between 5 iterations and 2
+// in two dimensions, where the map has settled in the warm-up (the
+// averaged iterations' errors agree from the first on). In more, the
+// factor is smaller, the map still improves over the averaged iterations,
+// and with fewer of them the checks of vegas_doubts flag less: on a 3-d
+// step, 1 of 16 seeds with 3 iterations against 7 with 5.
+int default_vegas_iterations(int dims);
+// When the averaged iterations' hypercubes lie inside the map's intervals
+// and the warm-up's hypercubes per axis are fewer than those intervals but
+// at least this many, the intervals are cut to the warm-up's hypercubes
+// (vegas_bins, deep_vegas_bins): below it, such a map would be too coarse.
+constexpr int kVegasDeepStrata = 16;
+// The map's intervals per axis for deeply stratified warm-up iterations
+// (at most mw hypercubes per axis, and m in the averaged ones): b from
+// min(mw, kDefaultVegasBins) down to half that, so that both kinds of
+// iteration cut each interval into whole hypercubes; of those, the largest
+// that leaves the averaged iterations within 1% of the most hypercubes per
+// axis any of them allows, since those carry the estimate.
+int deep_vegas_bins(int mw, int m);
 // The map's intervals per axis when the config sets none, for averaged
 // iterations of n samples: kDefaultVegasBins, or a multiple of the
 // hypercubes per axis below it.
