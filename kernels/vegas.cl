@@ -48,21 +48,29 @@ typedef struct {
   STRATA_ILANE cnt, bad;
 } strata_vegas_acc;
 
+// a / b lane by lane, for a < 2^20: the float quotient is off by at most
+// one, which the remainder corrects (integer division does not vectorize).
+STRATA_INLINE STRATA_ULANE strata_vegas_quotient(STRATA_ULANE a, uint b, float inv_b) {
+  const STRATA_ULANE q = STRATA_CONVERT(uint, STRATA_CONVERT(float, a) * inv_b);
+  const STRATA_ILANE r = STRATA_AS(int, a - q * b);
+  return q - STRATA_AS(uint, STRATA_MASK(r >= (int)b)) + STRATA_AS(uint, STRATA_MASK(r < 0));
+}
+
 // Each lane's cell of hypercube h on every stratified axis, as a real: the
-// digits of h in base nstrat, by a chain of remainders (h < 2^20, so the
-// float quotient is off by at most one, which the remainder corrects). And,
-// when hypercubes lie inside the map's intervals, the interval of each.
+// digits of h in base nstrat (h < 2^20). And, when hypercubes lie inside
+// the map's intervals (per_bin of them to one), the interval of each.
 STRATA_INLINE void strata_vegas_corner(STRATA_ULANE h, uint nstrat, uint strat_axes,
-                                       uint cells_per_bin, real* corner, int* cell) {
+                                       uint per_bin, real* corner, int* cell) {
   const float inv_mf = 1.0f / (float)nstrat;
+  const float inv_cf = per_bin ? 1.0f / (float)per_bin : 0.0f;
   for (int d = 0; d < STRATA_UDIMS; ++d) {
     if (d >= (int)strat_axes) break;
-    STRATA_ULANE q = STRATA_CONVERT(uint, STRATA_CONVERT(float, h) * inv_mf);
-    const STRATA_ILANE r = STRATA_AS(int, h - q * nstrat);
-    q = q - STRATA_AS(uint, STRATA_MASK(r >= (int)nstrat)) + STRATA_AS(uint, STRATA_MASK(r < 0));
+    const STRATA_ULANE q = strata_vegas_quotient(h, nstrat, inv_mf);
     const STRATA_ULANE digit = h - q * nstrat;
     corner[d] = STRATA_CONVERT(STRATA_REAL_T, digit);
-    if (cells_per_bin) STRATA_STORE(STRATA_AS(int, digit / cells_per_bin), cell + d * STRATA_WIDTH);
+    if (per_bin)
+      STRATA_STORE(STRATA_AS(int, strata_vegas_quotient(digit, per_bin, inv_cf)),
+                   cell + d * STRATA_WIDTH);
     h = q;
   }
 }
@@ -70,21 +78,30 @@ STRATA_INLINE void strata_vegas_corner(STRATA_ULANE h, uint nstrat, uint strat_a
 // One sample per lane: uniforms at `index`, placed in the lane's cell,
 // through the packed map, f J accumulated where `active`, and, when the map
 // trains per sample, its training data (weighted by the lane's 1/n).
+// When the lane's hypercube lies inside one interval per axis (`inside`,
+// those intervals `cell`), its map is affine there, u -> offset + slope u,
+// with the hypercube's Jacobian `jac_h`: no lookup per sample.
 STRATA_INLINE void strata_vegas_draw(STRATA_WLANE index, STRATA_ILANE active, const real* corner,
                                      strata_scalar inv_m, uint strat_axes, uint bins,
-                                     __global const ulong* grid, uint train_per_sample, uint train,
-                                     STRATA_DLANE inv_n, __global double* hist,
+                                     __global const ulong* grid, uint inside, const int* cell,
+                                     const real* offset, const real* slope, STRATA_DLANE jac_h,
+                                     uint train_per_sample,
+                                     uint train, STRATA_DLANE inv_n, __global double* hist,
                                      const strata_job* job, strata_vegas_acc* a) {
   const strata_scalar fbins = (strata_scalar)bins;
   const strata_scalar unit = (strata_scalar)0x1p-31;  // kVegasEdgeUnit
   real u[STRATA_UDIMS];
   int bin[STRATA_UDIMS * STRATA_WIDTH];
   strata_uniforms(u, index, job->key0, job->key1, job->stream);
-  STRATA_DLANE jac = 1;
+  STRATA_DLANE jac = jac_h;
 #if STRATA_UDIMS <= 64
 #pragma unroll
 #endif
   for (int d = 0; d < STRATA_UDIMS; ++d) {
+    if (inside) {
+      u[d] = fmin(fma(slope[d], u[d], offset[d]), (real)STRATA_ONE_BELOW);
+      continue;
+    }
     const real y = d < (int)strat_axes ? (corner[d] + u[d]) * inv_m : u[d];
     const real t = y * fbins;
     const STRATA_ILANE b = min(STRATA_CONVERT(int, t), (int)bins - 1);
@@ -113,7 +130,8 @@ STRATA_INLINE void strata_vegas_draw(STRATA_WLANE index, STRATA_ILANE active, co
                  w);
     for (int l = 0; l < STRATA_WIDTH; ++l)
       if (w[l] != 0)
-        for (int d = 0; d < STRATA_UDIMS; ++d) hist[d * bins + bin[d * STRATA_WIDTH + l]] += w[l];
+        for (int d = 0; d < STRATA_UDIMS; ++d)
+          hist[d * bins + (inside ? cell : bin)[d * STRATA_WIDTH + l]] += w[l];
   }
 }
 
@@ -163,6 +181,10 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
   __global double* hist = out_hist + (ulong)gid * STRATA_UDIMS * bins;
   for (uint i = 0; i < STRATA_UDIMS * bins; ++i) hist[i] = 0;
   const uint train_per_sample = train && !cells_per_bin;
+  // Hypercubes inside the map's intervals: per_bin of them to an interval.
+  const uint per_bin =
+      strat_axes == STRATA_UDIMS && nstrat >= bins && nstrat % bins == 0 ? nstrat / bins : 0;
+  const strata_scalar unit = (strata_scalar)0x1p-31;  // kVegasEdgeUnit
   const strata_scalar inv_m = (strata_scalar)1 / (strata_scalar)nstrat;
 
   // The part's sums, lane by lane over its groups, then across the lanes.
@@ -221,16 +243,34 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
       trips = (nl[0] + 1) / 2;
     }
     const STRATA_DLANE inv_n = (STRATA_DLANE)1.0 / STRATA_CONVERT(double, max(n, 1u));
-    strata_vegas_corner(h, nstrat, strat_axes, cells_per_bin, corner, cell);
+    strata_vegas_corner(h, nstrat, strat_axes, per_bin, corner, cell);
     strata_vegas_acc a = {0, 0, 0, 0, 0};
     const STRATA_WLANE base = first_sample + STRATA_CONVERT(ulong, s);
     STRATA_ULANE p = p0;
+    // Inside one interval per axis: the affine map of the hypercube.
+    real offset[STRATA_UDIMS], slope[STRATA_UDIMS];
+    STRATA_DLANE jac_h = 1;
+    if (per_bin) {
+      const strata_scalar scale = inv_m * (strata_scalar)bins;
+      for (int d = 0; d < STRATA_UDIMS; ++d) {
+        const STRATA_ILANE b = STRATA_LOAD(cell + d * STRATA_WIDTH);
+        const STRATA_WLANE gw = STRATA_GATHER_AS(STRATA_WLANE, grid + (ulong)d * bins, b);
+        const real lo = STRATA_CONVERT(STRATA_REAL_T, STRATA_CONVERT(uint, gw)) * unit;
+        const real width = STRATA_CONVERT(STRATA_REAL_T, STRATA_CONVERT(uint, gw >> 32)) * unit;
+        // y = (corner + u) / m, t = y bins, u' = lo + width (t - b).
+        slope[d] = width * scale;
+        offset[d] = lo + width * (corner[d] * scale - STRATA_CONVERT(STRATA_REAL_T, b));
+        jac_h *= STRATA_CONVERT(double, width) * (double)bins;
+      }
+    }
     for (uint t = 0; t < trips; ++t, p += 2 * stride) {
       strata_vegas_draw(base + STRATA_CONVERT(ulong, p), STRATA_MASK(p < n), corner, inv_m,
-                        strat_axes, bins, grid, train_per_sample, train, inv_n, hist, &job, &a);
+                        strat_axes, bins, grid, per_bin, cell, offset, slope, jac_h, train_per_sample,
+                        train, inv_n, hist, &job, &a);
       const STRATA_ULANE p1 = p + stride;
       strata_vegas_draw(base + STRATA_CONVERT(ulong, p1), STRATA_MASK(p1 < n), corner, inv_m,
-                        strat_axes, bins, grid, train_per_sample, train, inv_n, hist, &job, &a);
+                        strat_axes, bins, grid, per_bin, cell, offset, slope, jac_h, train_per_sample,
+                        train, inv_n, hist, &job, &a);
     }
 
     STRATA_DLANE cnt, mean, m2;
