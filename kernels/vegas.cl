@@ -147,19 +147,25 @@ STRATA_INLINE void strata_vegas_end(STRATA_ULANE h, STRATA_DLANE cnt, STRATA_DLA
   const STRATA_DLANE vn = var / max(cnt, 1.0);
   *part_mean += STRATA_DSELECT((STRATA_DLANE)0.0, mean, STRATA_MASK(cnt > 0));
   *part_var += STRATA_DSELECT((STRATA_DLANE)0.0, vn, STRATA_MASK(cnt > 1));
-  if (!want_sigma && !cells_per_bin) return;
-  uint hl[STRATA_WIDTH];
-  int ok[STRATA_WIDTH];
-  double sg[STRATA_WIDTH], vl[STRATA_WIDTH];
-  STRATA_STORE(h, hl);
-  STRATA_STORE(valid, ok);
-  STRATA_STORE(sqrt(var), sg);
-  STRATA_STORE(STRATA_DSELECT((STRATA_DLANE)0.0, vn, STRATA_MASK(cnt > 1)), vl);
-  for (int l = 0; l < STRATA_WIDTH; ++l) {
-    if (!ok[l]) continue;
-    if (want_sigma) out_sigma[hl[l]] = sg[l];
-    if (cells_per_bin && vl[l] != 0)
-      for (int d = 0; d < STRATA_UDIMS; ++d) hist[d * bins + cell[d * STRATA_WIDTH + l]] += vl[l];
+  // Each only when asked (the square root and the lane stores cost a
+  // training iteration a few percent).
+  if (want_sigma) {
+    uint hl[STRATA_WIDTH];
+    int ok[STRATA_WIDTH];
+    double sg[STRATA_WIDTH];
+    STRATA_STORE(h, hl);
+    STRATA_STORE(valid, ok);
+    STRATA_STORE(sqrt(var), sg);
+    for (int l = 0; l < STRATA_WIDTH; ++l)
+      if (ok[l]) out_sigma[hl[l]] = sg[l];
+  }
+  if (cells_per_bin) {
+    // Lanes past the hypercubes have cnt 0, so vn 0, and add nothing.
+    double vl[STRATA_WIDTH];
+    STRATA_STORE(STRATA_DSELECT((STRATA_DLANE)0.0, vn, STRATA_MASK(cnt > 1)), vl);
+    for (int l = 0; l < STRATA_WIDTH; ++l)
+      if (vl[l] != 0)
+        for (int d = 0; d < STRATA_UDIMS; ++d) hist[d * bins + cell[d * STRATA_WIDTH + l]] += vl[l];
   }
 }
 
