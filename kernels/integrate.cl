@@ -70,6 +70,29 @@ STRATA_INLINE void strata_uniforms(real* x, STRATA_WLANE index, uint k0, uint k1
   strata_uniforms_at(x, index, k0, k1, stream, 0);
 }
 
+// Uniforms of 32 bits each, four to a Philox block in either precision (in
+// double, half the blocks of strata_uniforms): for vegas, whose map
+// resolves them to 2^-32 bins of an interval, far below any integrand's
+// scale. In (0, 1), the middles of the 2^32 steps.
+STRATA_INLINE void strata_uniforms32(real* x, STRATA_WLANE index, uint k0, uint k1, uint stream) {
+#if !STRATA_DOUBLE
+  strata_uniforms(x, index, k0, k1, stream);
+#else
+#if STRATA_UDIMS <= 64
+#pragma unroll
+#endif
+  for (int b = 0; b < (STRATA_UDIMS + 3) / 4; ++b) {
+    STRATA_WLANE c0 = index & 0xffffffffUL, c1 = index >> 32;
+    STRATA_WLANE c2 = (STRATA_WLANE)((ulong)b), c3 = (STRATA_WLANE)((ulong)stream);
+    strata_philox4x32_10_wide(&c0, &c1, &c2, &c3, k0, k1);
+    const STRATA_WLANE w[4] = {c0, c1, c2, c3};
+    for (int j = 0; j < 4; ++j)
+      if (4 * b + j < STRATA_UDIMS)
+        x[4 * b + j] = STRATA_CONVERT(double, STRATA_CONVERT(uint, w[j])) * 0x1p-32 + 0x1p-33;
+  }
+#endif
+}
+
 typedef struct {
   uint key0, key1, stream;
   __constant strata_scalar* reals;

@@ -92,7 +92,7 @@ STRATA_INLINE void strata_vegas_draw(STRATA_WLANE index, STRATA_ILANE active, co
   const strata_scalar unit = (strata_scalar)0x1p-31;  // kVegasEdgeUnit
   real u[STRATA_UDIMS];
   int bin[STRATA_UDIMS * STRATA_WIDTH];
-  strata_uniforms(u, index, job->key0, job->key1, job->stream);
+  strata_uniforms32(u, index, job->key0, job->key1, job->stream);
   STRATA_DLANE jac = jac_h;
 #if STRATA_UDIMS <= 64
 #pragma unroll

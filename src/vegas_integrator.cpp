@@ -42,12 +42,15 @@ class Iterator {
         1, (std::uint64_t{1} << 22) / (static_cast<std::uint64_t>(U_) * B_));
     hist_parts_ = std::min(per_launch, max_n / kVegasPart + 1);
     const auto wo = CL_MEM_WRITE_ONLY;
-    sigma_buf_ = cl::Buffer(device.context(), wo, max_h * sizeof(double));
     const auto ro = CL_MEM_READ_ONLY;
+    // The sigmas and the layout's tables only once an iteration needs them:
+    // a job whose allocation stays even never holds their max_h words each.
+    // Until then the kernel gets W words.
+    max_h_ = max_h;
+    sigma_buf_ = cl::Buffer(device.context(), wo, W_ * sizeof(double));
+    for (auto& b : table_bufs_) b = cl::Buffer(device.context(), ro, W_ * sizeof(cl_uint));
     grid_buf_ =
         cl::Buffer(device.context(), ro, static_cast<std::size_t>(U_) * B_ * sizeof(cl_ulong));
-    for (auto& b : table_bufs_)
-      b = cl::Buffer(device.context(), ro, (max_h + W_) * sizeof(cl_uint));
     hist_buf_ = cl::Buffer(device.context(), wo, hist_parts_ * U_ * B_ * sizeof(double));
     parts_out_ = cl::Buffer(device.context(), wo, hist_parts_ * 2 * sizeof(double));
     parts_counts_ = cl::Buffer(device.context(), wo, hist_parts_ * 2 * sizeof(cl_uint));
@@ -97,6 +100,11 @@ class Iterator {
     IterationOut o;
     double sum = 0, var = 0;
     std::uint64_t n_parts;
+    if (want_sigma && !sigma_full_) {
+      sigma_buf_ = cl::Buffer(device_.context(), CL_MEM_WRITE_ONLY, max_h_ * sizeof(double));
+      sigma_full_ = true;
+      kernel_.setArg(25, sigma_buf_);
+    }
     if (sigma.size() != H) {
       // Even: hypercube h has k + (h < r) samples; parts of whole groups of
       // W hypercubes, at least kVegasPart samples each.
@@ -123,6 +131,14 @@ class Iterator {
       for (std::uint64_t q = 0; q < H; ++q) {
         start_[q] = first_[layout_.order[q]];
         count_[q] = alloc[layout_.order[q]];
+      }
+      if (!tables_full_) {
+        for (int t = 0; t < 5; ++t) {
+          table_bufs_[t] =
+              cl::Buffer(device_.context(), CL_MEM_READ_ONLY, (max_h_ + W_) * sizeof(cl_uint));
+          kernel_.setArg(20 + t, table_bufs_[t]);
+        }
+        tables_full_ = true;
       }
       kernel_.setArg(a++, cl_uint{1});                              // listed
       for (int t = 0; t < 3; ++t) kernel_.setArg(a++, cl_uint{0});  // k, r, groups_per_part: unused
@@ -191,6 +207,8 @@ class Iterator {
   // groups, part_first), with the host's copies they are written from.
   cl::Buffer grid_buf_;
   cl::Buffer table_bufs_[5];
+  std::uint64_t max_h_ = 0;
+  bool sigma_full_ = false, tables_full_ = false;  // sized for max_h_ hypercubes
   std::vector<cl_ulong> packed_;
   std::vector<cl_uint> first_, start_, count_;
   VegasLayout layout_;

@@ -527,9 +527,13 @@ integrand = "real s = 0; for (int i = 0; i < DIMS; ++i) { real d = x[i] - 0.7; s
     const VegasOutcome o = run_vegas(test::device(), p, {});
     if (!o.reliable) {
       ++flagged;
-      EXPECT_LT(o.average.q, kVegasMinQ);
+      // For iterations that disagree: in their estimates (chi^2), or in
+      // their errors (one that drew the spike when the others missed it).
       ASSERT_FALSE(o.doubts.empty());
-      EXPECT_NE(o.doubts[0].find("disagree"), std::string::npos);
+      const bool chi2 = o.doubts[0].find("disagree") != std::string::npos;
+      EXPECT_TRUE(chi2 || o.doubts[0].find("median iteration") != std::string::npos)
+          << o.doubts[0];
+      if (chi2) EXPECT_LT(o.average.q, kVegasMinQ);
     }
   }
   EXPECT_GE(flagged, 5) << "of 8 seeds at 20000 samples";
@@ -571,7 +575,7 @@ integrand = "return 2 * x[1] * step(x[0], (real)0.5);"
     std::sort(err.begin(), err.end());
     EXPECT_GT(err.back(), kVegasMaxErrorSpread * err[err.size() / 2]) << "seed " << seed;
   }
-  // 7 of these 16 seeds draw the rare values in some iterations. (6 of the
+  // 9 of these 16 seeds draw the rare values in some iterations. (3 of the
   // others are more than 4 sigma off: no iteration drew them, and nothing
   // in their samples can tell.)
   EXPECT_GE(flagged, 5) << "of 16 seeds";

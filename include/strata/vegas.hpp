@@ -99,9 +99,9 @@ int most_vegas_strata(std::uint64_t n, int dims);
 // all their samples cost a factor k^(2/d): 2.5 between 5 iterations and 2
 // in two dimensions, where the map has settled in the warm-up (the
 // averaged iterations' errors agree from the first on). In more, the
-// factor is smaller, the map still improves over the averaged iterations,
-// and with fewer of them the checks of vegas_doubts flag less: on a 3-d
-// step, 1 of 16 seeds with 3 iterations against 7 with 5.
+// factor is smaller (1.3 in eight) and the map still improves over the
+// averaged iterations: on the battery's 5- and 8-d integrands, 2 or 3 of
+// them measured worse than 5, and chi^2 has more degrees of freedom.
 int default_vegas_iterations(int dims);
 // When the averaged iterations' hypercubes lie inside the map's intervals
 // and the warm-up's hypercubes per axis are fewer than those intervals but
