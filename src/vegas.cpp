@@ -140,9 +140,13 @@ int deep_vegas_bins(int mw, int m) {
   return lo;
 }
 
+int vegas_bins_target(int dims) {
+  return dims <= 5 ? kDefaultVegasBins : kDefaultVegasBins * 5 / dims;
+}
+
 int default_vegas_bins(std::uint64_t n, int dims) {
   const int m = most_vegas_strata(n, dims);
-  const int b0 = kDefaultVegasBins;
+  const int b0 = vegas_bins_target(dims);
   if (m >= b0) {
     // A divisor of m (or of a little less) near b0, so that the strata can
     // be as many as n allows.
@@ -318,9 +322,17 @@ std::vector<std::string> vegas_doubts(const VegasAverage& a,
                   ": the error is likely underestimated; raise warmup or samples, or look for a "
                   "discontinuity or a peak the map has not found");
   }
-  if (averaged.size() >= 2) {
+  // Leading iterations whose error more than halves in the next are the
+  // map still converging (each iteration trains it, and on a narrow 8-d
+  // peak the errors fall twelvefold over five iterations): the spread is
+  // judged after them.
+  std::size_t settled = 0;
+  while (settled + 1 < averaged.size() &&
+         averaged[settled].stderr_ > 2 * averaged[settled + 1].stderr_)
+    ++settled;
+  if (averaged.size() - settled >= 2) {
     std::vector<double> err;
-    for (const auto& i : averaged) err.push_back(i.stderr_);
+    for (std::size_t i = settled; i < averaged.size(); ++i) err.push_back(averaged[i].stderr_);
     std::sort(err.begin(), err.end());
     // The lower median: of two iterations, the smaller error.
     const double median = err[(err.size() - 1) / 2];

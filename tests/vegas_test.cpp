@@ -172,9 +172,12 @@ TEST(VegasStrata, AsManyHypercubesAsTwoSamplesEachAllowCommensurateWithTheMap) {
 
   EXPECT_EQ(plan_vegas_strata(754974, 2, 204).per_axis, 612);
   EXPECT_EQ(plan_vegas_strata(std::uint64_t{1} << 30, 1, 256).hypercubes, kMaxVegasHypercubes);
-  // The default map: 256 intervals, or a multiple of the strata below it,
-  // or a divisor of them near it.
-  EXPECT_EQ(default_vegas_bins(754974, 8), 256);
+  // The default map: 256 intervals (160 in 8 dimensions), or a multiple of
+  // the strata below it, or a divisor of them near it.
+  EXPECT_EQ(vegas_bins_target(5), 256);
+  EXPECT_EQ(vegas_bins_target(8), 160);
+  EXPECT_EQ(default_vegas_bins(754974, 8), 160);  // 40 to each of 4 strata
+  EXPECT_EQ(default_vegas_bins(754974, 5), 247);  // 19 to each of 13
   EXPECT_EQ(default_vegas_bins(1000, 2), 242);    // 22 * 11
   EXPECT_EQ(default_vegas_bins(754974, 2), 204);  // 612 = 3 * 204
   for (std::uint64_t n : {1000ull, 50000ull, 754974ull, 1ull << 24})
@@ -259,6 +262,30 @@ TEST(VegasAverage, ChiSquareTailMatchesTables) {
   EXPECT_NEAR(chi2_upper_tail(21.666, 9), 0.01, 0.002);
   EXPECT_NEAR(chi2_upper_tail(3.841, 1), 0.05, 1e-4);
   EXPECT_NEAR(chi2_upper_tail(9.0, 9), 0.437, 0.005);
+}
+
+TEST(VegasAverage, AnErrorThatStandsOutIsJudgedAfterTheMapSettles) {
+  // Errors of alike iterations: only the spread's doubt can be raised.
+  auto doubts = [](const std::vector<double>& err) {
+    std::vector<VegasIteration> its;
+    for (double e : err) its.push_back({1.0, e, 100, 0});
+    return vegas_doubts(average_iterations(its), its);
+  };
+  // One iteration that drew a rare large value: flagged, also as the last
+  // of two.
+  ASSERT_EQ(doubts({1, 10, 1, 1, 1}).size(), 1u);
+  EXPECT_NE(doubts({1, 10, 1, 1, 1})[0].find("median iteration"), std::string::npos);
+  EXPECT_EQ(doubts({1, 1, 1, 1, 6}).size(), 1u);
+  EXPECT_EQ(doubts({1, 6}).size(), 1u);
+  // A map still converging (each error more than halves): not flagged, as
+  // a narrow 8-d peak's first averaged iterations (configs/vegas.toml).
+  EXPECT_TRUE(doubts({7.6, 2.4, 1.2, 0.8, 0.6}).empty());
+  EXPECT_TRUE(doubts({1, 1, 1, 1, 1}).empty());
+  // Nor a first iteration alone whose error stands out, which a converging
+  // map cannot be told from.
+  EXPECT_TRUE(doubts({10, 1, 1, 1, 1}).empty());
+  // After the converging ones, the rest are judged.
+  EXPECT_EQ(doubts({8, 3, 1, 9, 1, 1}).size(), 1u);
 }
 
 TEST(VegasAverage, DoubtsNameTheirReason) {

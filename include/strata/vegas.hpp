@@ -115,8 +115,18 @@ constexpr int kVegasDeepStrata = 16;
 // that leaves the averaged iterations within 1% of the most hypercubes per
 // axis any of them allows, since those carry the estimate.
 int deep_vegas_bins(int mw, int m);
+// The map's intervals per axis to aim for: kDefaultVegasBins up to 5
+// dimensions, 5/dims of it beyond (160 in 8). Each interval trains on the
+// (f J)^2 of the samples in it, whose spread grows with the axes that
+// vary across it, so more dimensions want more samples to an interval: on
+// the battery's 8-d integrands 160 intervals gave 1.25 times less variance
+// than 256 on the product peak and the kink, 2.5 times less on the step,
+// 1.05 on the corner peak, none on the oscillation and 1.17 times more on
+// the Gaussian; in 5-d, 130 gave up to 1.9 times more on the peaks. (6 and
+// 7 dimensions are interpolated, not measured.)
+int vegas_bins_target(int dims);
 // The map's intervals per axis when the config sets none, for averaged
-// iterations of n samples: kDefaultVegasBins, or a multiple of the
+// iterations of n samples: vegas_bins_target, or a multiple of the
 // hypercubes per axis below it.
 int default_vegas_bins(std::uint64_t n, int dims);
 // The hypercubes of an iteration of n samples on a map of `bins` intervals:
@@ -193,7 +203,8 @@ constexpr double kVegasMinQ = 0.01;
 // largest), while one that drew a rare large value reports ten times the
 // others'. Then the others' errors missed that value too: the integrand
 // has a heavy tail (a discontinuity the map straddles, a peak it has not
-// found) and no error is to be trusted.
+// found) and no error is to be trusted. Leading iterations whose error more
+// than halves in the next are the map still converging, and are left out.
 constexpr double kVegasMaxErrorSpread = 5;
 std::vector<std::string> vegas_doubts(const VegasAverage& a,
                                       const std::vector<VegasIteration>& averaged);
