@@ -59,8 +59,8 @@ STRATA_INLINE STRATA_ULANE strata_vegas_quotient(STRATA_ULANE a, uint b, float i
 // Each lane's cell of hypercube h on every stratified axis, as a real: the
 // digits of h in base nstrat (h < 2^20). And, when hypercubes lie inside
 // the map's intervals (per_bin of them to one), the interval of each.
-STRATA_INLINE void strata_vegas_corner(STRATA_ULANE h, uint nstrat, uint strat_axes,
-                                       uint per_bin, real* corner, int* cell) {
+STRATA_INLINE void strata_vegas_corner(STRATA_ULANE h, uint nstrat, uint strat_axes, uint per_bin,
+                                       real* corner, int* cell) {
   const float inv_mf = 1.0f / (float)nstrat;
   const float inv_cf = per_bin ? 1.0f / (float)per_bin : 0.0f;
   for (int d = 0; d < STRATA_UDIMS; ++d) {
@@ -85,9 +85,9 @@ STRATA_INLINE void strata_vegas_draw(STRATA_WLANE index, STRATA_ILANE active, co
                                      strata_scalar inv_m, uint strat_axes, uint bins,
                                      __global const ulong* grid, uint inside, const int* cell,
                                      const real* offset, const real* slope, STRATA_DLANE jac_h,
-                                     uint train_per_sample,
-                                     uint train, STRATA_DLANE inv_n, __global double* hist,
-                                     const strata_job* job, strata_vegas_acc* a) {
+                                     uint train_per_sample, uint train, STRATA_DLANE inv_n,
+                                     __global double* hist, const strata_job* job,
+                                     strata_vegas_acc* a) {
   const strata_scalar fbins = (strata_scalar)bins;
   const strata_scalar unit = (strata_scalar)0x1p-31;  // kVegasEdgeUnit
   real u[STRATA_UDIMS];
@@ -271,12 +271,12 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
     }
     for (uint t = 0; t < trips; ++t, p += 2 * stride) {
       strata_vegas_draw(base + STRATA_CONVERT(ulong, p), STRATA_MASK(p < n), corner, inv_m,
-                        strat_axes, bins, grid, per_bin, cell, offset, slope, jac_h, train_per_sample,
-                        train, inv_n, hist, &job, &a);
+                        strat_axes, bins, grid, per_bin, cell, offset, slope, jac_h,
+                        train_per_sample, train, inv_n, hist, &job, &a);
       const STRATA_ULANE p1 = p + stride;
       strata_vegas_draw(base + STRATA_CONVERT(ulong, p1), STRATA_MASK(p1 < n), corner, inv_m,
-                        strat_axes, bins, grid, per_bin, cell, offset, slope, jac_h, train_per_sample,
-                        train, inv_n, hist, &job, &a);
+                        strat_axes, bins, grid, per_bin, cell, offset, slope, jac_h,
+                        train_per_sample, train, inv_n, hist, &job, &a);
     }
 
     STRATA_DLANE cnt, mean, m2;

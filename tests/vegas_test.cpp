@@ -558,8 +558,7 @@ integrand = "real s = 0; for (int i = 0; i < DIMS; ++i) { real d = x[i] - 0.7; s
       // their errors (one that drew the spike when the others missed it).
       ASSERT_FALSE(o.doubts.empty());
       const bool chi2 = o.doubts[0].find("disagree") != std::string::npos;
-      EXPECT_TRUE(chi2 || o.doubts[0].find("median iteration") != std::string::npos)
-          << o.doubts[0];
+      EXPECT_TRUE(chi2 || o.doubts[0].find("median iteration") != std::string::npos) << o.doubts[0];
       if (chi2) EXPECT_LT(o.average.q, kVegasMinQ);
     }
   }
