@@ -71,9 +71,9 @@ STRATA_INLINE void strata_uniforms(real* x, STRATA_WLANE index, uint k0, uint k1
 }
 
 // Uniforms of 32 bits each, four to a Philox block in either precision (in
-// double, half the blocks of strata_uniforms): for vegas, whose map
-// resolves them to 2^-32 bins of an interval, far below any integrand's
-// scale. In (0, 1), the middles of the 2^32 steps.
+// double, half the blocks of strata_uniforms): for vegas, where they place
+// a sample in its hypercube to 2^-32 of the hypercube's width, far below
+// any integrand's scale. In (0, 1), the middles of the 2^32 steps.
 STRATA_INLINE void strata_uniforms32(real* x, STRATA_WLANE index, uint k0, uint k1, uint stream) {
 #if !STRATA_DOUBLE
   strata_uniforms(x, index, k0, k1, stream);
