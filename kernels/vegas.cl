@@ -75,6 +75,15 @@ STRATA_INLINE void strata_vegas_corner(STRATA_ULANE h, uint nstrat, uint strat_a
   }
 }
 
+// Interval b of axis d of the packed map: its lower edge and width.
+STRATA_INLINE void strata_vegas_interval(__global const ulong* grid, int d, uint bins,
+                                         STRATA_ILANE b, real* lo, real* width) {
+  const strata_scalar unit = (strata_scalar)0x1p-31;  // kVegasEdgeUnit
+  const STRATA_WLANE g = STRATA_GATHER_AS(STRATA_WLANE, grid + (ulong)d * bins, b);
+  *lo = STRATA_CONVERT(STRATA_REAL_T, STRATA_CONVERT(uint, g)) * unit;
+  *width = STRATA_CONVERT(STRATA_REAL_T, STRATA_CONVERT(uint, g >> 32)) * unit;
+}
+
 // One sample per lane: uniforms at `index`, placed in the lane's cell,
 // through the packed map, f J accumulated where `active`, and, when the map
 // trains per sample, its training data (weighted by the lane's 1/n).
@@ -89,7 +98,6 @@ STRATA_INLINE void strata_vegas_draw(STRATA_WLANE index, STRATA_ILANE active, co
                                      __global double* hist, const strata_job* job,
                                      strata_vegas_acc* a) {
   const strata_scalar fbins = (strata_scalar)bins;
-  const strata_scalar unit = (strata_scalar)0x1p-31;  // kVegasEdgeUnit
   real u[STRATA_UDIMS];
   int bin[STRATA_UDIMS * STRATA_WIDTH];
   strata_uniforms32(u, index, job->key0, job->key1, job->stream);
@@ -106,9 +114,8 @@ STRATA_INLINE void strata_vegas_draw(STRATA_WLANE index, STRATA_ILANE active, co
     const real t = y * fbins;
     const STRATA_ILANE b = min(STRATA_CONVERT(int, t), (int)bins - 1);
     if (train_per_sample) STRATA_STORE(b, bin + d * STRATA_WIDTH);
-    const STRATA_WLANE g = STRATA_GATHER_AS(STRATA_WLANE, grid + (ulong)d * bins, b);
-    const real lo = STRATA_CONVERT(STRATA_REAL_T, STRATA_CONVERT(uint, g)) * unit;
-    const real width = STRATA_CONVERT(STRATA_REAL_T, STRATA_CONVERT(uint, g >> 32)) * unit;
+    real lo, width;
+    strata_vegas_interval(grid, d, bins, b, &lo, &width);
     u[d] = fmin(lo + width * (t - STRATA_CONVERT(STRATA_REAL_T, b)), (real)STRATA_ONE_BELOW);
     jac *= STRATA_CONVERT(double, width) * (double)bins;
   }
@@ -170,9 +177,9 @@ STRATA_INLINE void strata_vegas_end(STRATA_ULANE h, STRATA_DLANE cnt, STRATA_DLA
 }
 
 __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint nstrat,
-                           uint strat_axes, uint bins, uint cells_per_bin, uint want_sigma,
-                           uint train, uint key0, uint key1, uint stream, uint H, uint listed,
-                           uint k, uint r, uint groups_per_part, __constant strata_scalar* reals,
+                           uint strat_axes, uint bins, uint want_sigma, uint train, uint key0,
+                           uint key1, uint stream, uint H, uint listed, uint k, uint r,
+                           uint groups_per_part, __constant strata_scalar* reals,
                            __constant long* ints, __global const ulong* grid,
                            __global const uint* order, __global const uint* start,
                            __global const uint* count, __global const uint* groups,
@@ -186,11 +193,12 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
   const STRATA_ULANE iota = STRATA_IOTA;
   __global double* hist = out_hist + (ulong)gid * STRATA_UDIMS * bins;
   for (uint i = 0; i < STRATA_UDIMS * bins; ++i) hist[i] = 0;
-  const uint train_per_sample = train && !cells_per_bin;
   // Hypercubes inside the map's intervals: per_bin of them to an interval.
+  // Then the VEGAS rule trains on their variances (cells_per_bin).
   const uint per_bin =
       strat_axes == STRATA_UDIMS && nstrat >= bins && nstrat % bins == 0 ? nstrat / bins : 0;
-  const strata_scalar unit = (strata_scalar)0x1p-31;  // kVegasEdgeUnit
+  const uint cells_per_bin = train == STRATA_TRAIN_VEGAS ? per_bin : 0;
+  const uint train_per_sample = train && !cells_per_bin;
   const strata_scalar inv_m = (strata_scalar)1 / (strata_scalar)nstrat;
 
   // The part's sums, lane by lane over its groups, then across the lanes.
@@ -260,9 +268,8 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
       const strata_scalar scale = inv_m * (strata_scalar)bins;
       for (int d = 0; d < STRATA_UDIMS; ++d) {
         const STRATA_ILANE b = STRATA_LOAD(cell + d * STRATA_WIDTH);
-        const STRATA_WLANE gw = STRATA_GATHER_AS(STRATA_WLANE, grid + (ulong)d * bins, b);
-        const real lo = STRATA_CONVERT(STRATA_REAL_T, STRATA_CONVERT(uint, gw)) * unit;
-        const real width = STRATA_CONVERT(STRATA_REAL_T, STRATA_CONVERT(uint, gw >> 32)) * unit;
+        real lo, width;
+        strata_vegas_interval(grid, d, bins, b, &lo, &width);
         // y = (corner + u) / m, t = y bins, u' = lo + width (t - b).
         slope[d] = width * scale;
         offset[d] = lo + width * (corner[d] * scale - STRATA_CONVERT(STRATA_REAL_T, b));

@@ -210,12 +210,13 @@ void warm_up(Device& device, PreparedJob& p, std::size_t requested_wg) {
   try {
     cl::Buffer dummy(device.context(), CL_MEM_READ_WRITE, 64);
     if (p.job.sampler == Sampler::Vegas) {
-      // No parts: every work-item returns at once. Its uint arguments 1 ..
-      // 16 (nstrat and bins 1), then 12 buffers.
+      // No parts: every work-item returns at once. Its uint arguments 0
+      // (nstrat and bins 1), then its buffers.
       cl::Kernel kernel(p.program, "strata_vegas");
       kernel.setArg(0, cl_ulong{0});
-      for (cl_uint i = 1; i <= 16; ++i) kernel.setArg(i, cl_uint{i == 3 || i == 5 ? 1u : 0u});
-      for (cl_uint i = 17; i < 29; ++i) kernel.setArg(i, dummy);
+      for (cl_uint i = 1; i < kVegasArgReals; ++i)
+        kernel.setArg(i, cl_uint{i == 3 || i == 5 ? 1u : 0u});
+      for (cl_uint i = kVegasArgReals; i < kVegasArgs; ++i) kernel.setArg(i, dummy);
       const std::size_t wg = vegas_work_group_size(device, requested_wg);
       device.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(wg ? wg : 1),
                                           wg ? cl::NDRange(wg) : cl::NullRange);

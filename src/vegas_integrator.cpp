@@ -67,10 +67,6 @@ class Iterator {
                    std::uint64_t first_sample, const std::vector<double>& sigma, bool want_sigma,
                    Training train) {
     const std::uint64_t H = strata.hypercubes;
-    const cl_uint cells_per_bin = train == Training::Vegas && strata.axes == U_ &&
-                                          strata.per_axis >= B_ && strata.per_axis % B_ == 0
-                                      ? strata.per_axis / B_
-                                      : 0;
     // The queue runs in order, and launch() ends on a blocking read, so the
     // host's copies (members) outlive these writes.
     auto& queue = device_.queue();
@@ -81,29 +77,29 @@ class Iterator {
     kernel_.setArg(a++, static_cast<cl_uint>(strata.per_axis));
     kernel_.setArg(a++, static_cast<cl_uint>(strata.axes));
     kernel_.setArg(a++, static_cast<cl_uint>(B_));
-    kernel_.setArg(a++, cells_per_bin);
     kernel_.setArg(a++, static_cast<cl_uint>(want_sigma));
     kernel_.setArg(a++, static_cast<cl_uint>(train));
     kernel_.setArg(a++, static_cast<cl_uint>(job_.seed));
     kernel_.setArg(a++, static_cast<cl_uint>(job_.seed >> 32));
     kernel_.setArg(a++, static_cast<cl_uint>(job_.stream()));
     kernel_.setArg(a++, static_cast<cl_uint>(H));
-    // a = 13: listed, k, r, groups_per_part; then the buffers from 17 on.
-    kernel_.setArg(17, data_.reals);
-    kernel_.setArg(18, data_.ints);
-    kernel_.setArg(19, grid_buf_);
-    for (int t = 0; t < 5; ++t) kernel_.setArg(20 + t, table_bufs_[t]);  // unused when even
-    kernel_.setArg(25, sigma_buf_);
-    kernel_.setArg(26, parts_out_);
-    kernel_.setArg(27, parts_counts_);
-    kernel_.setArg(28, hist_buf_);
+    // Then listed, k, r and groups_per_part, below; then the buffers.
+    kernel_.setArg(kVegasArgReals, data_.reals);
+    kernel_.setArg(kVegasArgInts, data_.ints);
+    kernel_.setArg(kVegasArgGrid, grid_buf_);
+    for (int t = 0; t < 5; ++t)
+      kernel_.setArg(kVegasArgTables + t, table_bufs_[t]);  // unused when even
+    kernel_.setArg(kVegasArgSigma, sigma_buf_);
+    kernel_.setArg(kVegasArgParts, parts_out_);
+    kernel_.setArg(kVegasArgPartCounts, parts_counts_);
+    kernel_.setArg(kVegasArgHist, hist_buf_);
     IterationOut o;
     double sum = 0, var = 0;
     std::uint64_t n_parts;
     if (want_sigma && !sigma_full_) {
       sigma_buf_ = cl::Buffer(device_.context(), CL_MEM_WRITE_ONLY, max_h_ * sizeof(double));
       sigma_full_ = true;
-      kernel_.setArg(25, sigma_buf_);
+      kernel_.setArg(kVegasArgSigma, sigma_buf_);
     }
     if (sigma.size() != H) {
       // Even: hypercube h has k + (h < r) samples; parts of whole groups of
@@ -136,7 +132,7 @@ class Iterator {
         for (int t = 0; t < 5; ++t) {
           table_bufs_[t] =
               cl::Buffer(device_.context(), CL_MEM_READ_ONLY, (max_h_ + W_) * sizeof(cl_uint));
-          kernel_.setArg(20 + t, table_bufs_[t]);
+          kernel_.setArg(kVegasArgTables + t, table_bufs_[t]);
         }
         tables_full_ = true;
       }

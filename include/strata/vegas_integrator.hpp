@@ -18,6 +18,20 @@ namespace strata {
 // on the work-group size.
 constexpr std::uint64_t kVegasPart = 4096;
 
+// kernels/vegas.cl's arguments by position: first_sample (a ulong), then
+// uints up to kVegasArgReals, then its buffers in this order (5 tables).
+enum VegasArg : unsigned {
+  kVegasArgReals = 16,
+  kVegasArgInts,
+  kVegasArgGrid,
+  kVegasArgTables,
+  kVegasArgSigma = kVegasArgTables + 5,
+  kVegasArgParts,
+  kVegasArgPartCounts,
+  kVegasArgHist,
+  kVegasArgs
+};
+
 // The map's intervals per axis: the config's bins, or the default for its
 // averaged iterations, but no more than half the samples of its smallest
 // iteration (fewer than 2 samples to an interval leave most untrained),
