@@ -34,36 +34,37 @@ configure_file(${CMAKE_SOURCE_DIR}/cmake/version.hpp.in
                ${CMAKE_BINARY_DIR}/generated/strata/version.hpp @ONLY)
 
 add_library(strata_core STATIC
-  src/atomic_file.cpp
-  src/checkpoint.cpp
+  src/cl/device.cpp
+  src/cl/error.cpp
+  src/cl/kernel_source.cpp
+  src/cl/program_cache.cpp
+  src/cli/progress.cpp
+  src/cli/summary.cpp
   src/config.cpp
-  src/counts.cpp
-  src/device.cpp
-  src/error.cpp
-  src/exact_json.cpp
-  src/hash.cpp
-  src/integrator.cpp
-  src/interrupt.cpp
-  src/job.cpp
-  src/kernel_source.cpp
-  src/merge.cpp
-  src/moments.cpp
-  src/plot.cpp
-  src/program_cache.cpp
-  src/reducer.cpp
-  src/progress.cpp
-  src/result.cpp
-  src/runner.cpp
-  src/shard.cpp
-  src/sobol.cpp
-  src/stratify.cpp
-  src/summary.cpp
-  src/sweep.cpp
-  src/vegas.cpp
-  src/vegas_integrator.cpp
+  src/config/job.cpp
+  src/core/atomic_file.cpp
+  src/core/checkpoint.cpp
+  src/core/counts.cpp
+  src/core/exact_json.cpp
+  src/core/hash.cpp
+  src/core/interrupt.cpp
+  src/core/moments.cpp
+  src/core/plot.cpp
+  src/core/reducer.cpp
+  src/core/shard.cpp
+  src/integrate/integrator.cpp
+  src/integrate/vegas.cpp
+  src/integrate/vegas_integrator.cpp
+  src/rng/sobol.cpp
+  src/rng/stratify.cpp
+  src/run/merge.cpp
+  src/run/result.cpp
+  src/run/runner.cpp
+  src/run/sweep.cpp
   ${STRATA_EMBEDDED})
 target_include_directories(strata_core PUBLIC
-  ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)
+  ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated
+  PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_compile_definitions(strata_core PUBLIC
   CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
   CL_HPP_ENABLE_EXCEPTIONS CL_TARGET_OPENCL_VERSION=120)
@@ -71,8 +72,9 @@ target_link_libraries(strata_core PUBLIC OpenCL::OpenCL nlohmann_json::nlohmann_
   PRIVATE tomlplusplus::tomlplusplus Threads::Threads)
 target_compile_options(strata_core PRIVATE -Wall -Wextra)
 
-add_executable(strata src/main.cpp)
+add_executable(strata src/cli/main.cpp)
 target_link_libraries(strata PRIVATE strata_core CLI11::CLI11)
+target_include_directories(strata PRIVATE ${CMAKE_SOURCE_DIR}/src)
 set_target_properties(strata PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 if(STRATA_BUILD_TESTS)

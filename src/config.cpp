@@ -11,7 +11,7 @@
 #include <set>
 #include <sstream>
 
-#include "strata/counts.hpp"
+#include "core/counts.hpp"
 
 namespace strata {
 namespace {

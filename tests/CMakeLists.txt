@@ -26,6 +26,7 @@ add_executable(strata_tests
   matrix_test.cpp
   golden_test.cpp)
 target_link_libraries(strata_tests PRIVATE strata_core GTest::gtest_main)
+target_include_directories(strata_tests PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_compile_definitions(strata_tests PRIVATE
   STRATA_BINARY="$<TARGET_FILE:strata>"
   STRATA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -1,7 +1,7 @@
 // Checkpoints and resume: a run split anywhere, stopped by SIGINT or killed
 // by SIGKILL, ends on exactly the bits of one that was never interrupted; a
 // checkpoint of another config, or a damaged one, is refused.
-#include "strata/checkpoint.hpp"
+#include "core/checkpoint.hpp"
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -11,7 +11,7 @@
 #include <thread>
 
 #include "cli_support.hpp"
-#include "strata/exact_json.hpp"
+#include "core/exact_json.hpp"
 #include "test_support.hpp"
 
 namespace {

@@ -19,7 +19,7 @@
 #include <thread>
 
 #include "cli_support.hpp"
-#include "strata/exact_json.hpp"
+#include "core/exact_json.hpp"
 
 namespace {
 

@@ -10,9 +10,9 @@
 #include <tuple>
 
 #include "strata/error.hpp"
-#include "strata/moments.hpp"
-#include "strata/philox.hpp"
-#include "strata/reducer.hpp"
+#include "core/moments.hpp"
+#include "rng/philox.hpp"
+#include "core/reducer.hpp"
 #include "strata/result.hpp"
 #include "test_support.hpp"
 

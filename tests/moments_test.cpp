@@ -1,5 +1,5 @@
 // Chan's merge against a two-pass computation done in long double.
-#include "strata/moments.hpp"
+#include "core/moments.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,13 +1,13 @@
 // Philox4x32-10 against the known-answer vectors published with Random123
 // (file kat_vectors of the Random123 distribution), on the host and, through
 // kernels/philox.cl, on the device in scalar and vector lanes.
-#include "strata/philox.hpp"
+#include "rng/philox.hpp"
 
 #include <gtest/gtest.h>
 
 #include <sstream>
 
-#include "strata/kernel_source.hpp"
+#include "cl/kernel_source.hpp"
 #include "test_support.hpp"
 
 namespace strata {

@@ -1,7 +1,7 @@
 // The SVG convergence plot: well-formed XML, escaped text, no non-finite
 // numbers on degenerate input, decade ticks covering the data, and points
 // placed in order along both axes.
-#include "strata/plot.hpp"
+#include "core/plot.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

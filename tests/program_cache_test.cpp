@@ -1,12 +1,12 @@
 // The program cache: a second build of the same source compiles nothing,
 // from memory within a process and from disk across processes.
-#include "strata/program_cache.hpp"
+#include "cl/program_cache.hpp"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
-#include "strata/kernel_source.hpp"
+#include "cl/kernel_source.hpp"
 #include "test_support.hpp"
 
 namespace strata {

@@ -1,7 +1,7 @@
 // Shards: a fixed, contiguous split of a job's batches; partial results that
 // `strata merge` joins into exactly the result of an unsharded run, and
 // refuses to join when shards are missing, repeated or of another config.
-#include "strata/shard.hpp"
+#include "core/shard.hpp"
 
 #include <gtest/gtest.h>
 

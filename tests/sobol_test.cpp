@@ -1,6 +1,6 @@
 // Sobol' points: the direction numbers against published points, the net
 // property of every dimension, the scramble, and the device against the host.
-#include "strata/sobol.hpp"
+#include "rng/sobol.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // The stratification plan of a batch.
-#include "strata/stratify.hpp"
+#include "rng/stratify.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // Sweeps over sample counts: the lists users write, the files a sweep
 // leaves, its fitted slopes, that each point is the run it stands for, and
 // that a sharded sweep merges into the unsharded one.
-#include "strata/sweep.hpp"
+#include "run/sweep.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "cli_support.hpp"
-#include "strata/counts.hpp"
+#include "core/counts.hpp"
 
 namespace {
 

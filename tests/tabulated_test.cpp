@@ -11,7 +11,7 @@
 
 #include "cli_support.hpp"
 #include "strata/config.hpp"
-#include "strata/vegas.hpp"
+#include "integrate/vegas.hpp"
 #include "test_support.hpp"
 
 namespace strata {

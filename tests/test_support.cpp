@@ -3,8 +3,8 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "strata/moments.hpp"
-#include "strata/vegas_integrator.hpp"
+#include "core/moments.hpp"
+#include "integrate/vegas_integrator.hpp"
 
 namespace strata::test {
 

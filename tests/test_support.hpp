@@ -8,9 +8,9 @@
 #include <string>
 
 #include "strata/config.hpp"
-#include "strata/device.hpp"
-#include "strata/integrator.hpp"
-#include "strata/program_cache.hpp"
+#include "cl/device.hpp"
+#include "integrate/integrator.hpp"
+#include "cl/program_cache.hpp"
 
 namespace strata::test {
 

@@ -2,7 +2,7 @@
 // the host; on the device, analytic integrals within 4 sigma on every
 // domain, honest errors over seeds, the gain on a narrow peak, identical
 // bits for any work-group size, and the flag on an estimate it cannot trust.
-#include "strata/vegas.hpp"
+#include "integrate/vegas.hpp"
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -16,7 +16,7 @@
 
 #include "cli_support.hpp"
 #include "strata/config.hpp"
-#include "strata/vegas_integrator.hpp"
+#include "integrate/vegas_integrator.hpp"
 #include "test_support.hpp"
 
 namespace strata {

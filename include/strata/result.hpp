@@ -5,8 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "strata/device.hpp"
-#include "strata/integrator.hpp"
+#include "cl/device.hpp"
+#include "integrate/integrator.hpp"
 
 namespace strata {
 

@@ -1,0 +1,161 @@
+#include "cl/kernel_source.hpp"
+
+#include <cstdio>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+
+namespace strata {
+namespace detail {
+const std::map<std::string, std::string_view>& embedded_kernels();
+}
+
+std::string_view kernel_file(const std::string& name) {
+  const auto& k = detail::embedded_kernels();
+  auto it = k.find(name);
+  if (it == k.end()) throw std::logic_error("no embedded kernel named " + name);
+  return it->second;
+}
+
+int vector_width(Precision p) { return p == Precision::Single ? 16 : 8; }
+
+std::string build_options() {
+  // -cl-mad-enable lets the compiler fuse multiply-adds; no finite-math
+  // flags, since the kernel must see NaN and Inf to count them.
+  return "-cl-std=CL1.2 -cl-mad-enable";
+}
+
+bool integrand_is_body(std::string_view text) {
+  static const std::regex re("\\breturn\\b");
+  return std::regex_search(text.begin(), text.end(), re);
+}
+
+namespace {
+
+// A double literal that reads back to the same value.
+std::string exponent_literal(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  std::string s = buf;
+  if (s.find_first_of(".eE") == std::string::npos) s += ".0";
+  return s;
+}
+
+// A #line path must be a C string literal.
+std::string quoted(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') q += '\\';
+    q += c;
+  }
+  return q + "\"";
+}
+
+}  // namespace
+
+std::string integrate_source(const Job& job, int width, bool positions) {
+  std::ostringstream s;
+  s << "#define STRATA_WIDTH " << width << "\n"
+    << "#define STRATA_DOUBLE " << (job.precision == Precision::Double ? 1 : 0) << "\n"
+    << "#define DIMS " << job.dims << "\n"
+    << "#define STRATA_UDIMS " << job.point_dims() << "\n"
+    << "#define STRATA_DOMAIN " << static_cast<int>(job.domain) << "\n"
+    << "#define STRATA_IMPORTANCE " << static_cast<int>(job.importance.method) << "\n"
+    << "#define STRATA_COS_EXPONENT " << exponent_literal(job.importance.exponent) << "\n"
+    << "#define STRATA_COS_EXPONENT_IS_ONE " << (job.importance.exponent == 1 ? 1 : 0) << "\n"
+    << "#define STRATA_REJECTION_MAX " << exponent_literal(job.importance.max) << "\n"
+    << "#define STRATA_TAB_BINS " << job.importance.bins << "\n"
+    << "#define STRATA_CHUNK " << kChunk << "\n"
+    << "#define STRATA_SAMPLER " << static_cast<int>(job.sampler) << "\n"
+    << "#define STRATA_UNIT_BOX " << (job.unit_box() ? 1 : 0) << "\n";
+  s << "#line 1 \"lanes.cl\"\n" << kernel_file("lanes.cl") << "\n";
+  s << "#line 1 \"philox.cl\"\n" << kernel_file("philox.cl") << "\n";
+  // The user's code, with the job's parameters as constants of the
+  // function: their values come from a buffer (see job_data), so jobs that
+  // differ only in values share one program.
+  auto params = [&] {
+    int reals = 2 * job.dims, ints = 0;
+    for (const auto& p : job.params) {
+      if (p.is_integer)
+        s << "  const " << (p.integer == static_cast<int>(p.integer) ? "int " : "long ") << p.name
+          << " = strata_ints[" << ints++ << "];\n";
+      else
+        s << "  const strata_scalar " << p.name << " = strata_reals[" << reals++ << "];\n";
+    }
+  };
+  const std::string args = "__constant strata_scalar* strata_reals, __constant long* strata_ints";
+  if (job.importance.method == Importance::Method::InverseCdf) {
+    // The user's density and its inverse CDF, per axis: a function of axis
+    // strata_d and of t (the pdf) or u (the inverse CDF).
+    const auto& imp = job.importance;
+    auto function = [&](const char* name, const char* var, const std::vector<std::string>& exprs,
+                        const std::vector<int>& lines) {
+      s << "#line 1 \"<strata prelude>\"\n"
+        << "STRATA_INLINE real " << name << "(const int strata_d, const real " << var << ", "
+        << args << ") {\n";
+      params();
+      for (std::size_t i = 0; i < exprs.size(); ++i) {
+        const int line = positions && i < lines.size() ? std::max(lines[i], 1) : 1;
+        const std::string file =
+            quoted(positions && !job.file.empty() ? job.file : std::string("<importance>"));
+        s << (i + 1 < exprs.size() ? "  if (strata_d == " + std::to_string(i) + ") " : "  ")
+          << "return (\n#line " << line << " " << file << "\n"
+          << exprs[i] << "\n);\n";
+      }
+      s << "}\n";
+    };
+    function("strata_pdf", "t", imp.pdf, imp.pdf_lines);
+    function("strata_icdf", "u", imp.inverse_cdf, imp.inverse_cdf_lines);
+  }
+  if (job.importance.method == Importance::Method::Rejection) {
+    // The user's density of the point x, for rejection.
+    const int line = positions && !job.importance.pdf_lines.empty()
+                         ? std::max(job.importance.pdf_lines[0], 1)
+                         : 1;
+    const std::string file =
+        quoted(positions && !job.file.empty() ? job.file : std::string("<importance>"));
+    s << "#line 1 \"<strata prelude>\"\n"
+      << "STRATA_INLINE real strata_pdf_x(const real* x, " << args << ") {\n";
+    params();
+    s << "  return (\n#line " << line << " " << file << "\n"
+      << job.importance.pdf[0] << "\n);\n}\n";
+  }
+  s << "#line 1 \"<strata prelude>\"\n"
+    << "STRATA_INLINE real strata_integrand(const real* x, " << args << ") {\n";
+  params();
+  // Positions: the #line of the config, with the first line padded to the
+  // integrand's column, so compiler messages point into the file. Left out
+  // of the builds that succeed, so that the same integrand at another line
+  // or in another file is the same program.
+  const int line = positions ? std::max(job.integrand_line, 1) : 1;
+  const std::string file =
+      quoted(positions && !job.file.empty() ? job.file : std::string("<integrand>"));
+  const std::string pad(
+      positions ? static_cast<std::size_t>(std::max(job.integrand_column - 1, 0)) : 0, ' ');
+  if (integrand_is_body(job.integrand)) {
+    s << "#line " << line << " " << file << "\n" << pad << job.integrand << "\n}\n";
+  } else {
+    s << "  return (\n#line " << line << " " << file << "\n" << pad << job.integrand << "\n);\n}\n";
+  }
+  s << "#line 1 \"integrate.cl\"\n" << kernel_file("integrate.cl") << "\n";
+  if (job.sampler == Sampler::Vegas)
+    s << "#line 1 \"vegas.cl\"\n" << kernel_file("vegas.cl") << "\n";
+  return s.str();
+}
+
+JobData job_data(const Job& job) {
+  JobData d;
+  for (int i = 0; i < job.dims; ++i) d.reals.push_back(job.lower[i]);
+  for (int i = 0; i < job.dims; ++i) d.reals.push_back(job.upper[i] - job.lower[i]);
+  for (const auto& p : job.params) {
+    if (p.is_integer)
+      d.ints.push_back(p.integer);
+    else
+      d.reals.push_back(p.real);
+  }
+  d.ints.push_back(0);  // never empty: OpenCL has no zero-sized buffers
+  return d;
+}
+
+}  // namespace strata

@@ -1,0 +1,270 @@
+#include "strata/job.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "core/hash.hpp"
+#include "integrate/vegas.hpp"
+
+namespace strata {
+
+const char* to_string(Sampler s) {
+  switch (s) {
+    case Sampler::Plain:
+      return "plain";
+    case Sampler::Stratified:
+      return "stratified";
+    case Sampler::Latin:
+      return "latin";
+    case Sampler::Sobol:
+      return "sobol";
+    case Sampler::Vegas:
+      return "vegas";
+  }
+  return "?";
+}
+std::optional<Sampler> sampler_from_string(std::string_view name) {
+  if (name == "plain") return Sampler::Plain;
+  if (name == "stratified") return Sampler::Stratified;
+  if (name == "latin") return Sampler::Latin;
+  if (name == "sobol") return Sampler::Sobol;
+  if (name == "vegas") return Sampler::Vegas;
+  return std::nullopt;
+}
+
+const std::vector<std::string>& sampler_names() {
+  static const std::vector<std::string> names = {"plain", "stratified", "latin", "sobol", "vegas"};
+  return names;
+}
+
+const char* to_string(Precision p) { return p == Precision::Single ? "single" : "double"; }
+
+void Job::split_vegas() {
+  if (vegas.iterations == 0) vegas.iterations = default_vegas_iterations(point_dims());
+  const auto w = static_cast<std::uint64_t>(vegas.warmup);
+  const auto i = static_cast<std::uint64_t>(vegas.iterations);
+  vegas.warmup_samples =
+      w ? static_cast<std::uint64_t>(static_cast<double>(samples) * vegas.warmup_fraction) / w : 0;
+  batch = (samples - w * vegas.warmup_samples) / i;
+  const std::uint64_t total = w * vegas.warmup_samples + i * batch;
+  if (total != samples && !requested_samples) requested_samples = samples;
+  samples = total;
+}
+
+void Job::round_to_batches() {
+  if (sampler == Sampler::Vegas) return;  // split_vegas does its own rounding
+  if (!is_replicated(sampler) || batch == 0 || samples <= batch || samples % batch == 0) return;
+  if (!requested_samples) requested_samples = samples;
+  samples -= samples % batch;
+}
+
+const char* to_string(Domain d) {
+  switch (d) {
+    case Domain::Box:
+      return "box";
+    case Domain::Hemisphere:
+      return "hemisphere";
+    case Domain::Sphere:
+      return "sphere";
+    case Domain::Simplex:
+      return "simplex";
+  }
+  return "?";
+}
+
+std::optional<Domain> domain_from_string(std::string_view name) {
+  for (Domain d : {Domain::Box, Domain::Hemisphere, Domain::Sphere, Domain::Simplex})
+    if (name == to_string(d)) return d;
+  return std::nullopt;
+}
+
+const char* to_string(Importance::Method m) {
+  switch (m) {
+    case Importance::Method::None:
+      return "none";
+    case Importance::Method::Cosine:
+      return "cosine";
+    case Importance::Method::InverseCdf:
+      return "inverse_cdf";
+    case Importance::Method::Rejection:
+      return "rejection";
+    case Importance::Method::Tabulated:
+      return "tabulated";
+  }
+  return "?";
+}
+
+std::uint64_t default_pilot(std::uint64_t n) {
+  return std::clamp<std::uint64_t>(n / 10, std::uint64_t{1} << 14, std::uint64_t{1} << 22);
+}
+
+double Job::volume() const { return importance.method != Importance::Method::None ? 1 : measure(); }
+
+double Job::measure() const {
+  switch (domain) {
+    case Domain::Hemisphere:
+      return 2 * std::numbers::pi;
+    case Domain::Sphere:
+      return 4 * std::numbers::pi;
+    case Domain::Simplex:
+      return 1 / std::tgamma(dims + 1.0);
+    case Domain::Box:
+      break;
+  }
+  double v = 1;
+  for (std::size_t i = 0; i < lower.size(); ++i) v *= upper[i] - lower[i];
+  return v;
+}
+
+int Job::point_dims() const {
+  switch (domain) {
+    case Domain::Hemisphere:
+    case Domain::Sphere:
+      return 2;
+    case Domain::Simplex:
+      return dims + 1;
+    case Domain::Box:
+      break;
+  }
+  return dims;
+}
+
+bool Job::unit_box() const {
+  for (std::size_t i = 0; i < lower.size(); ++i)
+    if (lower[i] != 0.0 || upper[i] != 1.0) return false;
+  return true;
+}
+
+std::uint32_t Job::stream() const {
+  const std::uint64_t h = fnv1a64(name);
+  return static_cast<std::uint32_t>(h ^ (h >> 32));
+}
+
+nlohmann::json Job::resolved() const {
+  nlohmann::json params_json = nlohmann::json::object();
+  for (const auto& p : params) {
+    if (p.is_integer)
+      params_json[p.name] = p.integer;
+    else
+      params_json[p.name] = p.real;
+  }
+  nlohmann::json j = {{"name", name},
+                      {"type", type},
+                      {"dims", dims},
+                      {"lower", lower},
+                      {"upper", upper},
+                      {"integrand", integrand},
+                      {"params", params_json},
+                      {"samples", samples},
+                      {"batch", batch},
+                      {"sampler", to_string(sampler)},
+                      {"precision", to_string(precision)},
+                      {"seed", seed}};
+  if (exact) j["exact"] = *exact;
+  if (target_rel) j["target_rel_error"] = *target_rel;
+  if (target_abs) j["target_abs_error"] = *target_abs;
+  // Only when not the default, so that box jobs keep their hashes.
+  if (domain != Domain::Box) j["domain"] = to_string(domain);
+  if (importance.method == Importance::Method::Cosine)
+    j["importance"] = {{"method", "cosine"}, {"exponent", importance.exponent}};
+  if (importance.method == Importance::Method::InverseCdf)
+    j["importance"] = {{"method", "inverse_cdf"},
+                       {"pdf", importance.pdf},
+                       {"inverse_cdf", importance.inverse_cdf}};
+  if (importance.method == Importance::Method::Rejection)
+    j["importance"] = {{"method", "rejection"}, {"pdf", importance.pdf}, {"max", importance.max}};
+  if (importance.method == Importance::Method::Tabulated)
+    j["importance"] = {{"method", "tabulated"},
+                       {"bins", importance.bins},
+                       {"pilot", importance.pilot},
+                       {"floor", importance.floor}};
+  if (sampler == Sampler::Vegas)
+    j["vegas"] = {{"iterations", vegas.iterations},
+                  {"warmup", vegas.warmup},
+                  {"warmup_fraction", vegas.warmup_fraction},
+                  {"warmup_samples", vegas.warmup_samples},
+                  {"bins", vegas.bins},
+                  {"alpha", vegas.alpha},
+                  {"beta", vegas.beta}};
+  return j;
+}
+
+std::string Job::hash() const { return hex64(fnv1a64(resolved().dump())); }
+
+Job job_from_resolved(const nlohmann::json& r) {
+  try {
+    Job j;
+    j.name = r.at("name").get<std::string>();
+    j.type = r.at("type").get<std::string>();
+    j.dims = r.at("dims").get<int>();
+    j.lower = r.at("lower").get<std::vector<double>>();
+    j.upper = r.at("upper").get<std::vector<double>>();
+    j.integrand = r.at("integrand").get<std::string>();
+    for (const auto& [k, v] : r.at("params").items()) {
+      Param p;
+      p.name = k;
+      p.is_integer = v.is_number_integer();
+      if (p.is_integer) p.integer = v.get<std::int64_t>();
+      p.real = v.get<double>();
+      j.params.push_back(p);
+    }
+    j.samples = r.at("samples").get<std::uint64_t>();
+    j.batch = r.at("batch").get<std::uint64_t>();
+    const auto sampler = r.at("sampler").get<std::string>();
+    if (auto s = sampler_from_string(sampler))
+      j.sampler = *s;
+    else
+      throw std::runtime_error("unknown sampler '" + sampler + "'");
+    j.precision =
+        r.at("precision").get<std::string>() == "single" ? Precision::Single : Precision::Double;
+    j.seed = r.at("seed").get<std::uint64_t>();
+    if (r.contains("exact")) j.exact = r.at("exact").get<double>();
+    if (r.contains("target_rel_error")) j.target_rel = r.at("target_rel_error").get<double>();
+    if (r.contains("target_abs_error")) j.target_abs = r.at("target_abs_error").get<double>();
+    if (r.contains("domain")) {
+      auto d = domain_from_string(r.at("domain").get<std::string>());
+      if (!d) throw std::runtime_error("unknown domain " + r.at("domain").dump());
+      j.domain = *d;
+    }
+    if (r.contains("importance")) {
+      const auto& imp = r.at("importance");
+      const std::string method = imp.at("method").get<std::string>();
+      if (method == "cosine") {
+        j.importance.method = Importance::Method::Cosine;
+        j.importance.exponent = imp.at("exponent").get<double>();
+      } else if (method == "inverse_cdf") {
+        j.importance.method = Importance::Method::InverseCdf;
+        j.importance.pdf = imp.at("pdf").get<std::vector<std::string>>();
+        j.importance.inverse_cdf = imp.at("inverse_cdf").get<std::vector<std::string>>();
+      } else if (method == "tabulated") {
+        j.importance.method = Importance::Method::Tabulated;
+        j.importance.bins = imp.at("bins").get<int>();
+        j.importance.pilot = imp.at("pilot").get<std::uint64_t>();
+        j.importance.floor = imp.at("floor").get<double>();
+      } else if (method == "rejection") {
+        j.importance.method = Importance::Method::Rejection;
+        j.importance.pdf = imp.at("pdf").get<std::vector<std::string>>();
+        j.importance.max = imp.at("max").get<double>();
+      } else {
+        throw std::runtime_error("unknown importance method '" + method + "'");
+      }
+    }
+    if (r.contains("vegas")) {
+      const auto& v = r.at("vegas");
+      j.vegas.iterations = v.at("iterations").get<int>();
+      j.vegas.warmup = v.at("warmup").get<int>();
+      j.vegas.warmup_fraction = v.at("warmup_fraction").get<double>();
+      j.vegas.warmup_samples = v.at("warmup_samples").get<std::uint64_t>();
+      j.vegas.bins = v.at("bins").get<int>();
+      j.vegas.alpha = v.at("alpha").get<double>();
+      j.vegas.beta = v.at("beta").get<double>();
+    }
+    if (j.batch < 1 || j.samples < 1) throw std::runtime_error("samples and batch must be >= 1");
+    return j;
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(std::string("malformed job description: ") + e.what());
+  }
+}
+
+}  // namespace strata

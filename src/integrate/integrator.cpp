@@ -1,0 +1,429 @@
+#include "integrate/integrator.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "strata/error.hpp"
+#include "cl/kernel_source.hpp"
+#include "rng/sobol.hpp"
+#include "rng/stratify.hpp"
+#include "integrate/vegas_integrator.hpp"
+
+namespace strata {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Samples per launch: big enough that launch overhead vanishes, small enough
+// for a lively progress bar and two launches in flight.
+constexpr std::uint64_t kLaunchSamples = std::uint64_t{1} << 25;
+
+struct LayoutBuffers {
+  cl::Buffer ints, inv;
+};
+
+LayoutBuffers upload_layout(Device& d, std::uint64_t batch, int dims) {
+  const StrataLayout L = plan_strata(batch, dims);
+  std::vector<cl_uint> ints = {static_cast<cl_uint>(L.radix.size()), static_cast<cl_uint>(L.strata),
+                               static_cast<cl_uint>(L.stratified)};
+  std::vector<cl_double> inv;
+  for (auto m : L.radix) {
+    ints.push_back(m);
+    inv.push_back(1.0 / m);
+  }
+  inv.push_back(1.0);  // never empty
+  LayoutBuffers b;
+  b.ints = cl::Buffer(d.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                      ints.size() * sizeof(cl_uint), ints.data());
+  b.inv = cl::Buffer(d.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                     inv.size() * sizeof(cl_double), inv.data());
+  return b;
+}
+
+}  // namespace
+
+cl::Buffer upload_reals(Device& d, Precision precision, const std::vector<double>& values) {
+  const auto flags = CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR;
+  if (precision == Precision::Single) {
+    std::vector<cl_float> f(values.begin(), values.end());
+    return cl::Buffer(d.context(), flags, f.size() * sizeof(cl_float), f.data());
+  }
+  std::vector<cl_double> r(values.begin(), values.end());
+  return cl::Buffer(d.context(), flags, r.size() * sizeof(cl_double), r.data());
+}
+
+DataBuffers upload_job_data(Device& d, const Job& job) {
+  const JobData data = job_data(job);
+  DataBuffers b;
+  const auto flags = CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR;
+  b.reals = upload_reals(d, job.precision, data.reals);
+  std::vector<cl_long> i(data.ints.begin(), data.ints.end());
+  b.ints = cl::Buffer(d.context(), flags, i.size() * sizeof(cl_long), i.data());
+  return b;
+}
+
+namespace {
+
+// The work-group size when the user sets none. On PoCL's CPU device small
+// groups measured about 5% faster than the driver's own choice, and they keep
+// PoCL's per-group context (private arrays times the group size) small.
+std::size_t default_work_group_size(const Device& d) { return d.info().type == "cpu" ? 32 : 0; }
+
+}  // namespace
+
+std::size_t work_group_size(const Device& d, std::size_t requested) {
+  return requested ? requested : default_work_group_size(d);
+}
+
+std::size_t vegas_work_group_size(const Device& d, std::size_t requested) {
+  // A vegas iteration has few work-items (one per part of kVegasPart
+  // samples): on a CPU, groups of one keep every core busy.
+  return requested ? requested : d.info().type == "cpu" ? 1 : 0;
+}
+
+namespace {
+
+std::uint64_t chunks_of(std::uint64_t samples) { return (samples + kChunk - 1) / kChunk; }
+
+// The arguments of kernels/integrate.cl's strata_integrate, in order.
+struct KernelArgs {
+  cl_ulong first_sample = 0;
+  cl_uint batch_size = 1;
+  cl_uint chunks_per_batch = 1;
+  cl_uint chunks = 0;
+  cl_uint per_item = 1;  // chunks per work-item
+  cl_uint key0 = 0, key1 = 0, stream = 0;
+  const cl::Buffer* layout = nullptr;
+  const cl::Buffer* inv = nullptr;
+  const cl::Buffer* reals = nullptr;
+  const cl::Buffer* ints = nullptr;
+  const cl::Buffer* sobol = nullptr;
+  cl_uint sobol_bits = 0;
+  const cl::Buffer* moments = nullptr;
+  const cl::Buffer* counts = nullptr;
+  const cl::Buffer* tries = nullptr;
+  const cl::Buffer* table = nullptr;
+};
+
+// Sets the arguments and enqueues one work-item per per_item chunks, padded to whole
+// work-groups of `wg` (0: the driver's choice of group).
+void enqueue_integrate(cl::CommandQueue& q, cl::Kernel& k, const KernelArgs& a, std::size_t wg) {
+  k.setArg(0, a.first_sample);
+  k.setArg(1, a.batch_size);
+  k.setArg(2, a.chunks_per_batch);
+  k.setArg(3, a.chunks);
+  k.setArg(4, a.per_item);
+  k.setArg(5, a.key0);
+  k.setArg(6, a.key1);
+  k.setArg(7, a.stream);
+  k.setArg(8, *a.layout);
+  k.setArg(9, *a.inv);
+  k.setArg(10, *a.reals);
+  k.setArg(11, *a.ints);
+  k.setArg(12, *a.sobol);
+  k.setArg(13, a.sobol_bits);
+  k.setArg(14, *a.moments);
+  k.setArg(15, *a.counts);
+  k.setArg(16, *a.tries);
+  k.setArg(17, *a.table);
+  const std::uint64_t items = std::max<std::uint64_t>((a.chunks + a.per_item - 1) / a.per_item, 1);
+  if (wg > 0)
+    q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange((items + wg - 1) / wg * wg),
+                           cl::NDRange(wg));
+  else
+    q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(items), cl::NullRange);
+}
+
+// Waits for the queue when it goes out of scope, so that no read is still
+// writing into host buffers that an exception is about to free.
+struct DrainOnExit {
+  cl::CommandQueue& q;
+  ~DrainOnExit() {
+    try {
+      q.finish();
+    } catch (const cl::Error&) {
+    }
+  }
+};
+
+struct Launch {
+  std::uint64_t first_batch = 0;
+  std::uint64_t batches = 0;
+  std::uint64_t batch_size = 0;
+  bool tail = false;
+};
+
+}  // namespace
+
+PreparedJob prepare(Device& device, ProgramCache& cache, const Job& job) {
+  const auto t0 = Clock::now();
+  PreparedJob p;
+  p.job = job;
+  if (!device.info().fp64)
+    throw std::runtime_error("device " + device.info().name +
+                             " has no double precision (cl_khr_fp64), which strata needs to "
+                             "accumulate moments; pick another device with --device");
+  const std::string opts = build_options();
+  const int vw = vector_width(job.precision);
+  const CacheStats before = cache.stats();
+  auto where = [&] {
+    const CacheStats& now = cache.stats();
+    return now.compiles > before.compiles     ? "compiled"
+           : now.disk_hits > before.disk_hits ? "disk"
+                                              : "memory";
+  };
+  std::string log;
+  // Vector lanes need DIMS vectors of private memory per work-item; past a
+  // few hundred dimensions scalar work-items are the better shape anyway.
+  for (int width : {vw, 1}) {
+    if (width > 1 && std::max(job.dims, job.point_dims()) > 256) continue;
+    if (auto prog = cache.try_build(device, integrate_source(job, width), opts, &log)) {
+      p.program = *prog;
+      p.width = width;
+      p.cache = where();
+      if (job.importance.method == Importance::Method::Tabulated) {
+        Job pilot = job;
+        pilot.sampler = Sampler::Vegas;
+        pilot.importance = Importance{};
+        p.pilot = std::make_shared<PreparedJob>(prepare(device, cache, pilot));
+        p.table = std::make_shared<std::vector<double>>();
+        p.pilot_seconds = std::make_shared<double>(0.0);
+      }
+      p.build_seconds = since(t0);
+      return p;
+    }
+  }
+  // Neither compiled: build once more with the config's positions, so that
+  // the log the user reads points into their file.
+  cache.try_build(device, integrate_source(job, 1, true), opts, &log);
+  throw BuildError("the integrand of job '" + job.name + "' does not compile", log);
+}
+
+void warm_up(Device& device, PreparedJob& p, std::size_t requested_wg) {
+  // Some drivers (PoCL) finish compiling for a work-group size at the first
+  // launch; an empty launch here keeps that out of the sampling time.
+  const auto t0 = Clock::now();
+  try {
+    cl::Buffer dummy(device.context(), CL_MEM_READ_WRITE, 64);
+    if (p.job.sampler == Sampler::Vegas) {
+      // No parts: every work-item returns at once. Its uint arguments 0
+      // (nstrat and bins 1), then its buffers.
+      cl::Kernel kernel(p.program, "strata_vegas");
+      kernel.setArg(0, cl_ulong{0});
+      for (cl_uint i = 1; i < kVegasArgReals; ++i)
+        kernel.setArg(i, cl_uint{i == 3 || i == 5 ? 1u : 0u});
+      for (cl_uint i = kVegasArgReals; i < kVegasArgs; ++i) kernel.setArg(i, dummy);
+      const std::size_t wg = vegas_work_group_size(device, requested_wg);
+      device.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(wg ? wg : 1),
+                                          wg ? cl::NDRange(wg) : cl::NullRange);
+    } else {
+      cl::Kernel kernel(p.program, "strata_integrate");
+      KernelArgs a;  // no chunks: every work-item returns at once
+      a.layout = a.inv = a.reals = a.ints = a.sobol = a.moments = a.counts = a.tries = a.table =
+          &dummy;
+      enqueue_integrate(device.queue(), kernel, a, work_group_size(device, requested_wg));
+    }
+    device.queue().finish();
+  } catch (const cl::Error& e) {
+    throw ClError(e.what(), e.err());
+  }
+  if (p.pilot) warm_up(device, *p.pilot, requested_wg);
+  p.build_seconds += since(t0);
+}
+
+bool target_met(const Job& job, const Reducer& reducer) {
+  if (reducer.state().count < kMinTargetBatches) return false;
+  const Estimate e = reducer.finish(job.sampler, job.volume());
+  if (!std::isfinite(e.stderr_)) return false;
+  const double goal =
+      std::max(job.target_abs.value_or(0.0), job.target_rel.value_or(0.0) * std::abs(e.estimate));
+  return e.stderr_ <= goal;
+}
+
+IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunOptions& opts,
+                               const Reducer& start) {
+  const Job& job = pj.job;
+  const auto t0 = Clock::now();
+  try {
+    cl::Kernel kernel(pj.program, "strata_integrate");
+    const std::uint64_t full = job.samples / job.batch;
+    const std::uint64_t tail = job.samples % job.batch;
+    const std::uint64_t end = std::min(opts.end_batch, job.batches());
+    const std::uint64_t begin = std::min(opts.first_batch, end);
+    const bool sobol = job.sampler == Sampler::Sobol;
+    // Words of Sobol' scrambling a batch of n samples needs.
+    auto sobol_words = [&](std::uint64_t n) {
+      return static_cast<std::uint64_t>(job.point_dims()) * (sobol_index_bits(n) + 1);
+    };
+    std::uint64_t per_launch =
+        std::max<std::uint64_t>(1, std::min<std::uint64_t>(kLaunchSamples / job.batch, 1u << 16));
+    if (sobol)  // keep a launch's scrambling tables under 16 MiB
+      per_launch = std::max<std::uint64_t>(
+          1, std::min(per_launch, (std::uint64_t{1} << 22) / sobol_words(job.batch)));
+
+    std::vector<Launch> launches;
+    for (std::uint64_t b = begin; b < std::min(end, full); b += per_launch)
+      launches.push_back({b, std::min(per_launch, std::min(end, full) - b), job.batch, false});
+    // The short last batch is batch `full`: run it only if the range holds it.
+    const bool run_tail = tail && begin <= full && end > full;
+    if (run_tail) launches.push_back({full, 1, tail, true});
+    const std::uint64_t range_samples =
+        (std::min(end, full) - std::min(begin, full)) * job.batch + (run_tail ? tail : 0);
+
+    const DataBuffers data = upload_job_data(device, job);
+    // tabulated importance: the pilot's map, made once per prepared job.
+    cl::Buffer table;
+    if (job.importance.method == Importance::Method::Tabulated) {
+      if (pj.table->empty()) {
+        const auto tp = Clock::now();
+        *pj.table =
+            run_tabulation_pilot(device, *pj.pilot, job.importance.bins, job.importance.pilot,
+                                 job.importance.floor, opts.work_group_size)
+                .edges();
+        *pj.pilot_seconds = since(tp);
+      }
+      table = upload_reals(device, job.precision, *pj.table);
+    } else {
+      table = cl::Buffer(device.context(), CL_MEM_READ_ONLY, 64);
+    }
+    const bool strat = job.sampler == Sampler::Stratified;  // only it needs a grid
+    const int udims = strat ? job.point_dims() : 0;
+    LayoutBuffers main_layout = upload_layout(device, job.batch, udims);
+    LayoutBuffers tail_layout = run_tail ? upload_layout(device, tail, udims) : main_layout;
+
+    const std::uint64_t max_chunks =
+        std::max(per_launch * chunks_of(job.batch), run_tail ? chunks_of(tail) : 0);
+    if (max_chunks > 0xffffffffull) throw std::runtime_error("batch too large for one launch");
+
+    const std::uint64_t max_sobol =
+        sobol ? std::max(per_launch * sobol_words(job.batch), run_tail ? sobol_words(tail) : 0) : 1;
+    const bool rejection = job.importance.method == Importance::Method::Rejection;
+    struct Slot {
+      cl::Buffer moments, counts, sobol, tries;
+      std::vector<double> host_moments;
+      std::vector<cl_uint> host_counts;
+      std::vector<cl_ulong> host_tries;
+      std::vector<std::uint32_t> host_sobol;
+      cl::Event done;
+      const Launch* launch = nullptr;
+    };
+    Slot slots[2];
+    DrainOnExit drain{device.queue()};
+    for (auto& s : slots) {
+      s.moments = cl::Buffer(device.context(), CL_MEM_WRITE_ONLY, max_chunks * 2 * sizeof(double));
+      s.counts = cl::Buffer(device.context(), CL_MEM_WRITE_ONLY, max_chunks * 2 * sizeof(cl_uint));
+      s.host_moments.resize(max_chunks * 2);
+      s.host_counts.resize(max_chunks * 2);
+      s.sobol = cl::Buffer(device.context(), CL_MEM_READ_ONLY, max_sobol * sizeof(cl_uint));
+      // Candidates per chunk, which only rejection sampling writes.
+      s.tries = cl::Buffer(device.context(), CL_MEM_WRITE_ONLY,
+                           (rejection ? max_chunks : 1) * sizeof(cl_ulong));
+      s.host_tries.resize(rejection ? max_chunks : 0);
+    }
+
+    IntegrateOutcome out;
+    out.reducer = start;
+    out.next_batch = begin;
+    std::uint64_t done_samples = 0;
+    bool go_on = true;
+
+    // After a stop, launches still in flight are waited for but not merged.
+    auto finish = [&](Slot& s) {
+      s.done.wait();
+      const Launch& l = *s.launch;
+      const std::uint64_t cpb = chunks_of(l.batch_size);
+      for (std::uint64_t b = 0; b < l.batches && !out.stopped; ++b) {
+        BatchRecord r;
+        for (std::uint64_t c = 0; c < cpb; ++c) {
+          const std::size_t i = b * cpb + c;
+          r.moments.merge(Moments{static_cast<double>(s.host_counts[2 * i]), s.host_moments[2 * i],
+                                  s.host_moments[2 * i + 1]});
+          r.nonfinite += s.host_counts[2 * i + 1];
+          if (rejection) r.attempts += s.host_tries[i];
+        }
+        out.reducer.add_batch(r.moments, r.nonfinite, r.attempts);
+        if (opts.on_batch) opts.on_batch(l.first_batch + b, r);
+        out.next_batch = l.first_batch + b + 1;
+        if (opts.stop_after_batch && opts.stop_after_batch(out.reducer)) {
+          out.stopped = true;
+          go_on = false;
+        }
+      }
+      done_samples += l.batches * l.batch_size;
+      s.launch = nullptr;
+      if (opts.progress) opts.progress(done_samples, range_samples);
+      if (!out.stopped && opts.after_launch && !opts.after_launch(out.next_batch, out.reducer))
+        go_on = false;
+    };
+
+    const std::size_t wg = work_group_size(device, opts.work_group_size);
+    auto& q = device.queue();
+    std::size_t launched = 0;
+    for (; launched < launches.size() && go_on; ++launched) {
+      Slot& s = slots[launched % 2];
+      if (s.launch) {
+        finish(s);
+        if (!go_on) break;
+      }
+      const Launch& l = launches[launched];
+      const LayoutBuffers& lay = l.tail ? tail_layout : main_layout;
+      KernelArgs a;
+      a.first_sample = l.first_batch * job.batch;
+      a.batch_size = static_cast<cl_uint>(l.batch_size);
+      a.chunks_per_batch = static_cast<cl_uint>(chunks_of(l.batch_size));
+      a.chunks = static_cast<cl_uint>(a.chunks_per_batch * l.batches);
+      // Batches smaller than a chunk: several to a work-item, so that each
+      // still draws about a chunk's worth of samples.
+      a.per_item = static_cast<cl_uint>(std::max<std::uint64_t>(1, kChunk / l.batch_size));
+      a.key0 = static_cast<cl_uint>(job.seed);
+      a.key1 = static_cast<cl_uint>(job.seed >> 32);
+      a.stream = job.stream();
+      a.layout = &lay.ints;
+      a.inv = &lay.inv;
+      a.reals = &data.reals;
+      a.ints = &data.ints;
+      a.sobol = &s.sobol;
+      if (sobol) {
+        // This launch's batches get their own scrambles, made here while the
+        // device works on the launch before.
+        a.sobol_bits = static_cast<cl_uint>(sobol_index_bits(l.batch_size));
+        s.host_sobol.clear();
+        for (std::uint64_t b = 0; b < l.batches; ++b)
+          sobol_scramble(job.seed, job.stream(), l.first_batch + b, job.point_dims(),
+                         static_cast<int>(a.sobol_bits), &s.host_sobol);
+        q.enqueueWriteBuffer(s.sobol, CL_FALSE, 0, s.host_sobol.size() * sizeof(cl_uint),
+                             s.host_sobol.data());
+      }
+      a.moments = &s.moments;
+      a.counts = &s.counts;
+      a.tries = &s.tries;
+      a.table = &table;
+      enqueue_integrate(q, kernel, a, wg);
+      const std::uint64_t chunks = a.chunks;
+      q.enqueueReadBuffer(s.moments, CL_FALSE, 0, chunks * 2 * sizeof(double),
+                          s.host_moments.data());
+      if (rejection)
+        q.enqueueReadBuffer(s.tries, CL_FALSE, 0, chunks * sizeof(cl_ulong), s.host_tries.data());
+      q.enqueueReadBuffer(s.counts, CL_FALSE, 0, chunks * 2 * sizeof(cl_uint), s.host_counts.data(),
+                          nullptr, &s.done);
+      q.flush();
+      s.launch = &l;
+    }
+    // Merge what is still in flight, in launch order.
+    for (std::size_t k = launched >= 2 ? launched - 2 : 0; k < launched; ++k)
+      if (slots[k % 2].launch) finish(slots[k % 2]);
+
+    out.complete = out.stopped || out.next_batch >= end;
+    out.estimate = out.reducer.finish(job.sampler, job.volume());
+    out.seconds = since(t0);
+    return out;
+  } catch (const cl::Error& e) {
+    throw ClError(e.what(), e.err());
+  }
+}
+
+}  // namespace strata

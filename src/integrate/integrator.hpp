@@ -1,0 +1,110 @@
+#pragma once
+// Runs integrate jobs. prepare() builds the job's kernel (through the program
+// cache) and is where a bad integrand is found, before anything runs; run()
+// splits the samples into batches, launches them, and reduces.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "cl/device.hpp"
+#include "strata/job.hpp"
+#include "cl/program_cache.hpp"
+#include "core/reducer.hpp"
+
+namespace strata {
+
+struct PreparedJob {
+  Job job;
+  cl::Program program;
+  int width = 1;  // lanes per work-item: 1 scalar, 8 or 16 vector
+  double build_seconds = 0;
+  // Where the program came from: "compiled", "disk" or "memory".
+  std::string cache = "compiled";
+  // tabulated importance: the pilot's program (the job as a vegas one
+  // without importance), and the map its pilot made, once it has run (a
+  // function of the resolved job, so copies of this job share it).
+  std::shared_ptr<PreparedJob> pilot;
+  std::shared_ptr<std::vector<double>> table;
+  std::shared_ptr<double> pilot_seconds;
+};
+
+// Tries the vector build first and falls back to scalar work-items when the
+// integrand does not compile with `real` as a vector type (a branch on x,
+// say). Throws BuildError with the scalar build's log if neither compiles.
+PreparedJob prepare(Device& device, ProgramCache& cache, const Job& job);
+
+// Launches the job's kernel once with no work, so that a driver that compiles
+// per work-group size (PoCL) does so now and not inside the sampling time.
+// Adds its time to build_seconds.
+void warm_up(Device& device, PreparedJob& job, std::size_t work_group_size = 0);
+
+// What one batch contributed, as the host merged it from the chunks: the
+// records that partial (sharded) results carry so that merging them replays
+// the unsharded reduction exactly.
+struct BatchRecord {
+  Moments moments;
+  std::uint64_t nonfinite = 0;
+  std::uint64_t attempts = 0;  // rejection: candidates drawn
+};
+
+struct RunOptions {
+  // 0: strata's default (32 on CPU devices, else the driver's choice). The
+  // result does not depend on it.
+  std::size_t work_group_size = 0;
+  // The batches to run, [first_batch, end_batch) of the job's batches()
+  // (end_batch is clamped to it). The last batch holds the remainder when
+  // samples is not a multiple of batch.
+  std::uint64_t first_batch = 0;
+  std::uint64_t end_batch = UINT64_MAX;
+  // Called after each launch with samples done so far out of the range's.
+  std::function<void(std::uint64_t done, std::uint64_t total)> progress;
+  // Called after each launch is merged, with the next batch to run and the
+  // reducer so far. Returning false stops the run there: launches already in
+  // flight are merged, and the outcome says where it stopped.
+  std::function<bool(std::uint64_t next_batch, const Reducer& reducer)> after_launch;
+  // Called for every batch, in order, with what it contributed.
+  std::function<void(std::uint64_t batch, const BatchRecord&)> on_batch;
+  // Called after each batch is merged, in batch order; true ends the run
+  // there: later batches, even those already computed, are not merged. So
+  // where a run stops depends on the batches alone, never on how they were
+  // grouped into launches, resumed or split.
+  std::function<bool(const Reducer& reducer)> stop_after_batch;
+};
+
+// The stopping rule of a job with a target error: at least
+// kMinTargetBatches batches, then stderr <= max(target_abs,
+// target_rel * |estimate|).
+bool target_met(const Job& job, const Reducer& reducer);
+
+// The job's bounds and parameters as kernel buffers, in the precision its
+// kernel reads them (see job_data).
+struct DataBuffers {
+  cl::Buffer reals, ints;
+};
+DataBuffers upload_job_data(Device& device, const Job& job);
+// A read-only buffer of `values` in the precision a job's kernel reads its
+// reals in (float or double).
+cl::Buffer upload_reals(Device& device, Precision precision, const std::vector<double>& values);
+// The work-group size to launch with: `requested`, or strata's default for
+// the device when it is 0.
+std::size_t work_group_size(const Device& device, std::size_t requested);
+// The same for kernels/vegas.cl.
+std::size_t vegas_work_group_size(const Device& device, std::size_t requested);
+
+struct IntegrateOutcome {
+  Estimate estimate;
+  Reducer reducer;               // the merged state, to resume from
+  std::uint64_t next_batch = 0;  // the first batch not merged
+  bool complete = false;         // reached end_batch, or stopped by stop_after_batch
+  bool stopped = false;          // stopped by stop_after_batch
+  double seconds = 0;            // wall time of sampling and reduction
+};
+
+// Runs the job's batches in opts' range, merging them in batch order into
+// `start` (a fresh reducer, or a checkpoint's). The bits of the outcome do
+// not depend on how the range is split into calls.
+IntegrateOutcome run_integrate(Device& device, const PreparedJob& job, const RunOptions& opts,
+                               const Reducer& start = {});
+
+}  // namespace strata

@@ -1,0 +1,335 @@
+#include "integrate/vegas_integrator.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "strata/error.hpp"
+
+namespace strata {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// What an iteration trains the map on: kernels/vegas.cl's STRATA_TRAIN_*.
+enum class Training : cl_uint { None = 0, Vegas = 1, Abs = 2 };
+
+// One iteration's outputs, in fixed order.
+struct IterationOut {
+  VegasIteration r;           // over the unit cube
+  std::vector<double> train;  // dims rows of bins: the map's training data
+  std::vector<double> sigma;  // per hypercube, when asked for
+};
+
+// Runs iterations of kernels/vegas.cl, with buffers for iterations of up to
+// max_n samples and max_h hypercubes. W_, the kernel's lanes, is the size
+// of its groups of hypercubes: the bits depend on it as on the lane order
+// of plain sampling's sums, and never on the work-group size.
+class Iterator {
+ public:
+  Iterator(Device& device, const PreparedJob& pj, std::size_t requested_wg, std::uint64_t max_n,
+           std::uint64_t max_h, int bins)
+      : device_(device),
+        job_(pj.job),
+        kernel_(pj.program, "strata_vegas"),
+        W_(pj.width),
+        data_(upload_job_data(device, pj.job)),
+        U_(pj.job.point_dims()),
+        B_(bins),
+        wg_(vegas_work_group_size(device, requested_wg)) {
+    // Parts per launch: their histograms under 32 MiB.
+    const std::uint64_t per_launch = std::max<std::uint64_t>(
+        1, (std::uint64_t{1} << 22) / (static_cast<std::uint64_t>(U_) * B_));
+    hist_parts_ = std::min(per_launch, max_n / kVegasPart + 1);
+    const auto wo = CL_MEM_WRITE_ONLY;
+    const auto ro = CL_MEM_READ_ONLY;
+    // The sigmas and the layout's tables only once an iteration needs them:
+    // a job whose allocation stays even never holds their max_h words each.
+    // Until then the kernel gets W words.
+    max_h_ = max_h;
+    sigma_buf_ = cl::Buffer(device.context(), wo, W_ * sizeof(double));
+    for (auto& b : table_bufs_) b = cl::Buffer(device.context(), ro, W_ * sizeof(cl_uint));
+    grid_buf_ =
+        cl::Buffer(device.context(), ro, static_cast<std::size_t>(U_) * B_ * sizeof(cl_ulong));
+    hist_buf_ = cl::Buffer(device.context(), wo, hist_parts_ * U_ * B_ * sizeof(double));
+    parts_out_ = cl::Buffer(device.context(), wo, hist_parts_ * 2 * sizeof(double));
+    parts_counts_ = cl::Buffer(device.context(), wo, hist_parts_ * 2 * sizeof(cl_uint));
+    host_hist_.resize(hist_parts_ * U_ * B_);
+    host_parts_.resize(hist_parts_ * 2);
+    host_part_counts_.resize(hist_parts_ * 2);
+  }
+
+  // n samples from first_sample on, over `strata`, on `map`, allocated by
+  // sigma (empty: evenly), training the map as `train` says (Abs: on |f J|
+  // per sample, for a tabulation pilot). An even allocation needs no
+  // tables; an adaptive one sends the kernel its vegas_layout.
+  IterationOut run(const VegasMap& map, const VegasStrata& strata, std::uint64_t n,
+                   std::uint64_t first_sample, const std::vector<double>& sigma, bool want_sigma,
+                   Training train) {
+    const std::uint64_t H = strata.hypercubes;
+    // The queue runs in order, and launch() ends on a blocking read, so the
+    // host's copies (members) outlive these writes.
+    auto& queue = device_.queue();
+    packed_ = map.packed();
+    queue.enqueueWriteBuffer(grid_buf_, CL_FALSE, 0, packed_.size() * sizeof(cl_ulong),
+                             packed_.data());
+    int a = 3;  // after first_sample, first_part and parts, set per launch
+    kernel_.setArg(a++, static_cast<cl_uint>(strata.per_axis));
+    kernel_.setArg(a++, static_cast<cl_uint>(strata.axes));
+    kernel_.setArg(a++, static_cast<cl_uint>(B_));
+    kernel_.setArg(a++, static_cast<cl_uint>(want_sigma));
+    kernel_.setArg(a++, static_cast<cl_uint>(train));
+    kernel_.setArg(a++, static_cast<cl_uint>(job_.seed));
+    kernel_.setArg(a++, static_cast<cl_uint>(job_.seed >> 32));
+    kernel_.setArg(a++, static_cast<cl_uint>(job_.stream()));
+    kernel_.setArg(a++, static_cast<cl_uint>(H));
+    // Then listed, k, r and groups_per_part, below; then the buffers.
+    kernel_.setArg(kVegasArgReals, data_.reals);
+    kernel_.setArg(kVegasArgInts, data_.ints);
+    kernel_.setArg(kVegasArgGrid, grid_buf_);
+    for (int t = 0; t < 5; ++t)
+      kernel_.setArg(kVegasArgTables + t, table_bufs_[t]);  // unused when even
+    kernel_.setArg(kVegasArgSigma, sigma_buf_);
+    kernel_.setArg(kVegasArgParts, parts_out_);
+    kernel_.setArg(kVegasArgPartCounts, parts_counts_);
+    kernel_.setArg(kVegasArgHist, hist_buf_);
+    IterationOut o;
+    double sum = 0, var = 0;
+    std::uint64_t n_parts;
+    if (want_sigma && !sigma_full_) {
+      sigma_buf_ = cl::Buffer(device_.context(), CL_MEM_WRITE_ONLY, max_h_ * sizeof(double));
+      sigma_full_ = true;
+      kernel_.setArg(kVegasArgSigma, sigma_buf_);
+    }
+    if (sigma.size() != H) {
+      // Even: hypercube h has k + (h < r) samples; parts of whole groups of
+      // W hypercubes, at least kVegasPart samples each.
+      const std::uint64_t k = n / H, r = n % H;
+      const std::uint64_t groups = (H + W_ - 1) / W_;
+      const std::uint64_t per_part =
+          std::max<std::uint64_t>(1, (kVegasPart + W_ * k - 1) / (W_ * k));
+      kernel_.setArg(a++, cl_uint{0});
+      kernel_.setArg(a++, static_cast<cl_uint>(k));
+      kernel_.setArg(a++, static_cast<cl_uint>(r));
+      kernel_.setArg(a++, static_cast<cl_uint>(per_part));
+      n_parts = (groups + per_part - 1) / per_part;
+    } else {
+      const std::vector<std::uint32_t> alloc = allocate_vegas(n, H, sigma, job_.vegas.beta);
+      layout_ = vegas_layout(alloc, W_, kVegasPart);
+      // Each hypercube's first sample, and by position in the order its
+      // first sample and count; the order padded with W hypercubes of none.
+      first_.resize(H);
+      for (std::uint64_t h = 0, j = 0; h < H; j += alloc[h], ++h)
+        first_[h] = static_cast<cl_uint>(j);
+      layout_.order.resize(H + W_, 0);
+      start_.assign(H + W_, 0);
+      count_.assign(H + W_, 0);
+      for (std::uint64_t q = 0; q < H; ++q) {
+        start_[q] = first_[layout_.order[q]];
+        count_[q] = alloc[layout_.order[q]];
+      }
+      if (!tables_full_) {
+        for (int t = 0; t < 5; ++t) {
+          table_bufs_[t] =
+              cl::Buffer(device_.context(), CL_MEM_READ_ONLY, (max_h_ + W_) * sizeof(cl_uint));
+          kernel_.setArg(kVegasArgTables + t, table_bufs_[t]);
+        }
+        tables_full_ = true;
+      }
+      kernel_.setArg(a++, cl_uint{1});                              // listed
+      for (int t = 0; t < 3; ++t) kernel_.setArg(a++, cl_uint{0});  // k, r, groups_per_part: unused
+      const std::vector<cl_uint>* tables[5] = {&layout_.order, &start_, &count_, &layout_.groups,
+                                               &layout_.part_first};
+      for (int t = 0; t < 5; ++t)
+        queue.enqueueWriteBuffer(table_bufs_[t], CL_FALSE, 0, tables[t]->size() * sizeof(cl_uint),
+                                 tables[t]->data());
+      n_parts = layout_.part_first.size() - 1;
+    }
+    launch(first_sample, n_parts, o, sum, var);
+    o.r.samples = n;
+    if (want_sigma) {
+      o.sigma.resize(H);
+      queue.enqueueReadBuffer(sigma_buf_, CL_TRUE, 0, H * sizeof(double), o.sigma.data());
+    }
+    const double inv_h = 1.0 / static_cast<double>(H);
+    o.r.estimate = sum * inv_h;
+    o.r.stderr_ = std::sqrt(var) * inv_h;
+    return o;
+  }
+
+ private:
+  // Runs the kernel (its arguments from 3 on set) over n_parts parts, as
+  // many per launch as the histogram buffer holds, and adds up their
+  // outputs in part order: into sum that of their hypercube means, into var
+  // that of var_h / n_h, the nonfinite counts and the training data into o.
+  void launch(std::uint64_t first_sample, std::uint64_t n_parts, IterationOut& o, double& sum,
+              double& var) {
+    o.train.assign(static_cast<std::size_t>(U_) * B_, 0.0);
+    auto& q = device_.queue();
+    for (std::uint64_t p0 = 0; p0 < n_parts; p0 += hist_parts_) {
+      const std::uint64_t np = std::min(hist_parts_, n_parts - p0);
+      kernel_.setArg(0, static_cast<cl_ulong>(first_sample));
+      kernel_.setArg(1, static_cast<cl_uint>(p0));
+      kernel_.setArg(2, static_cast<cl_uint>(np));
+      if (wg_ > 0)
+        q.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange((np + wg_ - 1) / wg_ * wg_),
+                               cl::NDRange(wg_));
+      else
+        q.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(np), cl::NullRange);
+      q.enqueueReadBuffer(parts_out_, CL_FALSE, 0, np * 2 * sizeof(double), host_parts_.data());
+      q.enqueueReadBuffer(parts_counts_, CL_FALSE, 0, np * 2 * sizeof(cl_uint),
+                          host_part_counts_.data());
+      q.enqueueReadBuffer(hist_buf_, CL_TRUE, 0, np * U_ * B_ * sizeof(double), host_hist_.data());
+      for (std::uint64_t p = 0; p < np; ++p) {
+        sum += host_parts_[2 * p];
+        var += host_parts_[2 * p + 1];
+        o.r.nonfinite += host_part_counts_[2 * p + 1];
+        for (std::size_t i = 0; i < o.train.size(); ++i)
+          o.train[i] += host_hist_[p * o.train.size() + i];
+      }
+    }
+  }
+
+  Device& device_;
+  const Job& job_;
+  cl::Kernel kernel_;
+  int W_;  // lanes per work-item
+  DataBuffers data_;
+  int U_, B_;
+  std::size_t wg_;
+  std::uint64_t hist_parts_ = 1;
+  cl::Buffer sigma_buf_, hist_buf_, parts_out_, parts_counts_;
+  // The packed map, and the adaptive layout's tables (order, start, count,
+  // groups, part_first), with the host's copies they are written from.
+  cl::Buffer grid_buf_;
+  cl::Buffer table_bufs_[5];
+  std::uint64_t max_h_ = 0;
+  bool sigma_full_ = false, tables_full_ = false;  // sized for max_h_ hypercubes
+  std::vector<cl_ulong> packed_;
+  std::vector<cl_uint> first_, start_, count_;
+  VegasLayout layout_;
+  std::vector<double> host_hist_, host_parts_;
+  std::vector<cl_uint> host_part_counts_;
+};
+
+}  // namespace
+
+int vegas_bins(const Job& job) {
+  if (job.vegas.bins) return job.vegas.bins;
+  const int b = default_vegas_bins(job.batch, job.point_dims());
+  // When the averaged iterations' hypercubes lie inside the intervals, so
+  // must the warm-up's, so that every iteration trains the map on
+  // hypercube variances (see VegasStrata): intervals no finer than the
+  // warm-up's hypercubes, which the averaged ones cut further.
+  const int m = most_vegas_strata(job.batch, job.point_dims());
+  if (job.vegas.warmup && m >= b) {
+    const int mw = most_vegas_strata(job.vegas.warmup_samples, job.point_dims());
+    if (mw < b && mw >= kVegasDeepStrata) return deep_vegas_bins(mw, m);
+  }
+  const int most = static_cast<int>(
+      std::clamp<std::uint64_t>(job.vegas_smallest_iteration() / 2, 2, kDefaultVegasBins));
+  if (b <= most) return b;
+  // Fewer: a multiple of the strata per axis, or a divisor of them.
+  if (m <= most) return std::max(2, m * (most / m));
+  for (int k = most; k >= 2; --k)
+    if (m % k == 0) return k;
+  return 2;
+}
+
+VegasOutcome run_vegas(Device& device, const PreparedJob& pj, const RunOptions& opts) {
+  const Job& job = pj.job;
+  const auto t0 = Clock::now();
+  VegasOutcome out;
+  const int U = job.point_dims();
+  const int B = vegas_bins(job);
+  const int T = job.vegas.total_iterations();
+  // The hypercubes of each kind of iteration; buffers fit the larger.
+  const VegasStrata warm = plan_vegas_strata(job.vegas.warmup_samples, U, B);
+  const VegasStrata main = plan_vegas_strata(job.batch, U, B);
+  out.strata = main;
+  const std::uint64_t max_h = std::max(job.vegas.warmup ? warm.hypercubes : 1, main.hypercubes);
+  const std::uint64_t max_n = std::max(job.vegas.warmup_samples, job.batch);
+  const double volume = job.volume();
+  try {
+    Iterator iterate(device, pj, opts.work_group_size, max_n, max_h, B);
+    VegasMap map(U, B);
+    std::vector<double> sigma;  // per hypercube, from the iteration before
+    std::uint64_t first_sample = 0;
+    std::vector<VegasIteration> averaged;
+    for (int it = 0; it < T; ++it) {
+      const std::uint64_t n = job.vegas_iteration_samples(it);
+      const VegasStrata& strata = it < job.vegas.warmup ? warm : main;
+      const std::uint64_t H = strata.hypercubes;
+      // The first averaged iteration may cut the cube differently from the
+      // warm-up: its sigmas do not carry over.
+      if (sigma.size() != H) sigma.clear();
+      // The next iteration moves samples by this one's sigmas only if it has
+      // the same hypercubes and samples enough to spare (vegas_adapts).
+      const bool next_adapts = it + 1 < T && job.vegas.beta > 0 &&
+                               (it + 1 < job.vegas.warmup ? warm : main).hypercubes == H &&
+                               vegas_adapts(job.vegas_iteration_samples(it + 1), H);
+      // The map is refined after every iteration but the last.
+      IterationOut o = iterate.run(map, strata, n, first_sample, sigma, next_adapts,
+                                   it + 1 < T ? Training::Vegas : Training::None);
+      sigma = std::move(o.sigma);
+      VegasIteration r = o.r;
+      if (it >= job.vegas.warmup) averaged.push_back(r);
+      r.estimate *= volume;
+      r.stderr_ *= volume;
+      out.iterations.push_back(r);
+      if (it + 1 < T) map.refine(o.train, job.vegas.alpha);
+
+      first_sample += n;
+      if (opts.progress) opts.progress(first_sample, job.samples);
+      if (it + 1 < T && opts.after_launch && !opts.after_launch(it + 1, Reducer{})) {
+        out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+        return out;
+      }
+    }
+
+    out.complete = true;
+    out.average = average_iterations(averaged);
+    out.doubts = vegas_doubts(out.average, averaged);
+    out.reliable = out.doubts.empty();
+    Estimate& e = out.estimate;
+    e.estimate = out.average.estimate * volume;
+    e.stderr_ = out.average.stderr_ * volume;
+    e.batches = averaged.size();
+    for (const auto& i : averaged) {
+      e.used += i.samples - i.nonfinite;
+      e.nonfinite += i.nonfinite;
+    }
+    // The per-sample variance that would give this error with plain
+    // sampling of the averaged samples: comparable across samplers.
+    e.variance = e.stderr_ * e.stderr_ * static_cast<double>(e.used);
+    // Each iteration's error rests on thousands of samples, so the interval
+    // is normal.
+    e.ci95_factor = 1.959963984540054;
+    e.ci95_lo = e.estimate - e.ci95_factor * e.stderr_;
+    e.ci95_hi = e.estimate + e.ci95_factor * e.stderr_;
+    out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    return out;
+  } catch (const cl::Error& e) {
+    throw ClError(e.what(), e.err());
+  }
+}
+
+VegasMap run_tabulation_pilot(Device& device, const PreparedJob& pilot, int bins,
+                              std::uint64_t samples, double floor, std::size_t requested_wg) {
+  const Job& job = pilot.job;
+  const int U = job.point_dims();
+  // Strata aligned with the histogram's equal intervals: each interval of
+  // each axis then gets its share of the pilot exactly.
+  const VegasStrata strata = plan_vegas_strata(samples, U, bins);
+  try {
+    Iterator iterate(device, pilot, requested_wg, samples, strata.hypercubes, bins);
+    // Far from the main run's indices: the pilot's points are its own.
+    const IterationOut o = iterate.run(VegasMap(U, bins), strata, samples, kPilotFirstSample, {},
+                                       false, Training::Abs);
+    return tabulated_map(U, bins, o.train, floor);
+  } catch (const cl::Error& e) {
+    throw ClError(e.what(), e.err());
+  }
+}
+
+}  // namespace strata

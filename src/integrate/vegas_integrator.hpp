@@ -1,0 +1,68 @@
+#pragma once
+// Runs a vegas job: warmup + iterations iterations of kernels/vegas.cl, each
+// on the map and allocation the iterations before it trained, then the
+// weighted average of the last `iterations`. Every step on the host is a
+// fixed-order function of the kernel's outputs, so a seed gives the same
+// bits on any device and work-group size.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "integrate/integrator.hpp"
+#include "integrate/vegas.hpp"
+
+namespace strata {
+
+// Samples of an iteration per work-item part (whole groups of hypercubes,
+// at least this many samples): fixed by the host, so results do not depend
+// on the work-group size.
+constexpr std::uint64_t kVegasPart = 4096;
+
+// kernels/vegas.cl's arguments by position: first_sample (a ulong), then
+// uints up to kVegasArgReals, then its buffers in this order (5 tables).
+enum VegasArg : unsigned {
+  kVegasArgReals = 16,
+  kVegasArgInts,
+  kVegasArgGrid,
+  kVegasArgTables,
+  kVegasArgSigma = kVegasArgTables + 5,
+  kVegasArgParts,
+  kVegasArgPartCounts,
+  kVegasArgHist,
+  kVegasArgs
+};
+
+// The map's intervals per axis: the config's bins, or the default for its
+// averaged iterations, but no more than half the samples of its smallest
+// iteration (fewer than 2 samples to an interval leave most untrained),
+// kept commensurate with the averaged iterations' strata.
+int vegas_bins(const Job& job);
+
+struct VegasOutcome {
+  Estimate estimate;                       // the average, over the job's domain
+  VegasAverage average;                    // of the averaged iterations, unit cube
+  std::vector<VegasIteration> iterations;  // every one run, warm-up first, domain scale
+  VegasStrata strata;
+  bool reliable = false;
+  std::vector<std::string> doubts;  // why not, when not
+  bool complete = false;            // false when stopped by after_launch
+  double seconds = 0;
+};
+
+// Uses opts.work_group_size, progress (samples done), and after_launch
+// (called after each iteration with the next one's index; false stops the
+// run, which is then not complete). The batch range and stop_after_batch
+// do not apply: iterations depend on each other.
+VegasOutcome run_vegas(Device& device, const PreparedJob& job, const RunOptions& opts);
+
+// The first sample index of a tabulation pilot: 2^62, beyond any job's own.
+constexpr std::uint64_t kPilotFirstSample = std::uint64_t{1} << 62;
+
+// The density of `tabulated` importance sampling: a pilot of `samples`
+// stratified samples of the job's integrand (`pilot`: the job built as a
+// vegas one without importance) histograms |f| on `bins` equal intervals per
+// axis, and tabulated_map() turns that into the map the kernel samples.
+VegasMap run_tabulation_pilot(Device& device, const PreparedJob& pilot, int bins,
+                              std::uint64_t samples, double floor, std::size_t requested_wg);
+
+}  // namespace strata

@@ -1,0 +1,45 @@
+#include "rng/stratify.hpp"
+
+#include <algorithm>
+
+namespace strata {
+
+StrataLayout plan_strata(std::uint64_t batch, int dims) {
+  StrataLayout L;
+  const std::uint64_t cap = std::min(batch, kMaxStrata);
+  if (cap < 2 || dims < 1) {
+    L.per_stratum = batch;
+    L.stratified = batch;  // one cell: the whole domain
+    return L;
+  }
+  // Axes: as many as can each have two cells.
+  int axes = 0;
+  while (axes < dims && (std::uint64_t{1} << (axes + 1)) <= cap) ++axes;
+  // The largest m with m^axes <= cap, then raise axes to m + 1 one at a time
+  // while the product still fits, so the cells are as fine as the batch
+  // allows and nearly cubic.
+  auto pow_fits = [&](std::uint64_t m) {
+    std::uint64_t p = 1;
+    for (int a = 0; a < axes; ++a) {
+      if (p > cap / m) return false;
+      p *= m;
+    }
+    return true;
+  };
+  std::uint64_t m = 2;
+  while (pow_fits(m + 1)) ++m;
+  L.radix.assign(static_cast<std::size_t>(axes), static_cast<std::uint32_t>(m));
+  std::uint64_t prod = 1;
+  for (int a = 0; a < axes; ++a) prod *= m;
+  for (int a = 0; a < axes; ++a) {
+    if (prod / m * (m + 1) > cap) break;
+    prod = prod / m * (m + 1);
+    L.radix[static_cast<std::size_t>(a)] = static_cast<std::uint32_t>(m + 1);
+  }
+  L.strata = prod;
+  L.per_stratum = batch / prod;
+  L.stratified = L.per_stratum * prod;
+  return L;
+}
+
+}  // namespace strata

@@ -1,0 +1,52 @@
+#pragma once
+// What `strata run`, `check` and `merge` do, as library calls the CLI and
+// the tests share. All configs are validated and all kernels built before any
+// job runs; a refused run writes nothing.
+#include <cstddef>
+#include <filesystem>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "strata/config.hpp"
+#include "cl/program_cache.hpp"
+#include "core/shard.hpp"
+
+namespace strata {
+
+// Exit statuses. An interrupted run exits 128 + the signal (130 for SIGINT).
+constexpr int kExitOk = 0;
+constexpr int kExitJobFailed = 1;
+constexpr int kExitUsage = 2;
+
+struct RunRequest {
+  std::vector<std::string> configs;
+  std::filesystem::path out_dir = "results";
+  std::string device;  // see Device::open
+  Overrides overrides;
+  bool quiet = false;
+  bool progress = false;  // draw a progress bar on stderr
+  std::size_t work_group_size = 0;
+  std::filesystem::path cache_dir = "<default>";  // "" disables the disk cache
+  // Run the valid jobs when some configs are bad (exit 1 instead of 2).
+  bool keep_going = false;
+  // Ignore (and replace) checkpoints instead of resuming from them.
+  bool restart = false;
+  // Seconds between checkpoints of a running job; 0: only when interrupted.
+  double checkpoint_interval = 5;
+  std::optional<Shard> shard;
+};
+
+// The program cache a request names (its cache_dir, or the user's default).
+ProgramCache program_cache_for(const RunRequest& req);
+// Creates `dir` and checks a file can be written there; false (and why, on
+// err) if not.
+bool ensure_out_dir(const std::filesystem::path& dir, std::ostream& err);
+
+int run_command(const RunRequest& req, std::ostream& out, std::ostream& err);
+// Validates configs and builds their kernels; runs nothing, writes nothing.
+int check_command(const RunRequest& req, std::ostream& out, std::ostream& err);
+int devices_command(std::ostream& out, std::ostream& err);
+
+}  // namespace strata

@@ -1,0 +1,672 @@
+#include "run/sweep.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <ostream>
+#include <sstream>
+
+#include "core/atomic_file.hpp"
+#include "cl/device.hpp"
+#include "strata/error.hpp"
+#include "core/exact_json.hpp"
+#include "core/hash.hpp"
+#include "integrate/integrator.hpp"
+#include "core/plot.hpp"
+#include "cli/progress.hpp"
+#include "integrate/vegas_integrator.hpp"
+#include "strata/version.hpp"
+
+namespace strata {
+namespace {
+
+namespace fs = std::filesystem;
+
+nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+// One job's sweep: the counts, the samplers, and how each sampler's points
+// relate. Plain Monte Carlo does not care how samples are grouped, so its
+// points share one batch size and each extends the last. A replicated
+// sampler's point (stratified, latin, sobol) is only as good as its batches,
+// which get finer as they grow, so each of its points is the run
+// `strata run --samples N` would do (batch N/16, up to 2^20), unless the
+// config fixes the batch, in which case those extend too.
+struct Plan {
+  Job base;
+  std::vector<std::uint64_t> ns;
+  std::vector<Sampler> samplers;
+  std::uint64_t batch = 1;  // of the extending samplers
+
+  bool extends(Sampler s) const {
+    return s != Sampler::Vegas && (s == Sampler::Plain || base.batch_given);
+  }
+  std::uint64_t batch_for(Sampler s, std::uint64_t n) const {
+    return extends(s) ? batch : default_batch(n, s);
+  }
+  Job at(Sampler s, std::uint64_t n) const {
+    Job j = base;
+    j.sampler = s;
+    j.samples = n;
+    j.requested_samples = 0;
+    if (s == Sampler::Vegas) {
+      j.split_vegas();  // each point its own run, iterations and all
+      return j;
+    }
+    j.batch = batch_for(s, n);
+    j.round_to_batches();
+    return j;
+  }
+  nlohmann::json describe() const {
+    nlohmann::json names = nlohmann::json::array();
+    for (auto s : samplers) names.push_back(to_string(s));
+    return {{"job", base.resolved()},
+            {"samples", ns},
+            {"samplers", names},
+            {"batch", batch},
+            {"batch_given", base.batch_given}};
+  }
+  // Shards of one sweep must agree on all of it.
+  std::string hash() const { return hex64(fnv1a64(describe().dump())); }
+};
+
+struct Point {
+  Sampler sampler;
+  std::uint64_t samples = 0;  // run: N, or N rounded down to whole batches
+  std::uint64_t batch = 0;
+  Estimate e;
+  double seconds = NAN;  // sampling time to reach this N; unknown after a merge
+};
+
+// Why a job cannot be swept, or its plan.
+std::optional<Plan> plan_for(const Job& job, const SweepRequest& req, std::string* why) {
+  if (job.has_target()) {
+    *why =
+        "has a target error, but a sweep sets its own sample counts; drop "
+        "target_rel_error/target_abs_error for the sweep";
+    return std::nullopt;
+  }
+  Plan p;
+  p.base = job;
+  p.ns = req.samples.empty() ? job.sweep_samples : req.samples;
+  if (p.ns.empty()) {
+    *why =
+        "has no sample counts to sweep over: give --samples (e.g. 1e3:1e7:x10) or a "
+        "[job.sweep] table with samples";
+    return std::nullopt;
+  }
+  p.samplers = !req.samplers.empty()         ? req.samplers
+               : !job.sweep_samplers.empty() ? job.sweep_samplers
+                                             : std::vector<Sampler>{job.sampler};
+  // The smallest N still gets 16 batches to estimate its error from.
+  p.batch = job.batch_given ? job.batch : default_batch(p.ns[0]);
+  for (auto s : p.samplers) {
+    if (s != Sampler::Vegas) continue;
+    if (req.run.shard) {
+      *why =
+          "sweeps vegas, which cannot be sharded (each iteration trains the next); sweep it "
+          "whole, or shard the other samplers alone";
+      return std::nullopt;
+    }
+    if (job.importance.method == Importance::Method::Rejection ||
+        job.importance.method == Importance::Method::Tabulated) {
+      *why = std::string("sweeps vegas with ") + to_string(job.importance.method) +
+             " importance, which do not compose (vegas adapts its own density); sweep the "
+             "other samplers";
+      return std::nullopt;
+    }
+    if (p.at(s, p.ns[0]).vegas_smallest_iteration() < kMinVegasIteration) {
+      *why = "its smallest sweep point, " + std::to_string(p.ns[0]) +
+             " samples, leaves a vegas iteration fewer than " + std::to_string(kMinVegasIteration) +
+             " samples; raise the smallest count";
+      return std::nullopt;
+    }
+    for (const std::uint64_t n : p.ns)
+      if (p.at(s, n).vegas_largest_iteration() > kMaxBatch) {
+        *why = "its sweep point of " + std::to_string(n) +
+               " samples gives a vegas iteration more than 2^31 samples; lower the largest "
+               "count, or raise iterations";
+        return std::nullopt;
+      }
+  }
+  for (auto s : p.samplers)
+    if (s != Sampler::Vegas && is_replicated(s) && p.at(s, p.ns[0]).batches() < 2) {
+      *why = "its smallest sweep point, " + std::to_string(p.ns[0]) + " samples, has fewer than " +
+             "2 batches of " + std::to_string(p.batch_for(s, p.ns[0])) + ", which a " +
+             to_string(s) +
+             " sweep needs to estimate its error; lower batch or raise the "
+             "smallest count";
+      return std::nullopt;
+    }
+  return p;
+}
+
+// The fitted slope of a sampler's stderr (or |error|) against N.
+SlopeFit fit_of(const std::vector<Point>& pts, Sampler s, const std::optional<double>& exact) {
+  std::vector<double> x, y;
+  for (const auto& p : pts)
+    if (p.sampler == s) {
+      x.push_back(static_cast<double>(p.samples));
+      y.push_back(exact ? std::abs(p.e.estimate - *exact) : p.e.stderr_);
+    }
+  return fit_loglog(x, y);
+}
+
+nlohmann::json fit_json(const SlopeFit& f) {
+  return {{"slope", num(f.slope)},
+          {"slope_stderr", num(f.slope_stderr)},
+          {"intercept", num(f.intercept)},
+          {"points", f.points}};
+}
+
+std::string g17(double v) {
+  if (!std::isfinite(v)) return "";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// Writes the CSV, JSON and SVG of a finished sweep; returns the JSON.
+nlohmann::json write_sweep(const fs::path& out_dir, const Plan& plan, const std::vector<Point>& pts,
+                           const std::string& device, std::ostream& out, bool quiet) {
+  const Job& job = plan.base;
+  std::ostringstream csv;
+  csv << "sampler,samples,batch,batches,estimate,stderr,error,seconds\n";
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& p : pts) {
+    const double error = job.exact ? p.e.estimate - *job.exact : NAN;
+    csv << to_string(p.sampler) << "," << p.samples << "," << p.batch << "," << p.e.batches << ","
+        << g17(p.e.estimate) << "," << g17(p.e.stderr_) << "," << g17(error) << ","
+        << g17(p.seconds) << "\n";
+    rows.push_back({{"sampler", to_string(p.sampler)},
+                    {"samples", p.samples},
+                    {"batch", p.batch},
+                    {"batches", p.e.batches},
+                    {"estimate", num(p.e.estimate)},
+                    {"stderr", num(p.e.stderr_)},
+                    {"ci95", {num(p.e.ci95_lo), num(p.e.ci95_hi)}},
+                    {"error", num(error)},
+                    {"nonfinite", p.e.nonfinite},
+                    {"seconds", num(p.seconds)}});
+  }
+  nlohmann::json fits = nlohmann::json::object();
+  LogLogPlot plot;
+  plot.title = job.name + ": error against samples";
+  plot.xlabel = "samples N";
+  plot.ylabel = job.exact ? "standard error (solid), |error| (dashed)" : "standard error";
+  plot.reference_slope = -0.5;
+  for (auto s : plan.samplers) {
+    nlohmann::json f = fit_json(fit_of(pts, s, std::nullopt));
+    if (job.exact) f["error"] = fit_json(fit_of(pts, s, job.exact));
+    fits[to_string(s)] = f;
+    PlotSeries se{std::string(to_string(s)) + ": stderr", {}, {}, false, true};
+    PlotSeries er{std::string(to_string(s)) + ": |error|", {}, {}, true, true};
+    for (const auto& p : pts)
+      if (p.sampler == s) {
+        se.x.push_back(static_cast<double>(p.samples));
+        se.y.push_back(p.e.stderr_);
+        if (job.exact) {
+          er.x.push_back(static_cast<double>(p.samples));
+          er.y.push_back(std::abs(p.e.estimate - *job.exact));
+        }
+      }
+    plot.series.push_back(se);
+    if (job.exact) plot.series.push_back(er);
+  }
+  nlohmann::json j = {{"name", job.name},
+                      {"config", job.file},
+                      {"config_hash", job.hash()},
+                      {"sweep_hash", plan.hash()},
+                      {"dims", job.dims},
+                      {"seed", job.seed},
+                      {"precision", to_string(job.precision)},
+                      {"samples", plan.ns},
+                      {"points", rows},
+                      {"fits", fits},
+                      {"device", device},
+                      {"strata_version", kVersion}};
+  if (job.exact) j["exact"] = *job.exact;
+  const fs::path base = out_dir / (job.name + ".sweep");
+  write_file_atomic(base.string() + ".csv", csv.str());
+  write_file_atomic(base.string() + ".svg", render_loglog_svg(plot));
+  write_file_atomic(base.string() + ".json", j.dump(2) + "\n");
+  if (!quiet) {
+    for (auto s : plan.samplers) {
+      const auto& f = fits[to_string(s)];
+      char buf[128];
+      std::snprintf(buf, sizeof buf, "%+.3f ± %.3f",
+                    f["slope"].is_number() ? f["slope"].get<double>() : NAN,
+                    f["slope_stderr"].is_number() ? f["slope_stderr"].get<double>() : NAN);
+      out << job.name << " [" << to_string(s) << "]: stderr slope " << buf << " over "
+          << f["points"].get<std::size_t>() << " points\n";
+    }
+    out << job.name << ": sweep -> " << base.string() << ".{csv,json,svg}\n";
+  }
+  return j;
+}
+
+// Runs one sampler's points in one process: each extending the last, or
+// each on its own.
+void run_points(Device& device, const PreparedJob& pj, const Plan& plan, Sampler s,
+                const RunRequest& req, std::vector<Point>& pts) {
+  Reducer reducer;  // over the full batches run so far
+  std::uint64_t done_full = 0;
+  double seconds = 0;
+  ProgressBar bar(plan.base.name + " [" + to_string(s) + "]", req.progress && !req.quiet);
+  if (!plan.extends(s)) {
+    std::uint64_t total = 0, done = 0;
+    for (auto n : plan.ns) total += n;
+    for (const std::uint64_t n : plan.ns) {
+      PreparedJob at = pj;
+      at.job = plan.at(s, n);
+      RunOptions ro;
+      ro.work_group_size = req.work_group_size;
+      ro.progress = [&](std::uint64_t d, std::uint64_t) { bar.update(done + d, total); };
+      if (s == Sampler::Vegas) {
+        const VegasOutcome o = run_vegas(device, at, ro);
+        pts.push_back({s, at.job.samples, at.job.batch, o.estimate, o.seconds});
+      } else {
+        const IntegrateOutcome o = run_integrate(device, at, ro);
+        pts.push_back({s, at.job.samples, at.job.batch, o.estimate, o.seconds});
+      }
+      done += n;
+    }
+    bar.finish();
+    return;
+  }
+  for (const std::uint64_t n : plan.ns) {
+    PreparedJob at = pj;
+    at.job = plan.at(s, n);
+    const std::uint64_t m = at.job.samples;  // n, or whole batches of it
+    const std::uint64_t full = m / plan.batch;
+    RunOptions ro;
+    ro.work_group_size = req.work_group_size;
+    ro.first_batch = done_full;
+    ro.end_batch = full;  // the remainder batch of this N is not part of the next
+    const std::uint64_t base_done = done_full * plan.batch;
+    ro.progress = [&](std::uint64_t d, std::uint64_t) {
+      bar.update(base_done + d, plan.ns.back());
+    };
+    IntegrateOutcome o = run_integrate(device, at, ro, reducer);
+    reducer = o.reducer;
+    done_full = full;
+    seconds += o.seconds;
+    Point p{s, m, plan.batch, o.estimate, seconds};
+    if (m % plan.batch) {
+      RunOptions rt;
+      rt.work_group_size = req.work_group_size;
+      rt.first_batch = full;
+      IntegrateOutcome t = run_integrate(device, at, rt, reducer);
+      p.e = t.estimate;
+      p.seconds = seconds + t.seconds;
+    }
+    pts.push_back(p);
+  }
+  bar.finish();
+}
+
+// A shard's part of one sampler's sweep: the records of its share of the
+// full batches of the largest N, and the remainder batches of the points
+// whose remainder falls in its share.
+nlohmann::json run_shard(Device& device, const PreparedJob& pj, const Plan& plan, Sampler s,
+                         const RunRequest& req) {
+  const Shard& sh = *req.shard;
+  if (!plan.extends(s)) {
+    // Points on their own: the shard's share of each point's batches, as
+    // `strata run --shard` would run them.
+    nlohmann::json points = nlohmann::json::array();
+    double seconds = 0;
+    for (const std::uint64_t n : plan.ns) {
+      PreparedJob at = pj;
+      at.job = plan.at(s, n);
+      const std::uint64_t b = at.job.batches();
+      std::vector<BatchRecord> records;
+      RunOptions ro;
+      ro.work_group_size = req.work_group_size;
+      ro.first_batch = sh.first_batch(b);
+      ro.end_batch = sh.end_batch(b);
+      ro.on_batch = [&](std::uint64_t, const BatchRecord& r) { records.push_back(r); };
+      seconds += run_integrate(device, at, ro).seconds;
+      points.push_back({{"samples", n},
+                        {"first_batch", ro.first_batch},
+                        {"end_batch", ro.end_batch},
+                        {"records", records_json(records)}});
+    }
+    return {{"points", points}, {"seconds", seconds}};
+  }
+  const std::uint64_t full_max = plan.ns.back() / plan.batch;
+  const std::uint64_t first = sh.first_batch(full_max), end = sh.end_batch(full_max);
+  std::vector<BatchRecord> records;
+  double seconds = 0;
+  PreparedJob at = pj;
+  at.job = plan.at(s, full_max * plan.batch);
+  RunOptions ro;
+  ro.work_group_size = req.work_group_size;
+  ro.first_batch = first;
+  ro.end_batch = end;
+  ro.on_batch = [&](std::uint64_t, const BatchRecord& r) { records.push_back(r); };
+  if (full_max > 0) seconds += run_integrate(device, at, ro, {}).seconds;
+  nlohmann::json tails = nlohmann::json::array();
+  for (const std::uint64_t n : plan.ns) {
+    const std::uint64_t idx = n / plan.batch;
+    const bool mine = (idx >= first && idx < end) || (idx >= full_max && sh.index + 1 == sh.count);
+    at.job = plan.at(s, n);
+    if (at.job.samples % plan.batch == 0 || !mine) continue;
+    std::vector<BatchRecord> one;
+    RunOptions rt;
+    rt.work_group_size = req.work_group_size;
+    rt.first_batch = idx;
+    rt.on_batch = [&](std::uint64_t, const BatchRecord& r) { one.push_back(r); };
+    seconds += run_integrate(device, at, rt, {}).seconds;
+    tails.push_back({{"samples", n}, {"record", records_json(one)[0]}});
+  }
+  return {{"first_batch", first},
+          {"end_batch", end},
+          {"records", records_json(records)},
+          {"tails", tails},
+          {"seconds", seconds}};
+}
+
+// Replays the records of every shard, in batch order, into each point.
+std::vector<Point> replay(const Plan& plan, Sampler s, const std::vector<BatchRecord>& records,
+                          const std::map<std::uint64_t, BatchRecord>& tails) {
+  std::vector<Point> pts;
+  Reducer reducer;
+  std::uint64_t at = 0;
+  for (const std::uint64_t n : plan.ns) {
+    const Job job = plan.at(s, n);
+    for (const std::uint64_t full = n / plan.batch; at < full; ++at)
+      reducer.add_batch(records[at].moments, records[at].nonfinite, records[at].attempts);
+    Reducer r = reducer;
+    if (job.samples % plan.batch) {
+      const BatchRecord& t = tails.at(n);
+      r.add_batch(t.moments, t.nonfinite, t.attempts);
+    }
+    pts.push_back({s, job.samples, plan.batch, r.finish(s, job.volume()), NAN});
+  }
+  return pts;
+}
+
+}  // namespace
+
+SlopeFit fit_loglog(const std::vector<double>& x, const std::vector<double>& y) {
+  std::vector<double> lx, ly;
+  for (std::size_t i = 0; i < x.size() && i < y.size(); ++i)
+    if (x[i] > 0 && y[i] > 0 && std::isfinite(x[i]) && std::isfinite(y[i])) {
+      lx.push_back(std::log10(x[i]));
+      ly.push_back(std::log10(y[i]));
+    }
+  SlopeFit f;
+  f.points = lx.size();
+  const double n = static_cast<double>(lx.size());
+  if (lx.size() < 2) {
+    f.slope = f.slope_stderr = f.intercept = NAN;
+    return f;
+  }
+  double mx = 0, my = 0;
+  for (std::size_t i = 0; i < lx.size(); ++i) {
+    mx += lx[i] / n;
+    my += ly[i] / n;
+  }
+  double sxx = 0, sxy = 0;
+  for (std::size_t i = 0; i < lx.size(); ++i) {
+    sxx += (lx[i] - mx) * (lx[i] - mx);
+    sxy += (lx[i] - mx) * (ly[i] - my);
+  }
+  if (!(sxx > 0)) {
+    f.slope = f.slope_stderr = f.intercept = NAN;
+    return f;
+  }
+  f.slope = sxy / sxx;
+  f.intercept = my - f.slope * mx;
+  // The textbook standard error of a least-squares slope: residual variance
+  // on n - 2 degrees of freedom over the spread of x.
+  double rss = 0;
+  for (std::size_t i = 0; i < lx.size(); ++i) {
+    const double r = ly[i] - (f.intercept + f.slope * lx[i]);
+    rss += r * r;
+  }
+  f.slope_stderr = lx.size() > 2 ? std::sqrt(rss / (n - 2) / sxx) : NAN;
+  return f;
+}
+
+bool is_sweep_partial(const nlohmann::json& j) {
+  return j.is_object() && j.value("kind", "") == "sweep" && j.value("partial", false);
+}
+
+int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err) {
+  std::vector<Job> jobs;
+  try {
+    // With counts on the command line a config needs no samples of its own.
+    Overrides ov = req.run.overrides;
+    if (!req.samples.empty()) ov.samples = req.samples.back();
+    jobs = load_configs(req.run.configs, ov);
+  } catch (const ConfigError& e) {
+    for (const auto& i : e.issues()) err << "error: " << i.str() << "\n";
+    err << e.issues().size() << " config error" << (e.issues().size() == 1 ? "" : "s")
+        << "; nothing was run\n";
+    return kExitUsage;
+  }
+  std::vector<Plan> plans;
+  int bad = 0;
+  for (const auto& j : jobs) {
+    std::string why;
+    if (auto p = plan_for(j, req, &why))
+      plans.push_back(*p);
+    else {
+      err << "error: " << j.file << ":" << j.line << ": job '" << j.name << "' " << why << "\n";
+      ++bad;
+    }
+  }
+  if (bad) {
+    err << bad << " job" << (bad == 1 ? "" : "s") << " cannot be swept; nothing was run\n";
+    return kExitUsage;
+  }
+  ProgramCache cache = program_cache_for(req.run);
+  std::optional<Device> device;
+  try {
+    device.emplace(Device::open(req.run.device));
+  } catch (const std::exception& e) {
+    err << "error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  if (!req.run.quiet) out << "device: " << device->info().name << "\n";
+  // Every kernel is built before anything runs.
+  std::vector<std::vector<PreparedJob>> built(plans.size());
+  for (std::size_t i = 0; i < plans.size(); ++i)
+    for (auto s : plans[i].samplers) {
+      const Job j = plans[i].at(s, plans[i].ns.back());
+      try {
+        built[i].push_back(prepare(*device, cache, j));
+        warm_up(*device, built[i].back(), req.run.work_group_size);
+      } catch (const BuildError& e) {
+        err << "error: " << j.file << ":" << j.integrand_line << ": job[" << j.index
+            << "].integrand: " << e.what() << "; the compiler said:\n"
+            << e.log() << "\n";
+        ++bad;
+      } catch (const std::exception& e) {
+        err << "error: " << j.file << ":" << j.line << ": job '" << j.name << "': " << e.what()
+            << "\n";
+        ++bad;
+      }
+    }
+  if (bad) {
+    err << bad << " kernel" << (bad == 1 ? "" : "s") << " could not be built; nothing was run\n";
+    return kExitUsage;
+  }
+  if (!ensure_out_dir(req.run.out_dir, err)) return kExitUsage;
+  // A shard's partial must not replace another shard's partial or a whole
+  // sweep (whose CSV and SVG would then disagree with it).
+  if (req.run.shard)
+    for (const auto& plan : plans) {
+      const fs::path path = req.run.out_dir / (plan.base.name + ".sweep.json");
+      std::ifstream in(path);
+      if (!in) continue;
+      nlohmann::json old = nlohmann::json::parse(in, nullptr, false);
+      const bool same_shard =
+          is_sweep_partial(old) &&
+          old["shard"].value("index", ~std::uint64_t{0}) == req.run.shard->index;
+      if (!same_shard) {
+        err << "error: " << path.string() << " holds "
+            << (is_sweep_partial(old) ? "another shard's partial sweep" : "a sweep")
+            << "; give each shard its own --out directory; nothing was run\n";
+        return kExitUsage;
+      }
+    }
+
+  int status = kExitOk;
+  for (std::size_t i = 0; i < plans.size(); ++i) {
+    const Plan& plan = plans[i];
+    try {
+      if (!req.run.shard) {
+        std::vector<Point> pts;
+        for (std::size_t k = 0; k < plan.samplers.size(); ++k)
+          run_points(*device, built[i][k], plan, plan.samplers[k], req.run, pts);
+        write_sweep(req.run.out_dir, plan, pts, device->info().name, out, req.run.quiet);
+        continue;
+      }
+      nlohmann::json parts = nlohmann::json::object();
+      for (std::size_t k = 0; k < plan.samplers.size(); ++k)
+        parts[to_string(plan.samplers[k])] =
+            run_shard(*device, built[i][k], plan, plan.samplers[k], req.run);
+      nlohmann::json j = plan.describe();
+      j["kind"] = "sweep";
+      j["partial"] = true;
+      j["name"] = plan.base.name;
+      j["config"] = plan.base.file;
+      j["sweep_hash"] = plan.hash();
+      j["shard"] = {{"index", req.run.shard->index}, {"count", req.run.shard->count}};
+      j["parts"] = parts;
+      j["device"] = device->info().name;
+      j["strata_version"] = kVersion;
+      const fs::path path = req.run.out_dir / (plan.base.name + ".sweep.json");
+      write_file_atomic(path, j.dump(1) + "\n");
+      if (!req.run.quiet)
+        out << plan.base.name << ": shard " << req.run.shard->str() << " of its sweep -> "
+            << path.string() << " (join the shards with strata merge)\n";
+    } catch (const std::exception& e) {
+      err << "error: sweep of job '" << plan.base.name << "' failed: " << e.what() << "\n";
+      status = kExitJobFailed;
+    }
+  }
+  return status;
+}
+
+int merge_sweeps(const std::vector<std::string>& files, const fs::path& out_dir, bool quiet,
+                 std::ostream& out, std::ostream& err) {
+  std::map<std::string, std::vector<std::pair<std::string, nlohmann::json>>> byname;
+  for (const auto& f : files) {
+    try {
+      std::ifstream in(f);
+      auto j = nlohmann::json::parse(in);
+      byname[j.at("name").get<std::string>()].emplace_back(f, std::move(j));
+    } catch (const std::exception& e) {
+      err << "error: " << f << ": not a partial sweep (" << e.what() << "); nothing was merged\n";
+      return kExitUsage;
+    }
+  }
+  int status = kExitOk;
+  for (auto& [name, parts] : byname) {
+    try {
+      const auto& j0 = parts.front().second;
+      const std::string hash = j0.at("sweep_hash").get<std::string>();
+      const std::uint64_t count = j0.at("shard").at("count").get<std::uint64_t>();
+      Plan plan;
+      plan.base = job_from_resolved(j0.at("job"));
+      plan.base.file = j0.value("config", "");
+      plan.ns = j0.at("samples").get<std::vector<std::uint64_t>>();
+      plan.batch = j0.at("batch").get<std::uint64_t>();
+      plan.base.batch_given = j0.at("batch_given").get<bool>();
+      for (const auto& s : j0.at("samplers")) {
+        auto sm = sampler_from_string(s.get<std::string>());
+        if (!sm) throw std::runtime_error("unknown sampler " + s.dump());
+        plan.samplers.push_back(*sm);
+      }
+      if (plan.hash() != hash)
+        throw std::runtime_error(parts.front().first +
+                                 ": its sweep description does not match "
+                                 "its hash");
+      std::vector<const nlohmann::json*> by_index(count, nullptr);
+      for (const auto& [f, j] : parts) {
+        if (j.at("sweep_hash").get<std::string>() != hash)
+          throw std::runtime_error(f + " is a shard of a different sweep than " +
+                                   parts.front().first);
+        const auto idx = j.at("shard").at("index").get<std::uint64_t>();
+        if (j.at("shard").at("count").get<std::uint64_t>() != count || idx >= count)
+          throw std::runtime_error(f + ": its shard count differs from " + parts.front().first);
+        if (by_index[idx])
+          throw std::runtime_error("shard " + std::to_string(idx) +
+                                   " given more than once (overlapping parts)");
+        by_index[idx] = &j;
+      }
+      std::string missing;
+      for (std::uint64_t i = 0; i < count; ++i)
+        if (!by_index[i]) missing += (missing.empty() ? "" : ", ") + std::to_string(i);
+      if (!missing.empty())
+        throw std::runtime_error("missing shard(s) " + missing + " of " + std::to_string(count) +
+                                 "; run them with --shard I/" + std::to_string(count));
+      std::vector<Point> pts;
+      const std::uint64_t full_max = plan.ns.back() / plan.batch;
+      for (auto s : plan.samplers) {
+        if (!plan.extends(s)) {
+          for (std::size_t k = 0; k < plan.ns.size(); ++k) {
+            const Job job = plan.at(s, plan.ns[k]);
+            Reducer r;
+            std::uint64_t next = 0;
+            for (const auto* j : by_index) {
+              const auto& pt = j->at("parts").at(to_string(s)).at("points").at(k);
+              if (pt.at("samples").get<std::uint64_t>() != plan.ns[k] ||
+                  pt.at("first_batch").get<std::uint64_t>() != next)
+                throw std::runtime_error("the shards' batches of N = " +
+                                         std::to_string(plan.ns[k]) + " do not follow on");
+              for (const auto& rec : records_from_json(pt.at("records")))
+                r.add_batch(rec.moments, rec.nonfinite, rec.attempts);
+              next = pt.at("end_batch").get<std::uint64_t>();
+            }
+            if (next != job.batches() || r.state().count != job.batches())
+              throw std::runtime_error("the shards cover " + std::to_string(r.state().count) +
+                                       " of the " + std::to_string(job.batches()) +
+                                       " batches of N = " + std::to_string(plan.ns[k]));
+            pts.push_back({s, job.samples, job.batch, r.finish(s, job.volume()), NAN});
+          }
+          continue;
+        }
+        std::vector<BatchRecord> records;
+        std::map<std::uint64_t, BatchRecord> tails;
+        for (const auto* j : by_index) {
+          const auto& part = j->at("parts").at(to_string(s));
+          if (part.at("first_batch").get<std::uint64_t>() != records.size())
+            throw std::runtime_error("the shards' batches do not follow on at batch " +
+                                     std::to_string(records.size()));
+          const auto rs = records_from_json(part.at("records"));
+          records.insert(records.end(), rs.begin(), rs.end());
+          for (const auto& t : part.at("tails")) {
+            nlohmann::json one = nlohmann::json::array({t.at("record")});
+            if (!tails.emplace(t.at("samples").get<std::uint64_t>(), records_from_json(one)[0])
+                     .second)
+              throw std::runtime_error("two shards hold the remainder batch of N = " +
+                                       t.at("samples").dump());
+          }
+        }
+        if (records.size() != full_max)
+          throw std::runtime_error("the shards hold " + std::to_string(records.size()) +
+                                   " batches of the " + std::to_string(full_max) + " needed");
+        for (auto n : plan.ns)
+          if (plan.at(s, n).samples % plan.batch && !tails.count(n))
+            throw std::runtime_error("no shard holds the remainder batch of N = " +
+                                     std::to_string(n));
+        auto p = replay(plan, s, records, tails);
+        pts.insert(pts.end(), p.begin(), p.end());
+      }
+      write_sweep(out_dir, plan, pts, j0.value("device", ""), out, quiet);
+    } catch (const std::exception& e) {
+      err << "error: sweep of job '" << name << "': " << e.what()
+          << "; nothing was written for it\n";
+      status = kExitUsage;
+    }
+  }
+  return status;
+}
+
+}  // namespace strata
