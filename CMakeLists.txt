@@ -38,8 +38,6 @@ add_library(strata_core STATIC
   src/cl/error.cpp
   src/cl/kernel_source.cpp
   src/cl/program_cache.cpp
-  src/cli/progress.cpp
-  src/cli/summary.cpp
   src/config.cpp
   src/config/job.cpp
   src/core/atomic_file.cpp
@@ -50,16 +48,23 @@ add_library(strata_core STATIC
   src/core/interrupt.cpp
   src/core/moments.cpp
   src/core/plot.cpp
+  src/core/progress.cpp
   src/core/reducer.cpp
   src/core/shard.cpp
+  src/core/tallies.cpp
+  src/integrate/integrate_job.cpp
   src/integrate/integrator.cpp
   src/integrate/vegas.cpp
   src/integrate/vegas_integrator.cpp
+  src/integrate/vegas_job.cpp
   src/rng/sobol.cpp
   src/rng/stratify.cpp
+  src/run/batch_loop.cpp
+  src/run/kinds.cpp
   src/run/merge.cpp
-  src/run/result.cpp
-  src/run/runner.cpp
+  src/run/request.cpp
+  src/run/result_json.cpp
+  src/run/run.cpp
   src/run/sweep.cpp
   ${STRATA_EMBEDDED})
 target_include_directories(strata_core PUBLIC
@@ -72,7 +77,11 @@ target_link_libraries(strata_core PUBLIC OpenCL::OpenCL nlohmann_json::nlohmann_
   PRIVATE tomlplusplus::tomlplusplus Threads::Threads)
 target_compile_options(strata_core PRIVATE -Wall -Wextra)
 
-add_executable(strata src/cli/main.cpp)
+add_executable(strata
+  src/cli/main.cpp
+  src/cli/run_command.cpp
+  src/cli/summary.cpp
+)
 target_link_libraries(strata PRIVATE strata_core CLI11::CLI11)
 target_include_directories(strata PRIVATE ${CMAKE_SOURCE_DIR}/src)
 set_target_properties(strata PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

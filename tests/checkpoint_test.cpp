@@ -25,7 +25,7 @@ using strata::test::read_text;
 
 void expect_same_bits(const Estimate& a, const Estimate& b) {
   EXPECT_EQ(double_bits(a.estimate), double_bits(b.estimate));
-  EXPECT_EQ(double_bits(a.stderr_), double_bits(b.stderr_));
+  EXPECT_EQ(double_bits(a.standard_error), double_bits(b.standard_error));
   EXPECT_EQ(double_bits(a.variance), double_bits(b.variance));
   EXPECT_EQ(a.used, b.used);
   EXPECT_EQ(a.batches, b.batches);
@@ -40,7 +40,7 @@ TEST_P(Resume, SplitRangesGiveTheBitsOfOneRun) {
                                 "integrand = \"x[0] * exp(x[1]) + x[2]\"\nsamples = 1003001\n"
                                 "batch = 20000\nsampler = \"" +
                                 GetParam() + "\"\n");
-  PreparedJob pj = prepare(test::device(), test::cache(), job);
+  IntegrateBuild pj = prepare(test::device(), test::cache(), job);
   const IntegrateOutcome whole = run_integrate(test::device(), pj, {});
   ASSERT_TRUE(whole.complete);
   Reducer r;
@@ -64,7 +64,7 @@ TEST_P(Resume, StoppingAfterALaunchResumes) {
                                 "integrand = \"x[0] * x[1]\"\nsamples = 1.6e8\n"
                                 "sampler = \"" +
                                 GetParam() + "\"\n");
-  PreparedJob pj = prepare(test::device(), test::cache(), job);
+  IntegrateBuild pj = prepare(test::device(), test::cache(), job);
   const IntegrateOutcome whole = run_integrate(test::device(), pj, {});
   int launches = 0;
   RunOptions stop;
@@ -91,12 +91,14 @@ TEST(CheckpointFile, RoundTripsBitsAndRefusesDamage) {
   c.config_hash = "0123456789abcdef";
   c.shard = "1/3";
   c.next_batch = 42;
-  c.state.samples = {1e6, 0.1 + 0.2, 1.0 / 3.0};
-  c.state.batches = {1e6, -0.0, 5e-324};
-  c.state.nonfinite = 7;
-  c.state.count = 42;
-  c.state.nonempty = 41;
-  c.records = {{{1000, 0.5, 2.5}, 1}, {{999, 1e-300, 0}, 0}};
+  ReducerState state;
+  state.samples = {1e6, 0.1 + 0.2, 1.0 / 3.0};
+  state.batches = {1e6, -0.0, 5e-324};
+  state.nonfinite = 7;
+  state.count = 42;
+  state.nonempty = 41;
+  c.reduction = nlohmann::json::array({to_json(state)});
+  c.records = {BatchRecord{{{{1000, 0.5, 2.5}, 1}}}, BatchRecord{{{{999, 1e-300, 0}, 0}}}};
   c.seconds = 1.25;
   c.resumes = 2;
   write_checkpoint(path, c);
@@ -105,7 +107,8 @@ TEST(CheckpointFile, RoundTripsBitsAndRefusesDamage) {
   EXPECT_EQ(r.config_hash, c.config_hash);
   EXPECT_EQ(r.shard, c.shard);
   EXPECT_EQ(r.next_batch, 42u);
-  EXPECT_EQ(to_json(r.state), to_json(c.state));
+  EXPECT_EQ(r.reduction, c.reduction);
+  EXPECT_EQ(to_json(reducer_state_from_json(r.reduction[0])), to_json(state));
   EXPECT_EQ(records_json(r.records), records_json(c.records));
   EXPECT_EQ(r.seconds, 1.25);
   EXPECT_EQ(r.resumes, 2u);
@@ -190,7 +193,7 @@ TEST_F(Interrupt, SigkillLosesOnlyTheWorkSinceTheLastCheckpoint) {
   // The checkpoint holds the work done before the kill: the rerun starts there.
   const Checkpoint ck = read_checkpoint(checkpoint_path(out, "long"));
   EXPECT_GT(ck.next_batch, 0u);
-  EXPECT_EQ(ck.state.count, ck.next_batch);
+  EXPECT_EQ(ck.reduction[0]["count"].get<std::uint64_t>(), ck.next_batch);
   Proc r = strata::test::run_strata("run " + cfg.string() + " --out " + out.string());
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("resuming"), std::string::npos) << r.out;

@@ -74,9 +74,9 @@ TEST_P(OnDomains, WithinFourSigma) {
   Job job = test::job_from_toml(std::string("[[job]]\nname = \"") + c.name + "\"\n" + c.toml +
                                 "samples = 2097152\nsampler = \"" + sampler + "\"\n");
   const Estimate e = test::integrate(job);
-  EXPECT_GT(e.stderr_, 0);
-  EXPECT_LT(std::abs(e.estimate - c.exact), 4 * e.stderr_ + 1e-13 * std::abs(c.exact))
-      << c.name << ": " << e.estimate << " vs " << c.exact << " ± " << e.stderr_;
+  EXPECT_GT(e.standard_error, 0);
+  EXPECT_LT(std::abs(e.estimate - c.exact), 4 * e.standard_error + 1e-13 * std::abs(c.exact))
+      << c.name << ": " << e.estimate << " vs " << c.exact << " ± " << e.standard_error;
 }
 
 INSTANTIATE_TEST_SUITE_P(All, OnDomains,
@@ -108,7 +108,7 @@ TEST(Cosine, ZeroVarianceWhenTheLobeIsTheIntegrand) {
           z.f + "\"\nsamples = 1048576\nsampler = \"" + sampler + "\"\n");
       const Estimate e = test::integrate(job);
       EXPECT_NEAR(e.estimate, z.exact, 1e-12 * z.exact) << z.exponent << " " << sampler;
-      EXPECT_LT(e.stderr_, 1e-12 * z.exact) << z.exponent << " " << sampler;
+      EXPECT_LT(e.standard_error, 1e-12 * z.exact) << z.exponent << " " << sampler;
     }
 }
 
@@ -125,9 +125,9 @@ TEST(Cosine, BeatsUniformDirectionsOnAPeakedIntegrand) {
   const Estimate lobe =
       test::integrate(job("importance = { method = \"cosine\", exponent = 8 }\n"));
   const double exact = 2 * kPi / 9;
-  EXPECT_LT(std::abs(lobe.estimate - exact), 4 * lobe.stderr_);
-  EXPECT_LT(std::abs(uniform.estimate - exact), 4 * uniform.stderr_);
-  EXPECT_GT(uniform.stderr_ / lobe.stderr_, 10.0);
+  EXPECT_LT(std::abs(lobe.estimate - exact), 4 * lobe.standard_error);
+  EXPECT_LT(std::abs(uniform.estimate - exact), 4 * uniform.standard_error);
+  EXPECT_GT(uniform.standard_error / lobe.standard_error, 10.0);
 }
 
 class HonestOnDomains : public ::testing::TestWithParam<const char*> {};
@@ -181,7 +181,7 @@ samples = 262144
 sampler = ")toml") + sampler + "\"\n");
     const Estimate e = test::integrate(job);
     EXPECT_NEAR(e.estimate, 1.0, 1e-13) << sampler;
-    EXPECT_LT(e.stderr_, 1e-13) << sampler;
+    EXPECT_LT(e.standard_error, 1e-13) << sampler;
   }
 }
 
@@ -200,8 +200,8 @@ sampler = "plain"
 )toml";
   const Estimate e = test::integrate(test::job_from_toml(toml));
   const double exact = (1 - 6 * std::exp(-5.0)) * 1.5;
-  EXPECT_LT(std::abs(e.estimate - exact), 4 * e.stderr_) << e.estimate << " vs " << exact;
-  EXPECT_GT(e.stderr_, 0);
+  EXPECT_LT(std::abs(e.estimate - exact), 4 * e.standard_error) << e.estimate << " vs " << exact;
+  EXPECT_GT(e.standard_error, 0);
 }
 
 TEST(InverseCdf, BadSettingsAreRefused) {

@@ -63,8 +63,8 @@ class Golden : public Cli {
   // One observation of a result's bits under `key`: against the file (or,
   // off its device, against the first observation of that key).
   void observe(const std::string& key, const nlohmann::json& estimate,
-               const nlohmann::json& stderr_, const std::string& how) {
-    const nlohmann::json got = {{"estimate", bits_of(estimate)}, {"stderr", bits_of(stderr_)}};
+               const nlohmann::json& standard_error, const std::string& how) {
+    const nlohmann::json got = {{"estimate", bits_of(estimate)}, {"stderr", bits_of(standard_error)}};
     auto [it, fresh] = seen_.emplace(key, got);
     if (!fresh) EXPECT_EQ(it->second, got) << key << " by " << how << " differs from its first run";
     if (compare_) {

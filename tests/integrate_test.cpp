@@ -9,10 +9,11 @@
 #include <sstream>
 #include <tuple>
 
-#include "strata/error.hpp"
 #include "core/moments.hpp"
-#include "rng/philox.hpp"
 #include "core/reducer.hpp"
+#include "integrate/integrate_job.hpp"
+#include "rng/philox.hpp"
+#include "strata/error.hpp"
 #include "strata/result.hpp"
 #include "test_support.hpp"
 
@@ -83,19 +84,21 @@ TEST_P(Analytic, WithinFourSigma) {
   Estimate e = integrate(job);
   EXPECT_EQ(e.used, job.samples);
   EXPECT_EQ(e.nonfinite, 0u);
-  EXPECT_GT(e.stderr_, 0);
+  EXPECT_GT(e.standard_error, 0);
   // Single precision rounds each sample's value, a bias the sampling error
   // does not see: below kSingleResolution of the value the result warns of
   // it, and the test allows it.
   const double floor =
       std::string(precision) == "single" ? kSingleResolution * std::abs(f.exact) : 0;
-  EXPECT_LT(std::abs(e.estimate - f.exact), 4 * e.stderr_ + floor)
-      << f.name << ": estimate " << e.estimate << " exact " << f.exact << " stderr " << e.stderr_;
+  EXPECT_LT(std::abs(e.estimate - f.exact), 4 * e.standard_error + floor)
+      << f.name << ": estimate " << e.estimate << " exact " << f.exact << " stderr "
+      << e.standard_error;
   // The interval is the estimate +- t(0.975, dof) stderr, with dof the
   // batches less one when the error comes from their spread.
   const double dof = std::string(sampler) == "plain" ? e.used - 1.0 : e.batches - 1.0;
   EXPECT_DOUBLE_EQ(e.ci95_factor, t975(dof));
-  EXPECT_NEAR(e.ci95_hi - e.estimate, e.ci95_factor * e.stderr_, 1e-12 * std::abs(e.estimate));
+  EXPECT_NEAR(e.ci95_hi - e.estimate, e.ci95_factor * e.standard_error,
+              1e-12 * std::abs(e.estimate));
 }
 
 INSTANTIATE_TEST_SUITE_P(Families, Analytic,
@@ -145,7 +148,8 @@ TEST(Stratified, BeatsPlainOnASmooth2dIntegrand) {
       integrate(job_from_toml(family_toml(f, "plain", "double", 1u << 20, 1u << 16, 5, "-cmp")));
   Estimate s = integrate(
       job_from_toml(family_toml(f, "stratified", "double", 1u << 20, 1u << 16, 5, "-cmp")));
-  EXPECT_LT(s.stderr_ * 10, p.stderr_) << "plain " << p.stderr_ << " stratified " << s.stderr_;
+  EXPECT_LT(s.standard_error * 10, p.standard_error)
+      << "plain " << p.standard_error << " stratified " << s.standard_error;
   EXPECT_LT(z_score(s, f.exact), 4.0);
 }
 
@@ -157,7 +161,7 @@ TEST(Determinism, BitIdenticalAcrossWorkGroupSizesAndReruns) {
     for (std::size_t wg : {0, 1, 3, 16, 64, 0}) {
       Estimate e = integrate(job, wg);
       EXPECT_EQ(e.estimate, ref.estimate) << sampler << " wg " << wg;
-      EXPECT_EQ(e.stderr_, ref.stderr_) << sampler << " wg " << wg;
+      EXPECT_EQ(e.standard_error, ref.standard_error) << sampler << " wg " << wg;
       EXPECT_EQ(e.used, ref.used);
     }
   }
@@ -183,7 +187,7 @@ precision = "double"
   for (std::size_t wg : {1, 5, 64}) {
     Estimate e = integrate(job, wg);
     EXPECT_EQ(e.estimate, ref.estimate) << "wg " << wg;
-    EXPECT_EQ(e.stderr_, ref.stderr_) << "wg " << wg;
+    EXPECT_EQ(e.standard_error, ref.standard_error) << "wg " << wg;
   }
 }
 
@@ -289,7 +293,7 @@ sampler = "plain"
   EXPECT_LT(std::abs(static_cast<double>(e.nonfinite) - n * q), 4 * std::sqrt(n * q * (1 - q)));
   EXPECT_EQ(e.used + e.nonfinite, 1000000u);
   EXPECT_EQ(e.estimate, 2.0);
-  EXPECT_EQ(e.stderr_, 0.0);
+  EXPECT_EQ(e.standard_error, 0.0);
 }
 
 // Many dimensions: more axes than a batch can stratify (100 > log2(2^14)),

@@ -23,7 +23,7 @@ TEST(Latin, EverySliceHoldsOneSample) {
       const Estimate e = test::integrate(job);
       const double n = std::stod(batch);
       EXPECT_NEAR(e.estimate, (n - 1) / 2, 1e-12 * n) << "axis " << axis << " batch " << batch;
-      EXPECT_LT(e.stderr_, 1e-9);
+      EXPECT_LT(e.standard_error, 1e-9);
     }
   }
 }
@@ -44,8 +44,8 @@ sampler = ")toml") + sampler + "\"\n");
   const Estimate latin = test::integrate(job("latin"));
   const double exact =
       (std::exp(1.0) - 1) + (1 - std::cos(1.0)) + 1.0 / 3 + 2.0 / 3 + 0.5 + std::sin(1.0);
-  EXPECT_LT(std::abs(latin.estimate - exact), 4 * latin.stderr_);
-  EXPECT_GT(plain.stderr_ / latin.stderr_, 100.0) << plain.stderr_ << " " << latin.stderr_;
+  EXPECT_LT(std::abs(latin.estimate - exact), 4 * latin.standard_error);
+  EXPECT_GT(plain.standard_error / latin.standard_error, 100.0) << plain.standard_error << " " << latin.standard_error;
 }
 
 }  // namespace

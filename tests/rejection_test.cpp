@@ -51,7 +51,7 @@ TEST(Rejection, ZeroVarianceWhenThePdfHasTheIntegrandsShape) {
       "importance = { method = \"rejection\", pdf = \"4 * x[0] * x[1]\", max = 4.0 }\n",
       "plain", 1, 1 << 16));
   EXPECT_NEAR(e.estimate, 2.0, 1e-12);
-  EXPECT_LT(e.stderr_, 1e-12);
+  EXPECT_LT(e.standard_error, 1e-12);
 }
 
 TEST(Rejection, WorksOnTheHemisphere) {

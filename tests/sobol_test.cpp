@@ -146,8 +146,8 @@ sampler = ")toml") + sampler + "\"\n");
   const Estimate plain = test::integrate(job("plain"));
   const Estimate sobol = test::integrate(job("sobol"));
   const double exact = std::pow(std::exp(1.0) - 1, 2);
-  EXPECT_LT(std::abs(sobol.estimate - exact), 4 * sobol.stderr_ + 1e-14);
-  EXPECT_GT(plain.stderr_ / sobol.stderr_, 10.0) << plain.stderr_ << " " << sobol.stderr_;
+  EXPECT_LT(std::abs(sobol.estimate - exact), 4 * sobol.standard_error + 1e-14);
+  EXPECT_GT(plain.standard_error / sobol.standard_error, 10.0) << plain.standard_error << " " << sobol.standard_error;
 }
 
 }  // namespace

@@ -56,7 +56,7 @@ TEST(Tabulated, WithinFourSigmaForEveryPointSetAndTenfoldBelowPlain) {
   for (const char* sampler : {"plain", "stratified", "latin", "sobol"}) {
     const Estimate e = test::integrate(tabulated_job(kPeak, sampler, 1));
     EXPECT_LT(std::abs(z_score(e, peak_exact())), 4) << sampler << ": " << e.estimate;
-    EXPECT_LT(e.stderr_ * 10, p.stderr_) << sampler;
+    EXPECT_LT(e.standard_error * 10, p.standard_error) << sampler;
   }
 }
 
@@ -66,7 +66,7 @@ TEST(Tabulated, ZeroVarianceWhenTheDensityHasTheIntegrandsShape) {
       test::integrate(tabulated_job("dims = 1\nintegrand = \"x[0] < 0.25 ? (real)3 : (real)1\"\n",
                                     "plain", 1, 1 << 16, ", bins = 4, floor = 0.0, pilot = 1024"));
   EXPECT_NEAR(e.estimate, 1.5, 1e-12);
-  EXPECT_LT(e.stderr_, 1e-12);
+  EXPECT_LT(e.standard_error, 1e-12);
 }
 
 TEST(Tabulated, ErrorIsHonestOverSeeds) {

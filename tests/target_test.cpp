@@ -24,7 +24,7 @@ Job target_job(const std::string& target, const char* sampler = "plain", std::ui
 
 IntegrateOutcome run_to_target(const Job& job, std::uint64_t end_batch = UINT64_MAX,
                                const Reducer& from = {}, std::uint64_t first = 0) {
-  PreparedJob pj = prepare(test::device(), test::cache(), job);
+  IntegrateBuild pj = prepare(test::device(), test::cache(), job);
   RunOptions o;
   o.first_batch = first;
   o.end_batch = end_batch;
@@ -48,12 +48,12 @@ TEST(Target, StopsAtTheFirstBatchThatMeetsIt) {
     const std::uint64_t n = o.next_batch;
     EXPECT_GE(n, kMinTargetBatches);
     EXPECT_LT(n, job.batches()) << sampler << ": the ceiling is far off";
-    EXPECT_LE(o.estimate.stderr_, c.target * std::abs(o.estimate.estimate));
+    EXPECT_LE(o.estimate.standard_error, c.target * std::abs(o.estimate.estimate));
     EXPECT_EQ(o.estimate.batches, n);
     // One batch fewer did not meet it.
     Reducer before;
     {
-      PreparedJob pj = prepare(test::device(), test::cache(), job);
+      IntegrateBuild pj = prepare(test::device(), test::cache(), job);
       RunOptions r;
       r.end_batch = n - 1;
       before = run_integrate(test::device(), pj, r).reducer;
@@ -74,7 +74,7 @@ TEST(Target, ResumedRunsStopOnTheSameBatch) {
   ASSERT_TRUE(rest.stopped);
   EXPECT_EQ(rest.next_batch, whole.next_batch);
   EXPECT_EQ(rest.estimate.estimate, whole.estimate.estimate);
-  EXPECT_EQ(rest.estimate.stderr_, whole.estimate.stderr_);
+  EXPECT_EQ(rest.estimate.standard_error, whole.estimate.standard_error);
 }
 
 TEST(Target, NeverStopsBeforeTheMinimumNumberOfBatches) {

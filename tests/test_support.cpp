@@ -4,7 +4,8 @@
 #include <cstdlib>
 
 #include "core/moments.hpp"
-#include "integrate/vegas_integrator.hpp"
+#include "run/batch_loop.hpp"
+#include "run/kinds.hpp"
 
 namespace strata::test {
 
@@ -39,12 +40,10 @@ Job job_from_toml(const std::string& toml) {
 }
 
 Estimate integrate(const Job& job, std::size_t work_group_size, int* lanes) {
-  PreparedJob p = prepare(device(), cache(), job);
-  if (lanes) *lanes = p.width;
-  RunOptions o;
-  o.work_group_size = work_group_size;
-  if (job.sampler == Sampler::Vegas) return run_vegas(device(), p, o).estimate;
-  return run_integrate(device(), p, o).estimate;
+  auto p = prepare_job(device(), cache(), job, work_group_size);
+  if (lanes) *lanes = p->build().lanes;
+  p->warm_up();
+  return run_batches(*p, {}).result.estimate;
 }
 
 void expect_honest_over_seeds(const std::function<Job(int seed)>& job_for, double exact, int K) {
@@ -52,9 +51,9 @@ void expect_honest_over_seeds(const std::function<Job(int seed)>& job_for, doubl
   Moments spread;
   for (int seed = 1; seed <= K; ++seed) {
     const Estimate e = integrate(job_for(seed));
-    const double z = (e.estimate - exact) / e.stderr_;
+    const double z = (e.estimate - exact) / e.standard_error;
     sum_z2 += z * z;
-    sum_sigma += e.stderr_;
+    sum_sigma += e.standard_error;
     spread.add(e.estimate - exact);
   }
   EXPECT_GT(sum_z2 / K, 0.5) << "reported sigma too large";
@@ -76,6 +75,8 @@ void expect_config_issue(const std::string& toml, const std::string& key,
                      << toml << (issues.empty() ? "(no issue)" : "got: " + issues[0].str());
 }
 
-double z_score(const Estimate& e, double exact) { return std::abs(e.estimate - exact) / e.stderr_; }
+double z_score(const Estimate& e, double exact) {
+  return std::abs(e.estimate - exact) / e.standard_error;
+}
 
 }  // namespace strata::test

@@ -249,7 +249,7 @@ TEST(VegasAverage, InverseVarianceWeightsAndChiSquare) {
   const VegasAverage a = average_iterations(its);
   // Weights 100 and 25.
   EXPECT_NEAR(a.estimate, (100 * 1.0 + 25 * 1.2) / 125, 1e-15);
-  EXPECT_NEAR(a.stderr_, std::sqrt(1 / 125.0), 1e-15);
+  EXPECT_NEAR(a.standard_error, std::sqrt(1 / 125.0), 1e-15);
   const double chi2 = std::pow((1.0 - a.estimate) / 0.1, 2) + std::pow((1.2 - a.estimate) / 0.2, 2);
   EXPECT_NEAR(a.chi2, chi2, 1e-12);
   EXPECT_EQ(a.dof, 1);
@@ -332,7 +332,7 @@ TEST(Vegas, PeakWithinFourSigmaInBothPrecisions) {
   for (const char* p : {"double", "single"}) {
     const Estimate e = test::integrate(vegas_job(kGauss4, 1 << 20, 1, p));
     EXPECT_LT(std::abs(z_score(e, gauss4_exact())), 4) << p << ": " << e.estimate;
-    EXPECT_LT(e.stderr_, 1e-3 * gauss4_exact()) << p;
+    EXPECT_LT(e.standard_error, 1e-3 * gauss4_exact()) << p;
     EXPECT_EQ(e.batches, 5u);  // the averaged iterations
   }
 }
@@ -352,13 +352,13 @@ TEST(Vegas, DeepStrataKeepEachIterationsErrorSteady) {
 integrand = "real a = 17.4 * (x[0] - 0.51), b = 32.6 * (x[1] - 0.83); return exp(-a * a - b * b);"
 )toml";
   for (int seed = 1; seed <= 3; ++seed) {
-    PreparedJob p = prepare(test::device(), test::cache(), vegas_job(body, 1 << 20, seed));
+    IntegrateBuild p = prepare(test::device(), test::cache(), vegas_job(body, 1 << 20, seed));
     const int bins = vegas_bins(p.job);
     EXPECT_EQ(plan_vegas_strata(p.job.vegas.warmup_samples, 2, bins).per_axis % bins, 0);
     const VegasOutcome o = run_vegas(test::device(), p, {});
     ASSERT_EQ(o.average.dof, 1);  // 2 averaged iterations in 2 dimensions
-    const double first = o.iterations[o.iterations.size() - 2].stderr_;
-    const double last = o.iterations.back().stderr_;
+    const double first = o.iterations[o.iterations.size() - 2].standard_error;
+    const double last = o.iterations.back().standard_error;
     EXPECT_LT(std::max(first, last) / std::min(first, last), 1.3) << "seed " << seed;
     EXPECT_TRUE(o.reliable) << "seed " << seed;
   }
@@ -408,7 +408,7 @@ TEST(Vegas, ComposesWithTheCosineLobe) {
       "integrand = \"x[2] * x[2] * x[2]\"\n";
   const Estimate e = test::integrate(vegas_job(body, 1 << 18, 1));
   EXPECT_LT(std::abs(z_score(e, std::numbers::pi / 2)), 4) << e.estimate;
-  EXPECT_LT(e.stderr_, 1e-3);
+  EXPECT_LT(e.standard_error, 1e-3);
 }
 
 TEST(Vegas, ManyDimensionsStratifySomeAxesInBothPrecisions) {
@@ -419,7 +419,7 @@ TEST(Vegas, ManyDimensionsStratifySomeAxesInBothPrecisions) {
       "0.5f) / 4; return p;\"\n";
   for (const char* p : {"double", "single"}) {
     const Estimate e = test::integrate(vegas_job(body, 1 << 20, 3, p));
-    EXPECT_LT(std::abs(z_score(e, 1.0)), 4) << p << ": " << e.estimate << " ± " << e.stderr_;
+    EXPECT_LT(std::abs(z_score(e, 1.0)), 4) << p << ": " << e.estimate << " ± " << e.standard_error;
   }
 }
 
@@ -444,7 +444,7 @@ integrand = "real s = 0; for (int i = 0; i < DIMS; ++i) { real d = x[i] - 0.5; s
   plain.batch = 1 << 16;
   const Estimate p = test::integrate(plain);
   EXPECT_LT(std::abs(z_score(v, exact)), 4);
-  EXPECT_LT(v.stderr_ * 10, p.stderr_) << v.stderr_ << " vs plain " << p.stderr_;
+  EXPECT_LT(v.standard_error * 10, p.standard_error) << v.standard_error << " vs plain " << p.standard_error;
 }
 
 TEST(Vegas, BitsDoNotDependOnTheWorkGroupSize) {
@@ -453,8 +453,8 @@ TEST(Vegas, BitsDoNotDependOnTheWorkGroupSize) {
                  c = test::integrate(job, 16);
   EXPECT_EQ(a.estimate, b.estimate);
   EXPECT_EQ(a.estimate, c.estimate);
-  EXPECT_EQ(a.stderr_, b.stderr_);
-  EXPECT_EQ(a.stderr_, c.stderr_);
+  EXPECT_EQ(a.standard_error, b.standard_error);
+  EXPECT_EQ(a.standard_error, c.standard_error);
 }
 
 TEST(Vegas, SeedsChangeTheNumbers) {
@@ -463,7 +463,7 @@ TEST(Vegas, SeedsChangeTheNumbers) {
 }
 
 TEST(Vegas, CountsNonFiniteSamplesAndDistrustsTheResult) {
-  PreparedJob p =
+  IntegrateBuild p =
       prepare(test::device(), test::cache(),
               vegas_job("dims = 1\nintegrand = \"x[0] < 0.001 ? NAN : x[0]\"\n", 1 << 16, 1));
   const VegasOutcome o = run_vegas(test::device(), p, {});
@@ -550,7 +550,7 @@ integrand = "real s = 0; for (int i = 0; i < DIMS; ++i) { real d = x[i] - 0.7; s
   const double exact = std::pow(0.01 * std::sqrt(2 * std::numbers::pi), 4);
   int flagged = 0;
   for (int seed = 1; seed <= 8; ++seed) {
-    PreparedJob p = prepare(test::device(), test::cache(), vegas_job(body, 20000, seed));
+    IntegrateBuild p = prepare(test::device(), test::cache(), vegas_job(body, 20000, seed));
     const VegasOutcome o = run_vegas(test::device(), p, {});
     if (!o.reliable) {
       ++flagged;
@@ -566,7 +566,7 @@ integrand = "real s = 0; for (int i = 0; i < DIMS; ++i) { real d = x[i] - 0.7; s
   // With fifty times the samples the map finds it, and the estimates are
   // trusted.
   for (int seed = 1; seed <= 4; ++seed) {
-    PreparedJob p = prepare(test::device(), test::cache(), vegas_job(body, 1000000, seed));
+    IntegrateBuild p = prepare(test::device(), test::cache(), vegas_job(body, 1000000, seed));
     const VegasOutcome o = run_vegas(test::device(), p, {});
     EXPECT_TRUE(o.reliable) << "seed " << seed << ", chi2/dof " << o.average.chi2_dof;
     EXPECT_LT(std::abs(z_score(o.estimate, exact)), 4) << "seed " << seed;
@@ -585,7 +585,7 @@ integrand = "return 2 * x[1] * step(x[0], (real)0.5);"
 )toml";
   int flagged = 0;
   for (int seed = 1; seed <= 16; ++seed) {
-    PreparedJob p = prepare(test::device(), test::cache(), vegas_job(body, 400000, seed));
+    IntegrateBuild p = prepare(test::device(), test::cache(), vegas_job(body, 400000, seed));
     const VegasOutcome o = run_vegas(test::device(), p, {});
     bool spread = false;
     for (const auto& d : o.doubts)
@@ -597,7 +597,7 @@ integrand = "return 2 * x[1] * step(x[0], (real)0.5);"
     // median.
     std::vector<double> err;
     for (std::size_t i = o.iterations.size() - o.average.dof - 1; i < o.iterations.size(); ++i)
-      err.push_back(o.iterations[i].stderr_);
+      err.push_back(o.iterations[i].standard_error);
     std::sort(err.begin(), err.end());
     EXPECT_GT(err.back(), kVegasMaxErrorSpread * err[err.size() / 2]) << "seed " << seed;
   }

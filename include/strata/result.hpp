@@ -1,41 +1,63 @@
 #pragma once
-// The result file of a job: <out>/<name>.json, written atomically.
+// What running a job gives back: the numbers, how they came about and what
+// to doubt about them, as values. Writing them to a file is a separate step
+// (the CLI's <out>/<name>.json).
 #include <cstdint>
-#include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <vector>
 
-#include "cl/device.hpp"
-#include "integrate/integrator.hpp"
+#include "strata/job.hpp"
 
 namespace strata {
 
-// How a job's estimate came about, beside the numbers themselves.
-struct RunInfo {
-  double seconds = 0;  // sampling time, over all resumed runs or merged shards
+struct Estimate {
+  double estimate = 0;
+  double standard_error = 0;
+  double variance = 0;  // of the per-sample estimator (volume included)
+  double ci95_lo = 0, ci95_hi = 0;
+  double ci95_factor = 0;  // the interval is estimate +- factor * standard_error
+  std::uint64_t used = 0;  // finite samples that went into the estimate
+  std::uint64_t nonfinite = 0;
+  std::uint64_t batches = 0;
+  std::uint64_t attempts = 0;  // rejection: candidates drawn (0 otherwise)
+};
+
+// A vegas job's iterations and what they say of one another.
+struct VegasIterationResult {
+  double estimate = 0, standard_error = 0;  // over the job's domain
+  std::uint64_t samples = 0, nonfinite = 0;
+  bool averaged = false;  // one of the iterations the estimate averages
+};
+struct VegasSummary {
+  double chi2_dof = 0, chi2_p = 1;
+  bool reliable = false;
+  std::vector<std::string> doubts;  // why not, when not
+  std::uint64_t hypercubes = 0;
+  int hypercubes_per_axis = 0;
+  std::vector<VegasIterationResult> iterations;  // warm-up first
+};
+
+struct Result {
+  Job job;  // as resolved
+  Estimate estimate;
+  // Whether every batch ran (or the run stopped at its target); false when
+  // it was stopped, and next_batch is where it would go on.
+  bool complete = false;
+  std::uint64_t next_batch = 0;
+  bool converged = false;  // a target error was met before the ceiling
+  // What the sampler made of the batches (cells, slices, bins, ...).
+  nlohmann::json sampler_params = nlohmann::json::object();
+  std::vector<std::string> warnings;
+  std::optional<VegasSummary> vegas;
+
+  double seconds = 0;  // of sampling, over every resumed run or merged shard
   double build_seconds = 0;
   int lanes = 1;
   std::string cache = "compiled";  // where the kernel came from
   std::string device;
   std::uint64_t resumes = 0;  // times the run went on from a checkpoint
-  // A job with a target error: whether it met it before its ceiling.
-  bool converged = false;
 };
-
-// Relative error below which a single-precision estimate is limited by
-// rounding rather than by sampling (2^-20).
-constexpr double kSingleResolution = 1.0 / (1 << 20);
-
-RunInfo run_info(const PreparedJob& job, const DeviceInfo& device);
-
-nlohmann::json result_json(const Job& job, const Estimate& estimate, const RunInfo& info);
-
-struct VegasOutcome;
-// What a vegas result adds: chi2_dof, chi2_p, reliable, and each iteration.
-void add_vegas_fields(nlohmann::json& result, const Job& job, const VegasOutcome& outcome);
-
-// Writes <out>/<name>.json via a temporary file and a rename; returns the path.
-std::filesystem::path write_result(const std::filesystem::path& out_dir, const std::string& name,
-                                   const nlohmann::json& result);
 
 }  // namespace strata

@@ -2,11 +2,9 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "cli/commands.hpp"
 #include "core/counts.hpp"
-#include "run/merge.hpp"
-#include "cli/progress.hpp"
-#include "run/runner.hpp"
-#include "run/sweep.hpp"
+#include "core/progress.hpp"
 #include "strata/version.hpp"
 
 namespace {

@@ -17,7 +17,7 @@ std::string cell(const JobReport& r, int col) {
       return r.status;
     case 2:
       if (!std::isfinite(r.estimate)) return "-";
-      std::snprintf(buf, sizeof buf, "%.10g ± %.3g", r.estimate, r.stderr_);
+      std::snprintf(buf, sizeof buf, "%.10g ± %.3g", r.estimate, r.standard_error);
       return buf;
     case 3:
       return std::to_string(r.samples);

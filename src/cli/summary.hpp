@@ -12,7 +12,7 @@ struct JobReport {
   std::string name;
   // "ok", "failed", "interrupted", "not run", "refused" or "build error"
   std::string status;
-  double estimate = 0, stderr_ = 0;  // NaN when there is none
+  double estimate = 0, standard_error = 0;  // NaN when there is none
   std::uint64_t samples = 0;
   double seconds = 0;
 };

@@ -12,8 +12,9 @@
 
 namespace strata {
 namespace {
-constexpr int kFormat = 1;
-}
+// 2: the reduction of any kind, as an array of tallies.
+constexpr int kFormat = 2;
+}  // namespace
 
 std::filesystem::path checkpoint_path(const std::filesystem::path& out_dir,
                                       const std::string& name) {
@@ -27,7 +28,7 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
                          {"config_hash", c.config_hash},
                          {"shard", c.shard},
                          {"next_batch", c.next_batch},
-                         {"reducer", to_json(c.state)},
+                         {"reduction", c.reduction},
                          {"records", records_json(c.records)},
                          {"seconds", double_bits(c.seconds)},
                          {"resumes", c.resumes}};
@@ -56,7 +57,7 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
     c.config_hash = body.at("config_hash").get<std::string>();
     c.shard = body.at("shard").get<std::string>();
     c.next_batch = body.at("next_batch").get<std::uint64_t>();
-    c.state = reducer_state_from_json(body.at("reducer"));
+    c.reduction = body.at("reduction");
     c.records = records_from_json(body.at("records"));
     c.seconds = double_from_bits(body.at("seconds").get<std::string>());
     c.resumes = body.at("resumes").get<std::uint64_t>();

@@ -1,6 +1,6 @@
 #pragma once
 // A job's checkpoint: where its run stands (the next batch and the merged
-// reducer), saved atomically beside its result as <out>/<name>.checkpoint.json
+// reduction), saved atomically beside its result as <out>/<name>.checkpoint.json
 // every few seconds and when the run is interrupted. A later `strata run` of
 // the same job into the same out dir goes on from it and ends on exactly the
 // bits of an uninterrupted run. The file carries the job's config hash (a
@@ -8,11 +8,11 @@
 // (a damaged or edited one is refused).
 #include <cstdint>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include "integrate/integrator.hpp"
-#include "core/reducer.hpp"
+#include "core/record.hpp"
 
 namespace strata {
 
@@ -21,7 +21,8 @@ struct Checkpoint {
   std::string config_hash;
   std::string shard;  // "I/N" for a shard's run, "" for a whole job
   std::uint64_t next_batch = 0;
-  ReducerState state;
+  // The job's Reduction (PreparedJob::restore reads it back), exact bits.
+  nlohmann::json reduction;
   // A shard's per-batch records so far (its partial result needs them all).
   std::vector<BatchRecord> records;
   double seconds = 0;  // sampling time of the runs before

@@ -47,16 +47,42 @@ ReducerState reducer_state_from_json(const nlohmann::json& j) {
   return s;
 }
 
+namespace {
+
+// [n, mean, m2, nonfinite], n and nonfinite as integers (n is a count, exact
+// in a double up to 2^53), and a fifth, the candidates drawn, for rejection
+// sampling.
+nlohmann::json tally_row(const TallyRecord& r) {
+  nlohmann::json row = {static_cast<std::uint64_t>(r.moments.n), double_bits(r.moments.mean),
+                        double_bits(r.moments.m2), r.nonfinite};
+  if (r.attempts) row.push_back(r.attempts);
+  return row;
+}
+
+TallyRecord tally_from_row(const nlohmann::json& row) {
+  if (!row.is_array() || (row.size() != 4 && row.size() != 5) || !row[0].is_number_unsigned())
+    throw std::runtime_error("a batch record must be [n, mean, m2, nonfinite(, attempts)]");
+  TallyRecord r;
+  r.moments.n = static_cast<double>(row[0].get<std::uint64_t>());
+  r.moments.mean = double_from_bits(row[1].get<std::string>());
+  r.moments.m2 = double_from_bits(row[2].get<std::string>());
+  r.nonfinite = row[3].get<std::uint64_t>();
+  if (row.size() == 5) r.attempts = row[4].get<std::uint64_t>();
+  return r;
+}
+
+}  // namespace
+
 nlohmann::json records_json(const std::vector<BatchRecord>& records) {
-  // One row per batch: [n, mean, m2, nonfinite], n and nonfinite as integers
-  // (n is a count, exact in a double up to 2^53), and a fifth, the
-  // candidates drawn, for rejection sampling.
   nlohmann::json a = nlohmann::json::array();
   for (const auto& r : records) {
-    nlohmann::json row = {static_cast<std::uint64_t>(r.moments.n), double_bits(r.moments.mean),
-                          double_bits(r.moments.m2), r.nonfinite};
-    if (r.attempts) row.push_back(r.attempts);
-    a.push_back(row);
+    if (r.tallies.size() == 1) {
+      a.push_back(tally_row(r.tallies[0]));
+      continue;
+    }
+    nlohmann::json rows = nlohmann::json::array();
+    for (const auto& t : r.tallies) rows.push_back(tally_row(t));
+    a.push_back(rows);
   }
   return a;
 }
@@ -66,15 +92,12 @@ std::vector<BatchRecord> records_from_json(const nlohmann::json& j) {
   std::vector<BatchRecord> out;
   out.reserve(j.size());
   for (const auto& row : j) {
-    if (!row.is_array() || (row.size() != 4 && row.size() != 5))
-      throw std::runtime_error("a batch record must be [n, mean, m2, nonfinite(, attempts)]");
     BatchRecord r;
-    r.moments.n = static_cast<double>(row[0].get<std::uint64_t>());
-    r.moments.mean = double_from_bits(row[1].get<std::string>());
-    r.moments.m2 = double_from_bits(row[2].get<std::string>());
-    r.nonfinite = row[3].get<std::uint64_t>();
-    if (row.size() == 5) r.attempts = row[4].get<std::uint64_t>();
-    out.push_back(r);
+    if (!row.empty() && row.is_array() && row[0].is_array())
+      for (const auto& t : row) r.tallies.push_back(tally_from_row(t));
+    else
+      r.tallies.push_back(tally_from_row(row));
+    out.push_back(std::move(r));
   }
   return out;
 }

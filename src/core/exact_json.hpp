@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "integrate/integrator.hpp"
+#include "core/record.hpp"
 #include "core/reducer.hpp"
 
 namespace strata {
@@ -22,7 +22,9 @@ Moments moments_from_json(const nlohmann::json& j);
 nlohmann::json to_json(const ReducerState& s);
 ReducerState reducer_state_from_json(const nlohmann::json& j);
 
-// A run of consecutive batch records, [first, first + records.size()).
+// A run of consecutive batch records, [first, first + records.size()): one
+// row [n, mean, m2, nonfinite(, attempts)] per batch of one tally, an array
+// of such rows per batch of several.
 nlohmann::json records_json(const std::vector<BatchRecord>& records);
 std::vector<BatchRecord> records_from_json(const nlohmann::json& j);
 

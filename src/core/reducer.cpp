@@ -52,13 +52,13 @@ Estimate Reducer::finish(Sampler sampler, double volume) const {
     var = nonempty > 1 ? s_.batches.m2 / static_cast<double>(nonempty - 1) : NAN;
   }
   e.variance = volume * volume * var;
-  e.stderr_ = n > 0 ? std::sqrt(e.variance / n) : NAN;
+  e.standard_error = n > 0 ? std::sqrt(e.variance / n) : NAN;
   // The error of a stratified run rests on (batches - 1) degrees of freedom:
   // its interval takes Student's t quantile, not the normal one.
   const double dof = sampler == Sampler::Plain ? n - 1 : static_cast<double>(nonempty) - 1;
   e.ci95_factor = t975(dof);
-  e.ci95_lo = e.estimate - e.ci95_factor * e.stderr_;
-  e.ci95_hi = e.estimate + e.ci95_factor * e.stderr_;
+  e.ci95_lo = e.estimate - e.ci95_factor * e.standard_error;
+  e.ci95_hi = e.estimate + e.ci95_factor * e.standard_error;
   return e;
 }
 

@@ -12,21 +12,11 @@
 #include <cstdint>
 
 #include "strata/job.hpp"
+#include "strata/result.hpp"
 #include "core/moments.hpp"
 
 namespace strata {
 
-struct Estimate {
-  double estimate = 0;
-  double stderr_ = 0;
-  double variance = 0;  // of the per-sample estimator (volume included)
-  double ci95_lo = 0, ci95_hi = 0;
-  double ci95_factor = 0;  // the interval is estimate +- factor * stderr
-  std::uint64_t used = 0;  // finite samples that went into the estimate
-  std::uint64_t nonfinite = 0;
-  std::uint64_t batches = 0;
-  std::uint64_t attempts = 0;  // rejection: candidates drawn (0 otherwise)
-};
 
 // The 97.5% quantile of Student's t with `dof` degrees of freedom.
 double t975(double dof);

@@ -4,11 +4,11 @@
 #include <chrono>
 #include <cmath>
 
-#include "strata/error.hpp"
 #include "cl/kernel_source.hpp"
+#include "integrate/vegas_integrator.hpp"
 #include "rng/sobol.hpp"
 #include "rng/stratify.hpp"
-#include "integrate/vegas_integrator.hpp"
+#include "strata/error.hpp"
 
 namespace strata {
 namespace {
@@ -159,9 +159,9 @@ struct Launch {
 
 }  // namespace
 
-PreparedJob prepare(Device& device, ProgramCache& cache, const Job& job) {
+IntegrateBuild prepare(Device& device, ProgramCache& cache, const Job& job) {
   const auto t0 = Clock::now();
-  PreparedJob p;
+  IntegrateBuild p;
   p.job = job;
   if (!device.info().fp64)
     throw std::runtime_error("device " + device.info().name +
@@ -189,9 +189,7 @@ PreparedJob prepare(Device& device, ProgramCache& cache, const Job& job) {
         Job pilot = job;
         pilot.sampler = Sampler::Vegas;
         pilot.importance = Importance{};
-        p.pilot = std::make_shared<PreparedJob>(prepare(device, cache, pilot));
-        p.table = std::make_shared<std::vector<double>>();
-        p.pilot_seconds = std::make_shared<double>(0.0);
+        p.pilot = std::make_shared<IntegrateBuild>(prepare(device, cache, pilot));
       }
       p.build_seconds = since(t0);
       return p;
@@ -203,7 +201,7 @@ PreparedJob prepare(Device& device, ProgramCache& cache, const Job& job) {
   throw BuildError("the integrand of job '" + job.name + "' does not compile", log);
 }
 
-void warm_up(Device& device, PreparedJob& p, std::size_t requested_wg) {
+void warm_up(Device& device, IntegrateBuild& p, std::size_t requested_wg) {
   // Some drivers (PoCL) finish compiling for a work-group size at the first
   // launch; an empty launch here keeps that out of the sampling time.
   const auto t0 = Clock::now();
@@ -233,19 +231,33 @@ void warm_up(Device& device, PreparedJob& p, std::size_t requested_wg) {
   }
   if (p.pilot) warm_up(device, *p.pilot, requested_wg);
   p.build_seconds += since(t0);
+  if (p.pilot && p.table.empty()) {
+    const Job& job = p.job;
+    const auto tp = Clock::now();
+    p.table = run_tabulation_pilot(device, *p.pilot, job.importance.bins, job.importance.pilot,
+                                   job.importance.floor, requested_wg)
+                  .edges();
+    p.pilot_seconds = since(tp);
+  }
 }
 
 bool target_met(const Job& job, const Reducer& reducer) {
   if (reducer.state().count < kMinTargetBatches) return false;
   const Estimate e = reducer.finish(job.sampler, job.volume());
-  if (!std::isfinite(e.stderr_)) return false;
+  if (!std::isfinite(e.standard_error)) return false;
   const double goal =
       std::max(job.target_abs.value_or(0.0), job.target_rel.value_or(0.0) * std::abs(e.estimate));
-  return e.stderr_ <= goal;
+  return e.standard_error <= goal;
 }
 
-IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunOptions& opts,
+IntegrateOutcome run_integrate(Device& device, const IntegrateBuild& pj, const RunOptions& opts,
                                const Reducer& start) {
+  Reducer r = start;
+  return run_integrate(device, pj, opts, r);
+}
+
+IntegrateOutcome run_integrate(Device& device, const IntegrateBuild& pj, const RunOptions& opts,
+                               Reducer& reducer) {
   const Job& job = pj.job;
   const auto t0 = Clock::now();
   try {
@@ -278,15 +290,9 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
     // tabulated importance: the pilot's map, made once per prepared job.
     cl::Buffer table;
     if (job.importance.method == Importance::Method::Tabulated) {
-      if (pj.table->empty()) {
-        const auto tp = Clock::now();
-        *pj.table =
-            run_tabulation_pilot(device, *pj.pilot, job.importance.bins, job.importance.pilot,
-                                 job.importance.floor, opts.work_group_size)
-                .edges();
-        *pj.pilot_seconds = since(tp);
-      }
-      table = upload_reals(device, job.precision, *pj.table);
+      if (pj.table.empty())
+        throw std::logic_error("a tabulated job ran before its warm-up ran the pilot");
+      table = upload_reals(device, job.precision, pj.table);
     } else {
       table = cl::Buffer(device.context(), CL_MEM_READ_ONLY, 64);
     }
@@ -326,7 +332,6 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
     }
 
     IntegrateOutcome out;
-    out.reducer = start;
     out.next_batch = begin;
     std::uint64_t done_samples = 0;
     bool go_on = true;
@@ -337,7 +342,7 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
       const Launch& l = *s.launch;
       const std::uint64_t cpb = chunks_of(l.batch_size);
       for (std::uint64_t b = 0; b < l.batches && !out.stopped; ++b) {
-        BatchRecord r;
+        TallyRecord r;
         for (std::uint64_t c = 0; c < cpb; ++c) {
           const std::size_t i = b * cpb + c;
           r.moments.merge(Moments{static_cast<double>(s.host_counts[2 * i]), s.host_moments[2 * i],
@@ -345,10 +350,10 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
           r.nonfinite += s.host_counts[2 * i + 1];
           if (rejection) r.attempts += s.host_tries[i];
         }
-        out.reducer.add_batch(r.moments, r.nonfinite, r.attempts);
+        reducer.add_batch(r.moments, r.nonfinite, r.attempts);
         if (opts.on_batch) opts.on_batch(l.first_batch + b, r);
         out.next_batch = l.first_batch + b + 1;
-        if (opts.stop_after_batch && opts.stop_after_batch(out.reducer)) {
+        if (opts.stop_after_batch && opts.stop_after_batch(reducer)) {
           out.stopped = true;
           go_on = false;
         }
@@ -356,7 +361,7 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
       done_samples += l.batches * l.batch_size;
       s.launch = nullptr;
       if (opts.progress) opts.progress(done_samples, range_samples);
-      if (!out.stopped && opts.after_launch && !opts.after_launch(out.next_batch, out.reducer))
+      if (!out.stopped && opts.after_launch && !opts.after_launch(out.next_batch, reducer))
         go_on = false;
     };
 
@@ -418,7 +423,8 @@ IntegrateOutcome run_integrate(Device& device, const PreparedJob& pj, const RunO
       if (slots[k % 2].launch) finish(slots[k % 2]);
 
     out.complete = out.stopped || out.next_batch >= end;
-    out.estimate = out.reducer.finish(job.sampler, job.volume());
+    out.reducer = reducer;
+    out.estimate = reducer.finish(job.sampler, job.volume());
     out.seconds = since(t0);
     return out;
   } catch (const cl::Error& e) {

@@ -8,13 +8,14 @@
 #include <string>
 
 #include "cl/device.hpp"
-#include "strata/job.hpp"
 #include "cl/program_cache.hpp"
+#include "core/record.hpp"
 #include "core/reducer.hpp"
+#include "strata/job.hpp"
 
 namespace strata {
 
-struct PreparedJob {
+struct IntegrateBuild {
   Job job;
   cl::Program program;
   int width = 1;  // lanes per work-item: 1 scalar, 8 or 16 vector
@@ -22,31 +23,22 @@ struct PreparedJob {
   // Where the program came from: "compiled", "disk" or "memory".
   std::string cache = "compiled";
   // tabulated importance: the pilot's program (the job as a vegas one
-  // without importance), and the map its pilot made, once it has run (a
-  // function of the resolved job, so copies of this job share it).
-  std::shared_ptr<PreparedJob> pilot;
-  std::shared_ptr<std::vector<double>> table;
-  std::shared_ptr<double> pilot_seconds;
+  // without importance), and the map its pilot made in warm_up(), a
+  // function of the resolved job less its samples.
+  std::shared_ptr<IntegrateBuild> pilot;
+  std::vector<double> table;
+  double pilot_seconds = 0;
 };
 
 // Tries the vector build first and falls back to scalar work-items when the
 // integrand does not compile with `real` as a vector type (a branch on x,
 // say). Throws BuildError with the scalar build's log if neither compiles.
-PreparedJob prepare(Device& device, ProgramCache& cache, const Job& job);
+IntegrateBuild prepare(Device& device, ProgramCache& cache, const Job& job);
 
 // Launches the job's kernel once with no work, so that a driver that compiles
-// per work-group size (PoCL) does so now and not inside the sampling time.
-// Adds its time to build_seconds.
-void warm_up(Device& device, PreparedJob& job, std::size_t work_group_size = 0);
-
-// What one batch contributed, as the host merged it from the chunks: the
-// records that partial (sharded) results carry so that merging them replays
-// the unsharded reduction exactly.
-struct BatchRecord {
-  Moments moments;
-  std::uint64_t nonfinite = 0;
-  std::uint64_t attempts = 0;  // rejection: candidates drawn
-};
+// per work-group size (PoCL) does so now and not inside the sampling time,
+// and runs a tabulated job's pilot. Adds the launch's time to build_seconds.
+void warm_up(Device& device, IntegrateBuild& job, std::size_t work_group_size = 0);
 
 struct RunOptions {
   // 0: strata's default (32 on CPU devices, else the driver's choice). The
@@ -64,7 +56,7 @@ struct RunOptions {
   // flight are merged, and the outcome says where it stopped.
   std::function<bool(std::uint64_t next_batch, const Reducer& reducer)> after_launch;
   // Called for every batch, in order, with what it contributed.
-  std::function<void(std::uint64_t batch, const BatchRecord&)> on_batch;
+  std::function<void(std::uint64_t batch, const TallyRecord&)> on_batch;
   // Called after each batch is merged, in batch order; true ends the run
   // there: later batches, even those already computed, are not merged. So
   // where a run stops depends on the batches alone, never on how they were
@@ -104,7 +96,10 @@ struct IntegrateOutcome {
 // Runs the job's batches in opts' range, merging them in batch order into
 // `start` (a fresh reducer, or a checkpoint's). The bits of the outcome do
 // not depend on how the range is split into calls.
-IntegrateOutcome run_integrate(Device& device, const PreparedJob& job, const RunOptions& opts,
+IntegrateOutcome run_integrate(Device& device, const IntegrateBuild& job, const RunOptions& opts,
                                const Reducer& start = {});
+// The same, merging into `reducer` in place (outcome.reducer is a copy).
+IntegrateOutcome run_integrate(Device& device, const IntegrateBuild& job, const RunOptions& opts,
+                               Reducer& reducer);
 
 }  // namespace strata

@@ -268,7 +268,7 @@ VegasAverage average_iterations(const std::vector<VegasIteration>& its) {
   // iterations, with no error.
   std::vector<const VegasIteration*> exact;
   for (const auto& i : its)
-    if (i.stderr_ == 0) exact.push_back(&i);
+    if (i.standard_error == 0) exact.push_back(&i);
   if (!exact.empty()) {
     double sum = 0;
     for (auto* i : exact) sum += i->estimate;
@@ -278,14 +278,14 @@ VegasAverage average_iterations(const std::vector<VegasIteration>& its) {
   }
   double sw = 0, swi = 0;
   for (const auto& i : its) {
-    const double w = 1 / (i.stderr_ * i.stderr_);
+    const double w = 1 / (i.standard_error * i.standard_error);
     sw += w;
     swi += w * i.estimate;
   }
   a.estimate = swi / sw;
-  a.stderr_ = std::sqrt(1 / sw);
+  a.standard_error = std::sqrt(1 / sw);
   for (const auto& i : its) {
-    const double z = (i.estimate - a.estimate) / i.stderr_;
+    const double z = (i.estimate - a.estimate) / i.standard_error;
     a.chi2 += z * z;
   }
   a.dof = static_cast<int>(its.size()) - 1;
@@ -328,11 +328,11 @@ std::vector<std::string> vegas_doubts(const VegasAverage& a,
   // judged after them.
   std::size_t settled = 0;
   while (settled + 1 < averaged.size() &&
-         averaged[settled].stderr_ > 2 * averaged[settled + 1].stderr_)
+         averaged[settled].standard_error > 2 * averaged[settled + 1].standard_error)
     ++settled;
   if (averaged.size() - settled >= 2) {
     std::vector<double> err;
-    for (std::size_t i = settled; i < averaged.size(); ++i) err.push_back(averaged[i].stderr_);
+    for (std::size_t i = settled; i < averaged.size(); ++i) err.push_back(averaged[i].standard_error);
     std::sort(err.begin(), err.end());
     // The lower median: of two iterations, the smaller error.
     const double median = err[(err.size() - 1) / 2];
@@ -352,7 +352,7 @@ std::vector<std::string> vegas_doubts(const VegasAverage& a,
   bool disagree = false;
   double first = 0;
   for (const auto& i : averaged)
-    if (i.stderr_ == 0) {
+    if (i.standard_error == 0) {
       if (exact == 0) first = i.estimate;
       disagree = disagree || i.estimate != first;
       ++exact;

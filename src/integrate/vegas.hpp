@@ -169,7 +169,7 @@ VegasLayout vegas_layout(const std::vector<std::uint32_t>& count, int W,
 // hypercubes: sum_h mean_h / H, with variance sum_h var_h / (n_h H^2).
 struct VegasIteration {
   double estimate = 0;
-  double stderr_ = 0;
+  double standard_error = 0;
   std::uint64_t samples = 0;  // drawn
   std::uint64_t nonfinite = 0;
 };
@@ -178,7 +178,7 @@ struct VegasIteration {
 // chi^2 = sum (I_i - I)^2 / sigma_i^2 on k - 1 degrees of freedom.
 struct VegasAverage {
   double estimate = 0;
-  double stderr_ = 0;
+  double standard_error = 0;
   double chi2 = 0;
   int dof = 0;
   double chi2_dof = 0;  // chi2 / dof; 0 with one iteration

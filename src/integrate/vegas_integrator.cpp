@@ -27,7 +27,7 @@ struct IterationOut {
 // of plain sampling's sums, and never on the work-group size.
 class Iterator {
  public:
-  Iterator(Device& device, const PreparedJob& pj, std::size_t requested_wg, std::uint64_t max_n,
+  Iterator(Device& device, const IntegrateBuild& pj, std::size_t requested_wg, std::uint64_t max_n,
            std::uint64_t max_h, int bins)
       : device_(device),
         job_(pj.job),
@@ -153,7 +153,7 @@ class Iterator {
     }
     const double inv_h = 1.0 / static_cast<double>(H);
     o.r.estimate = sum * inv_h;
-    o.r.stderr_ = std::sqrt(var) * inv_h;
+    o.r.standard_error = std::sqrt(var) * inv_h;
     return o;
   }
 
@@ -236,7 +236,7 @@ int vegas_bins(const Job& job) {
   return 2;
 }
 
-VegasOutcome run_vegas(Device& device, const PreparedJob& pj, const RunOptions& opts) {
+VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOptions& opts) {
   const Job& job = pj.job;
   const auto t0 = Clock::now();
   VegasOutcome out;
@@ -275,7 +275,7 @@ VegasOutcome run_vegas(Device& device, const PreparedJob& pj, const RunOptions& 
       VegasIteration r = o.r;
       if (it >= job.vegas.warmup) averaged.push_back(r);
       r.estimate *= volume;
-      r.stderr_ *= volume;
+      r.standard_error *= volume;
       out.iterations.push_back(r);
       if (it + 1 < T) map.refine(o.train, job.vegas.alpha);
 
@@ -293,7 +293,7 @@ VegasOutcome run_vegas(Device& device, const PreparedJob& pj, const RunOptions& 
     out.reliable = out.doubts.empty();
     Estimate& e = out.estimate;
     e.estimate = out.average.estimate * volume;
-    e.stderr_ = out.average.stderr_ * volume;
+    e.standard_error = out.average.standard_error * volume;
     e.batches = averaged.size();
     for (const auto& i : averaged) {
       e.used += i.samples - i.nonfinite;
@@ -301,12 +301,12 @@ VegasOutcome run_vegas(Device& device, const PreparedJob& pj, const RunOptions& 
     }
     // The per-sample variance that would give this error with plain
     // sampling of the averaged samples: comparable across samplers.
-    e.variance = e.stderr_ * e.stderr_ * static_cast<double>(e.used);
+    e.variance = e.standard_error * e.standard_error * static_cast<double>(e.used);
     // Each iteration's error rests on thousands of samples, so the interval
     // is normal.
     e.ci95_factor = 1.959963984540054;
-    e.ci95_lo = e.estimate - e.ci95_factor * e.stderr_;
-    e.ci95_hi = e.estimate + e.ci95_factor * e.stderr_;
+    e.ci95_lo = e.estimate - e.ci95_factor * e.standard_error;
+    e.ci95_hi = e.estimate + e.ci95_factor * e.standard_error;
     out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     return out;
   } catch (const cl::Error& e) {
@@ -314,7 +314,7 @@ VegasOutcome run_vegas(Device& device, const PreparedJob& pj, const RunOptions& 
   }
 }
 
-VegasMap run_tabulation_pilot(Device& device, const PreparedJob& pilot, int bins,
+VegasMap run_tabulation_pilot(Device& device, const IntegrateBuild& pilot, int bins,
                               std::uint64_t samples, double floor, std::size_t requested_wg) {
   const Job& job = pilot.job;
   const int U = job.point_dims();

@@ -53,7 +53,7 @@ struct VegasOutcome {
 // (called after each iteration with the next one's index; false stops the
 // run, which is then not complete). The batch range and stop_after_batch
 // do not apply: iterations depend on each other.
-VegasOutcome run_vegas(Device& device, const PreparedJob& job, const RunOptions& opts);
+VegasOutcome run_vegas(Device& device, const IntegrateBuild& job, const RunOptions& opts);
 
 // The first sample index of a tabulation pilot: 2^62, beyond any job's own.
 constexpr std::uint64_t kPilotFirstSample = std::uint64_t{1} << 62;
@@ -62,7 +62,7 @@ constexpr std::uint64_t kPilotFirstSample = std::uint64_t{1} << 62;
 // stratified samples of the job's integrand (`pilot`: the job built as a
 // vegas one without importance) histograms |f| on `bins` equal intervals per
 // axis, and tabulated_map() turns that into the map the kernel samples.
-VegasMap run_tabulation_pilot(Device& device, const PreparedJob& pilot, int bins,
+VegasMap run_tabulation_pilot(Device& device, const IntegrateBuild& pilot, int bins,
                               std::uint64_t samples, double floor, std::size_t requested_wg);
 
 }  // namespace strata

@@ -9,11 +9,12 @@
 #include <ostream>
 
 #include "core/exact_json.hpp"
-#include "strata/job.hpp"
 #include "core/reducer.hpp"
-#include "strata/result.hpp"
-#include "run/runner.hpp"
+#include "run/kinds.hpp"
+#include "run/request.hpp"
+#include "run/result_json.hpp"
 #include "run/sweep.hpp"
+#include "strata/job.hpp"
 
 namespace strata {
 namespace {
@@ -99,7 +100,7 @@ nlohmann::json merge_job(std::vector<Part>& parts) {
   // else means a part was edited or came from another strata.
   const std::uint64_t batches = job.batches();
   std::uint64_t at = 0;
-  Reducer reducer;
+  std::unique_ptr<Reduction> reduction = start_reduction(job);
   double seconds = 0, build_seconds = 0;
   std::uint64_t resumes = 0;
   std::vector<std::string> devices;
@@ -113,7 +114,7 @@ nlohmann::json merge_job(std::vector<Part>& parts) {
       throw std::runtime_error(p.file + " holds " + std::to_string(records.size()) +
                                " batch records for batches [" + std::to_string(p.first) + ", " +
                                std::to_string(p.end) + ")");
-    for (const auto& r : records) reducer.add_batch(r.moments, r.nonfinite, r.attempts);
+    for (const auto& r : records) reduction->add(r);
     at = p.end;
     seconds += p.result.value("seconds", 0.0);
     build_seconds += p.result.value("kernel_build_seconds", 0.0);
@@ -124,16 +125,15 @@ nlohmann::json merge_job(std::vector<Part>& parts) {
   if (at != batches)
     throw std::runtime_error("the shards cover batches [0, " + std::to_string(at) + ") of " +
                              std::to_string(batches));
-  const Estimate e = reducer.finish(job.sampler, job.volume());
-  RunInfo info;
-  info.seconds = seconds;
-  info.build_seconds = build_seconds;
-  info.lanes = p0.result.value("kernel_lanes", 1);
-  info.cache = "merged";
-  for (std::size_t i = 0; i < devices.size(); ++i) info.device += (i ? ", " : "") + devices[i];
-  info.resumes = resumes;
   job.file = p0.result.value("config", "");
-  nlohmann::json r = result_json(job, e, info);
+  Result res = result_of(job, *reduction);
+  res.seconds = seconds;
+  res.build_seconds = build_seconds;
+  res.lanes = p0.result.value("kernel_lanes", 1);
+  res.cache = "merged";
+  for (std::size_t i = 0; i < devices.size(); ++i) res.device += (i ? ", " : "") + devices[i];
+  res.resumes = resumes;
+  nlohmann::json r = result_json(res);
   r["merged_shards"] = p0.count;
   return r;
 }

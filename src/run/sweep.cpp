@@ -8,15 +8,15 @@
 #include <ostream>
 #include <sstream>
 
-#include "core/atomic_file.hpp"
 #include "cl/device.hpp"
-#include "strata/error.hpp"
+#include "core/atomic_file.hpp"
 #include "core/exact_json.hpp"
 #include "core/hash.hpp"
-#include "integrate/integrator.hpp"
 #include "core/plot.hpp"
-#include "cli/progress.hpp"
-#include "integrate/vegas_integrator.hpp"
+#include "core/progress.hpp"
+#include "run/batch_loop.hpp"
+#include "run/kinds.hpp"
+#include "strata/error.hpp"
 #include "strata/version.hpp"
 
 namespace strata {
@@ -148,7 +148,7 @@ SlopeFit fit_of(const std::vector<Point>& pts, Sampler s, const std::optional<do
   for (const auto& p : pts)
     if (p.sampler == s) {
       x.push_back(static_cast<double>(p.samples));
-      y.push_back(exact ? std::abs(p.e.estimate - *exact) : p.e.stderr_);
+      y.push_back(exact ? std::abs(p.e.estimate - *exact) : p.e.standard_error);
     }
   return fit_loglog(x, y);
 }
@@ -177,14 +177,14 @@ nlohmann::json write_sweep(const fs::path& out_dir, const Plan& plan, const std:
   for (const auto& p : pts) {
     const double error = job.exact ? p.e.estimate - *job.exact : NAN;
     csv << to_string(p.sampler) << "," << p.samples << "," << p.batch << "," << p.e.batches << ","
-        << g17(p.e.estimate) << "," << g17(p.e.stderr_) << "," << g17(error) << ","
+        << g17(p.e.estimate) << "," << g17(p.e.standard_error) << "," << g17(error) << ","
         << g17(p.seconds) << "\n";
     rows.push_back({{"sampler", to_string(p.sampler)},
                     {"samples", p.samples},
                     {"batch", p.batch},
                     {"batches", p.e.batches},
                     {"estimate", num(p.e.estimate)},
-                    {"stderr", num(p.e.stderr_)},
+                    {"stderr", num(p.e.standard_error)},
                     {"ci95", {num(p.e.ci95_lo), num(p.e.ci95_hi)}},
                     {"error", num(error)},
                     {"nonfinite", p.e.nonfinite},
@@ -205,7 +205,7 @@ nlohmann::json write_sweep(const fs::path& out_dir, const Plan& plan, const std:
     for (const auto& p : pts)
       if (p.sampler == s) {
         se.x.push_back(static_cast<double>(p.samples));
-        se.y.push_back(p.e.stderr_);
+        se.y.push_back(p.e.standard_error);
         if (job.exact) {
           er.x.push_back(static_cast<double>(p.samples));
           er.y.push_back(std::abs(p.e.estimate - *job.exact));
@@ -248,118 +248,103 @@ nlohmann::json write_sweep(const fs::path& out_dir, const Plan& plan, const std:
 
 // Runs one sampler's points in one process: each extending the last, or
 // each on its own.
-void run_points(Device& device, const PreparedJob& pj, const Plan& plan, Sampler s,
-                const RunRequest& req, std::vector<Point>& pts) {
-  Reducer reducer;  // over the full batches run so far
-  std::uint64_t done_full = 0;
-  double seconds = 0;
+void run_points(PreparedJob& pj, const Plan& plan, Sampler s, const RunRequest& req,
+                std::vector<Point>& pts) {
   ProgressBar bar(plan.base.name + " [" + to_string(s) + "]", req.progress && !req.quiet);
   if (!plan.extends(s)) {
     std::uint64_t total = 0, done = 0;
     for (auto n : plan.ns) total += n;
     for (const std::uint64_t n : plan.ns) {
-      PreparedJob at = pj;
-      at.job = plan.at(s, n);
-      RunOptions ro;
-      ro.work_group_size = req.work_group_size;
-      ro.progress = [&](std::uint64_t d, std::uint64_t) { bar.update(done + d, total); };
-      if (s == Sampler::Vegas) {
-        const VegasOutcome o = run_vegas(device, at, ro);
-        pts.push_back({s, at.job.samples, at.job.batch, o.estimate, o.seconds});
-      } else {
-        const IntegrateOutcome o = run_integrate(device, at, ro);
-        pts.push_back({s, at.job.samples, at.job.batch, o.estimate, o.seconds});
-      }
+      auto at = pj.rebind(plan.at(s, n));
+      LoopOptions lo;
+      lo.progress = [&](std::uint64_t d, std::uint64_t) { bar.update(done + d, total); };
+      const LoopOutcome o = run_batches(*at, lo);
+      pts.push_back({s, at->job().samples, at->job().batch, o.result.estimate, o.result.seconds});
       done += n;
     }
     bar.finish();
     return;
   }
+  std::unique_ptr<Reduction> reduction = pj.start();  // over the full batches run so far
+  std::uint64_t done_full = 0;
+  double seconds = 0;
   for (const std::uint64_t n : plan.ns) {
-    PreparedJob at = pj;
-    at.job = plan.at(s, n);
-    const std::uint64_t m = at.job.samples;  // n, or whole batches of it
+    auto at = pj.rebind(plan.at(s, n));
+    const std::uint64_t m = at->job().samples;  // n, or whole batches of it
     const std::uint64_t full = m / plan.batch;
-    RunOptions ro;
-    ro.work_group_size = req.work_group_size;
-    ro.first_batch = done_full;
-    ro.end_batch = full;  // the remainder batch of this N is not part of the next
+    LoopOptions lo;
+    lo.first = done_full;
+    lo.end = full;  // the remainder batch of this N is not part of the next
     const std::uint64_t base_done = done_full * plan.batch;
-    ro.progress = [&](std::uint64_t d, std::uint64_t) {
+    lo.progress = [&](std::uint64_t d, std::uint64_t) {
       bar.update(base_done + d, plan.ns.back());
     };
-    IntegrateOutcome o = run_integrate(device, at, ro, reducer);
-    reducer = o.reducer;
+    LoopOutcome o = run_batches(*at, lo, reduction.get());
+    reduction = std::move(o.reduction);
     done_full = full;
-    seconds += o.seconds;
-    Point p{s, m, plan.batch, o.estimate, seconds};
+    seconds += o.result.seconds;
+    Point p{s, m, plan.batch, o.result.estimate, seconds};
     if (m % plan.batch) {
-      RunOptions rt;
-      rt.work_group_size = req.work_group_size;
-      rt.first_batch = full;
-      IntegrateOutcome t = run_integrate(device, at, rt, reducer);
-      p.e = t.estimate;
-      p.seconds = seconds + t.seconds;
+      LoopOptions lt;
+      lt.first = full;
+      const LoopOutcome t = run_batches(*at, lt, reduction.get());
+      p.e = t.result.estimate;
+      p.seconds = seconds + t.result.seconds;
     }
     pts.push_back(p);
   }
   bar.finish();
 }
 
+// The records of batches [first, end) of `job`.
+std::vector<BatchRecord> records_of(PreparedJob& job, std::uint64_t first, std::uint64_t end,
+                                    double* seconds) {
+  LoopOptions lo;
+  lo.first = first;
+  lo.end = end;
+  lo.keep_records = true;
+  LoopOutcome o = run_batches(job, lo);
+  *seconds += o.result.seconds;
+  return std::move(o.records);
+}
+
 // A shard's part of one sampler's sweep: the records of its share of the
 // full batches of the largest N, and the remainder batches of the points
 // whose remainder falls in its share.
-nlohmann::json run_shard(Device& device, const PreparedJob& pj, const Plan& plan, Sampler s,
-                         const RunRequest& req) {
+nlohmann::json run_shard(PreparedJob& pj, const Plan& plan, Sampler s, const RunRequest& req) {
   const Shard& sh = *req.shard;
+  double seconds = 0;
   if (!plan.extends(s)) {
     // Points on their own: the shard's share of each point's batches, as
     // `strata run --shard` would run them.
     nlohmann::json points = nlohmann::json::array();
-    double seconds = 0;
     for (const std::uint64_t n : plan.ns) {
-      PreparedJob at = pj;
-      at.job = plan.at(s, n);
-      const std::uint64_t b = at.job.batches();
-      std::vector<BatchRecord> records;
-      RunOptions ro;
-      ro.work_group_size = req.work_group_size;
-      ro.first_batch = sh.first_batch(b);
-      ro.end_batch = sh.end_batch(b);
-      ro.on_batch = [&](std::uint64_t, const BatchRecord& r) { records.push_back(r); };
-      seconds += run_integrate(device, at, ro).seconds;
+      auto at = pj.rebind(plan.at(s, n));
+      const std::uint64_t b = at->batches();
+      const std::uint64_t first = sh.first_batch(b), end = sh.end_batch(b);
       points.push_back({{"samples", n},
-                        {"first_batch", ro.first_batch},
-                        {"end_batch", ro.end_batch},
-                        {"records", records_json(records)}});
+                        {"first_batch", first},
+                        {"end_batch", end},
+                        {"records", records_json(records_of(*at, first, end, &seconds))}});
     }
     return {{"points", points}, {"seconds", seconds}};
   }
   const std::uint64_t full_max = plan.ns.back() / plan.batch;
   const std::uint64_t first = sh.first_batch(full_max), end = sh.end_batch(full_max);
   std::vector<BatchRecord> records;
-  double seconds = 0;
-  PreparedJob at = pj;
-  at.job = plan.at(s, full_max * plan.batch);
-  RunOptions ro;
-  ro.work_group_size = req.work_group_size;
-  ro.first_batch = first;
-  ro.end_batch = end;
-  ro.on_batch = [&](std::uint64_t, const BatchRecord& r) { records.push_back(r); };
-  if (full_max > 0) seconds += run_integrate(device, at, ro, {}).seconds;
+  if (full_max > 0) {
+    auto at = pj.rebind(plan.at(s, full_max * plan.batch));
+    records = records_of(*at, first, end, &seconds);
+  }
   nlohmann::json tails = nlohmann::json::array();
   for (const std::uint64_t n : plan.ns) {
     const std::uint64_t idx = n / plan.batch;
     const bool mine = (idx >= first && idx < end) || (idx >= full_max && sh.index + 1 == sh.count);
-    at.job = plan.at(s, n);
-    if (at.job.samples % plan.batch == 0 || !mine) continue;
-    std::vector<BatchRecord> one;
-    RunOptions rt;
-    rt.work_group_size = req.work_group_size;
-    rt.first_batch = idx;
-    rt.on_batch = [&](std::uint64_t, const BatchRecord& r) { one.push_back(r); };
-    seconds += run_integrate(device, at, rt, {}).seconds;
-    tails.push_back({{"samples", n}, {"record", records_json(one)[0]}});
+    const Job job = plan.at(s, n);
+    if (job.samples % plan.batch == 0 || !mine) continue;
+    auto at = pj.rebind(job);
+    tails.push_back(
+        {{"samples", n}, {"record", records_json(records_of(*at, idx, idx + 1, &seconds))[0]}});
   }
   return {{"first_batch", first},
           {"end_batch", end},
@@ -372,18 +357,14 @@ nlohmann::json run_shard(Device& device, const PreparedJob& pj, const Plan& plan
 std::vector<Point> replay(const Plan& plan, Sampler s, const std::vector<BatchRecord>& records,
                           const std::map<std::uint64_t, BatchRecord>& tails) {
   std::vector<Point> pts;
-  Reducer reducer;
+  std::unique_ptr<Reduction> reduction = start_reduction(plan.at(s, plan.ns.front()));
   std::uint64_t at = 0;
   for (const std::uint64_t n : plan.ns) {
     const Job job = plan.at(s, n);
-    for (const std::uint64_t full = n / plan.batch; at < full; ++at)
-      reducer.add_batch(records[at].moments, records[at].nonfinite, records[at].attempts);
-    Reducer r = reducer;
-    if (job.samples % plan.batch) {
-      const BatchRecord& t = tails.at(n);
-      r.add_batch(t.moments, t.nonfinite, t.attempts);
-    }
-    pts.push_back({s, job.samples, plan.batch, r.finish(s, job.volume()), NAN});
+    for (const std::uint64_t full = n / plan.batch; at < full; ++at) reduction->add(records[at]);
+    std::unique_ptr<Reduction> r = reduction->clone();
+    if (job.samples % plan.batch) r->add(tails.at(n));
+    pts.push_back({s, job.samples, plan.batch, result_of(job, *r).estimate, NAN});
   }
   return pts;
 }
@@ -473,13 +454,13 @@ int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err)
   }
   if (!req.run.quiet) out << "device: " << device->info().name << "\n";
   // Every kernel is built before anything runs.
-  std::vector<std::vector<PreparedJob>> built(plans.size());
+  std::vector<std::vector<std::unique_ptr<PreparedJob>>> built(plans.size());
   for (std::size_t i = 0; i < plans.size(); ++i)
     for (auto s : plans[i].samplers) {
       const Job j = plans[i].at(s, plans[i].ns.back());
       try {
-        built[i].push_back(prepare(*device, cache, j));
-        warm_up(*device, built[i].back(), req.run.work_group_size);
+        built[i].push_back(prepare_job(*device, cache, j, req.run.work_group_size));
+        built[i].back()->warm_up();
       } catch (const BuildError& e) {
         err << "error: " << j.file << ":" << j.integrand_line << ": job[" << j.index
             << "].integrand: " << e.what() << "; the compiler said:\n"
@@ -522,14 +503,14 @@ int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err)
       if (!req.run.shard) {
         std::vector<Point> pts;
         for (std::size_t k = 0; k < plan.samplers.size(); ++k)
-          run_points(*device, built[i][k], plan, plan.samplers[k], req.run, pts);
+          run_points(*built[i][k], plan, plan.samplers[k], req.run, pts);
         write_sweep(req.run.out_dir, plan, pts, device->info().name, out, req.run.quiet);
         continue;
       }
       nlohmann::json parts = nlohmann::json::object();
       for (std::size_t k = 0; k < plan.samplers.size(); ++k)
         parts[to_string(plan.samplers[k])] =
-            run_shard(*device, built[i][k], plan, plan.samplers[k], req.run);
+            run_shard(*built[i][k], plan, plan.samplers[k], req.run);
       nlohmann::json j = plan.describe();
       j["kind"] = "sweep";
       j["partial"] = true;
@@ -612,7 +593,7 @@ int merge_sweeps(const std::vector<std::string>& files, const fs::path& out_dir,
         if (!plan.extends(s)) {
           for (std::size_t k = 0; k < plan.ns.size(); ++k) {
             const Job job = plan.at(s, plan.ns[k]);
-            Reducer r;
+            std::unique_ptr<Reduction> r = start_reduction(job);
             std::uint64_t next = 0;
             for (const auto* j : by_index) {
               const auto& pt = j->at("parts").at(to_string(s)).at("points").at(k);
@@ -620,15 +601,14 @@ int merge_sweeps(const std::vector<std::string>& files, const fs::path& out_dir,
                   pt.at("first_batch").get<std::uint64_t>() != next)
                 throw std::runtime_error("the shards' batches of N = " +
                                          std::to_string(plan.ns[k]) + " do not follow on");
-              for (const auto& rec : records_from_json(pt.at("records")))
-                r.add_batch(rec.moments, rec.nonfinite, rec.attempts);
+              for (const auto& rec : records_from_json(pt.at("records"))) r->add(rec);
               next = pt.at("end_batch").get<std::uint64_t>();
             }
-            if (next != job.batches() || r.state().count != job.batches())
-              throw std::runtime_error("the shards cover " + std::to_string(r.state().count) +
+            if (next != job.batches() || r->merged() != job.batches())
+              throw std::runtime_error("the shards cover " + std::to_string(r->merged()) +
                                        " of the " + std::to_string(job.batches()) +
                                        " batches of N = " + std::to_string(plan.ns[k]));
-            pts.push_back({s, job.samples, job.batch, r.finish(s, job.volume()), NAN});
+            pts.push_back({s, job.samples, job.batch, result_of(job, *r).estimate, NAN});
           }
           continue;
         }

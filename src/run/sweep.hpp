@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
+#include "run/request.hpp"
 #include "strata/job.hpp"
-#include "run/runner.hpp"
 
 namespace strata {
 

@@ -1,4 +1,4 @@
-#include "cli/progress.hpp"
+#include "core/progress.hpp"
 
 #include <unistd.h>
 

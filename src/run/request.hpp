@@ -1,7 +1,7 @@
 #pragma once
-// What `strata run`, `check` and `merge` do, as library calls the CLI and
-// the tests share. All configs are validated and all kernels built before any
-// job runs; a refused run writes nothing.
+// A request to run configs: which, where, on what device, with what
+// overrides, and how the runs are split and saved. The commands of the CLI
+// (src/cli) and `strata sweep` take it.
 #include <cstddef>
 #include <filesystem>
 #include <iosfwd>
@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "strata/config.hpp"
 #include "cl/program_cache.hpp"
 #include "core/shard.hpp"
+#include "strata/config.hpp"
 
 namespace strata {
 
@@ -43,10 +43,5 @@ ProgramCache program_cache_for(const RunRequest& req);
 // Creates `dir` and checks a file can be written there; false (and why, on
 // err) if not.
 bool ensure_out_dir(const std::filesystem::path& dir, std::ostream& err);
-
-int run_command(const RunRequest& req, std::ostream& out, std::ostream& err);
-// Validates configs and builds their kernels; runs nothing, writes nothing.
-int check_command(const RunRequest& req, std::ostream& out, std::ostream& err);
-int devices_command(std::ostream& out, std::ostream& err);
 
 }  // namespace strata

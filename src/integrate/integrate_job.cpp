@@ -1,0 +1,203 @@
+#include "integrate/integrate_job.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "cl/kernel_source.hpp"
+#include "core/tallies.hpp"
+#include "integrate/integrator.hpp"
+#include "integrate/vegas_integrator.hpp"
+#include "integrate/vegas_job.hpp"
+#include "rng/stratify.hpp"
+
+namespace strata {
+namespace {
+
+// Batches of samples, merged into one tally by Chan's formula.
+class IntegrateJob : public PreparedJob {
+ public:
+  IntegrateJob(Device& device, IntegrateBuild build, std::size_t wg)
+      : device_(device), build_(std::move(build)), wg_(wg) {
+    info_ = {build_.build_seconds, build_.width, build_.cache};
+  }
+  const Job& job() const override { return build_.job; }
+  std::uint64_t batches() const override { return job().batches(); }
+  Capabilities can() const override { return {true, true, true}; }
+  std::string describe() const override {
+    const Job& j = job();
+    return std::to_string(j.samples) + " samples in " + std::to_string(j.batches()) + " batches, " +
+           to_string(j.sampler) + ", " + to_string(j.precision) + ", " + lanes(build_.width);
+  }
+  const BuildInfo& build() const override { return info_; }
+  void warm_up() override {
+    strata::warm_up(device_, build_, wg_);
+    info_.seconds = build_.build_seconds;
+  }
+  std::unique_ptr<PreparedJob> rebind(const Job& j) const override {
+    if (integrate_source(j, build_.width) != integrate_source(job(), build_.width))
+      throw std::logic_error("job '" + j.name + "' needs a program of its own");
+    IntegrateBuild b = build_;
+    b.job = j;
+    return std::make_unique<IntegrateJob>(device_, std::move(b), wg_);
+  }
+  std::unique_ptr<Reduction> start() const override { return std::make_unique<Tallies>(1); }
+  std::unique_ptr<Reduction> restore(const nlohmann::json& saved) const override {
+    return std::make_unique<Tallies>(Tallies::restore(saved, 1));
+  }
+  std::uint64_t run(std::uint64_t first, std::uint64_t end, Reduction& r,
+                    const BatchHooks& hooks) override {
+    Tallies& t = dynamic_cast<Tallies&>(r);
+    RunOptions o;
+    o.work_group_size = wg_;
+    o.first_batch = first;
+    o.end_batch = end;
+    TallyRecord last;
+    std::uint64_t last_batch = 0, done = 0, total = 0;
+    o.on_batch = [&](std::uint64_t b, const TallyRecord& rec) {
+      last = rec;
+      last_batch = b;
+    };
+    if (hooks.batch)
+      o.stop_after_batch = [&](const Reducer&) {
+        return hooks.batch(last_batch, BatchRecord{{last}}, t);
+      };
+    o.progress = [&](std::uint64_t d, std::uint64_t tot) {
+      done = d;
+      total = tot;
+    };
+    if (hooks.launch)
+      o.after_launch = [&](std::uint64_t, const Reducer&) { return hooks.launch(done, total); };
+    return run_integrate(device_, build_, o, t[0]).next_batch;
+  }
+  std::uint64_t work(std::uint64_t first, std::uint64_t end) const override {
+    const Job& j = job();
+    end = std::min(end, j.batches());
+    if (first >= end) return 0;
+    return std::min(end * j.batch, j.samples) - first * j.batch;
+  }
+  bool target_met(const Reduction& r) const override { return integrate_target_met(job(), r); }
+  Result result(const Reduction& r) const override {
+    Result res = integrate_result(job(), r);
+    res.build_seconds = info_.seconds;
+    res.lanes = info_.lanes;
+    res.cache = info_.cache;
+    res.device = device_.info().name;
+    return res;
+  }
+
+  static std::string lanes(int width) {
+    return width > 1 ? std::to_string(width) + " lanes" : std::string("scalar");
+  }
+
+ private:
+  Device& device_;
+  IntegrateBuild build_;
+  std::size_t wg_;
+  BuildInfo info_;
+};
+
+}  // namespace
+
+bool integrate_target_met(const Job& job, const Reduction& r) {
+  return job.has_target() && target_met(job, dynamic_cast<const Tallies&>(r)[0]);
+}
+
+std::unique_ptr<Reduction> integrate_reduction(const Job& job) {
+  if (job.sampler == Sampler::Vegas)
+    throw std::runtime_error("a vegas job's iterations are not replayed: it runs whole");
+  return std::make_unique<Tallies>(1);
+}
+
+Result integrate_result(const Job& j, const Reduction& r) {
+  const Tallies& t = dynamic_cast<const Tallies&>(r);
+  Result res;
+  res.job = j;
+  res.estimate = t[0].finish(j.sampler, j.volume());
+  res.next_batch = t.merged();
+  res.converged = integrate_target_met(j, r);
+  res.complete = res.converged || res.next_batch >= j.batches();
+  res.sampler_params = sampler_params(j);
+  res.warnings = integrate_warnings(j, res.estimate, res.converged);
+  return res;
+}
+
+std::unique_ptr<PreparedJob> prepare_integrate(Device& device, ProgramCache& cache, const Job& job,
+                                               std::size_t work_group_size) {
+  IntegrateBuild b = prepare(device, cache, job);
+  if (job.sampler == Sampler::Vegas) return make_vegas_job(device, std::move(b), work_group_size);
+  return std::make_unique<IntegrateJob>(device, std::move(b), work_group_size);
+}
+
+// What the sampler made of the job's batches.
+nlohmann::json sampler_params(const Job& job) {
+  switch (job.sampler) {
+    case Sampler::Plain:
+      return nlohmann::json::object();
+    case Sampler::Stratified: {
+      const StrataLayout L = plan_strata(job.batch, job.point_dims());
+      return {{"cells", L.strata},
+              {"cells_per_axis", L.radix},
+              {"per_cell", L.per_stratum},
+              {"unstratified_per_batch", job.batch - L.stratified}};
+    }
+    case Sampler::Latin:
+      return {{"slices_per_axis", job.batch}};
+    case Sampler::Vegas:
+      return {{"iterations", job.vegas.iterations}, {"warmup", job.vegas.warmup},
+              {"samples_per_iteration", job.batch}, {"bins", vegas_bins(job)},
+              {"alpha", job.vegas.alpha},           {"beta", job.vegas.beta}};
+    case Sampler::Sobol:
+      return {{"points_per_batch", job.batch},
+              {"direction_numbers", "Joe-Kuo new-joe-kuo-6.21201"},
+              {"scramble", "random linear matrix and digital shift, new per batch"}};
+  }
+  return nlohmann::json::object();
+}
+
+std::vector<std::string> integrate_warnings(const Job& job, const Estimate& e, bool converged) {
+  std::vector<std::string> warnings;
+  if (e.nonfinite > 0)
+    warnings.push_back(std::to_string(e.nonfinite) +
+                       " samples were NaN or Inf and were left out of the estimate; if the "
+                       "integrand is singular there, the estimate is biased");
+  if (job.requested_samples && job.sampler == Sampler::Vegas)
+    warnings.push_back(
+        "samples rounded down from " + std::to_string(job.requested_samples) + " to " +
+        std::to_string(job.samples) + " (" + std::to_string(job.vegas.warmup) +
+        " warm-up iterations of " + std::to_string(job.vegas.warmup_samples) + " and " +
+        std::to_string(job.vegas.iterations) + " of " + std::to_string(job.batch) + ")");
+  else if (job.requested_samples)
+    warnings.push_back("samples rounded down from " + std::to_string(job.requested_samples) +
+                       " to " + std::to_string(job.samples) + " (" + std::to_string(job.batches()) +
+                       " whole batches of " + std::to_string(job.batch) + "): a " +
+                       to_string(job.sampler) + " job's error comes from alike batches");
+  if (job.has_target() && !converged)
+    warnings.push_back("the target error was not reached within " + std::to_string(job.samples) +
+                       " samples; raise samples (the ceiling) or loosen the target");
+  // A normalized pdf below max keeps 1 / (max * measure) of the candidates;
+  // more than 5 binomial sigmas away from that, it is not both.
+  if (job.importance.method == Importance::Method::Rejection && e.attempts > 0) {
+    const double want = 1 / (job.importance.max * job.measure());
+    const double got = static_cast<double>(e.used + e.nonfinite) / e.attempts;
+    const double sd = std::sqrt(std::max(want * (1 - want), 0.0) / e.attempts);
+    if (std::abs(got - want) > 5 * sd + 1e-12) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "the acceptance, %.6g, is not 1 / (max * measure) = %.6g", got,
+                    want);
+      warnings.push_back(std::string(buf) +
+                         ": the pdf is not normalized over the domain, or exceeds max somewhere; "
+                         "either way the estimate is biased");
+    }
+  }
+  // Single precision resolves about 7 digits: below that, rounding in the
+  // integrand biases the estimate by more than its standard error says.
+  if (job.precision == Precision::Single && std::isfinite(e.standard_error) &&
+      e.standard_error < kSingleResolution * std::abs(e.estimate))
+    warnings.push_back(
+        "the standard error is below single precision's resolution (about 1e-6 of the "
+        "estimate): rounding in the integrand may bias the estimate by more than that; use "
+        "precision = \"double\"");
+  return warnings;
+}
+
+}  // namespace strata

@@ -1,0 +1,136 @@
+#include "integrate/vegas_job.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "integrate/integrate_job.hpp"
+#include "integrate/vegas_integrator.hpp"
+
+namespace strata {
+namespace {
+
+// The iterations run so far; the average once they all have.
+class VegasReduction : public Reduction {
+ public:
+  std::uint64_t merged() const override { return merged_; }
+  void add(const BatchRecord&) override {
+    throw std::logic_error("vegas iterations are not replayed: a vegas job runs whole");
+  }
+  nlohmann::json save() const override {
+    throw std::logic_error("a vegas job does not checkpoint: it runs whole");
+  }
+  std::unique_ptr<Reduction> clone() const override {
+    return std::make_unique<VegasReduction>(*this);
+  }
+  VegasOutcome outcome;
+  std::uint64_t merged_ = 0;
+};
+
+class VegasJob : public PreparedJob {
+ public:
+  VegasJob(Device& device, IntegrateBuild build, std::size_t wg)
+      : device_(device), build_(std::move(build)), wg_(wg) {
+    info_ = {build_.build_seconds, build_.width, build_.cache};
+  }
+  const Job& job() const override { return build_.job; }
+  std::uint64_t batches() const override {
+    return static_cast<std::uint64_t>(job().vegas.total_iterations());
+  }
+  Capabilities can() const override { return {}; }
+  std::string describe() const override {
+    const Job& j = job();
+    return std::to_string(j.samples) + " samples in " + std::to_string(j.vegas.warmup) +
+           " warm-up and " + std::to_string(j.vegas.iterations) + " averaged iterations, " +
+           to_string(j.sampler) + ", " + to_string(j.precision) + ", " +
+           (build_.width > 1 ? std::to_string(build_.width) + " lanes" : std::string("scalar"));
+  }
+  const BuildInfo& build() const override { return info_; }
+  void warm_up() override {
+    strata::warm_up(device_, build_, wg_);
+    info_.seconds = build_.build_seconds;
+  }
+  std::unique_ptr<PreparedJob> rebind(const Job& j) const override {
+    IntegrateBuild b = build_;
+    b.job = j;
+    return std::make_unique<VegasJob>(device_, std::move(b), wg_);
+  }
+  std::unique_ptr<Reduction> start() const override { return std::make_unique<VegasReduction>(); }
+  std::unique_ptr<Reduction> restore(const nlohmann::json&) const override {
+    throw std::runtime_error("a vegas job does not resume: it runs whole");
+  }
+  std::uint64_t run(std::uint64_t first, std::uint64_t, Reduction& r,
+                    const BatchHooks& hooks) override {
+    if (first != 0) throw std::logic_error("a vegas job runs from its first iteration");
+    VegasReduction& v = dynamic_cast<VegasReduction&>(r);
+    RunOptions o;
+    o.work_group_size = wg_;
+    std::uint64_t done = 0;
+    o.progress = [&](std::uint64_t d, std::uint64_t) { done = d; };
+    o.after_launch = [&](std::uint64_t next, const Reducer&) {
+      v.merged_ = next;
+      return !hooks.launch || hooks.launch(done, job().samples);
+    };
+    v.outcome = run_vegas(device_, build_, o);
+    if (v.outcome.complete) {
+      v.merged_ = batches();
+      if (hooks.launch) hooks.launch(job().samples, job().samples);
+    }
+    return v.merged_;
+  }
+  std::uint64_t work(std::uint64_t first, std::uint64_t end) const override {
+    std::uint64_t n = 0;
+    for (std::uint64_t it = first; it < std::min(end, batches()); ++it)
+      n += job().vegas_iteration_samples(static_cast<int>(it));
+    return n;
+  }
+  bool target_met(const Reduction&) const override { return false; }
+  Result result(const Reduction& r) const override {
+    const Job& j = job();
+    const VegasOutcome& o = dynamic_cast<const VegasReduction&>(r).outcome;
+    Result res;
+    res.job = j;
+    res.next_batch = r.merged();
+    res.complete = o.complete;
+    res.estimate = o.estimate;
+    if (!o.complete) res.estimate.estimate = res.estimate.standard_error = NAN;
+    res.sampler_params = sampler_params(j);
+    res.sampler_params["hypercubes"] = o.strata.hypercubes;
+    res.sampler_params["hypercubes_per_axis"] = o.strata.per_axis;
+    res.warnings = integrate_warnings(j, o.estimate, false);
+    for (const auto& d : o.doubts) res.warnings.push_back("not reliable: " + d);
+    VegasSummary s;
+    s.chi2_dof = o.average.chi2_dof;
+    s.chi2_p = o.average.q;
+    s.reliable = o.reliable;
+    s.doubts = o.doubts;
+    s.hypercubes = o.strata.hypercubes;
+    s.hypercubes_per_axis = o.strata.per_axis;
+    for (std::size_t i = 0; i < o.iterations.size(); ++i) {
+      const auto& it = o.iterations[i];
+      s.iterations.push_back({it.estimate, it.standard_error, it.samples, it.nonfinite,
+                              static_cast<int>(i) >= j.vegas.warmup});
+    }
+    res.vegas = s;
+    res.seconds = o.seconds;
+    res.build_seconds = info_.seconds;
+    res.lanes = info_.lanes;
+    res.cache = info_.cache;
+    res.device = device_.info().name;
+    return res;
+  }
+
+ private:
+  Device& device_;
+  IntegrateBuild build_;
+  std::size_t wg_;
+  BuildInfo info_;
+};
+
+}  // namespace
+
+std::unique_ptr<PreparedJob> make_vegas_job(Device& device, IntegrateBuild build,
+                                            std::size_t work_group_size) {
+  return std::make_unique<VegasJob>(device, std::move(build), work_group_size);
+}
+
+}  // namespace strata

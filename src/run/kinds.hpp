@@ -1,0 +1,22 @@
+#pragma once
+// Where a kind of job plugs in: prepare_job turns a Job into the prepared
+// job of its kind (today "integrate", with vegas among its samplers).
+#include <memory>
+
+#include "cl/device.hpp"
+#include "cl/program_cache.hpp"
+#include "core/kind.hpp"
+
+namespace strata {
+
+// Builds the job's kernels through the cache; throws BuildError for code
+// that does not compile, std::runtime_error for what the device lacks.
+std::unique_ptr<PreparedJob> prepare_job(Device& device, ProgramCache& cache, const Job& job,
+                                         std::size_t work_group_size = 0);
+
+// Device-free, for replaying a kind's batch records (merge, sweeps): the
+// reduction its batches merge into, and the result of one.
+std::unique_ptr<Reduction> start_reduction(const Job& job);
+Result result_of(const Job& job, const Reduction& r);
+
+}  // namespace strata

@@ -1,0 +1,105 @@
+#include "run/result_json.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "core/atomic_file.hpp"
+#include "strata/version.hpp"
+
+namespace strata {
+
+nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+nlohmann::json result_json(const Result& res) {
+  const Job& job = res.job;
+  const Estimate& e = res.estimate;
+  nlohmann::json r = {
+      {"name", job.name},
+      {"type", job.type},
+      {"sampler", to_string(job.sampler)},
+      {"precision", to_string(job.precision)},
+      {"dims", job.dims},
+      {"domain", to_string(job.domain)},
+      {"samples", job.samples},
+      {"batch", job.batch},
+      {"batches", e.batches},
+      {"estimate", num(e.estimate)},
+      {"stderr", num(e.standard_error)},
+      {"variance", num(e.variance)},
+      {"ci95", {num(e.ci95_lo), num(e.ci95_hi)}},
+      {"ci95_factor", num(e.ci95_factor)},
+      {"used", e.used},
+      {"nonfinite", e.nonfinite},
+      {"seconds", res.seconds},
+      {"samples_per_second", res.seconds > 0
+                                 ? num(static_cast<double>(e.used + e.nonfinite) / res.seconds)
+                                 : nlohmann::json()},
+      // Comparable across samplers at equal time: 1 / (stderr^2 seconds).
+      {"efficiency", res.seconds > 0 && e.standard_error > 0
+                         ? num(1 / (e.standard_error * e.standard_error * res.seconds))
+                         : nlohmann::json()},
+      {"sampler_params", res.sampler_params},
+      {"kernel_build_seconds", res.build_seconds},
+      {"kernel_lanes", res.lanes},
+      {"kernel_cache", res.cache},
+      {"device", res.device},
+      {"resumes", res.resumes},
+      {"seed", job.seed},
+      {"strata_version", kVersion},
+      {"config", job.file},
+      {"config_hash", job.hash()},
+  };
+  if (job.has_target()) {
+    // samples is what ran; max_samples the ceiling it had.
+    r["samples"] = e.used + e.nonfinite;
+    r["max_samples"] = job.samples;
+    r["converged"] = res.converged;
+    if (job.target_rel) r["target_rel_error"] = *job.target_rel;
+    if (job.target_abs) r["target_abs_error"] = *job.target_abs;
+    r["min_batches"] = kMinTargetBatches;
+  }
+  if (job.importance.method == Importance::Method::Tabulated) {
+    r["pilot_samples"] = job.importance.pilot;
+    r["importance"] = {
+        {"method", "tabulated"}, {"bins", job.importance.bins}, {"floor", job.importance.floor}};
+  }
+  if (job.importance.method == Importance::Method::Rejection) {
+    // Samples kept per candidate drawn: 1 / (max * measure of the domain)
+    // when pdf is normalized and below max.
+    r["attempts"] = e.attempts;
+    r["acceptance"] =
+        e.attempts ? num(static_cast<double>(e.used + e.nonfinite) / e.attempts) : nlohmann::json();
+  }
+  if (job.exact) {
+    r["exact"] = *job.exact;
+    r["error"] = num(e.estimate - *job.exact);
+  }
+  nlohmann::json warnings = nlohmann::json::array();
+  for (const auto& w : res.warnings) warnings.push_back(w);
+  r["warnings"] = warnings;
+  if (res.vegas) {
+    const VegasSummary& v = *res.vegas;
+    r["batches"] = v.iterations.size();
+    r["chi2_dof"] = num(v.chi2_dof);
+    r["chi2_p"] = num(v.chi2_p);
+    r["reliable"] = v.reliable;
+    nlohmann::json its = nlohmann::json::array();
+    for (const auto& it : v.iterations)
+      its.push_back({{"estimate", num(it.estimate)},
+                     {"stderr", num(it.standard_error)},
+                     {"samples", it.samples},
+                     {"nonfinite", it.nonfinite},
+                     {"averaged", it.averaged}});
+    r["iterations"] = its;
+  }
+  return r;
+}
+
+std::filesystem::path write_result(const std::filesystem::path& out_dir, const std::string& name,
+                                   const nlohmann::json& result) {
+  const auto path = out_dir / (name + ".json");
+  write_file_atomic(path, result.dump(2) + "\n");
+  return path;
+}
+
+}  // namespace strata

@@ -1,0 +1,21 @@
+#pragma once
+// A job's result file: <out>/<name>.json, written atomically.
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "strata/result.hpp"
+
+namespace strata {
+
+// JSON has no NaN or Inf: such values become null.
+nlohmann::json num(double v);
+
+// The fields of <name>.json for a result.
+nlohmann::json result_json(const Result& result);
+
+// Writes <out>/<name>.json via a temporary file and a rename; returns the path.
+std::filesystem::path write_result(const std::filesystem::path& out_dir, const std::string& name,
+                                   const nlohmann::json& result);
+
+}  // namespace strata

@@ -1,0 +1,111 @@
+#include "run/run.hpp"
+
+#include <fstream>
+#include <stdexcept>
+
+#include "core/exact_json.hpp"
+#include "run/batch_loop.hpp"
+#include "run/result_json.hpp"
+
+namespace strata {
+
+namespace fs = std::filesystem;
+
+std::optional<Checkpoint> find_checkpoint(const fs::path& out_dir, const Job& job,
+                                          const std::string& shard, bool restart) {
+  const fs::path path = checkpoint_path(out_dir, job.name);
+  std::error_code ec;
+  if (!fs::exists(path, ec) || restart) return std::nullopt;
+  const std::string fix = "; delete it, or run with --restart to start this job afresh";
+  Checkpoint c;
+  try {
+    c = read_checkpoint(path);
+  } catch (const std::exception& e) {
+    throw std::runtime_error("checkpoint " + path.string() + " is refused: " + e.what() + fix);
+  }
+  if (c.name != job.name || c.config_hash != job.hash())
+    throw std::runtime_error("checkpoint " + path.string() + " was written for config hash " +
+                             c.config_hash + ", but job '" + job.name + "' now has hash " +
+                             job.hash() + " (its config, seed or samples changed)" + fix);
+  if (c.shard != shard)
+    throw std::runtime_error(
+        "checkpoint " + path.string() + " belongs to " +
+        (c.shard.empty() ? std::string("an unsharded run") : "shard " + c.shard) + ", not to " +
+        (shard.empty() ? "an unsharded run" : "shard " + shard) + fix);
+  return c;
+}
+
+void check_partial_target(const fs::path& out_dir, const Job& job,
+                          const std::optional<Shard>& shard) {
+  const fs::path path = out_dir / (job.name + ".json");
+  std::ifstream in(path);
+  if (!in || !shard) return;
+  try {
+    const auto r = nlohmann::json::parse(in);
+    if (r.value("partial", false) && r.contains("shard") &&
+        r["shard"].value("index", std::uint64_t{0}) != shard->index)
+      throw std::runtime_error(path.string() + " holds the partial result of shard " +
+                               std::to_string(r["shard"]["index"].get<std::uint64_t>()) + "/" +
+                               std::to_string(r["shard"]["count"].get<std::uint64_t>()) +
+                               "; give each shard its own --out directory");
+  } catch (const nlohmann::json::exception&) {
+    // Not a partial result: an ordinary result is replaced as usual.
+  }
+}
+
+std::string refusal(const PreparedJob& job, const std::optional<Shard>& shard) {
+  if (!shard) return "";
+  if (!job.can().shard)
+    return "a " + std::string(to_string(job.job().sampler)) +
+           " job cannot be sharded: each iteration trains the next; run it whole, or shard a job "
+           "with another sampler";
+  if (job.job().has_target())
+    return "a job with a target error cannot be sharded: where it stops depends on every batch "
+           "before; run it whole, or drop target_rel_error/target_abs_error";
+  return "";
+}
+
+JobRun run_job(PreparedJob& job, const RunSettings& s, const std::optional<Checkpoint>& from) {
+  const Job& j = job.job();
+  LoopOptions lo;
+  const std::uint64_t batches = job.batches();
+  lo.first = s.shard ? s.shard->first_batch(batches) : 0;
+  lo.end = s.shard ? s.shard->end_batch(batches) : batches;
+  lo.resume = from;
+  lo.checkpoint = checkpoint_path(s.out_dir, j.name);
+  lo.checkpoint_interval = s.checkpoint_interval;
+  lo.shard = s.shard ? s.shard->str() : "";
+  lo.keep_records = s.shard.has_value();
+  lo.stop = s.stop;
+  lo.progress = s.progress;
+  LoopOutcome o = run_batches(job, lo);
+
+  JobRun run;
+  run.first = o.first;
+  run.end = o.end;
+  run.resumed = from.has_value();
+  run.resumed_at = from ? from->next_batch : 0;
+  run.result = std::move(o.result);
+  if (!run.result.complete) {
+    if (o.checkpointed) run.checkpoint = lo.checkpoint;
+    return run;
+  }
+  if (run.result.estimate.used == 0 && o.end > o.first)
+    throw std::runtime_error("every sample was NaN or Inf; no estimate");
+  nlohmann::json r = result_json(run.result);
+  if (s.shard) {
+    r["partial"] = true;
+    r["shard"] = {{"index", s.shard->index},
+                  {"count", s.shard->count},
+                  {"first_batch", o.first},
+                  {"end_batch", o.end}};
+    r["job"] = j.resolved();
+    r["records"] = records_json(o.records);
+  }
+  run.written = write_result(s.out_dir, j.name, r);
+  std::error_code ec;
+  fs::remove(lo.checkpoint, ec);
+  return run;
+}
+
+}  // namespace strata
