@@ -36,7 +36,7 @@ configure_file(${CMAKE_SOURCE_DIR}/cmake/version.hpp.in
 add_library(strata_core STATIC
   src/atomic_file.cpp
   src/checkpoint.cpp
-  src/config.cpp
+  src/config/config.cpp
   src/counts.cpp
   src/device.cpp
   src/error.cpp
@@ -64,6 +64,8 @@ add_library(strata_core STATIC
   ${STRATA_EMBEDDED})
 target_include_directories(strata_core PUBLIC
   ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)
+# The library's own internal headers ("config/parts.hpp"), kept off its public include path.
+target_include_directories(strata_core PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_compile_definitions(strata_core PUBLIC
   CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
   CL_HPP_ENABLE_EXCEPTIONS CL_TARGET_OPENCL_VERSION=120)
