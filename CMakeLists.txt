@@ -37,6 +37,7 @@ add_library(strata_core STATIC
   src/atomic_file.cpp
   src/checkpoint.cpp
   src/config/config.cpp
+  src/config/toml_util.cpp
   src/counts.cpp
   src/device.cpp
   src/error.cpp

@@ -11,12 +11,14 @@
 #include <set>
 #include <sstream>
 
+#include "config/toml_util.hpp"
 #include "strata/counts.hpp"
 
 namespace strata {
 namespace {
 
 namespace fs = std::filesystem;
+using namespace cfg;
 
 const std::vector<std::string> kJobKeys = {"name",
                                            "type",
@@ -54,75 +56,6 @@ const std::set<std::string> kReserved = {
     "continue", "switch", "case",   "default", "struct", "typedef", "sizeof", "static", "unsigned",
     "signed",   "short",  "bool",   "half",    "true",   "false",   "goto",   "inline"};
 
-// "a", "b" or "c"
-std::string quoted_list(const std::vector<std::string>& names) {
-  std::string s;
-  for (std::size_t i = 0; i < names.size(); ++i)
-    s += (i ? (i + 1 == names.size() ? " or " : ", ") : "") + ("\"" + names[i] + "\"");
-  return s;
-}
-
-int line_of(const toml::node& n) { return static_cast<int>(n.source().begin.line); }
-
-struct Ctx {
-  const std::string& file;
-  std::vector<ConfigIssue>& issues;
-  bool ok = true;
-  void error(int line, std::string key, std::string reason) {
-    issues.push_back({file, line, std::move(key), std::move(reason)});
-    ok = false;
-  }
-};
-
-std::string type_name(const toml::node& n) {
-  switch (n.type()) {
-    case toml::node_type::string:
-      return "a string";
-    case toml::node_type::integer:
-      return "an integer";
-    case toml::node_type::floating_point:
-      return "a number";
-    case toml::node_type::boolean:
-      return "a boolean";
-    case toml::node_type::array:
-      return "an array";
-    case toml::node_type::table:
-      return "a table";
-    default:
-      return "a date or time";
-  }
-}
-
-std::optional<double> as_number(const toml::node& n) {
-  if (auto i = n.as_integer()) return static_cast<double>(i->get());
-  if (auto f = n.as_floating_point()) return f->get();
-  return std::nullopt;
-}
-
-// A positive count: a TOML integer, or a float that is a whole number (so
-// "1e8" works as users write it).
-std::optional<std::uint64_t> as_count(Ctx& c, const toml::node& n, const std::string& key) {
-  if (auto i = n.as_integer()) {
-    if (i->get() < 1) {
-      c.error(line_of(n), key, "must be at least 1, got " + std::to_string(i->get()));
-      return std::nullopt;
-    }
-    return static_cast<std::uint64_t>(i->get());
-  }
-  if (auto f = n.as_floating_point()) {
-    double v = f->get();
-    if (!(v >= 1) || v > 9.0e18 || std::floor(v) != v) {
-      std::ostringstream os;
-      os << "must be a whole number of at least 1, got " << v;
-      c.error(line_of(n), key, os.str());
-      return std::nullopt;
-    }
-    return static_cast<std::uint64_t>(v);
-  }
-  c.error(line_of(n), key, "must be an integer, got " + type_name(n));
-  return std::nullopt;
-}
-
 // Where the integrand's text begins in the file, so that compiler messages
 // can point at the user's own lines. toml++ gives the position of the opening
 // quote; a multi-line string drops a newline right after its delimiter.
@@ -147,48 +80,6 @@ void locate_integrand(std::string_view text, const toml::node& n, Job& job) {
   } else {
     job.integrand_line = line;
     job.integrand_column = col + static_cast<int>(delim);
-  }
-}
-
-std::vector<double> bounds(Ctx& c, const toml::node* n, const std::string& key, int dims,
-                           double dflt, bool dims_ok) {
-  if (!n) return std::vector<double>(static_cast<std::size_t>(std::max(dims, 0)), dflt);
-  if (auto v = as_number(*n)) {
-    if (!std::isfinite(*v)) c.error(line_of(*n), key, "must be a finite number");
-    return std::vector<double>(static_cast<std::size_t>(std::max(dims, 0)), *v);
-  }
-  if (auto a = n->as_array()) {
-    std::vector<double> out;
-    for (std::size_t i = 0; i < a->size(); ++i) {
-      auto v = as_number(*a->get(i));
-      if (!v || !std::isfinite(*v)) {
-        c.error(line_of(*a->get(i)), key + "[" + std::to_string(i) + "]",
-                "must be a finite number, got " + type_name(*a->get(i)));
-        return {};
-      }
-      out.push_back(*v);
-    }
-    if (dims_ok && static_cast<int>(out.size()) != dims) {
-      c.error(line_of(*n), key,
-              "has " + std::to_string(out.size()) + " values but dims = " + std::to_string(dims) +
-                  "; give one number for all axes or exactly dims numbers");
-      return {};
-    }
-    return out;
-  }
-  c.error(line_of(*n), key, "must be a number or an array of numbers, got " + type_name(*n));
-  return {};
-}
-
-// Reports every key of `t` that is not in `known`, with the closest known
-// one as a hint.
-void unknown_keys(Ctx& c, const toml::table& t, const std::vector<std::string>& known,
-                  const std::string& prefix) {
-  for (auto&& [k, v] : t) {
-    if (std::find(known.begin(), known.end(), k.str()) != known.end()) continue;
-    const std::string hint = closest_key(k.str(), known);
-    c.error(static_cast<int>(k.source().begin.line), prefix + "." + std::string(k.str()),
-            "unknown key" + (hint.empty() ? std::string("") : "; did you mean '" + hint + "'?"));
   }
 }
 
@@ -772,32 +663,6 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
 }
 
 }  // namespace
-
-std::string closest_key(std::string_view key, const std::vector<std::string>& known) {
-  std::string best;
-  std::size_t best_d = std::string::npos;
-  for (const auto& k : known) {
-    // Levenshtein distance, two rows.
-    std::vector<std::size_t> prev(k.size() + 1), cur(k.size() + 1);
-    for (std::size_t j = 0; j <= k.size(); ++j) prev[j] = j;
-    for (std::size_t i = 1; i <= key.size(); ++i) {
-      cur[0] = i;
-      for (std::size_t j = 1; j <= k.size(); ++j) {
-        std::size_t sub =
-            prev[j - 1] + (std::tolower(key[i - 1]) == std::tolower(k[j - 1]) ? 0 : 1);
-        cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
-      }
-      std::swap(prev, cur);
-    }
-    if (prev[k.size()] < best_d) {
-      best_d = prev[k.size()];
-      best = k;
-    }
-  }
-  // Close means: at most a third of the longer word changed.
-  if (best_d == std::string::npos || best_d * 3 > std::max(key.size(), best.size())) return "";
-  return best;
-}
 
 std::vector<Job> parse_config(std::string_view text, const std::string& file,
                               const Overrides& overrides, std::vector<ConfigIssue>& issues) {
