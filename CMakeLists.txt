@@ -37,6 +37,9 @@ add_library(strata_core STATIC
   src/atomic_file.cpp
   src/checkpoint.cpp
   src/config/config.cpp
+  src/config/importance_keys.cpp
+  src/config/sweep_keys.cpp
+  src/config/vegas_keys.cpp
   src/config/toml_util.cpp
   src/counts.cpp
   src/device.cpp

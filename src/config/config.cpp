@@ -11,7 +11,7 @@
 #include <set>
 #include <sstream>
 
-#include "config/toml_util.hpp"
+#include "config/parts.hpp"
 #include "strata/counts.hpp"
 
 namespace strata {
@@ -44,9 +44,6 @@ const std::vector<std::string> kJobKeys = {"name",
                                            "warmup_fraction",
                                            "alpha",
                                            "beta"};
-const std::vector<std::string> kSweepKeys = {"samples", "samplers"};
-const std::vector<std::string> kImportanceKeys = {"method", "exponent", "pdf",   "inverse_cdf",
-                                                  "max",    "bins",     "pilot", "floor"};
 
 // Names the integrand may not take for a parameter: the ones strata defines
 // itself around the integrand, and C keywords.
@@ -83,53 +80,15 @@ void locate_integrand(std::string_view text, const toml::node& n, Job& job) {
   }
 }
 
-// The vegas keys: iterations, warmup, bins, alpha, beta. Checked against
-// the config's own sampler, so that `run --sampler plain` still runs a
-// vegas config.
-void parse_vegas(Ctx& c, const toml::table& t, const std::string& where, Job& job) {
-  const toml::node* sampler = t.get("sampler");
-  const bool vegas =
-      sampler && sampler->as_string() && sampler->as_string()->get() == std::string("vegas");
-  // The key's node, if the config has it and its sampler is vegas.
-  auto vegas_key = [&](const char* k) -> const toml::node* {
-    const toml::node* n = t.get(k);
-    if (n && !vegas) {
-      c.error(line_of(*n), where + "." + k,
-              "is a key of sampler = \"vegas\"; drop it or set that sampler");
-      return nullptr;
-    }
-    return n;
-  };
-  auto integer = [&](const char* k, int lo, int hi, int& out) {
-    const toml::node* n = vegas_key(k);
-    if (!n) return;
-    const std::string key = where + "." + k;
-    auto i = n->as_integer();
-    if (!i || i->get() < lo || i->get() > hi)
-      c.error(line_of(*n), key,
-              "must be an integer from " + std::to_string(lo) + " to " + std::to_string(hi));
-    else
-      out = static_cast<int>(i->get());
-  };
-  integer("iterations", 1, 1000, job.vegas.iterations);
-  integer("warmup", 0, 1000, job.vegas.warmup);
-  integer("bins", 2, kMaxVegasBins, job.vegas.bins);
-  auto real = [&](const char* k, double hi, double& out) {
-    const toml::node* n = vegas_key(k);
-    if (!n) return;
-    const std::string key = where + "." + k;
-    auto v = as_number(*n);
-    if (!v || !(*v >= 0) || !(*v <= hi))
-      c.error(line_of(*n), key, "must be a number from 0 to " + nlohmann::json(hi).dump());
-    else
-      out = *v;
-  };
-  real("alpha", 4, job.vegas.alpha);
-  real("warmup_fraction", 0.9, job.vegas.warmup_fraction);
-  real("beta", 1, job.vegas.beta);
+// What a vegas job cannot be given: a batch of its own, an importance
+// method that brings its own density, or a target error.
+void check_vegas_job(const JobInput& in, Job& job) {
+  Ctx& c = in.c;
+  const toml::table& t = in.t;
+  const std::string& where = in.where;
   if (job.sampler == Sampler::Vegas) {
     const toml::node* n = t.get("batch");
-    if (n && vegas)
+    if (n && says_vegas(t))
       c.error(line_of(*n), where + ".batch",
               "a vegas job splits its samples evenly over its iterations; drop batch and set "
               "iterations and warmup");
@@ -147,206 +106,6 @@ void parse_vegas(Ctx& c, const toml::table& t, const std::string& where, Job& jo
   }
 }
 
-// importance = { method = "cosine", exponent = 1 }, or
-// importance = { method = "inverse_cdf", pdf = "...", inverse_cdf = "..." }
-void parse_importance(Ctx& c, const toml::node* n, const std::string& key, Job& job) {
-  if (!n) return;
-  const toml::table* t = n->as_table();
-  if (!t) {
-    c.error(line_of(*n), key, "must be a table, e.g. importance = { method = \"cosine\" }");
-    return;
-  }
-  unknown_keys(c, *t, kImportanceKeys, key);
-  const toml::node* m = t->get("method");
-  const auto* name = m ? m->as_string() : nullptr;
-  const char* methods = "expected \"cosine\", \"inverse_cdf\", \"rejection\" or \"tabulated\"";
-  if (!name) {
-    c.error(m ? line_of(*m) : line_of(*n), key + ".method",
-            std::string("is missing or not a string; ") + methods);
-    return;
-  }
-  // Each method's own keys; a key of another method is refused by name.
-  static const std::map<std::string, std::vector<std::string>> kOwnKeys = {
-      {"cosine", {"exponent"}},
-      {"inverse_cdf", {"pdf", "inverse_cdf"}},
-      {"rejection", {"pdf", "max"}},
-      {"tabulated", {"bins", "pilot", "floor"}}};
-  const auto own = kOwnKeys.find(name->get());
-  if (own == kOwnKeys.end()) {
-    c.error(line_of(*m), key + ".method", "unknown method '" + name->get() + "'; " + methods);
-    return;
-  }
-  for (auto&& [k, v] : *t) {
-    const std::string ks(k.str());
-    if (ks == "method" ||
-        std::find(kImportanceKeys.begin(), kImportanceKeys.end(), ks) == kImportanceKeys.end() ||
-        std::find(own->second.begin(), own->second.end(), ks) != own->second.end())
-      continue;  // (unknown keys are reported above)
-    c.error(line_of(v), key + "." + ks, "is not a key of method = \"" + name->get() + "\"");
-  }
-  Importance& imp = job.importance;
-  if (name->get() == "cosine") {
-    imp.method = Importance::Method::Cosine;
-    if (job.domain != Domain::Hemisphere)
-      c.error(line_of(*m), key + ".method",
-              "cosine sampling is over the hemisphere around z; set domain = \"hemisphere\"");
-    if (const toml::node* e = t->get("exponent")) {
-      auto v = as_number(*e);
-      if (!v || !(*v >= 0) || *v > 1e6)
-        c.error(line_of(*e), key + ".exponent", "must be a number from 0 to 1e6");
-      else
-        imp.exponent = *v;
-    }
-    return;
-  }
-  if (name->get() == "tabulated") {
-    imp.method = Importance::Method::Tabulated;
-    if (job.domain != Domain::Box)
-      c.error(line_of(*m), key + ".method",
-              "tabulated builds a density on the axes of a box; it needs domain = \"box\"");
-    if (const toml::node* e = t->get("bins")) {
-      auto i = e->as_integer();
-      if (!i || i->get() < 2 || i->get() > 4096)
-        c.error(line_of(*e), key + ".bins", "must be an integer from 2 to 4096");
-      else
-        imp.bins = static_cast<int>(i->get());
-    }
-    if (const toml::node* e = t->get("pilot")) {
-      if (auto v = as_count(c, *e, key + ".pilot")) {
-        if (*v < 64 || *v > kMaxBatch)
-          c.error(line_of(*e), key + ".pilot", "must be from 64 to 2^31 samples");
-        else
-          imp.pilot = *v;
-      }
-    }
-    if (const toml::node* e = t->get("floor")) {
-      auto v = as_number(*e);
-      if (!v || !(*v >= 0) || !(*v <= 1))
-        c.error(line_of(*e), key + ".floor",
-                "must be a number from 0 to 1: the share of the uniform density mixed in, so "
-                "that nothing the pilot missed has zero density");
-      else
-        imp.floor = *v;
-    }
-    return;
-  }
-  if (name->get() == "rejection") {
-    // pdf: one expression of the point x; max: a bound on it.
-    imp.method = Importance::Method::Rejection;
-    const toml::node* e = t->get("pdf");
-    if (!e || !e->as_string() ||
-        e->as_string()->get().find_first_not_of(" \t\r\n") == std::string::npos) {
-      c.error(e ? line_of(*e) : line_of(*n), key + ".pdf",
-              "must be an OpenCL C expression of the point x (x[0], x[1], ...), the density "
-              "normalized over the domain");
-    } else {
-      imp.pdf = {e->as_string()->get()};
-      imp.pdf_lines = {line_of(*e)};
-    }
-    const toml::node* mx = t->get("max");
-    auto v = mx ? as_number(*mx) : std::nullopt;
-    if (!v || !(*v > 0) || !std::isfinite(*v))
-      c.error(mx ? line_of(*mx) : line_of(*n), key + ".max",
-              "must be a number above 0: a bound on pdf over the domain (candidates are kept "
-              "with probability pdf / max)");
-    else
-      imp.max = *v;
-    return;
-  }
-  imp.method = Importance::Method::InverseCdf;
-  if (job.domain != Domain::Box)
-    c.error(line_of(*m), key + ".method",
-            "inverse_cdf warps the axes of a box; it needs domain = \"box\"");
-  // One expression for every axis, or an array of one per axis.
-  auto exprs = [&](const char* k, const char* var, std::vector<std::string>& out,
-                   std::vector<int>& lines) {
-    const toml::node* e = t->get(k);
-    const std::string ek = key + "." + k;
-    if (!e) {
-      c.error(line_of(*n), ek,
-              std::string("is missing; give an OpenCL C expression in ") + var +
-                  " (or an array of one per axis)");
-      return;
-    }
-    if (auto str = e->as_string()) {
-      out = {str->get()};
-      lines = {line_of(*e)};
-    } else if (auto a = e->as_array()) {
-      for (std::size_t i = 0; i < a->size(); ++i) {
-        auto item = a->get(i)->as_string();
-        if (!item) {
-          c.error(line_of(*a->get(i)), ek + "[" + std::to_string(i) + "]", "must be a string");
-          return;
-        }
-        out.push_back(item->get());
-        lines.push_back(line_of(*a->get(i)));
-      }
-      if (static_cast<int>(out.size()) != job.dims)
-        c.error(line_of(*e), ek,
-                "has " + std::to_string(out.size()) + " expressions but dims = " +
-                    std::to_string(job.dims) + "; give one for all axes or one per axis");
-    } else {
-      c.error(line_of(*e), ek, "must be a string or an array of strings");
-      return;
-    }
-    for (const auto& x : out)
-      if (x.find_first_not_of(" \t\r\n") == std::string::npos) c.error(line_of(*e), ek, "is empty");
-  };
-  exprs("pdf", "t", imp.pdf, imp.pdf_lines);
-  exprs("inverse_cdf", "u", imp.inverse_cdf, imp.inverse_cdf_lines);
-}
-
-// [job.sweep]: samples = [1e3, 1e4] or "1e3:1e8:x10", samplers = ["plain", ...].
-void parse_sweep(Ctx& c, const toml::node* n, const std::string& key, Job& job) {
-  if (!n) return;
-  const toml::table* t = n->as_table();
-  if (!t) {
-    c.error(line_of(*n), key, "must be a table, e.g. sweep = { samples = \"1e3:1e8:x10\" }");
-    return;
-  }
-  unknown_keys(c, *t, kSweepKeys, key);
-  if (const toml::node* s = t->get("samples")) {
-    std::string why;
-    if (auto text = s->as_string()) {
-      if (auto list = parse_count_list(text->get(), &why))
-        job.sweep_samples = *list;
-      else
-        c.error(line_of(*s), key + ".samples", why);
-    } else if (auto a = s->as_array()) {
-      std::vector<std::uint64_t> list;
-      for (std::size_t i = 0; i < a->size(); ++i)
-        if (auto v = as_count(c, *a->get(i), key + ".samples[" + std::to_string(i) + "]"))
-          list.push_back(*v);
-      if (list.size() == a->size() && normalize_count_list(list, &why))
-        job.sweep_samples = list;
-      else if (list.size() == a->size())
-        c.error(line_of(*s), key + ".samples", why);
-    } else {
-      c.error(line_of(*s), key + ".samples",
-              "must be an array of counts or a range string like \"1e3:1e8:x10\", got " +
-                  type_name(*s));
-    }
-  } else {
-    c.error(line_of(*n), key + ".samples", "is missing; say which sample counts to sweep over");
-  }
-  if (const toml::node* s = t->get("samplers")) {
-    const toml::array* a = s->as_array();
-    if (!a) {
-      c.error(line_of(*s), key + ".samplers", "must be an array of sampler names");
-      return;
-    }
-    for (std::size_t i = 0; i < a->size(); ++i) {
-      const std::string k = key + ".samplers[" + std::to_string(i) + "]";
-      auto name = a->get(i)->as_string();
-      auto sm = name ? sampler_from_string(name->get()) : std::nullopt;
-      if (sm)
-        job.sweep_samplers.push_back(*sm);
-      else
-        c.error(line_of(*a->get(i)), k, "must be one of " + quoted_list(sampler_names()));
-    }
-  }
-}
-
 std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t, std::size_t index,
                              const Overrides& ov) {
   Job job;
@@ -354,6 +113,7 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
   job.line = static_cast<int>(t.source().begin.line);
   job.index = static_cast<int>(index);
   const std::string where = "job[" + std::to_string(index) + "]";
+  const JobInput in{c, t, text, ov, where};
   const bool ok_before = c.ok;
   c.ok = true;
 
@@ -448,7 +208,7 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
                 " on the simplex (its points take dims + 1 uniforms)");
     dims_ok = false;
   }
-  parse_importance(c, t.get("importance"), key("importance"), job);
+  read_importance_keys(c, t.get("importance"), key("importance"), job);
 
   // lower / upper
   job.lower = bounds(c, t.get("lower"), key("lower"), job.dims, 0.0, dims_ok);
@@ -524,7 +284,7 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
     }
   }
 
-  parse_sweep(c, t.get("sweep"), key("sweep"), job);
+  read_sweep_keys(c, t.get("sweep"), key("sweep"), job);
 
   // samples, batch; a job with a sweep runs its largest point by default.
   if (const toml::node* n = t.get("samples")) {
@@ -609,7 +369,8 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
                     "' is the argument of the importance expressions (t of pdf, u of "
                     "inverse_cdf); rename the parameter");
 
-  parse_vegas(c, t, where, job);
+  read_vegas_keys(in, job);
+  check_vegas_job(in, job);
   if (job.importance.method == Importance::Method::Tabulated && job.importance.pilot == 0)
     job.importance.pilot = default_pilot(job.samples);
 
@@ -663,6 +424,18 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
 }
 
 }  // namespace
+
+namespace cfg {
+
+std::optional<std::string> JobInput::get_string(const char* k) const {
+  const toml::node* n = t.get(k);
+  if (!n) return std::nullopt;
+  if (auto s = n->as_string()) return s->get();
+  c.error(line_of(*n), key(k), "must be a string, got " + type_name(*n));
+  return std::nullopt;
+}
+
+}  // namespace cfg
 
 std::vector<Job> parse_config(std::string_view text, const std::string& file,
                               const Overrides& overrides, std::vector<ConfigIssue>& issues) {

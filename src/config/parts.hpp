@@ -1,0 +1,39 @@
+#pragma once
+// The parts of the config reader. Each reads its own keys of a [[job]] table
+// into the Job; resolve_job then fills the defaults and checks what takes
+// several parts at once. Problems go to the Ctx in the order they are found,
+// which is the order the user sees them in.
+#include <toml++/toml.h>
+
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "config/toml_util.hpp"
+#include "strata/config.hpp"
+
+namespace strata::cfg {
+
+// One [[job]] table being read.
+struct JobInput {
+  Ctx& c;
+  const toml::table& t;
+  std::string_view text;  // the whole file, to find where the integrand is written
+  const Overrides& ov;
+  std::string where;  // "job[i]"
+
+  std::string key(std::string_view k) const { return where + "." + std::string(k); }
+  // The string at `k`; nullopt if it is absent or (reported) not a string.
+  std::optional<std::string> get_string(const char* k) const;
+};
+
+// importance = { method = ..., ... }
+void read_importance_keys(Ctx& c, const toml::node* n, const std::string& key, Job& job);
+// [job.sweep]
+void read_sweep_keys(Ctx& c, const toml::node* n, const std::string& key, Job& job);
+// iterations, warmup, bins, warmup_fraction, alpha, beta
+void read_vegas_keys(const JobInput& in, Job& job);
+// Whether the table itself says sampler = "vegas" (an override may not).
+bool says_vegas(const toml::table& t);
+
+}  // namespace strata::cfg
