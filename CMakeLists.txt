@@ -38,6 +38,8 @@ add_library(strata_core STATIC
   src/checkpoint.cpp
   src/config/config.cpp
   src/config/importance_keys.cpp
+  src/config/integrate_keys.cpp
+  src/config/resolve.cpp
   src/config/sweep_keys.cpp
   src/config/vegas_keys.cpp
   src/config/toml_util.cpp

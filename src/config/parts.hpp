@@ -27,6 +27,8 @@ struct JobInput {
   std::optional<std::string> get_string(const char* k) const;
 };
 
+// The keys of a job of type "integrate" (importance and sweep included).
+void read_integrate_keys(const JobInput& in, Job& job);
 // importance = { method = ..., ... }
 void read_importance_keys(Ctx& c, const toml::node* n, const std::string& key, Job& job);
 // [job.sweep]
@@ -35,5 +37,10 @@ void read_sweep_keys(Ctx& c, const toml::node* n, const std::string& key, Job& j
 void read_vegas_keys(const JobInput& in, Job& job);
 // Whether the table itself says sampler = "vegas" (an override may not).
 bool says_vegas(const toml::table& t);
+
+// After the keys are read: the defaults that depend on several of them (the
+// batch, a vegas job's split, the tabulated pilot) and the checks across
+// them. The vegas keys are read here too.
+void resolve_job(const JobInput& in, Job& job);
 
 }  // namespace strata::cfg

@@ -1,0 +1,298 @@
+// The keys of an integrate job: where (domain, dims, lower, upper), what
+// (integrand, params) and how (samples, batch, sampler, precision, seed,
+// exact, targets). The importance and sweep tables have readers of their own.
+#include <algorithm>
+#include <cmath>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "config/parts.hpp"
+
+namespace strata::cfg {
+namespace {
+
+// Names the integrand may not take for a parameter: the ones strata defines
+// itself around the integrand, and C keywords.
+const std::set<std::string> kReserved = {
+    "DIMS",     "x",      "real",   "int",     "float",  "double",  "uint",   "long",   "char",
+    "void",     "const",  "return", "if",      "else",   "for",     "while",  "do",     "break",
+    "continue", "switch", "case",   "default", "struct", "typedef", "sizeof", "static", "unsigned",
+    "signed",   "short",  "bool",   "half",    "true",   "false",   "goto",   "inline"};
+
+// Where the integrand's text begins in the file, so that compiler messages
+// can point at the user's own lines. toml++ gives the position of the opening
+// quote; a multi-line string drops a newline right after its delimiter.
+void locate_integrand(std::string_view text, const toml::node& n, Job& job) {
+  const int line = line_of(n);
+  const int col = static_cast<int>(n.source().begin.column);
+  std::string_view rest = text;
+  for (int l = 1; l < line && !rest.empty(); ++l) {
+    auto nl = rest.find('\n');
+    rest = nl == std::string_view::npos ? std::string_view{} : rest.substr(nl + 1);
+  }
+  std::string_view this_line = rest.substr(0, rest.find('\n'));
+  std::size_t at = static_cast<std::size_t>(std::max(col - 1, 0));
+  std::size_t delim = 1;
+  if (this_line.substr(at, 3) == "\"\"\"" || this_line.substr(at, 3) == "'''") delim = 3;
+  std::string_view after = at + delim <= this_line.size() ? this_line.substr(at + delim) : "";
+  // TOML trims only a newline that follows the delimiter at once.
+  const bool newline_after = delim == 3 && (after.empty() || after == "\r");
+  if (newline_after) {
+    job.integrand_line = line + 1;
+    job.integrand_column = 1;
+  } else {
+    job.integrand_line = line;
+    job.integrand_column = col + static_cast<int>(delim);
+  }
+}
+
+// domain: directions fix dims at 3 and take no box.
+void read_domain(const JobInput& in, Job& job) {
+  if (auto s = in.get_string("domain")) {
+    if (auto d = domain_from_string(*s))
+      job.domain = *d;
+    else
+      in.c.error(line_of(*in.t.get("domain")), in.key("domain"),
+                 "unknown domain '" + *s +
+                     "'; expected \"box\", \"hemisphere\", \"sphere\" or \"simplex\"");
+  }
+  if (job.domain != Domain::Box)
+    for (const char* k : {"lower", "upper"})
+      if (const toml::node* n = in.t.get(k))
+        in.c.error(line_of(*n), in.key(k),
+                   std::string("has no meaning on the ") + to_string(job.domain) +
+                       " domain; leave it out (only domain = \"box\" takes bounds)");
+}
+
+// Whether job.dims is known and fits the domain, so that the bounds and the
+// per-axis importance expressions can be checked against it.
+bool read_dims(const JobInput& in, Job& job) {
+  Ctx& c = in.c;
+  const bool directions = job.domain == Domain::Hemisphere || job.domain == Domain::Sphere;
+  const toml::node* n = in.t.get("dims");
+  bool dims_ok = false;
+  if (directions && !n) {
+    job.dims = 3;  // x[0..2] is a unit vector
+    dims_ok = true;
+  } else if (n) {
+    if (auto i = n->as_integer()) {
+      if (i->get() < 1 || i->get() > kMaxDims)
+        c.error(line_of(*n), in.key("dims"),
+                "must be between 1 and " + std::to_string(kMaxDims) + ", got " +
+                    std::to_string(i->get()));
+      else {
+        job.dims = static_cast<int>(i->get());
+        dims_ok = true;
+      }
+    } else {
+      c.error(line_of(*n), in.key("dims"), "must be an integer, got " + type_name(*n));
+    }
+  } else {
+    c.error(job.line, in.key("dims"), "is missing; say how many dimensions the integral has");
+  }
+  if (dims_ok && directions && job.dims != 3) {
+    c.error(line_of(*n), in.key("dims"),
+            std::string("must be 3 on the ") + to_string(job.domain) +
+                " domain (x[0..2] is a unit direction); leave it out");
+    return false;
+  }
+  if (dims_ok && job.domain == Domain::Simplex && job.dims + 1 > kMaxDims) {
+    c.error(line_of(*n), in.key("dims"),
+            "must be below " + std::to_string(kMaxDims) +
+                " on the simplex (its points take dims + 1 uniforms)");
+    return false;
+  }
+  return dims_ok;
+}
+
+// lower, upper
+void read_box(const JobInput& in, bool dims_ok, Job& job) {
+  const toml::table& t = in.t;
+  job.lower = bounds(in.c, t.get("lower"), in.key("lower"), job.dims, 0.0, dims_ok);
+  job.upper = bounds(in.c, t.get("upper"), in.key("upper"), job.dims, 1.0, dims_ok);
+  if (!dims_ok || job.lower.size() != job.upper.size()) return;
+  for (std::size_t i = 0; i < job.lower.size(); ++i) {
+    if (!(job.lower[i] < job.upper[i])) {
+      std::ostringstream os;
+      os << "lower must be below upper on every axis; on axis " << i << " lower = " << job.lower[i]
+         << " and upper = " << job.upper[i];
+      const toml::node* n = t.get("upper") ? t.get("upper") : t.get("lower");
+      in.c.error(n ? line_of(*n) : job.line, in.key("upper"), os.str());
+      return;
+    }
+  }
+}
+
+void read_integrand(const JobInput& in, Job& job) {
+  if (const toml::node* n = in.t.get("integrand")) {
+    if (auto s = in.get_string("integrand")) {
+      if (s->find_first_not_of(" \t\r\n") == std::string::npos)
+        in.c.error(line_of(*n), in.key("integrand"),
+                   "is empty; write an OpenCL C expression or body");
+      job.integrand = *s;
+      locate_integrand(in.text, *n, job);
+    }
+  } else {
+    in.c.error(job.line, in.key("integrand"),
+               "is missing; give the body of `real f(const real *x)` or an expression in x");
+  }
+}
+
+bool is_identifier(const std::string& s) {
+  static const std::regex ident("[A-Za-z_][A-Za-z0-9_]*");
+  return std::regex_match(s, ident);
+}
+
+bool usable_param_name(const std::string& name) {
+  return is_identifier(name) && !kReserved.count(name) && name.rfind("strata_", 0) != 0 &&
+         name.rfind("STRATA_", 0) != 0;
+}
+
+// One parameter's value: an integer, a finite float or a boolean (as 0 or 1).
+std::optional<Param> read_param(Ctx& c, const std::string& name, const toml::node& v,
+                                const std::string& key) {
+  Param p;
+  p.name = name;
+  if (auto i = v.as_integer()) {
+    p.is_integer = true;
+    p.integer = i->get();
+    p.real = static_cast<double>(i->get());
+  } else if (auto f = v.as_floating_point()) {
+    p.real = f->get();
+    if (!std::isfinite(p.real)) {
+      c.error(line_of(v), key, "must be a finite number");
+      return std::nullopt;
+    }
+  } else if (auto b = v.as_boolean()) {
+    p.is_integer = true;
+    p.integer = b->get() ? 1 : 0;
+    p.real = static_cast<double>(p.integer);
+  } else {
+    c.error(line_of(v), key, "must be a number, got " + type_name(v));
+    return std::nullopt;
+  }
+  return p;
+}
+
+void read_params(const JobInput& in, Job& job) {
+  const toml::node* n = in.t.get("params");
+  if (!n) return;
+  const toml::table* pt = n->as_table();
+  if (!pt) {
+    in.c.error(line_of(*n), in.key("params"),
+               "must be a table of named numbers, e.g. params = { A = 5.0 }");
+    return;
+  }
+  for (auto&& [pk, pv] : *pt) {
+    const std::string name(pk.str());
+    const std::string pkey = in.key("params") + "." + name;
+    if (!usable_param_name(name)) {
+      in.c.error(static_cast<int>(pk.source().begin.line), pkey,
+                 "'" + name +
+                     "' cannot name a parameter: use a C identifier that is not a keyword, "
+                     "DIMS, x, real, or starts with strata_");
+      continue;
+    }
+    if (auto p = read_param(in.c, name, pv, pkey)) job.params.push_back(*p);
+  }
+  std::sort(job.params.begin(), job.params.end(),
+            [](const Param& a, const Param& b) { return a.name < b.name; });
+}
+
+// samples, batch; a job with a sweep runs its largest point by default.
+void read_samples(const JobInput& in, Job& job) {
+  Ctx& c = in.c;
+  if (const toml::node* n = in.t.get("samples")) {
+    if (auto v = as_count(c, *n, in.key("samples"))) job.samples = *v;
+  } else if (!job.sweep_samples.empty()) {
+    job.samples = job.sweep_samples.back();
+  } else if (!in.ov.samples) {
+    c.error(job.line, in.key("samples"), "is missing; say how many samples to draw");
+  }
+  if (in.ov.samples) job.samples = *in.ov.samples;
+  if (const toml::node* n = in.t.get("batch")) {
+    if (auto v = as_count(c, *n, in.key("batch"))) {
+      if (*v > kMaxBatch)
+        c.error(
+            line_of(*n), in.key("batch"),
+            "must be at most 2^31 = " + std::to_string(kMaxBatch) + ", got " + std::to_string(*v));
+      else {
+        job.batch = *v;
+        job.batch_given = true;
+      }
+    }
+  } else if (job.samples > 0) {
+    job.batch = 0;  // set by resolve_job, once the sampler is known
+  }
+}
+
+void read_sampler(const JobInput& in, Job& job) {
+  if (auto s = in.get_string("sampler")) {
+    if (auto sm = sampler_from_string(*s)) {
+      job.sampler = *sm;
+    } else {
+      std::string hint = closest_key(*s, sampler_names());
+      in.c.error(line_of(*in.t.get("sampler")), in.key("sampler"),
+                 "unknown sampler '" + *s + "'; expected one of " + quoted_list(sampler_names()) +
+                     (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
+    }
+  }
+  if (in.ov.sampler) job.sampler = *in.ov.sampler;
+}
+
+void read_precision(const JobInput& in, Job& job) {
+  if (auto s = in.get_string("precision")) {
+    if (*s == "single")
+      job.precision = Precision::Single;
+    else if (*s == "double")
+      job.precision = Precision::Double;
+    else
+      in.c.error(line_of(*in.t.get("precision")), in.key("precision"),
+                 "unknown precision '" + *s + "'; expected \"single\" or \"double\"");
+  }
+}
+
+// seed, exact, target_rel_error, target_abs_error
+void read_seed_and_checks(const JobInput& in, Job& job) {
+  Ctx& c = in.c;
+  if (const toml::node* n = in.t.get("seed")) {
+    if (auto i = n->as_integer(); i && i->get() >= 0)
+      job.seed = static_cast<std::uint64_t>(i->get());
+    else
+      c.error(line_of(*n), in.key("seed"), "must be a non-negative integer");
+  }
+  if (in.ov.seed) job.seed = *in.ov.seed;
+  if (const toml::node* n = in.t.get("exact")) {
+    if (auto v = as_number(*n); v && std::isfinite(*v))
+      job.exact = *v;
+    else
+      c.error(line_of(*n), in.key("exact"), "must be a finite number, got " + type_name(*n));
+  }
+  for (const char* k : {"target_rel_error", "target_abs_error"})
+    if (const toml::node* n = in.t.get(k)) {
+      auto v = as_number(*n);
+      if (!v || !(*v > 0) || !std::isfinite(*v))
+        c.error(line_of(*n), in.key(k), "must be a number above 0 (a standard error to reach)");
+      else
+        (std::string(k) == "target_rel_error" ? job.target_rel : job.target_abs) = *v;
+    }
+}
+
+}  // namespace
+
+void read_integrate_keys(const JobInput& in, Job& job) {
+  read_domain(in, job);
+  const bool dims_ok = read_dims(in, job);
+  read_importance_keys(in.c, in.t.get("importance"), in.key("importance"), job);
+  read_box(in, dims_ok, job);
+  read_integrand(in, job);
+  read_params(in, job);
+  read_sweep_keys(in.c, in.t.get("sweep"), in.key("sweep"), job);
+  read_samples(in, job);
+  read_sampler(in, job);
+  read_precision(in, job);
+  read_seed_and_checks(in, job);
+}
+
+}  // namespace strata::cfg

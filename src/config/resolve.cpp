@@ -1,0 +1,117 @@
+// What takes several parts of a job at once: the defaults that follow from
+// its sampler, samples and importance, and the checks across them.
+#include "config/parts.hpp"
+
+namespace strata::cfg {
+namespace {
+
+// The inverse_cdf expressions take t and u as their arguments.
+void check_importance_args(const JobInput& in, const Job& job) {
+  if (job.importance.method != Importance::Method::InverseCdf) return;
+  for (const auto& p : job.params)
+    if (p.name == "t" || p.name == "u")
+      in.c.error(line_of(*in.t.get("params")), in.key("params") + "." + p.name,
+                 "'" + p.name +
+                     "' is the argument of the importance expressions (t of pdf, u of "
+                     "inverse_cdf); rename the parameter");
+}
+
+// What a vegas job cannot be given: a batch of its own, an importance
+// method that brings its own density, or a target error.
+void check_vegas_job(const JobInput& in, Job& job) {
+  if (job.sampler != Sampler::Vegas) return;
+  Ctx& c = in.c;
+  const toml::node* n = in.t.get("batch");
+  if (n && says_vegas(in.t))
+    c.error(line_of(*n), in.key("batch"),
+            "a vegas job splits its samples evenly over its iterations; drop batch and set "
+            "iterations and warmup");
+  job.batch_given = false;  // a --sampler vegas override splits samples the same way
+  if (job.importance.method == Importance::Method::Rejection ||
+      job.importance.method == Importance::Method::Tabulated)
+    c.error(line_of(*in.t.get("importance")), in.key("importance"),
+            std::string(to_string(job.importance.method)) +
+                " importance does not compose with vegas (which adapts its own density); use "
+                "another sampler");
+  if (job.has_target())
+    c.error(job.line, in.key("target_rel_error"),
+            "a vegas job runs a fixed number of iterations; a target error is not supported "
+            "with it yet (drop the target, or use another sampler)");
+}
+
+// The tabulated pilot, the batch, and a vegas job's iterations, where the
+// config leaves them to strata; then whole batches.
+void fill_defaults(Job& job) {
+  if (job.importance.method == Importance::Method::Tabulated && job.importance.pilot == 0)
+    job.importance.pilot = default_pilot(job.samples);
+  if (job.sampler == Sampler::Vegas && job.samples > 0) {
+    job.split_vegas();
+  } else if (!job.batch_given && job.samples > 0) {
+    job.batch = default_batch(job.samples, job.sampler, job.has_target());
+  }
+  job.round_to_batches();
+}
+
+// Every vegas iteration needs enough samples to estimate from and to train
+// its map, and must fit one launch. Only for a job without other problems,
+// whose split is then the real one.
+void check_vegas_iterations(const JobInput& in, const Job& job) {
+  Ctx& c = in.c;
+  if (job.sampler != Sampler::Vegas) return;
+  if (c.ok && job.vegas_smallest_iteration() < kMinVegasIteration)
+    c.error(job.line, in.key("samples"),
+            "a vegas job needs at least " + std::to_string(kMinVegasIteration) +
+                " samples in each iteration, and samples = " + std::to_string(job.samples) +
+                " gives " + std::to_string(job.vegas.warmup_samples) + " to each of " +
+                std::to_string(job.vegas.warmup) + " warm-up iterations and " +
+                std::to_string(job.batch) + " to each of " + std::to_string(job.vegas.iterations) +
+                "; raise samples (or lower iterations, warmup or warmup_fraction)");
+  if (c.ok && job.vegas.bins > 0 &&
+      static_cast<std::uint64_t>(job.vegas.bins) * 2 > job.vegas_smallest_iteration()) {
+    const toml::node* n = in.t.get("bins");
+    c.error(n ? line_of(*n) : job.line, in.key("bins"),
+            std::to_string(job.vegas.bins) + " intervals need at least " +
+                std::to_string(2 * job.vegas.bins) +
+                " samples in each iteration to train them, and the smallest has " +
+                std::to_string(job.vegas_smallest_iteration()) +
+                "; lower bins (or leave it out: the default fits the samples) or raise samples");
+  }
+  if (c.ok && job.vegas_largest_iteration() > kMaxBatch)
+    c.error(job.line, in.key("samples"),
+            "a vegas iteration may hold at most 2^31 samples, and samples = " +
+                std::to_string(job.samples) + " gives " +
+                std::to_string(job.vegas_largest_iteration()) +
+                " to one; raise iterations or warmup, or lower samples");
+}
+
+// A replicated sampler's error comes from the spread of its batches. (A
+// vegas job's comes from each iteration itself: one is allowed, and its
+// result says that nothing checks it.)
+void check_batches(const JobInput& in, const Job& job) {
+  if (!in.c.ok || !is_replicated(job.sampler) || job.sampler == Sampler::Vegas ||
+      job.batches() >= 2)
+    return;
+  const toml::node* n = in.t.get("batch");
+  in.c.error(n ? line_of(*n) : job.line, in.key("batch"),
+             std::string("a ") + to_string(job.sampler) +
+                 " job needs at least 2 batches to estimate its error from their spread "
+                 "(samples = " +
+                 std::to_string(job.samples) + ", batch = " + std::to_string(job.batch) +
+                 "); lower batch or raise samples");
+}
+
+}  // namespace
+
+void resolve_job(const JobInput& in, Job& job) {
+  check_importance_args(in, job);
+  // The vegas keys are read here, after the check above, so that a job's
+  // problems keep the order they are listed in (the clash of t and u before
+  // a vegas key's).
+  read_vegas_keys(in, job);
+  check_vegas_job(in, job);
+  fill_defaults(job);
+  check_vegas_iterations(in, job);
+  check_batches(in, job);
+}
+
+}  // namespace strata::cfg
