@@ -151,6 +151,21 @@ TEST(Config, StratifiedNeedsTwoBatches) {
                "job[0].batch", "at least 2 batches", 6);
 }
 
+// A parameter name is checked character by character: a pattern matcher
+// that recursed on each one would overflow the stack on a key this long.
+TEST(Config, LongParameterNames) {
+  const std::string name(300000, 'q');
+  std::vector<ConfigIssue> issues;
+  auto jobs = parse_config(std::string(kGood) + "params = { " + name + " = 1 }\n", "long.toml",
+                           Overrides{}, issues);
+  ASSERT_TRUE(issues.empty()) << issues[0].str();
+  ASSERT_EQ(jobs.size(), 1u);
+  ASSERT_EQ(jobs[0].params.size(), 1u);
+  EXPECT_EQ(jobs[0].params[0].name, name);
+  expect_issue(std::string(kGood) + "params = { \"" + name + "-\" = 1 }\n", "job[0].params.q",
+               "cannot name a parameter", 6);
+}
+
 TEST(Config, EveryProblemIsReported) {
   auto issues = issues_of("[[job]]\nname = \"a\"\ndims = 0\nintegrand = 3\nsamples = 0\nfoo = 1\n");
   EXPECT_GE(issues.size(), 4u);

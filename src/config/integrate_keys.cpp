@@ -3,7 +3,6 @@
 // exact, targets). The importance and sweep tables have readers of their own.
 #include <algorithm>
 #include <cmath>
-#include <regex>
 #include <set>
 #include <sstream>
 
@@ -139,9 +138,14 @@ void read_integrand(const JobInput& in, Job& job) {
   }
 }
 
+// [A-Za-z_][A-Za-z0-9_]*, by hand: std::regex recurses once per character,
+// and a long enough key would overflow the stack.
 bool is_identifier(const std::string& s) {
-  static const std::regex ident("[A-Za-z_][A-Za-z0-9_]*");
-  return std::regex_match(s, ident);
+  auto letter = [](char ch) { return (ch >= 'A' && ch <= 'Z') || (ch >= 'a' && ch <= 'z'); };
+  auto digit = [](char ch) { return ch >= '0' && ch <= '9'; };
+  if (s.empty() || !(letter(s[0]) || s[0] == '_')) return false;
+  return std::all_of(s.begin(), s.end(),
+                     [&](char ch) { return letter(ch) || digit(ch) || ch == '_'; });
 }
 
 bool usable_param_name(const std::string& name) {
