@@ -24,7 +24,8 @@ add_executable(strata_tests
   rejection_test.cpp
   tabulated_test.cpp
   matrix_test.cpp
-  golden_test.cpp)
+  golden_test.cpp
+  resolved_test.cpp)
 target_link_libraries(strata_tests PRIVATE strata_core GTest::gtest_main)
 target_compile_definitions(strata_tests PRIVATE
   STRATA_BINARY="$<TARGET_FILE:strata>"
