@@ -38,8 +38,14 @@ add_library(strata_core STATIC
   src/cl/error.cpp
   src/cl/kernel_source.cpp
   src/cl/program_cache.cpp
-  src/config.cpp
+  src/config/config.cpp
+  src/config/importance_keys.cpp
+  src/config/integrate_keys.cpp
   src/config/job.cpp
+  src/config/resolve.cpp
+  src/config/sweep_keys.cpp
+  src/config/toml_util.cpp
+  src/config/vegas_keys.cpp
   src/core/atomic_file.cpp
   src/core/checkpoint.cpp
   src/core/counts.cpp
@@ -68,8 +74,9 @@ add_library(strata_core STATIC
   src/run/sweep.cpp
   ${STRATA_EMBEDDED})
 target_include_directories(strata_core PUBLIC
-  ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated
-  PRIVATE ${CMAKE_SOURCE_DIR}/src)
+  ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)
+# The library's own internal headers ("core/kind.hpp"), kept off its public include path.
+target_include_directories(strata_core PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_compile_definitions(strata_core PUBLIC
   CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
   CL_HPP_ENABLE_EXCEPTIONS CL_TARGET_OPENCL_VERSION=120)
