@@ -10,6 +10,7 @@ endif()
 
 option(STRATA_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(STRATA_BUILD_BENCH "Build the native reference benchmarks in bench/" ON)
+option(STRATA_BUILD_EXAMPLES "Build the library examples in examples/" ON)
 
 find_package(OpenCL REQUIRED)
 find_package(tomlplusplus REQUIRED)
@@ -66,6 +67,7 @@ add_library(strata_core STATIC
   src/rng/sobol.cpp
   src/rng/stratify.cpp
   src/run/batch_loop.cpp
+  src/run/engine.cpp
   src/run/kinds.cpp
   src/run/merge.cpp
   src/run/request.cpp
@@ -96,6 +98,9 @@ set_target_properties(strata PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_
 if(STRATA_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(STRATA_BUILD_EXAMPLES)
+  add_subdirectory(examples)
 endif()
 if(STRATA_BUILD_BENCH AND EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
