@@ -70,6 +70,7 @@ add_library(strata_core STATIC
   src/run/engine.cpp
   src/run/kinds.cpp
   src/run/merge.cpp
+  src/run/parts.cpp
   src/run/request.cpp
   src/run/result_json.cpp
   src/run/run.cpp
@@ -88,6 +89,7 @@ target_compile_options(strata_core PRIVATE -Wall -Wextra)
 
 add_executable(strata
   src/cli/main.cpp
+  src/cli/merge_command.cpp
   src/cli/run_command.cpp
   src/cli/summary.cpp
 )

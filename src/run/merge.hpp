@@ -1,22 +1,31 @@
 #pragma once
-// `strata merge`: partial results of shards into the results an unsharded run
-// would have written, bit for bit. Partials of one job must share its config
-// hash and shard count; together they must cover its batches exactly once.
-#include <filesystem>
-#include <iosfwd>
+// Merging partial results of shards into the results an unsharded run would
+// have written, bit for bit: the parts of one job (run/parts.hpp) are joined
+// with one completeness check and their records replayed in batch order
+// into the job kind's reduction.
+#include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "run/parts.hpp"
+
 namespace strata {
 
-struct MergeRequest {
-  std::vector<std::string> parts;  // partial result files, or directories of them
-  std::filesystem::path out_dir = "results";
-  bool quiet = false;
+// What a list of files and directories holds: parts of sharded runs by job
+// name, and partial sweeps (file, content); files that could not be read
+// (file, why). A directory's files that are not partial results are left
+// out; a named file that is not one is an error.
+struct Partials {
+  std::map<std::string, std::vector<Part>> runs;
+  std::map<std::string, nlohmann::json> run_results;  // by file: the fields beside the part
+  std::vector<std::pair<std::string, nlohmann::json>> sweeps;
+  std::vector<std::pair<std::string, std::string>> errors;
 };
+Partials read_partials(const std::vector<std::string>& paths);
 
-// Exit 0 when every job merged, 2 when the parts are inconsistent (nothing is
-// written for that job), naming what is missing or overlapping.
-int merge_command(const MergeRequest& req, std::ostream& out, std::ostream& err);
+// The result JSON of one job from its shards' parts; throws
+// std::runtime_error naming what is missing, repeated or foreign.
+nlohmann::json merge_run(const std::vector<Part>& parts, const Partials& from);
 
 }  // namespace strata

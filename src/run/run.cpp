@@ -5,6 +5,7 @@
 
 #include "core/exact_json.hpp"
 #include "run/batch_loop.hpp"
+#include "run/parts.hpp"
 #include "run/result_json.hpp"
 
 namespace strata {
@@ -94,13 +95,8 @@ JobRun run_job(PreparedJob& job, const RunSettings& s, const std::optional<Check
     throw std::runtime_error("every sample was NaN or Inf; no estimate");
   nlohmann::json r = result_json(run.result);
   if (s.shard) {
+    r.update(part_json(j, *s.shard, o.first, o.end, o.records));
     r["partial"] = true;
-    r["shard"] = {{"index", s.shard->index},
-                  {"count", s.shard->count},
-                  {"first_batch", o.first},
-                  {"end_batch", o.end}};
-    r["job"] = j.resolved();
-    r["records"] = records_json(o.records);
   }
   run.written = write_result(s.out_dir, j.name, r);
   std::error_code ec;

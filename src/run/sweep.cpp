@@ -7,6 +7,7 @@
 #include <map>
 #include <ostream>
 #include <sstream>
+#include <tuple>
 
 #include "cl/device.hpp"
 #include "core/atomic_file.hpp"
@@ -16,6 +17,7 @@
 #include "core/progress.hpp"
 #include "run/batch_loop.hpp"
 #include "run/kinds.hpp"
+#include "run/parts.hpp"
 #include "strata/error.hpp"
 #include "strata/version.hpp"
 
@@ -296,61 +298,49 @@ void run_points(PreparedJob& pj, const Plan& plan, Sampler s, const RunRequest& 
   bar.finish();
 }
 
-// The records of batches [first, end) of `job`.
-std::vector<BatchRecord> records_of(PreparedJob& job, std::uint64_t first, std::uint64_t end,
-                                    double* seconds) {
+// Batches [first, end) of `job` as a shard's part, labelled with what it
+// is in the sweep: a point's share, the shared series of an extending
+// sampler, or a point's remainder batch.
+nlohmann::json part_of(PreparedJob& job, const Shard& shard, std::uint64_t first, std::uint64_t end,
+                       Sampler s, const char* role, std::uint64_t n, double* seconds) {
   LoopOptions lo;
   lo.first = first;
   lo.end = end;
   lo.keep_records = true;
   LoopOutcome o = run_batches(job, lo);
   *seconds += o.result.seconds;
-  return std::move(o.records);
+  nlohmann::json p = part_json(job.job(), shard, o.first, o.end, o.records);
+  p["sampler"] = to_string(s);
+  p["role"] = role;
+  p["samples"] = n;
+  return p;
 }
 
-// A shard's part of one sampler's sweep: the records of its share of the
-// full batches of the largest N, and the remainder batches of the points
-// whose remainder falls in its share.
-nlohmann::json run_shard(PreparedJob& pj, const Plan& plan, Sampler s, const RunRequest& req) {
-  const Shard& sh = *req.shard;
-  double seconds = 0;
+// A shard's parts of one sampler's sweep: its share of each point's
+// batches, or, where points extend one another, its share of the full
+// batches of the largest N and the remainder batches that fall in it.
+void run_shard(PreparedJob& pj, const Plan& plan, Sampler s, const Shard& sh, nlohmann::json& parts,
+               double* seconds) {
   if (!plan.extends(s)) {
-    // Points on their own: the shard's share of each point's batches, as
-    // `strata run --shard` would run them.
-    nlohmann::json points = nlohmann::json::array();
     for (const std::uint64_t n : plan.ns) {
       auto at = pj.rebind(plan.at(s, n));
       const std::uint64_t b = at->batches();
-      const std::uint64_t first = sh.first_batch(b), end = sh.end_batch(b);
-      points.push_back({{"samples", n},
-                        {"first_batch", first},
-                        {"end_batch", end},
-                        {"records", records_json(records_of(*at, first, end, &seconds))}});
+      parts.push_back(part_of(*at, sh, sh.first_batch(b), sh.end_batch(b), s, "point", n, seconds));
     }
-    return {{"points", points}, {"seconds", seconds}};
+    return;
   }
   const std::uint64_t full_max = plan.ns.back() / plan.batch;
   const std::uint64_t first = sh.first_batch(full_max), end = sh.end_batch(full_max);
-  std::vector<BatchRecord> records;
-  if (full_max > 0) {
-    auto at = pj.rebind(plan.at(s, full_max * plan.batch));
-    records = records_of(*at, first, end, &seconds);
-  }
-  nlohmann::json tails = nlohmann::json::array();
+  auto series = pj.rebind(plan.at(s, std::max<std::uint64_t>(full_max, 1) * plan.batch));
+  parts.push_back(part_of(*series, sh, first, end, s, "series", plan.ns.back(), seconds));
   for (const std::uint64_t n : plan.ns) {
     const std::uint64_t idx = n / plan.batch;
     const bool mine = (idx >= first && idx < end) || (idx >= full_max && sh.index + 1 == sh.count);
     const Job job = plan.at(s, n);
     if (job.samples % plan.batch == 0 || !mine) continue;
     auto at = pj.rebind(job);
-    tails.push_back(
-        {{"samples", n}, {"record", records_json(records_of(*at, idx, idx + 1, &seconds))[0]}});
+    parts.push_back(part_of(*at, sh, idx, idx + 1, s, "tail", n, seconds));
   }
-  return {{"first_batch", first},
-          {"end_batch", end},
-          {"records", records_json(records)},
-          {"tails", tails},
-          {"seconds", seconds}};
 }
 
 // Replays the records of every shard, in batch order, into each point.
@@ -507,10 +497,10 @@ int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err)
         write_sweep(req.run.out_dir, plan, pts, device->info().name, out, req.run.quiet);
         continue;
       }
-      nlohmann::json parts = nlohmann::json::object();
+      nlohmann::json parts = nlohmann::json::array();
+      double seconds = 0;
       for (std::size_t k = 0; k < plan.samplers.size(); ++k)
-        parts[to_string(plan.samplers[k])] =
-            run_shard(*built[i][k], plan, plan.samplers[k], req.run);
+        run_shard(*built[i][k], plan, plan.samplers[k], *req.run.shard, parts, &seconds);
       nlohmann::json j = plan.describe();
       j["kind"] = "sweep";
       j["partial"] = true;
@@ -519,6 +509,7 @@ int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err)
       j["sweep_hash"] = plan.hash();
       j["shard"] = {{"index", req.run.shard->index}, {"count", req.run.shard->count}};
       j["parts"] = parts;
+      j["seconds"] = seconds;
       j["device"] = device->info().name;
       j["strata_version"] = kVersion;
       const fs::path path = req.run.out_dir / (plan.base.name + ".sweep.json");
@@ -534,25 +525,21 @@ int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err)
   return status;
 }
 
-int merge_sweeps(const std::vector<std::string>& files, const fs::path& out_dir, bool quiet,
-                 std::ostream& out, std::ostream& err) {
+int merge_sweeps(const std::vector<std::pair<std::string, nlohmann::json>>& files,
+                 const fs::path& out_dir, bool quiet, std::ostream& out, std::ostream& err) {
   std::map<std::string, std::vector<std::pair<std::string, nlohmann::json>>> byname;
-  for (const auto& f : files) {
-    try {
-      std::ifstream in(f);
-      auto j = nlohmann::json::parse(in);
-      byname[j.at("name").get<std::string>()].emplace_back(f, std::move(j));
-    } catch (const std::exception& e) {
-      err << "error: " << f << ": not a partial sweep (" << e.what() << "); nothing was merged\n";
+  for (const auto& [f, j] : files) {
+    if (!j.contains("name") || !j["name"].is_string()) {
+      err << "error: " << f << ": not a partial sweep (it has no name); nothing was merged\n";
       return kExitUsage;
     }
+    byname[j["name"].get<std::string>()].emplace_back(f, j);
   }
   int status = kExitOk;
   for (auto& [name, parts] : byname) {
     try {
       const auto& j0 = parts.front().second;
       const std::string hash = j0.at("sweep_hash").get<std::string>();
-      const std::uint64_t count = j0.at("shard").at("count").get<std::uint64_t>();
       Plan plan;
       plan.base = job_from_resolved(j0.at("job"));
       plan.base.file = j0.value("config", "");
@@ -568,74 +555,45 @@ int merge_sweeps(const std::vector<std::string>& files, const fs::path& out_dir,
         throw std::runtime_error(parts.front().first +
                                  ": its sweep description does not match "
                                  "its hash");
-      std::vector<const nlohmann::json*> by_index(count, nullptr);
+      // Every part of every shard, by what it is: (sampler, role, samples).
+      std::map<std::tuple<std::string, std::string, std::uint64_t>, std::vector<Part>> by_role;
       for (const auto& [f, j] : parts) {
         if (j.at("sweep_hash").get<std::string>() != hash)
           throw std::runtime_error(f + " is a shard of a different sweep than " +
                                    parts.front().first);
-        const auto idx = j.at("shard").at("index").get<std::uint64_t>();
-        if (j.at("shard").at("count").get<std::uint64_t>() != count || idx >= count)
-          throw std::runtime_error(f + ": its shard count differs from " + parts.front().first);
-        if (by_index[idx])
-          throw std::runtime_error("shard " + std::to_string(idx) +
-                                   " given more than once (overlapping parts)");
-        by_index[idx] = &j;
+        for (const auto& p : j.at("parts"))
+          by_role[{p.at("sampler").get<std::string>(), p.at("role").get<std::string>(),
+                   p.at("samples").get<std::uint64_t>()}]
+              .push_back(part_from_json(p, f));
       }
-      std::string missing;
-      for (std::uint64_t i = 0; i < count; ++i)
-        if (!by_index[i]) missing += (missing.empty() ? "" : ", ") + std::to_string(i);
-      if (!missing.empty())
-        throw std::runtime_error("missing shard(s) " + missing + " of " + std::to_string(count) +
-                                 "; run them with --shard I/" + std::to_string(count));
+      auto parts_of = [&](Sampler s, const char* role, std::uint64_t n) {
+        auto it = by_role.find({to_string(s), role, n});
+        if (it == by_role.end())
+          throw std::runtime_error("no shard holds the " + std::string(role) + " of " +
+                                   to_string(s) + " at N = " + std::to_string(n));
+        return it->second;
+      };
       std::vector<Point> pts;
       const std::uint64_t full_max = plan.ns.back() / plan.batch;
       for (auto s : plan.samplers) {
         if (!plan.extends(s)) {
-          for (std::size_t k = 0; k < plan.ns.size(); ++k) {
-            const Job job = plan.at(s, plan.ns[k]);
+          for (const std::uint64_t n : plan.ns) {
+            const Job job = plan.at(s, n);
             std::unique_ptr<Reduction> r = start_reduction(job);
-            std::uint64_t next = 0;
-            for (const auto* j : by_index) {
-              const auto& pt = j->at("parts").at(to_string(s)).at("points").at(k);
-              if (pt.at("samples").get<std::uint64_t>() != plan.ns[k] ||
-                  pt.at("first_batch").get<std::uint64_t>() != next)
-                throw std::runtime_error("the shards' batches of N = " +
-                                         std::to_string(plan.ns[k]) + " do not follow on");
-              for (const auto& rec : records_from_json(pt.at("records"))) r->add(rec);
-              next = pt.at("end_batch").get<std::uint64_t>();
-            }
-            if (next != job.batches() || r->merged() != job.batches())
-              throw std::runtime_error("the shards cover " + std::to_string(r->merged()) +
-                                       " of the " + std::to_string(job.batches()) +
-                                       " batches of N = " + std::to_string(plan.ns[k]));
+            for (const auto& rec : join_parts(parts_of(s, "point", n), 0, job.batches(), true))
+              r->add(rec);
             pts.push_back({s, job.samples, job.batch, result_of(job, *r).estimate, NAN});
           }
           continue;
         }
-        std::vector<BatchRecord> records;
+        const std::vector<BatchRecord> records =
+            join_parts(parts_of(s, "series", plan.ns.back()), 0, full_max, true);
         std::map<std::uint64_t, BatchRecord> tails;
-        for (const auto* j : by_index) {
-          const auto& part = j->at("parts").at(to_string(s));
-          if (part.at("first_batch").get<std::uint64_t>() != records.size())
-            throw std::runtime_error("the shards' batches do not follow on at batch " +
-                                     std::to_string(records.size()));
-          const auto rs = records_from_json(part.at("records"));
-          records.insert(records.end(), rs.begin(), rs.end());
-          for (const auto& t : part.at("tails")) {
-            nlohmann::json one = nlohmann::json::array({t.at("record")});
-            if (!tails.emplace(t.at("samples").get<std::uint64_t>(), records_from_json(one)[0])
-                     .second)
-              throw std::runtime_error("two shards hold the remainder batch of N = " +
-                                       t.at("samples").dump());
-          }
-        }
-        if (records.size() != full_max)
-          throw std::runtime_error("the shards hold " + std::to_string(records.size()) +
-                                   " batches of the " + std::to_string(full_max) + " needed");
         for (auto n : plan.ns)
-          if (plan.at(s, n).samples % plan.batch && !tails.count(n))
-            throw std::runtime_error("no shard holds the remainder batch of N = " +
-                                     std::to_string(n));
+          if (plan.at(s, n).samples % plan.batch) {
+            const std::uint64_t idx = n / plan.batch;
+            tails[n] = join_parts(parts_of(s, "tail", n), idx, idx + 1, false).at(0);
+          }
         auto p = replay(plan, s, records, tails);
         pts.insert(pts.end(), p.begin(), p.end());
       }

@@ -44,7 +44,8 @@ SlopeFit fit_loglog(const std::vector<double>& x, const std::vector<double>& y);
 
 bool is_sweep_partial(const nlohmann::json& j);
 // Joins partial sweeps (files) into full sweep outputs; exit status as merge.
-int merge_sweeps(const std::vector<std::string>& files, const std::filesystem::path& out_dir,
-                 bool quiet, std::ostream& out, std::ostream& err);
+int merge_sweeps(const std::vector<std::pair<std::string, nlohmann::json>>& files,
+                 const std::filesystem::path& out_dir, bool quiet, std::ostream& out,
+                 std::ostream& err);
 
 }  // namespace strata

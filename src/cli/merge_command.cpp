@@ -1,0 +1,48 @@
+#include <cmath>
+#include <cstdio>
+#include <ostream>
+
+#include "cli/commands.hpp"
+#include "run/merge.hpp"
+#include "run/result_json.hpp"
+#include "run/sweep.hpp"
+
+namespace strata {
+
+int merge_command(const MergeRequest& req, std::ostream& out, std::ostream& err) {
+  const Partials parts = read_partials(req.parts);
+  for (const auto& [file, why] : parts.errors) err << "error: " << file << ": " << why << "\n";
+  if (!parts.errors.empty()) {
+    const std::size_t bad = parts.errors.size();
+    err << bad << " part" << (bad == 1 ? "" : "s") << " could not be read; nothing was merged\n";
+    return kExitUsage;
+  }
+  if (parts.runs.empty() && parts.sweeps.empty()) {
+    err << "error: no partial results among the parts given; nothing was merged\n";
+    return kExitUsage;
+  }
+  int status = kExitOk;
+  for (const auto& [name, job_parts] : parts.runs) {
+    try {
+      const nlohmann::json r = merge_run(job_parts, parts);
+      const auto path = write_result(req.out_dir, name, r);
+      if (!req.quiet) {
+        auto value = [&](const char* k) { return r[k].is_number() ? r[k].get<double>() : NAN; };
+        char buf[96];
+        std::snprintf(buf, sizeof buf, "%.10g ± %.3g", value("estimate"), value("stderr"));
+        out << name << ": " << buf << " from " << job_parts.size() << " shards -> " << path.string()
+            << "\n";
+      }
+    } catch (const std::exception& e) {
+      err << "error: job '" << name << "': " << e.what() << "; nothing was written for it\n";
+      status = kExitUsage;
+    }
+  }
+  if (!parts.sweeps.empty()) {
+    const int s = merge_sweeps(parts.sweeps, req.out_dir, req.quiet, out, err);
+    if (s != kExitOk) status = s;
+  }
+  return status;
+}
+
+}  // namespace strata
