@@ -51,6 +51,7 @@ add_library(strata_core STATIC
   src/core/checkpoint.cpp
   src/core/counts.cpp
   src/core/exact_json.cpp
+  src/core/fit.cpp
   src/core/hash.cpp
   src/core/interrupt.cpp
   src/core/moments.cpp
@@ -91,6 +92,7 @@ add_executable(strata
   src/cli/main.cpp
   src/cli/merge_command.cpp
   src/cli/run_command.cpp
+  src/cli/sweep_command.cpp
   src/cli/summary.cpp
 )
 target_link_libraries(strata PRIVATE strata_core CLI11::CLI11)

@@ -1,7 +1,7 @@
 // Sweeps over sample counts: the lists users write, the files a sweep
 // leaves, its fitted slopes, that each point is the run it stands for, and
 // that a sharded sweep merges into the unsharded one.
-#include "run/sweep.hpp"
+#include "core/fit.hpp"
 
 #include <gtest/gtest.h>
 

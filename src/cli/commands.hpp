@@ -4,11 +4,13 @@
 // before any job runs; a refused run writes nothing.
 #include <filesystem>
 #include <iosfwd>
+#include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "run/request.hpp"
-#include "run/sweep.hpp"
+#include "strata/job.hpp"
 
 namespace strata {
 
@@ -16,6 +18,20 @@ int run_command(const RunRequest& req, std::ostream& out, std::ostream& err);
 // Validates configs and builds their kernels; runs nothing, writes nothing.
 int check_command(const RunRequest& req, std::ostream& out, std::ostream& err);
 int devices_command(std::ostream& out, std::ostream& err);
+
+struct SweepRequest {
+  RunRequest run;                      // configs, device, out, seed, shard, ...
+  std::vector<std::uint64_t> samples;  // empty: each job's [job.sweep] samples
+  std::vector<Sampler> samplers;       // empty: [job.sweep] samplers, else the job's
+};
+// `strata sweep`: each job at a list of sample counts; writes
+// <out>/<name>.sweep.{csv,json,svg}, or with --shard a partial sweep.
+int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err);
+// Joins partial sweeps (file, content) into whole sweep outputs; exit status
+// as merge_command.
+int merge_sweeps(const std::vector<std::pair<std::string, nlohmann::json>>& files,
+                 const std::filesystem::path& out_dir, bool quiet, std::ostream& out,
+                 std::ostream& err);
 
 struct MergeRequest {
   std::vector<std::string> parts;  // partial result files, or directories of them

@@ -92,6 +92,9 @@ int main(int argc, char** argv) {
                     "Samplers to compare, e.g. plain,stratified (default: [job.sweep] "
                     "samplers, else the job's sampler)");
   add_running(sweep);
+  sweep->add_flag(
+      "--keep-going,-k", req.keep_going,
+      "Sweep the valid jobs when some configs, sweeps or kernels are bad (exit status 1)");
 
   CLI::App* check =
       app.add_subcommand("check", "Validate configs and build their kernels; run nothing");

@@ -9,80 +9,28 @@
 #include <sstream>
 #include <tuple>
 
-#include "cl/device.hpp"
 #include "core/atomic_file.hpp"
 #include "core/exact_json.hpp"
+#include "core/fit.hpp"
 #include "core/hash.hpp"
 #include "core/plot.hpp"
-#include "core/progress.hpp"
 #include "run/batch_loop.hpp"
 #include "run/kinds.hpp"
 #include "run/parts.hpp"
+#include "run/result_json.hpp"
+#include "strata/config.hpp"
 #include "strata/error.hpp"
 #include "strata/version.hpp"
 
 namespace strata {
-namespace {
 
 namespace fs = std::filesystem;
 
-nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
-
-// One job's sweep: the counts, the samplers, and how each sampler's points
-// relate. Plain Monte Carlo does not care how samples are grouped, so its
-// points share one batch size and each extends the last. A replicated
-// sampler's point (stratified, latin, sobol) is only as good as its batches,
-// which get finer as they grow, so each of its points is the run
-// `strata run --samples N` would do (batch N/16, up to 2^20), unless the
-// config fixes the batch, in which case those extend too.
-struct Plan {
-  Job base;
-  std::vector<std::uint64_t> ns;
-  std::vector<Sampler> samplers;
-  std::uint64_t batch = 1;  // of the extending samplers
-
-  bool extends(Sampler s) const {
-    return s != Sampler::Vegas && (s == Sampler::Plain || base.batch_given);
-  }
-  std::uint64_t batch_for(Sampler s, std::uint64_t n) const {
-    return extends(s) ? batch : default_batch(n, s);
-  }
-  Job at(Sampler s, std::uint64_t n) const {
-    Job j = base;
-    j.sampler = s;
-    j.samples = n;
-    j.requested_samples = 0;
-    if (s == Sampler::Vegas) {
-      j.split_vegas();  // each point its own run, iterations and all
-      return j;
-    }
-    j.batch = batch_for(s, n);
-    j.round_to_batches();
-    return j;
-  }
-  nlohmann::json describe() const {
-    nlohmann::json names = nlohmann::json::array();
-    for (auto s : samplers) names.push_back(to_string(s));
-    return {{"job", base.resolved()},
-            {"samples", ns},
-            {"samplers", names},
-            {"batch", batch},
-            {"batch_given", base.batch_given}};
-  }
-  // Shards of one sweep must agree on all of it.
-  std::string hash() const { return hex64(fnv1a64(describe().dump())); }
-};
-
-struct Point {
-  Sampler sampler;
-  std::uint64_t samples = 0;  // run: N, or N rounded down to whole batches
-  std::uint64_t batch = 0;
-  Estimate e;
-  double seconds = NAN;  // sampling time to reach this N; unknown after a merge
-};
-
 // Why a job cannot be swept, or its plan.
-std::optional<Plan> plan_for(const Job& job, const SweepRequest& req, std::string* why) {
+std::string Plan::hash() const { return hex64(fnv1a64(describe().dump())); }
+
+std::optional<Plan> plan_for(const Job& job, const std::vector<std::uint64_t>& samples,
+                             const std::vector<Sampler>& samplers, bool sharded, std::string* why) {
   if (job.has_target()) {
     *why =
         "has a target error, but a sweep sets its own sample counts; drop "
@@ -91,21 +39,21 @@ std::optional<Plan> plan_for(const Job& job, const SweepRequest& req, std::strin
   }
   Plan p;
   p.base = job;
-  p.ns = req.samples.empty() ? job.sweep_samples : req.samples;
+  p.ns = samples.empty() ? job.sweep_samples : samples;
   if (p.ns.empty()) {
     *why =
         "has no sample counts to sweep over: give --samples (e.g. 1e3:1e7:x10) or a "
         "[job.sweep] table with samples";
     return std::nullopt;
   }
-  p.samplers = !req.samplers.empty()         ? req.samplers
+  p.samplers = !samplers.empty()             ? samplers
                : !job.sweep_samplers.empty() ? job.sweep_samplers
                                              : std::vector<Sampler>{job.sampler};
   // The smallest N still gets 16 batches to estimate its error from.
   p.batch = job.batch_given ? job.batch : default_batch(p.ns[0]);
   for (auto s : p.samplers) {
     if (s != Sampler::Vegas) continue;
-    if (req.run.shard) {
+    if (sharded) {
       *why =
           "sweeps vegas, which cannot be sharded (each iteration trains the next); sweep it "
           "whole, or shard the other samplers alone";
@@ -144,6 +92,8 @@ std::optional<Plan> plan_for(const Job& job, const SweepRequest& req, std::strin
   return p;
 }
 
+namespace {
+
 // The fitted slope of a sampler's stderr (or |error|) against N.
 SlopeFit fit_of(const std::vector<Point>& pts, Sampler s, const std::optional<double>& exact) {
   std::vector<double> x, y;
@@ -169,9 +119,10 @@ std::string g17(double v) {
   return buf;
 }
 
-// Writes the CSV, JSON and SVG of a finished sweep; returns the JSON.
+}  // namespace
+
 nlohmann::json write_sweep(const fs::path& out_dir, const Plan& plan, const std::vector<Point>& pts,
-                           const std::string& device, std::ostream& out, bool quiet) {
+                           const std::string& device) {
   const Job& job = plan.base;
   std::ostringstream csv;
   csv << "sampler,samples,batch,batches,estimate,stderr,error,seconds\n";
@@ -233,38 +184,27 @@ nlohmann::json write_sweep(const fs::path& out_dir, const Plan& plan, const std:
   write_file_atomic(base.string() + ".csv", csv.str());
   write_file_atomic(base.string() + ".svg", render_loglog_svg(plot));
   write_file_atomic(base.string() + ".json", j.dump(2) + "\n");
-  if (!quiet) {
-    for (auto s : plan.samplers) {
-      const auto& f = fits[to_string(s)];
-      char buf[128];
-      std::snprintf(buf, sizeof buf, "%+.3f ± %.3f",
-                    f["slope"].is_number() ? f["slope"].get<double>() : NAN,
-                    f["slope_stderr"].is_number() ? f["slope_stderr"].get<double>() : NAN);
-      out << job.name << " [" << to_string(s) << "]: stderr slope " << buf << " over "
-          << f["points"].get<std::size_t>() << " points\n";
-    }
-    out << job.name << ": sweep -> " << base.string() << ".{csv,json,svg}\n";
-  }
   return j;
 }
 
 // Runs one sampler's points in one process: each extending the last, or
 // each on its own.
-void run_points(PreparedJob& pj, const Plan& plan, Sampler s, const RunRequest& req,
+void run_points(PreparedJob& pj, const Plan& plan, Sampler s, const Progress& progress,
                 std::vector<Point>& pts) {
-  ProgressBar bar(plan.base.name + " [" + to_string(s) + "]", req.progress && !req.quiet);
+  auto bar_update = [&](std::uint64_t d, std::uint64_t t) {
+    if (progress) progress(d, t);
+  };
   if (!plan.extends(s)) {
     std::uint64_t total = 0, done = 0;
     for (auto n : plan.ns) total += n;
     for (const std::uint64_t n : plan.ns) {
       auto at = pj.rebind(plan.at(s, n));
       LoopOptions lo;
-      lo.progress = [&](std::uint64_t d, std::uint64_t) { bar.update(done + d, total); };
+      lo.progress = [&](std::uint64_t d, std::uint64_t) { bar_update(done + d, total); };
       const LoopOutcome o = run_batches(*at, lo);
       pts.push_back({s, at->job().samples, at->job().batch, o.result.estimate, o.result.seconds});
       done += n;
     }
-    bar.finish();
     return;
   }
   std::unique_ptr<Reduction> reduction = pj.start();  // over the full batches run so far
@@ -279,7 +219,7 @@ void run_points(PreparedJob& pj, const Plan& plan, Sampler s, const RunRequest& 
     lo.end = full;  // the remainder batch of this N is not part of the next
     const std::uint64_t base_done = done_full * plan.batch;
     lo.progress = [&](std::uint64_t d, std::uint64_t) {
-      bar.update(base_done + d, plan.ns.back());
+      bar_update(base_done + d, plan.ns.back());
     };
     LoopOutcome o = run_batches(*at, lo, reduction.get());
     reduction = std::move(o.reduction);
@@ -295,8 +235,9 @@ void run_points(PreparedJob& pj, const Plan& plan, Sampler s, const RunRequest& 
     }
     pts.push_back(p);
   }
-  bar.finish();
 }
+
+namespace {
 
 // Batches [first, end) of `job` as a shard's part, labelled with what it
 // is in the sweep: a point's share, the shared series of an extending
@@ -315,6 +256,8 @@ nlohmann::json part_of(PreparedJob& job, const Shard& shard, std::uint64_t first
   p["samples"] = n;
   return p;
 }
+
+}  // namespace
 
 // A shard's parts of one sampler's sweep: its share of each point's
 // batches, or, where points extend one another, its share of the full
@@ -343,6 +286,8 @@ void run_shard(PreparedJob& pj, const Plan& plan, Sampler s, const Shard& sh, nl
   }
 }
 
+namespace {
+
 // Replays the records of every shard, in batch order, into each point.
 std::vector<Point> replay(const Plan& plan, Sampler s, const std::vector<BatchRecord>& records,
                           const std::map<std::uint64_t, BatchRecord>& tails) {
@@ -361,250 +306,70 @@ std::vector<Point> replay(const Plan& plan, Sampler s, const std::vector<BatchRe
 
 }  // namespace
 
-SlopeFit fit_loglog(const std::vector<double>& x, const std::vector<double>& y) {
-  std::vector<double> lx, ly;
-  for (std::size_t i = 0; i < x.size() && i < y.size(); ++i)
-    if (x[i] > 0 && y[i] > 0 && std::isfinite(x[i]) && std::isfinite(y[i])) {
-      lx.push_back(std::log10(x[i]));
-      ly.push_back(std::log10(y[i]));
-    }
-  SlopeFit f;
-  f.points = lx.size();
-  const double n = static_cast<double>(lx.size());
-  if (lx.size() < 2) {
-    f.slope = f.slope_stderr = f.intercept = NAN;
-    return f;
-  }
-  double mx = 0, my = 0;
-  for (std::size_t i = 0; i < lx.size(); ++i) {
-    mx += lx[i] / n;
-    my += ly[i] / n;
-  }
-  double sxx = 0, sxy = 0;
-  for (std::size_t i = 0; i < lx.size(); ++i) {
-    sxx += (lx[i] - mx) * (lx[i] - mx);
-    sxy += (lx[i] - mx) * (ly[i] - my);
-  }
-  if (!(sxx > 0)) {
-    f.slope = f.slope_stderr = f.intercept = NAN;
-    return f;
-  }
-  f.slope = sxy / sxx;
-  f.intercept = my - f.slope * mx;
-  // The textbook standard error of a least-squares slope: residual variance
-  // on n - 2 degrees of freedom over the spread of x.
-  double rss = 0;
-  for (std::size_t i = 0; i < lx.size(); ++i) {
-    const double r = ly[i] - (f.intercept + f.slope * lx[i]);
-    rss += r * r;
-  }
-  f.slope_stderr = lx.size() > 2 ? std::sqrt(rss / (n - 2) / sxx) : NAN;
-  return f;
-}
-
 bool is_sweep_partial(const nlohmann::json& j) {
   return j.is_object() && j.value("kind", "") == "sweep" && j.value("partial", false);
 }
 
-int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err) {
-  std::vector<Job> jobs;
-  try {
-    // With counts on the command line a config needs no samples of its own.
-    Overrides ov = req.run.overrides;
-    if (!req.samples.empty()) ov.samples = req.samples.back();
-    jobs = load_configs(req.run.configs, ov);
-  } catch (const ConfigError& e) {
-    for (const auto& i : e.issues()) err << "error: " << i.str() << "\n";
-    err << e.issues().size() << " config error" << (e.issues().size() == 1 ? "" : "s")
-        << "; nothing was run\n";
-    return kExitUsage;
+std::vector<Point> merge_sweep_parts(
+    const std::vector<std::pair<std::string, nlohmann::json>>& parts, Plan& plan) {
+  const auto& j0 = parts.front().second;
+  const std::string hash = j0.at("sweep_hash").get<std::string>();
+  plan.base = job_from_resolved(j0.at("job"));
+  plan.base.file = j0.value("config", "");
+  plan.ns = j0.at("samples").get<std::vector<std::uint64_t>>();
+  plan.batch = j0.at("batch").get<std::uint64_t>();
+  plan.base.batch_given = j0.at("batch_given").get<bool>();
+  for (const auto& s : j0.at("samplers")) {
+    auto sm = sampler_from_string(s.get<std::string>());
+    if (!sm) throw std::runtime_error("unknown sampler " + s.dump());
+    plan.samplers.push_back(*sm);
   }
-  std::vector<Plan> plans;
-  int bad = 0;
-  for (const auto& j : jobs) {
-    std::string why;
-    if (auto p = plan_for(j, req, &why))
-      plans.push_back(*p);
-    else {
-      err << "error: " << j.file << ":" << j.line << ": job '" << j.name << "' " << why << "\n";
-      ++bad;
-    }
+  if (plan.hash() != hash)
+    throw std::runtime_error(parts.front().first +
+                             ": its sweep description does not match "
+                             "its hash");
+  // Every part of every shard, by what it is: (sampler, role, samples).
+  std::map<std::tuple<std::string, std::string, std::uint64_t>, std::vector<Part>> by_role;
+  for (const auto& [f, j] : parts) {
+    if (j.at("sweep_hash").get<std::string>() != hash)
+      throw std::runtime_error(f + " is a shard of a different sweep than " + parts.front().first);
+    for (const auto& p : j.at("parts"))
+      by_role[{p.at("sampler").get<std::string>(), p.at("role").get<std::string>(),
+               p.at("samples").get<std::uint64_t>()}]
+          .push_back(part_from_json(p, f));
   }
-  if (bad) {
-    err << bad << " job" << (bad == 1 ? "" : "s") << " cannot be swept; nothing was run\n";
-    return kExitUsage;
-  }
-  ProgramCache cache = program_cache_for(req.run);
-  std::optional<Device> device;
-  try {
-    device.emplace(Device::open(req.run.device));
-  } catch (const std::exception& e) {
-    err << "error: " << e.what() << "\n";
-    return kExitUsage;
-  }
-  if (!req.run.quiet) out << "device: " << device->info().name << "\n";
-  // Every kernel is built before anything runs.
-  std::vector<std::vector<std::unique_ptr<PreparedJob>>> built(plans.size());
-  for (std::size_t i = 0; i < plans.size(); ++i)
-    for (auto s : plans[i].samplers) {
-      const Job j = plans[i].at(s, plans[i].ns.back());
-      try {
-        built[i].push_back(prepare_job(*device, cache, j, req.run.work_group_size));
-        built[i].back()->warm_up();
-      } catch (const BuildError& e) {
-        err << "error: " << j.file << ":" << j.integrand_line << ": job[" << j.index
-            << "].integrand: " << e.what() << "; the compiler said:\n"
-            << e.log() << "\n";
-        ++bad;
-      } catch (const std::exception& e) {
-        err << "error: " << j.file << ":" << j.line << ": job '" << j.name << "': " << e.what()
-            << "\n";
-        ++bad;
+  auto parts_of = [&](Sampler s, const char* role, std::uint64_t n) {
+    auto it = by_role.find({to_string(s), role, n});
+    if (it == by_role.end())
+      throw std::runtime_error("no shard holds the " + std::string(role) + " of " + to_string(s) +
+                               " at N = " + std::to_string(n));
+    return it->second;
+  };
+  std::vector<Point> pts;
+  const std::uint64_t full_max = plan.ns.back() / plan.batch;
+  for (auto s : plan.samplers) {
+    if (!plan.extends(s)) {
+      for (const std::uint64_t n : plan.ns) {
+        const Job job = plan.at(s, n);
+        std::unique_ptr<Reduction> r = start_reduction(job);
+        for (const auto& rec : join_parts(parts_of(s, "point", n), 0, job.batches(), true))
+          r->add(rec);
+        pts.push_back({s, job.samples, job.batch, result_of(job, *r).estimate, NAN});
       }
+      continue;
     }
-  if (bad) {
-    err << bad << " kernel" << (bad == 1 ? "" : "s") << " could not be built; nothing was run\n";
-    return kExitUsage;
+    const std::vector<BatchRecord> records =
+        join_parts(parts_of(s, "series", plan.ns.back()), 0, full_max, true);
+    std::map<std::uint64_t, BatchRecord> tails;
+    for (auto n : plan.ns)
+      if (plan.at(s, n).samples % plan.batch) {
+        const std::uint64_t idx = n / plan.batch;
+        tails[n] = join_parts(parts_of(s, "tail", n), idx, idx + 1, false).at(0);
+      }
+    auto p = replay(plan, s, records, tails);
+    pts.insert(pts.end(), p.begin(), p.end());
   }
-  if (!ensure_out_dir(req.run.out_dir, err)) return kExitUsage;
-  // A shard's partial must not replace another shard's partial or a whole
-  // sweep (whose CSV and SVG would then disagree with it).
-  if (req.run.shard)
-    for (const auto& plan : plans) {
-      const fs::path path = req.run.out_dir / (plan.base.name + ".sweep.json");
-      std::ifstream in(path);
-      if (!in) continue;
-      nlohmann::json old = nlohmann::json::parse(in, nullptr, false);
-      const bool same_shard =
-          is_sweep_partial(old) &&
-          old["shard"].value("index", ~std::uint64_t{0}) == req.run.shard->index;
-      if (!same_shard) {
-        err << "error: " << path.string() << " holds "
-            << (is_sweep_partial(old) ? "another shard's partial sweep" : "a sweep")
-            << "; give each shard its own --out directory; nothing was run\n";
-        return kExitUsage;
-      }
-    }
-
-  int status = kExitOk;
-  for (std::size_t i = 0; i < plans.size(); ++i) {
-    const Plan& plan = plans[i];
-    try {
-      if (!req.run.shard) {
-        std::vector<Point> pts;
-        for (std::size_t k = 0; k < plan.samplers.size(); ++k)
-          run_points(*built[i][k], plan, plan.samplers[k], req.run, pts);
-        write_sweep(req.run.out_dir, plan, pts, device->info().name, out, req.run.quiet);
-        continue;
-      }
-      nlohmann::json parts = nlohmann::json::array();
-      double seconds = 0;
-      for (std::size_t k = 0; k < plan.samplers.size(); ++k)
-        run_shard(*built[i][k], plan, plan.samplers[k], *req.run.shard, parts, &seconds);
-      nlohmann::json j = plan.describe();
-      j["kind"] = "sweep";
-      j["partial"] = true;
-      j["name"] = plan.base.name;
-      j["config"] = plan.base.file;
-      j["sweep_hash"] = plan.hash();
-      j["shard"] = {{"index", req.run.shard->index}, {"count", req.run.shard->count}};
-      j["parts"] = parts;
-      j["seconds"] = seconds;
-      j["device"] = device->info().name;
-      j["strata_version"] = kVersion;
-      const fs::path path = req.run.out_dir / (plan.base.name + ".sweep.json");
-      write_file_atomic(path, j.dump(1) + "\n");
-      if (!req.run.quiet)
-        out << plan.base.name << ": shard " << req.run.shard->str() << " of its sweep -> "
-            << path.string() << " (join the shards with strata merge)\n";
-    } catch (const std::exception& e) {
-      err << "error: sweep of job '" << plan.base.name << "' failed: " << e.what() << "\n";
-      status = kExitJobFailed;
-    }
-  }
-  return status;
-}
-
-int merge_sweeps(const std::vector<std::pair<std::string, nlohmann::json>>& files,
-                 const fs::path& out_dir, bool quiet, std::ostream& out, std::ostream& err) {
-  std::map<std::string, std::vector<std::pair<std::string, nlohmann::json>>> byname;
-  for (const auto& [f, j] : files) {
-    if (!j.contains("name") || !j["name"].is_string()) {
-      err << "error: " << f << ": not a partial sweep (it has no name); nothing was merged\n";
-      return kExitUsage;
-    }
-    byname[j["name"].get<std::string>()].emplace_back(f, j);
-  }
-  int status = kExitOk;
-  for (auto& [name, parts] : byname) {
-    try {
-      const auto& j0 = parts.front().second;
-      const std::string hash = j0.at("sweep_hash").get<std::string>();
-      Plan plan;
-      plan.base = job_from_resolved(j0.at("job"));
-      plan.base.file = j0.value("config", "");
-      plan.ns = j0.at("samples").get<std::vector<std::uint64_t>>();
-      plan.batch = j0.at("batch").get<std::uint64_t>();
-      plan.base.batch_given = j0.at("batch_given").get<bool>();
-      for (const auto& s : j0.at("samplers")) {
-        auto sm = sampler_from_string(s.get<std::string>());
-        if (!sm) throw std::runtime_error("unknown sampler " + s.dump());
-        plan.samplers.push_back(*sm);
-      }
-      if (plan.hash() != hash)
-        throw std::runtime_error(parts.front().first +
-                                 ": its sweep description does not match "
-                                 "its hash");
-      // Every part of every shard, by what it is: (sampler, role, samples).
-      std::map<std::tuple<std::string, std::string, std::uint64_t>, std::vector<Part>> by_role;
-      for (const auto& [f, j] : parts) {
-        if (j.at("sweep_hash").get<std::string>() != hash)
-          throw std::runtime_error(f + " is a shard of a different sweep than " +
-                                   parts.front().first);
-        for (const auto& p : j.at("parts"))
-          by_role[{p.at("sampler").get<std::string>(), p.at("role").get<std::string>(),
-                   p.at("samples").get<std::uint64_t>()}]
-              .push_back(part_from_json(p, f));
-      }
-      auto parts_of = [&](Sampler s, const char* role, std::uint64_t n) {
-        auto it = by_role.find({to_string(s), role, n});
-        if (it == by_role.end())
-          throw std::runtime_error("no shard holds the " + std::string(role) + " of " +
-                                   to_string(s) + " at N = " + std::to_string(n));
-        return it->second;
-      };
-      std::vector<Point> pts;
-      const std::uint64_t full_max = plan.ns.back() / plan.batch;
-      for (auto s : plan.samplers) {
-        if (!plan.extends(s)) {
-          for (const std::uint64_t n : plan.ns) {
-            const Job job = plan.at(s, n);
-            std::unique_ptr<Reduction> r = start_reduction(job);
-            for (const auto& rec : join_parts(parts_of(s, "point", n), 0, job.batches(), true))
-              r->add(rec);
-            pts.push_back({s, job.samples, job.batch, result_of(job, *r).estimate, NAN});
-          }
-          continue;
-        }
-        const std::vector<BatchRecord> records =
-            join_parts(parts_of(s, "series", plan.ns.back()), 0, full_max, true);
-        std::map<std::uint64_t, BatchRecord> tails;
-        for (auto n : plan.ns)
-          if (plan.at(s, n).samples % plan.batch) {
-            const std::uint64_t idx = n / plan.batch;
-            tails[n] = join_parts(parts_of(s, "tail", n), idx, idx + 1, false).at(0);
-          }
-        auto p = replay(plan, s, records, tails);
-        pts.insert(pts.end(), p.begin(), p.end());
-      }
-      write_sweep(out_dir, plan, pts, j0.value("device", ""), out, quiet);
-    } catch (const std::exception& e) {
-      err << "error: sweep of job '" << name << "': " << e.what()
-          << "; nothing was written for it\n";
-      status = kExitUsage;
-    }
-  }
-  return status;
+  return pts;
 }
 
 }  // namespace strata

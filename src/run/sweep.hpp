@@ -1,51 +1,109 @@
 #pragma once
-// `strata sweep`: a job run at a list of sample counts, to see how its error
-// falls with N. All points of one sampler share one batch size and one
-// random stream, so each point extends the one before it (the sweep costs
-// about its largest N), and every point has exactly the bits that
-// `strata run --samples N` with that batch gives.
-//
-// Writes <out>/<name>.sweep.csv (one row per sampler and N),
-// <out>/<name>.sweep.json (the rows, and per sampler the fitted log-log slope
-// of stderr against N with its uncertainty) and <out>/<name>.sweep.svg.
-// With --shard I/N a process runs shard I's share of every point's batches
-// (of the shared stream's batches, for points that extend one another), as
-// `strata run --shard` assigns them, and writes a partial sweep JSON with
-// their records, which `strata merge` joins.
+// Sweeps: a job run at a list of sample counts, to see how its error falls
+// with N. All points of one sampler share one batch size and one random
+// stream where they can, so each point extends the one before it (the sweep
+// costs about its largest N), and every point has exactly the bits that
+// `strata run --samples N` with that batch gives. The pieces here run
+// points through the batch loop, cut a shard's parts (run/parts.hpp), join
+// them again and write <out>/<name>.sweep.{csv,json,svg}; `strata sweep`
+// (src/cli) puts them together and prints.
 #include <cstdint>
 #include <filesystem>
-#include <iosfwd>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
-#include "run/request.hpp"
+#include "core/kind.hpp"
+#include "core/shard.hpp"
+#include "strata/config.hpp"
 #include "strata/job.hpp"
 
 namespace strata {
 
-struct SweepRequest {
-  RunRequest run;                      // configs, device, out, seed, shard, ...
-  std::vector<std::uint64_t> samples;  // empty: each job's [job.sweep] samples
-  std::vector<Sampler> samplers;       // empty: [job.sweep] samplers, else the job's
+// One job's sweep: the counts, the samplers, and how each sampler's points
+// relate. Plain Monte Carlo does not care how samples are grouped, so its
+// points share one batch size and each extends the last. A replicated
+// sampler's point (stratified, latin, sobol) is only as good as its batches,
+// which get finer as they grow, so each of its points is the run
+// `strata run --samples N` would do (batch N/16, up to 2^20), unless the
+// config fixes the batch, in which case those extend too.
+struct Plan {
+  Job base;
+  std::vector<std::uint64_t> ns;
+  std::vector<Sampler> samplers;
+  std::uint64_t batch = 1;  // of the extending samplers
+
+  bool extends(Sampler s) const {
+    return s != Sampler::Vegas && (s == Sampler::Plain || base.batch_given);
+  }
+  std::uint64_t batch_for(Sampler s, std::uint64_t n) const {
+    return extends(s) ? batch : default_batch(n, s);
+  }
+  Job at(Sampler s, std::uint64_t n) const {
+    Job j = base;
+    j.sampler = s;
+    j.samples = n;
+    j.requested_samples = 0;
+    if (s == Sampler::Vegas) {
+      j.split_vegas();  // each point its own run, iterations and all
+      return j;
+    }
+    j.batch = batch_for(s, n);
+    j.round_to_batches();
+    return j;
+  }
+  nlohmann::json describe() const {
+    nlohmann::json names = nlohmann::json::array();
+    for (auto s : samplers) names.push_back(to_string(s));
+    return {{"job", base.resolved()},
+            {"samples", ns},
+            {"samplers", names},
+            {"batch", batch},
+            {"batch_given", base.batch_given}};
+  }
+  // Shards of one sweep must agree on all of it.
+  std::string hash() const;
 };
 
-int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err);
-
-// Least-squares line through (log10 x, log10 y): the convergence slope and
-// its standard error (NaN with fewer than 3 points). Points with x or y not
-// positive and finite are left out.
-struct SlopeFit {
-  double slope = 0, slope_stderr = 0, intercept = 0;
-  std::size_t points = 0;
+struct Point {
+  Sampler sampler;
+  std::uint64_t samples = 0;  // run: N, or N rounded down to whole batches
+  std::uint64_t batch = 0;
+  Estimate e;
+  double seconds = NAN;  // sampling time to reach this N; unknown after a merge
 };
-SlopeFit fit_loglog(const std::vector<double>& x, const std::vector<double>& y);
+
+// Why a job cannot be swept over `samples` with `samplers` (empty: its
+// [job.sweep] table's, else its own sampler) by a run that is `sharded`, or
+// its plan.
+std::optional<Plan> plan_for(const Job& job, const std::vector<std::uint64_t>& samples,
+                             const std::vector<Sampler>& samplers, bool sharded, std::string* why);
+
+using Progress = std::function<void(std::uint64_t done, std::uint64_t total)>;
+
+// Runs one sampler's points in one process (pj built for the plan's largest
+// point): each extending the last, or each on its own.
+void run_points(PreparedJob& pj, const Plan& plan, Sampler s, const Progress& progress,
+                std::vector<Point>& pts);
+
+// A shard's parts of one sampler's sweep, appended to `parts`; adds their
+// sampling time to *seconds.
+void run_shard(PreparedJob& pj, const Plan& plan, Sampler s, const Shard& shard,
+               nlohmann::json& parts, double* seconds);
+
+// The plan and points of one sweep from the partial sweeps of its shards
+// (file, content); throws std::runtime_error naming what is missing,
+// repeated or foreign.
+std::vector<Point> merge_sweep_parts(
+    const std::vector<std::pair<std::string, nlohmann::json>>& parts, Plan& plan);
+
+// Writes the CSV, JSON and SVG of a finished sweep; returns the JSON.
+nlohmann::json write_sweep(const std::filesystem::path& out_dir, const Plan& plan,
+                           const std::vector<Point>& pts, const std::string& device);
 
 bool is_sweep_partial(const nlohmann::json& j);
-// Joins partial sweeps (files) into full sweep outputs; exit status as merge.
-int merge_sweeps(const std::vector<std::pair<std::string, nlohmann::json>>& files,
-                 const std::filesystem::path& out_dir, bool quiet, std::ostream& out,
-                 std::ostream& err);
 
 }  // namespace strata

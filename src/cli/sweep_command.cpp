@@ -1,0 +1,207 @@
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <ostream>
+
+#include "cl/device.hpp"
+#include "cli/commands.hpp"
+#include "core/atomic_file.hpp"
+#include "core/progress.hpp"
+#include "run/kinds.hpp"
+#include "run/sweep.hpp"
+#include "strata/error.hpp"
+#include "strata/version.hpp"
+
+namespace strata {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Each sampler's fitted slope, and where the files went.
+void print_sweep(std::ostream& out, const Plan& plan, const nlohmann::json& j,
+                 const fs::path& out_dir) {
+  const Job& job = plan.base;
+  const nlohmann::json& fits = j["fits"];
+  const fs::path base = out_dir / (job.name + ".sweep");
+  for (auto s : plan.samplers) {
+    const auto& f = fits[to_string(s)];
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "%+.3f ± %.3f",
+                  f["slope"].is_number() ? f["slope"].get<double>() : NAN,
+                  f["slope_stderr"].is_number() ? f["slope_stderr"].get<double>() : NAN);
+    out << job.name << " [" << to_string(s) << "]: stderr slope " << buf << " over "
+        << f["points"].get<std::size_t>() << " points\n";
+  }
+  out << job.name << ": sweep -> " << base.string() << ".{csv,json,svg}\n";
+}
+
+}  // namespace
+
+int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err) {
+  // With counts on the command line a config needs no samples of its own.
+  Overrides ov = req.run.overrides;
+  if (!req.samples.empty()) ov.samples = req.samples.back();
+  const LoadedConfigs lc = read_configs(req.run.configs, ov);
+  const bool keep_going = req.run.keep_going;
+  for (const auto& i : lc.issues) err << "error: " << i.str() << "\n";
+  std::size_t left_out = lc.issues.size();
+  if (!lc.issues.empty()) {
+    err << lc.issues.size() << " config error" << (lc.issues.size() == 1 ? "" : "s");
+    if (!keep_going || lc.jobs.empty()) {
+      err << "; nothing was run" << (keep_going ? "" : " (--keep-going runs the valid jobs)")
+          << "\n";
+      return kExitUsage;
+    }
+    err << "; sweeping the valid jobs (--keep-going)\n";
+  }
+  std::vector<Plan> plans;
+  std::size_t bad = 0;
+  for (const auto& j : lc.jobs) {
+    std::string why;
+    if (auto p = plan_for(j, req.samples, req.samplers, req.run.shard.has_value(), &why))
+      plans.push_back(*p);
+    else {
+      err << "error: " << j.file << ":" << j.line << ": job '" << j.name << "' " << why << "\n";
+      ++bad;
+    }
+  }
+  if (bad && (!keep_going || plans.empty())) {
+    err << bad << " job" << (bad == 1 ? "" : "s") << " cannot be swept; nothing was run\n";
+    return kExitUsage;
+  }
+  left_out += bad;
+  ProgramCache cache = program_cache_for(req.run);
+  std::optional<Device> device;
+  try {
+    device.emplace(Device::open(req.run.device));
+  } catch (const std::exception& e) {
+    err << "error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  if (!req.run.quiet) out << "device: " << device->info().name << "\n";
+  // Every kernel is built before anything runs.
+  std::vector<std::vector<std::unique_ptr<PreparedJob>>> built(plans.size());
+  bad = 0;
+  for (std::size_t i = 0; i < plans.size(); ++i)
+    for (auto s : plans[i].samplers) {
+      const Job j = plans[i].at(s, plans[i].ns.back());
+      try {
+        built[i].push_back(prepare_job(*device, cache, j, req.run.work_group_size));
+        built[i].back()->warm_up();
+      } catch (const BuildError& e) {
+        err << "error: " << j.file << ":" << j.integrand_line << ": job[" << j.index
+            << "].integrand: " << e.what() << "; the compiler said:\n"
+            << e.log() << "\n";
+        ++bad;
+      } catch (const std::exception& e) {
+        err << "error: " << j.file << ":" << j.line << ": job '" << j.name << "': " << e.what()
+            << "\n";
+        ++bad;
+      }
+    }
+  if (bad && !keep_going) {
+    err << bad << " kernel" << (bad == 1 ? "" : "s") << " could not be built; nothing was run\n";
+    return kExitUsage;
+  }
+  // With --keep-going, a job with a kernel that did not build is left out.
+  for (std::size_t i = plans.size(); i-- > 0;)
+    if (built[i].size() != plans[i].samplers.size()) {
+      plans.erase(plans.begin() + static_cast<std::ptrdiff_t>(i));
+      built.erase(built.begin() + static_cast<std::ptrdiff_t>(i));
+      ++left_out;
+    }
+  if (!ensure_out_dir(req.run.out_dir, err)) return kExitUsage;
+  // A shard's partial must not replace another shard's partial or a whole
+  // sweep (whose CSV and SVG would then disagree with it).
+  if (req.run.shard)
+    for (const auto& plan : plans) {
+      const fs::path path = req.run.out_dir / (plan.base.name + ".sweep.json");
+      std::ifstream in(path);
+      if (!in) continue;
+      nlohmann::json old = nlohmann::json::parse(in, nullptr, false);
+      const bool same_shard =
+          is_sweep_partial(old) &&
+          old["shard"].value("index", ~std::uint64_t{0}) == req.run.shard->index;
+      if (!same_shard) {
+        err << "error: " << path.string() << " holds "
+            << (is_sweep_partial(old) ? "another shard's partial sweep" : "a sweep")
+            << "; give each shard its own --out directory; nothing was run\n";
+        return kExitUsage;
+      }
+    }
+
+  int status = left_out ? kExitJobFailed : kExitOk;
+  for (std::size_t i = 0; i < plans.size(); ++i) {
+    const Plan& plan = plans[i];
+    try {
+      if (!req.run.shard) {
+        std::vector<Point> pts;
+        for (std::size_t k = 0; k < plan.samplers.size(); ++k) {
+          ProgressBar bar(plan.base.name + " [" + to_string(plan.samplers[k]) + "]",
+                          req.run.progress && !req.run.quiet);
+          run_points(
+              *built[i][k], plan, plan.samplers[k],
+              [&](std::uint64_t d, std::uint64_t t) { bar.update(d, t); }, pts);
+        }
+        const nlohmann::json j = write_sweep(req.run.out_dir, plan, pts, device->info().name);
+        if (!req.run.quiet) print_sweep(out, plan, j, req.run.out_dir);
+        continue;
+      }
+      nlohmann::json parts = nlohmann::json::array();
+      double seconds = 0;
+      for (std::size_t k = 0; k < plan.samplers.size(); ++k)
+        run_shard(*built[i][k], plan, plan.samplers[k], *req.run.shard, parts, &seconds);
+      nlohmann::json j = plan.describe();
+      j["kind"] = "sweep";
+      j["partial"] = true;
+      j["name"] = plan.base.name;
+      j["config"] = plan.base.file;
+      j["sweep_hash"] = plan.hash();
+      j["shard"] = {{"index", req.run.shard->index}, {"count", req.run.shard->count}};
+      j["parts"] = parts;
+      j["seconds"] = seconds;
+      j["device"] = device->info().name;
+      j["strata_version"] = kVersion;
+      const fs::path path = req.run.out_dir / (plan.base.name + ".sweep.json");
+      write_file_atomic(path, j.dump(1) + "\n");
+      if (!req.run.quiet)
+        out << plan.base.name << ": shard " << req.run.shard->str() << " of its sweep -> "
+            << path.string() << " (join the shards with strata merge)\n";
+    } catch (const std::exception& e) {
+      err << "error: sweep of job '" << plan.base.name << "' failed: " << e.what() << "\n";
+      status = kExitJobFailed;
+    }
+  }
+  return status;
+}
+
+int merge_sweeps(const std::vector<std::pair<std::string, nlohmann::json>>& files,
+                 const fs::path& out_dir, bool quiet, std::ostream& out, std::ostream& err) {
+  std::map<std::string, std::vector<std::pair<std::string, nlohmann::json>>> byname;
+  for (const auto& [f, j] : files) {
+    if (!j.contains("name") || !j["name"].is_string()) {
+      err << "error: " << f << ": not a partial sweep (it has no name); nothing was merged\n";
+      return kExitUsage;
+    }
+    byname[j["name"].get<std::string>()].emplace_back(f, j);
+  }
+  int status = kExitOk;
+  for (auto& [name, parts] : byname) {
+    try {
+      Plan plan;
+      const std::vector<Point> pts = merge_sweep_parts(parts, plan);
+      const nlohmann::json j =
+          write_sweep(out_dir, plan, pts, parts.front().second.value("device", ""));
+      if (!quiet) print_sweep(out, plan, j, out_dir);
+    } catch (const std::exception& e) {
+      err << "error: sweep of job '" << name << "': " << e.what()
+          << "; nothing was written for it\n";
+      status = kExitUsage;
+    }
+  }
+  return status;
+}
+
+}  // namespace strata
