@@ -66,7 +66,7 @@ add_library(strata_core STATIC
   src/integrate/vegas_integrator.cpp
   src/integrate/vegas_job.cpp
   src/rng/sobol.cpp
-  src/rng/stratify.cpp
+  src/rng/grid.cpp
   src/run/batch_loop.cpp
   src/run/engine.cpp
   src/run/kinds.cpp

@@ -54,7 +54,7 @@ TEST_P(Resume, SplitRangesGiveTheBitsOfOneRun) {
     r = run_integrate(test::device(), pj, o, r).reducer;
     EXPECT_EQ(r.state().count, cut);
   }
-  expect_same_bits(r.finish(job.sampler, job.volume()), whole.estimate);
+  expect_same_bits(r.finish(job.sampler, job.estimate_scale()), whole.estimate);
 }
 
 // Stopping from after_launch leaves a reducer and a position that resume

@@ -155,23 +155,23 @@ TEST(VegasMap, FlatWeightKeepsEvenIntervals) {
   for (int i = 0; i <= 32; ++i) EXPECT_NEAR(m.edge(0, i), i / 32.0, 1e-12);
 }
 
-TEST(VegasStrata, AsManyHypercubesAsTwoSamplesEachAllowCommensurateWithTheMap) {
-  EXPECT_EQ(most_vegas_strata(1000, 2), 22);  // 484 <= 500 < 529
-  EXPECT_EQ(most_vegas_strata(754974, 8), 4);
-  EXPECT_EQ(most_vegas_strata(100, 20), 1);
+TEST(VegasHypercubes, AsManyHypercubesAsTwoSamplesEachAllowCommensurateWithTheMap) {
+  EXPECT_EQ(most_vegas_per_axis(1000, 2), 22);  // 484 <= 500 < 529
+  EXPECT_EQ(most_vegas_per_axis(754974, 8), 4);
+  EXPECT_EQ(most_vegas_per_axis(100, 20), 1);
   // Not 2 per axis on all 20: 2 on as many axes as keep 2 samples each.
-  EXPECT_EQ(plan_vegas_strata(100, 20, 256).hypercubes, 32u);
-  EXPECT_EQ(plan_vegas_strata(100, 20, 256).axes, 5);
-  EXPECT_EQ(plan_vegas_strata(1u << 30, 100, 256).hypercubes, kMaxVegasHypercubes);
-  EXPECT_EQ(plan_vegas_strata(754974, 8, 256).axes, 8);
+  EXPECT_EQ(plan_vegas_hypercubes(100, 20, 256).hypercubes, 32u);
+  EXPECT_EQ(plan_vegas_hypercubes(100, 20, 256).axes, 5);
+  EXPECT_EQ(plan_vegas_hypercubes(1u << 30, 100, 256).hypercubes, kMaxVegasHypercubes);
+  EXPECT_EQ(plan_vegas_hypercubes(754974, 8, 256).axes, 8);
   // Fewer strata than intervals: strata made of whole intervals; more:
   // intervals cut into equal strata.
-  EXPECT_EQ(plan_vegas_strata(1000, 2, 256).per_axis, 16);
-  EXPECT_EQ(plan_vegas_strata(1000, 2, 256).hypercubes, 256u);
-  EXPECT_EQ(plan_vegas_strata(1000, 2, 7).per_axis, 21);
+  EXPECT_EQ(plan_vegas_hypercubes(1000, 2, 256).per_axis, 16);
+  EXPECT_EQ(plan_vegas_hypercubes(1000, 2, 256).hypercubes, 256u);
+  EXPECT_EQ(plan_vegas_hypercubes(1000, 2, 7).per_axis, 21);
 
-  EXPECT_EQ(plan_vegas_strata(754974, 2, 204).per_axis, 612);
-  EXPECT_EQ(plan_vegas_strata(std::uint64_t{1} << 30, 1, 256).hypercubes, kMaxVegasHypercubes);
+  EXPECT_EQ(plan_vegas_hypercubes(754974, 2, 204).per_axis, 612);
+  EXPECT_EQ(plan_vegas_hypercubes(std::uint64_t{1} << 30, 1, 256).hypercubes, kMaxVegasHypercubes);
   // The default map: 256 intervals (160 in 8 dimensions), or a multiple of
   // the strata below it, or a divisor of them near it.
   EXPECT_EQ(vegas_bins_target(5), 256);
@@ -183,12 +183,12 @@ TEST(VegasStrata, AsManyHypercubesAsTwoSamplesEachAllowCommensurateWithTheMap) {
   for (std::uint64_t n : {1000ull, 50000ull, 754974ull, 1ull << 24})
     for (int d : {1, 2, 3, 5, 8}) {
       const int b = default_vegas_bins(n, d);
-      const int m = plan_vegas_strata(n, d, b).per_axis;
+      const int m = plan_vegas_hypercubes(n, d, b).per_axis;
       EXPECT_TRUE(m % b == 0 || b % m == 0) << n << " " << d;
     }
 }
 
-TEST(VegasStrata, DefaultBinsFitTheSmallestIteration) {
+TEST(VegasHypercubes, DefaultBinsFitTheSmallestIteration) {
   Job j;
   j.sampler = Sampler::Vegas;
   j.dims = 2;
@@ -198,7 +198,7 @@ TEST(VegasStrata, DefaultBinsFitTheSmallestIteration) {
   j.split_vegas();  // warm-up iterations of 327, averaged ones of 2949
   const int b = vegas_bins(j);
   EXPECT_LE(b, 327 / 2);
-  const int m = most_vegas_strata(j.batch, 2);  // 38
+  const int m = most_vegas_per_axis(j.batch, 2);  // 38
   EXPECT_EQ(b % m, 0) << b << " intervals, " << m << " strata";
   j.samples = 1 << 22;
   j.split_vegas();
@@ -208,11 +208,11 @@ TEST(VegasStrata, DefaultBinsFitTheSmallestIteration) {
   const int bw = vegas_bins(j);
   EXPECT_EQ(bw, deep_vegas_bins(204, 974));
   EXPECT_EQ(bw, 194);
-  EXPECT_EQ(plan_vegas_strata(j.vegas.warmup_samples, 2, bw).per_axis, bw);
-  EXPECT_EQ(plan_vegas_strata(j.batch, 2, bw).per_axis, 5 * bw);
+  EXPECT_EQ(plan_vegas_hypercubes(j.vegas.warmup_samples, 2, bw).per_axis, bw);
+  EXPECT_EQ(plan_vegas_hypercubes(j.batch, 2, bw).per_axis, 5 * bw);
 }
 
-TEST(VegasStrata, DeepBinsCutIntoWholeHypercubesOfBoth) {
+TEST(VegasHypercubes, DeepBinsCutIntoWholeHypercubesOfBoth) {
   for (int mw : {64, 100, 204, 255, 256, 700, 5000})
     for (int m : {mw, 2 * mw + 1, 3 * mw - 1, 10 * mw}) {
       const int b = deep_vegas_bins(mw, m);
@@ -220,7 +220,7 @@ TEST(VegasStrata, DeepBinsCutIntoWholeHypercubesOfBoth) {
       EXPECT_GE(2 * b, std::min(mw, kDefaultVegasBins)) << mw << " " << m;
       // Commensurate, and the averaged iterations lose under 1% per axis
       // against the best b of the range.
-      EXPECT_EQ(plan_vegas_strata(2ull * m * m, 2, b).per_axis % b, 0);
+      EXPECT_EQ(plan_vegas_hypercubes(2ull * m * m, 2, b).per_axis % b, 0);
       int best = 0;
       for (int c = std::min(mw, kDefaultVegasBins) / 2; c <= std::min(mw, kDefaultVegasBins); ++c)
         best = std::max(best, c * (m / c));
@@ -354,7 +354,7 @@ integrand = "real a = 17.4 * (x[0] - 0.51), b = 32.6 * (x[1] - 0.83); return exp
   for (int seed = 1; seed <= 3; ++seed) {
     IntegrateBuild p = prepare(test::device(), test::cache(), vegas_job(body, 1 << 20, seed));
     const int bins = vegas_bins(p.job);
-    EXPECT_EQ(plan_vegas_strata(p.job.vegas.warmup_samples, 2, bins).per_axis % bins, 0);
+    EXPECT_EQ(plan_vegas_hypercubes(p.job.vegas.warmup_samples, 2, bins).per_axis % bins, 0);
     const VegasOutcome o = run_vegas(test::device(), p, {});
     ASSERT_EQ(o.average.dof, 1);  // 2 averaged iterations in 2 dimensions
     const double first = o.iterations[o.iterations.size() - 2].standard_error;

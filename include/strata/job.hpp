@@ -146,9 +146,9 @@ struct Job {
   // error (a short last batch of a Sobol' job is no net at all), so its
   // samples are rounded down to whole batches; plain jobs keep a short one.
   void round_to_batches();
-  // The measure of the domain: the box's volume, 2 pi or 4 pi steradians,
-  // or 1/dims! for the simplex; 1 when importance sampling weighs each sample.
-  double volume() const;
+  // The factor from the mean of the samples to the integral: the measure of
+  // the domain, or 1 under importance sampling, whose f / p carries it.
+  double estimate_scale() const;
   // The measure of the domain itself, importance or not.
   double measure() const;
   // Dimensions of the point set: 2 for directions, dims + 1 for the simplex

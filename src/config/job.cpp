@@ -99,7 +99,7 @@ std::uint64_t default_pilot(std::uint64_t n) {
   return std::clamp<std::uint64_t>(n / 10, std::uint64_t{1} << 14, std::uint64_t{1} << 22);
 }
 
-double Job::volume() const { return importance.method != Importance::Method::None ? 1 : measure(); }
+double Job::estimate_scale() const { return importance.method != Importance::Method::None ? 1 : measure(); }
 
 double Job::measure() const {
   switch (domain) {

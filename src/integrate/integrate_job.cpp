@@ -8,7 +8,7 @@
 #include "integrate/integrator.hpp"
 #include "integrate/vegas_integrator.hpp"
 #include "integrate/vegas_job.hpp"
-#include "rng/stratify.hpp"
+#include "rng/grid.hpp"
 
 namespace strata {
 namespace {
@@ -112,7 +112,7 @@ Result integrate_result(const Job& j, const Reduction& r) {
   const Tallies& t = dynamic_cast<const Tallies&>(r);
   Result res;
   res.job = j;
-  res.estimate = t[0].finish(j.sampler, j.volume());
+  res.estimate = t[0].finish(j.sampler, j.estimate_scale());
   res.next_batch = t.merged();
   res.converged = integrate_target_met(j, r);
   res.complete = res.converged || res.next_batch >= j.batches();
@@ -134,10 +134,10 @@ nlohmann::json sampler_params(const Job& job) {
     case Sampler::Plain:
       return nlohmann::json::object();
     case Sampler::Stratified: {
-      const StrataLayout L = plan_strata(job.batch, job.point_dims());
-      return {{"cells", L.strata},
+      const GridLayout L = plan_grid(job.batch, job.point_dims());
+      return {{"cells", L.cells},
               {"cells_per_axis", L.radix},
-              {"per_cell", L.per_stratum},
+              {"per_cell", L.per_cell},
               {"unstratified_per_batch", job.batch - L.stratified}};
     }
     case Sampler::Latin:

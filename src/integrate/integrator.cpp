@@ -6,8 +6,8 @@
 
 #include "cl/kernel_source.hpp"
 #include "integrate/vegas_integrator.hpp"
+#include "rng/grid.hpp"
 #include "rng/sobol.hpp"
-#include "rng/stratify.hpp"
 #include "strata/error.hpp"
 
 namespace strata {
@@ -27,8 +27,8 @@ struct LayoutBuffers {
 };
 
 LayoutBuffers upload_layout(Device& d, std::uint64_t batch, int dims) {
-  const StrataLayout L = plan_strata(batch, dims);
-  std::vector<cl_uint> ints = {static_cast<cl_uint>(L.radix.size()), static_cast<cl_uint>(L.strata),
+  const GridLayout L = plan_grid(batch, dims);
+  std::vector<cl_uint> ints = {static_cast<cl_uint>(L.radix.size()), static_cast<cl_uint>(L.cells),
                                static_cast<cl_uint>(L.stratified)};
   std::vector<cl_double> inv;
   for (auto m : L.radix) {
@@ -243,7 +243,7 @@ void warm_up(Device& device, IntegrateBuild& p, std::size_t requested_wg) {
 
 bool target_met(const Job& job, const Reducer& reducer) {
   if (reducer.state().count < kMinTargetBatches) return false;
-  const Estimate e = reducer.finish(job.sampler, job.volume());
+  const Estimate e = reducer.finish(job.sampler, job.estimate_scale());
   if (!std::isfinite(e.standard_error)) return false;
   const double goal =
       std::max(job.target_abs.value_or(0.0), job.target_rel.value_or(0.0) * std::abs(e.estimate));
@@ -424,7 +424,7 @@ IntegrateOutcome run_integrate(Device& device, const IntegrateBuild& pj, const R
 
     out.complete = out.stopped || out.next_batch >= end;
     out.reducer = reducer;
-    out.estimate = reducer.finish(job.sampler, job.volume());
+    out.estimate = reducer.finish(job.sampler, job.estimate_scale());
     out.seconds = since(t0);
     return out;
   } catch (const cl::Error& e) {

@@ -110,7 +110,7 @@ double VegasMap::map(const double* y, double* x) const {
   return jac;
 }
 
-int most_vegas_strata(std::uint64_t n, int dims) {
+int most_vegas_per_axis(std::uint64_t n, int dims) {
   const std::uint64_t most =
       std::min(kMaxVegasHypercubes, std::max<std::uint64_t>(1, n / kVegasPerHypercube));
   // The largest m with m^dims <= most, stepping up: m is small except in
@@ -145,7 +145,7 @@ int vegas_bins_target(int dims) {
 }
 
 int default_vegas_bins(std::uint64_t n, int dims) {
-  const int m = most_vegas_strata(n, dims);
+  const int m = most_vegas_per_axis(n, dims);
   const int b0 = vegas_bins_target(dims);
   if (m >= b0) {
     // A divisor of m (or of a little less) near b0, so that the strata can
@@ -158,8 +158,8 @@ int default_vegas_bins(std::uint64_t n, int dims) {
   return m * (b0 / m);
 }
 
-VegasStrata plan_vegas_strata(std::uint64_t n, int dims, int bins) {
-  const int most = most_vegas_strata(n, dims);
+VegasHypercubes plan_vegas_hypercubes(std::uint64_t n, int dims, int bins) {
+  const int most = most_vegas_per_axis(n, dims);
   int m = 1;
   if (most >= bins) {
     m = bins * (most / bins);  // whole intervals cut into equal strata
@@ -170,7 +170,7 @@ VegasStrata plan_vegas_strata(std::uint64_t n, int dims, int bins) {
         break;
       }
   }
-  VegasStrata s;
+  VegasHypercubes s;
   s.per_axis = m;
   s.axes = dims;
   if (m == 1) {
@@ -332,7 +332,8 @@ std::vector<std::string> vegas_doubts(const VegasAverage& a,
     ++settled;
   if (averaged.size() - settled >= 2) {
     std::vector<double> err;
-    for (std::size_t i = settled; i < averaged.size(); ++i) err.push_back(averaged[i].standard_error);
+    for (std::size_t i = settled; i < averaged.size(); ++i)
+      err.push_back(averaged[i].standard_error);
     std::sort(err.begin(), err.end());
     // The lower median: of two iterations, the smaller error.
     const double median = err[(err.size() - 1) / 2];

@@ -82,7 +82,7 @@ VegasMap tabulated_map(int dims, int bins, const std::vector<double>& hist, doub
 constexpr std::uint64_t kVegasPerHypercube = 2;
 constexpr std::uint64_t kMaxVegasHypercubes = std::uint64_t{1} << 20;
 constexpr int kDefaultVegasBins = 256;
-struct VegasStrata {
+struct VegasHypercubes {
   int per_axis = 1;
   std::uint64_t hypercubes = 1;
   // Axes cut into per_axis strata: all of them, except in so many
@@ -92,7 +92,7 @@ struct VegasStrata {
   int axes = 0;
 };
 // The most hypercubes per axis n samples allow in `dims` dimensions.
-int most_vegas_strata(std::uint64_t n, int dims);
+int most_vegas_per_axis(std::uint64_t n, int dims);
 // The averaged iterations when the config sets none: 2 in one or two
 // dimensions, 5 from three on. Deeply stratified, an iteration of n samples
 // has a variance falling as n^-(1 + 2/d), so k iterations instead of one of
@@ -107,7 +107,7 @@ int default_vegas_iterations(int dims);
 // and the warm-up's hypercubes per axis are fewer than those intervals but
 // at least this many, the intervals are cut to the warm-up's hypercubes
 // (vegas_bins, deep_vegas_bins): below it, such a map would be too coarse.
-constexpr int kVegasDeepStrata = 16;
+constexpr int kVegasDeepCubes = 16;
 // The map's intervals per axis for deeply stratified warm-up iterations
 // (at most mw hypercubes per axis, and m in the averaged ones): b from
 // min(mw, kDefaultVegasBins) down to half that, so that both kinds of
@@ -131,8 +131,8 @@ int vegas_bins_target(int dims);
 int default_vegas_bins(std::uint64_t n, int dims);
 // The hypercubes of an iteration of n samples on a map of `bins` intervals:
 // the most per axis that n allows and that is commensurate with bins (see
-// VegasStrata::axes for many dimensions).
-VegasStrata plan_vegas_strata(std::uint64_t n, int dims, int bins);
+// VegasHypercubes::axes for many dimensions).
+VegasHypercubes plan_vegas_hypercubes(std::uint64_t n, int dims, int bins);
 
 // Samples per hypercube for one iteration of n: 2 to each, and the other n -
 // 2H in proportion to sigma_h^beta (Lepage 2021, section 3; beta = 1 is

@@ -63,7 +63,7 @@ class Iterator {
   // sigma (empty: evenly), training the map as `train` says (Abs: on |f J|
   // per sample, for a tabulation pilot). An even allocation needs no
   // tables; an adaptive one sends the kernel its vegas_layout.
-  IterationOut run(const VegasMap& map, const VegasStrata& strata, std::uint64_t n,
+  IterationOut run(const VegasMap& map, const VegasHypercubes& strata, std::uint64_t n,
                    std::uint64_t first_sample, const std::vector<double>& sigma, bool want_sigma,
                    Training train) {
     const std::uint64_t H = strata.hypercubes;
@@ -219,12 +219,12 @@ int vegas_bins(const Job& job) {
   const int b = default_vegas_bins(job.batch, job.point_dims());
   // When the averaged iterations' hypercubes lie inside the intervals, so
   // must the warm-up's, so that every iteration trains the map on
-  // hypercube variances (see VegasStrata): intervals no finer than the
+  // hypercube variances (see VegasHypercubes): intervals no finer than the
   // warm-up's hypercubes, which the averaged ones cut further.
-  const int m = most_vegas_strata(job.batch, job.point_dims());
+  const int m = most_vegas_per_axis(job.batch, job.point_dims());
   if (job.vegas.warmup && m >= b) {
-    const int mw = most_vegas_strata(job.vegas.warmup_samples, job.point_dims());
-    if (mw < b && mw >= kVegasDeepStrata) return deep_vegas_bins(mw, m);
+    const int mw = most_vegas_per_axis(job.vegas.warmup_samples, job.point_dims());
+    if (mw < b && mw >= kVegasDeepCubes) return deep_vegas_bins(mw, m);
   }
   const int most = static_cast<int>(
       std::clamp<std::uint64_t>(job.vegas_smallest_iteration() / 2, 2, kDefaultVegasBins));
@@ -244,12 +244,12 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
   const int B = vegas_bins(job);
   const int T = job.vegas.total_iterations();
   // The hypercubes of each kind of iteration; buffers fit the larger.
-  const VegasStrata warm = plan_vegas_strata(job.vegas.warmup_samples, U, B);
-  const VegasStrata main = plan_vegas_strata(job.batch, U, B);
-  out.strata = main;
+  const VegasHypercubes warm = plan_vegas_hypercubes(job.vegas.warmup_samples, U, B);
+  const VegasHypercubes main = plan_vegas_hypercubes(job.batch, U, B);
+  out.hypercubes = main;
   const std::uint64_t max_h = std::max(job.vegas.warmup ? warm.hypercubes : 1, main.hypercubes);
   const std::uint64_t max_n = std::max(job.vegas.warmup_samples, job.batch);
-  const double volume = job.volume();
+  const double volume = job.estimate_scale();
   try {
     Iterator iterate(device, pj, opts.work_group_size, max_n, max_h, B);
     VegasMap map(U, B);
@@ -258,7 +258,7 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
     std::vector<VegasIteration> averaged;
     for (int it = 0; it < T; ++it) {
       const std::uint64_t n = job.vegas_iteration_samples(it);
-      const VegasStrata& strata = it < job.vegas.warmup ? warm : main;
+      const VegasHypercubes& strata = it < job.vegas.warmup ? warm : main;
       const std::uint64_t H = strata.hypercubes;
       // The first averaged iteration may cut the cube differently from the
       // warm-up: its sigmas do not carry over.
@@ -320,7 +320,7 @@ VegasMap run_tabulation_pilot(Device& device, const IntegrateBuild& pilot, int b
   const int U = job.point_dims();
   // Strata aligned with the histogram's equal intervals: each interval of
   // each axis then gets its share of the pilot exactly.
-  const VegasStrata strata = plan_vegas_strata(samples, U, bins);
+  const VegasHypercubes strata = plan_vegas_hypercubes(samples, U, bins);
   try {
     Iterator iterate(device, pilot, requested_wg, samples, strata.hypercubes, bins);
     // Far from the main run's indices: the pilot's points are its own.

@@ -42,7 +42,7 @@ struct VegasOutcome {
   Estimate estimate;                       // the average, over the job's domain
   VegasAverage average;                    // of the averaged iterations, unit cube
   std::vector<VegasIteration> iterations;  // every one run, warm-up first, domain scale
-  VegasStrata strata;
+  VegasHypercubes hypercubes;
   bool reliable = false;
   std::vector<std::string> doubts;  // why not, when not
   bool complete = false;            // false when stopped by after_launch

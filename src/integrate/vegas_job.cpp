@@ -94,8 +94,8 @@ class VegasJob : public PreparedJob {
     res.estimate = o.estimate;
     if (!o.complete) res.estimate.estimate = res.estimate.standard_error = NAN;
     res.sampler_params = sampler_params(j);
-    res.sampler_params["hypercubes"] = o.strata.hypercubes;
-    res.sampler_params["hypercubes_per_axis"] = o.strata.per_axis;
+    res.sampler_params["hypercubes"] = o.hypercubes.hypercubes;
+    res.sampler_params["hypercubes_per_axis"] = o.hypercubes.per_axis;
     res.warnings = integrate_warnings(j, o.estimate, false);
     for (const auto& d : o.doubts) res.warnings.push_back("not reliable: " + d);
     VegasSummary s;
@@ -103,8 +103,8 @@ class VegasJob : public PreparedJob {
     s.chi2_p = o.average.q;
     s.reliable = o.reliable;
     s.doubts = o.doubts;
-    s.hypercubes = o.strata.hypercubes;
-    s.hypercubes_per_axis = o.strata.per_axis;
+    s.hypercubes = o.hypercubes.hypercubes;
+    s.hypercubes_per_axis = o.hypercubes.per_axis;
     for (std::size_t i = 0; i < o.iterations.size(); ++i) {
       const auto& it = o.iterations[i];
       s.iterations.push_back({it.estimate, it.standard_error, it.samples, it.nonfinite,

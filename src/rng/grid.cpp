@@ -1,14 +1,14 @@
-#include "rng/stratify.hpp"
+#include "rng/grid.hpp"
 
 #include <algorithm>
 
 namespace strata {
 
-StrataLayout plan_strata(std::uint64_t batch, int dims) {
-  StrataLayout L;
-  const std::uint64_t cap = std::min(batch, kMaxStrata);
+GridLayout plan_grid(std::uint64_t batch, int dims) {
+  GridLayout L;
+  const std::uint64_t cap = std::min(batch, kMaxGridCells);
   if (cap < 2 || dims < 1) {
-    L.per_stratum = batch;
+    L.per_cell = batch;
     L.stratified = batch;  // one cell: the whole domain
     return L;
   }
@@ -36,9 +36,9 @@ StrataLayout plan_strata(std::uint64_t batch, int dims) {
     prod = prod / m * (m + 1);
     L.radix[static_cast<std::size_t>(a)] = static_cast<std::uint32_t>(m + 1);
   }
-  L.strata = prod;
-  L.per_stratum = batch / prod;
-  L.stratified = L.per_stratum * prod;
+  L.cells = prod;
+  L.per_cell = batch / prod;
+  L.stratified = L.per_cell * prod;
   return L;
 }
 

@@ -11,15 +11,15 @@
 
 namespace strata {
 
-constexpr std::uint64_t kMaxStrata = std::uint64_t{1} << 24;
+constexpr std::uint64_t kMaxGridCells = std::uint64_t{1} << 24;
 
-struct StrataLayout {
+struct GridLayout {
   std::vector<std::uint32_t> radix;  // cells per stratified axis; axes = radix.size()
-  std::uint64_t strata = 1;          // product of radix
-  std::uint64_t per_stratum = 0;     // n
-  std::uint64_t stratified = 0;      // n * strata
+  std::uint64_t cells = 1;           // product of radix
+  std::uint64_t per_cell = 0;        // n
+  std::uint64_t stratified = 0;      // n * cells
 };
 
-StrataLayout plan_strata(std::uint64_t batch, int dims);
+GridLayout plan_grid(std::uint64_t batch, int dims);
 
 }  // namespace strata
