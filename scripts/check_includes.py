@@ -77,7 +77,11 @@ ALLOWED = {
 }
 
 # (file, include): why it is allowed for now.
-EXCEPTIONS = {}
+EXCEPTIONS = {
+    ("src/config/job.cpp", "integrate/vegas.hpp"):
+        "Job::split_vegas() calls default_vegas_iterations(), declared in "
+        "integrate/vegas.hpp; remove once that default lives below config",
+}
 
 INCLUDE_RE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')
 
