@@ -77,11 +77,7 @@ ALLOWED = {
 }
 
 # (file, include): why it is allowed for now.
-EXCEPTIONS = {
-    ("src/config/job.cpp", "integrate/vegas.hpp"):
-        "Job::split_vegas() calls default_vegas_iterations(), declared in "
-        "integrate/vegas.hpp; remove once that default lives below config",
-}
+EXCEPTIONS = {}
 
 INCLUDE_RE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')
 

@@ -40,6 +40,13 @@ constexpr std::uint64_t default_batch(std::uint64_t samples, Sampler s = Sampler
   return s == Sampler::Sobol ? std::bit_floor(b) : b;
 }
 
+// The averaged iterations of a vegas job that sets none: 2 in one or two
+// dimensions, where the map has settled in the warm-up and splitting the
+// samples over more iterations only costs depth of stratification; 5 from
+// three on, where the map still improves over them and chi^2 wants degrees
+// of freedom (docs/SAMPLERS.md has the figures).
+constexpr int default_vegas_iterations(int dims) { return dims <= 2 ? 2 : 5; }
+
 // Parses one config's text; appends problems to `issues` and returns the jobs
 // that were valid.
 std::vector<Job> parse_config(std::string_view text, const std::string& file,

@@ -5,7 +5,7 @@
 #include <numbers>
 
 #include "core/hash.hpp"
-#include "integrate/vegas.hpp"
+#include "strata/config.hpp"
 
 namespace strata {
 

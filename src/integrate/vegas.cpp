@@ -129,7 +129,6 @@ int most_vegas_per_axis(std::uint64_t n, int dims) {
   }
 }
 
-int default_vegas_iterations(int dims) { return dims <= 2 ? 2 : 5; }
 
 int deep_vegas_bins(int mw, int m) {
   const int hi = std::max(2, std::min(mw, kDefaultVegasBins)), lo = std::max(2, hi / 2);

@@ -93,16 +93,6 @@ struct VegasHypercubes {
 };
 // The most hypercubes per axis n samples allow in `dims` dimensions.
 int most_vegas_per_axis(std::uint64_t n, int dims);
-// The averaged iterations when the config sets none: 2 in one or two
-// dimensions, 5 from three on. Deeply stratified, an iteration of n samples
-// has a variance falling as n^-(1 + 2/d), so k iterations instead of one of
-// all their samples cost a factor k^(2/d): 2.5 between 5 iterations and 2
-// in two dimensions, where the map has settled in the warm-up (the
-// averaged iterations' errors agree from the first on). In more, the
-// factor is smaller (1.3 in eight) and the map still improves over the
-// averaged iterations: on the battery's 5- and 8-d integrands, 2 or 3 of
-// them measured worse than 5, and chi^2 has more degrees of freedom.
-int default_vegas_iterations(int dims);
 // When the averaged iterations' hypercubes lie inside the map's intervals
 // and the warm-up's hypercubes per axis are fewer than those intervals but
 // at least this many, the intervals are cut to the warm-up's hypercubes
