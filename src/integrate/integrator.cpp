@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "cl/kernel_source.hpp"
 #include "integrate/vegas_integrator.hpp"
@@ -256,100 +257,205 @@ IntegrateOutcome run_integrate(Device& device, const IntegrateBuild& pj, const R
   return run_integrate(device, pj, opts, r);
 }
 
+namespace {
+
+// Words of Sobol' scrambling a batch of n samples needs.
+std::uint64_t sobol_words(const Job& job, std::uint64_t n) {
+  return static_cast<std::uint64_t>(job.point_dims()) * (sobol_index_bits(n) + 1);
+}
+
+// The launches of a range of batches, made one at a time as they are
+// needed: whole batches, up to per_launch of them at a time, then the short
+// last batch (batch `full`) if the range holds it.
+class LaunchPlan {
+ public:
+  LaunchPlan(const Job& job, std::uint64_t first, std::uint64_t end) : job_(job) {
+    full_ = job.samples / job.batch;
+    tail_ = job.samples % job.batch;
+    end_ = std::min(end, job.batches());
+    next_ = std::min(first, end_);
+    per_launch =
+        std::max<std::uint64_t>(1, std::min<std::uint64_t>(kLaunchSamples / job.batch, 1u << 16));
+    if (job.sampler == Sampler::Sobol)  // a launch's scrambling tables under 16 MiB
+      per_launch = std::max<std::uint64_t>(
+          1, std::min(per_launch, (std::uint64_t{1} << 22) / sobol_words(job, job.batch)));
+    run_tail = tail_ && next_ <= full_ && end_ > full_;
+    samples = (std::min(end_, full_) - std::min(next_, full_)) * job.batch + (run_tail ? tail_ : 0);
+    max_chunks = std::max(per_launch * chunks_of(job.batch), run_tail ? chunks_of(tail_) : 0);
+    max_sobol = job.sampler == Sampler::Sobol ? std::max(per_launch * sobol_words(job, job.batch),
+                                                         run_tail ? sobol_words(job, tail_) : 0)
+                                              : 1;
+  }
+  std::uint64_t tail() const { return tail_; }
+  // The next launch, or nullopt after the last.
+  std::optional<Launch> next() {
+    const std::uint64_t whole_end = std::min(end_, full_);
+    if (next_ < whole_end) {
+      const Launch l{next_, std::min(per_launch, whole_end - next_), job_.batch, false};
+      next_ += l.batches;
+      return l;
+    }
+    if (run_tail && !tail_done_) {
+      tail_done_ = true;
+      return Launch{full_, 1, tail_, true};
+    }
+    return std::nullopt;
+  }
+
+  std::uint64_t per_launch = 1;
+  bool run_tail = false;
+  std::uint64_t samples = 0;     // in the range
+  std::uint64_t max_chunks = 0;  // of one launch
+  std::uint64_t max_sobol = 1;   // scrambling words of one launch
+
+ private:
+  const Job& job_;
+  std::uint64_t full_ = 0, tail_ = 0, end_ = 0, next_ = 0;
+  bool tail_done_ = false;
+};
+
+// One launch in flight: its output buffers and their host copies.
+struct Slot {
+  cl::Buffer moments, counts, sobol, tries;
+  std::vector<double> host_moments;
+  std::vector<cl_uint> host_counts;
+  std::vector<cl_ulong> host_tries;
+  std::vector<std::uint32_t> host_sobol;
+  cl::Event done;
+  std::optional<Launch> launch;
+};
+
+// Everything the kernel reads and writes over a run: the job's values, a
+// tabulated job's map, the grids of the whole and the short batch, and two
+// slots so that one launch computes while the host merges the other.
+struct LaunchBuffers {
+  DataBuffers data;
+  cl::Buffer table;
+  LayoutBuffers main_layout, tail_layout;
+  Slot slots[2];
+};
+
+LaunchBuffers make_buffers(Device& device, const IntegrateBuild& pj, const LaunchPlan& plan) {
+  const Job& job = pj.job;
+  LaunchBuffers b;
+  b.data = upload_job_data(device, job);
+  if (job.importance.method == Importance::Method::Tabulated) {
+    if (pj.table.empty())
+      throw std::logic_error("a tabulated job ran before its warm-up ran the pilot");
+    b.table = upload_reals(device, job.precision, pj.table);
+  } else {
+    b.table = cl::Buffer(device.context(), CL_MEM_READ_ONLY, 64);
+  }
+  const int udims =
+      job.sampler == Sampler::Stratified ? job.point_dims() : 0;  // only it has a grid
+  b.main_layout = upload_layout(device, job.batch, udims);
+  b.tail_layout = plan.run_tail ? upload_layout(device, plan.tail(), udims) : b.main_layout;
+  if (plan.max_chunks > 0xffffffffull) throw std::runtime_error("batch too large for one launch");
+  const bool rejection = job.importance.method == Importance::Method::Rejection;
+  const std::uint64_t chunks = plan.max_chunks;
+  for (auto& s : b.slots) {
+    s.moments = cl::Buffer(device.context(), CL_MEM_WRITE_ONLY, chunks * 2 * sizeof(double));
+    s.counts = cl::Buffer(device.context(), CL_MEM_WRITE_ONLY, chunks * 2 * sizeof(cl_uint));
+    s.host_moments.resize(chunks * 2);
+    s.host_counts.resize(chunks * 2);
+    s.sobol = cl::Buffer(device.context(), CL_MEM_READ_ONLY, plan.max_sobol * sizeof(cl_uint));
+    // Candidates per chunk, which only rejection sampling writes.
+    s.tries = cl::Buffer(device.context(), CL_MEM_WRITE_ONLY,
+                         (rejection ? chunks : 1) * sizeof(cl_ulong));
+    s.host_tries.resize(rejection ? chunks : 0);
+  }
+  return b;
+}
+
+// Sets the kernel's arguments for launch l (a Sobol' job's scrambles made
+// here, while the device works on the launch before), enqueues it and the
+// reads of its results into slot s.
+void enqueue(Device& device, cl::Kernel& kernel, const Job& job, LaunchBuffers& b, Slot& s,
+             const Launch& l, std::size_t wg) {
+  auto& q = device.queue();
+  const LayoutBuffers& lay = l.tail ? b.tail_layout : b.main_layout;
+  KernelArgs a;
+  a.first_sample = l.first_batch * job.batch;
+  a.batch_size = static_cast<cl_uint>(l.batch_size);
+  a.chunks_per_batch = static_cast<cl_uint>(chunks_of(l.batch_size));
+  a.chunks = static_cast<cl_uint>(a.chunks_per_batch * l.batches);
+  // Batches smaller than a chunk: several to a work-item, so that each
+  // still draws about a chunk's worth of samples.
+  a.per_item = static_cast<cl_uint>(std::max<std::uint64_t>(1, kChunk / l.batch_size));
+  a.key0 = static_cast<cl_uint>(job.seed);
+  a.key1 = static_cast<cl_uint>(job.seed >> 32);
+  a.stream = job.stream();
+  a.layout = &lay.ints;
+  a.inv = &lay.inv;
+  a.reals = &b.data.reals;
+  a.ints = &b.data.ints;
+  a.sobol = &s.sobol;
+  if (job.sampler == Sampler::Sobol) {
+    a.sobol_bits = static_cast<cl_uint>(sobol_index_bits(l.batch_size));
+    s.host_sobol.clear();
+    for (std::uint64_t k = 0; k < l.batches; ++k)
+      sobol_scramble(job.seed, job.stream(), l.first_batch + k, job.point_dims(),
+                     static_cast<int>(a.sobol_bits), &s.host_sobol);
+    q.enqueueWriteBuffer(s.sobol, CL_FALSE, 0, s.host_sobol.size() * sizeof(cl_uint),
+                         s.host_sobol.data());
+  }
+  a.moments = &s.moments;
+  a.counts = &s.counts;
+  a.tries = &s.tries;
+  a.table = &b.table;
+  enqueue_integrate(q, kernel, a, wg);
+  const std::uint64_t chunks = a.chunks;
+  q.enqueueReadBuffer(s.moments, CL_FALSE, 0, chunks * 2 * sizeof(double), s.host_moments.data());
+  if (job.importance.method == Importance::Method::Rejection)
+    q.enqueueReadBuffer(s.tries, CL_FALSE, 0, chunks * sizeof(cl_ulong), s.host_tries.data());
+  q.enqueueReadBuffer(s.counts, CL_FALSE, 0, chunks * 2 * sizeof(cl_uint), s.host_counts.data(),
+                      nullptr, &s.done);
+  q.flush();
+  s.launch = l;
+}
+
+// What one batch of a finished launch contributed: its chunks merged in
+// order.
+TallyRecord batch_record(const Slot& s, std::uint64_t b, std::uint64_t chunks_per_batch,
+                         bool rejection) {
+  TallyRecord r;
+  for (std::uint64_t c = 0; c < chunks_per_batch; ++c) {
+    const std::size_t i = b * chunks_per_batch + c;
+    r.moments.merge(Moments{static_cast<double>(s.host_counts[2 * i]), s.host_moments[2 * i],
+                            s.host_moments[2 * i + 1]});
+    r.nonfinite += s.host_counts[2 * i + 1];
+    if (rejection) r.attempts += s.host_tries[i];
+  }
+  return r;
+}
+
+}  // namespace
+
 IntegrateOutcome run_integrate(Device& device, const IntegrateBuild& pj, const RunOptions& opts,
                                Reducer& reducer) {
   const Job& job = pj.job;
   const auto t0 = Clock::now();
   try {
     cl::Kernel kernel(pj.program, "strata_integrate");
-    const std::uint64_t full = job.samples / job.batch;
-    const std::uint64_t tail = job.samples % job.batch;
-    const std::uint64_t end = std::min(opts.end_batch, job.batches());
-    const std::uint64_t begin = std::min(opts.first_batch, end);
-    const bool sobol = job.sampler == Sampler::Sobol;
-    // Words of Sobol' scrambling a batch of n samples needs.
-    auto sobol_words = [&](std::uint64_t n) {
-      return static_cast<std::uint64_t>(job.point_dims()) * (sobol_index_bits(n) + 1);
-    };
-    std::uint64_t per_launch =
-        std::max<std::uint64_t>(1, std::min<std::uint64_t>(kLaunchSamples / job.batch, 1u << 16));
-    if (sobol)  // keep a launch's scrambling tables under 16 MiB
-      per_launch = std::max<std::uint64_t>(
-          1, std::min(per_launch, (std::uint64_t{1} << 22) / sobol_words(job.batch)));
-
-    std::vector<Launch> launches;
-    for (std::uint64_t b = begin; b < std::min(end, full); b += per_launch)
-      launches.push_back({b, std::min(per_launch, std::min(end, full) - b), job.batch, false});
-    // The short last batch is batch `full`: run it only if the range holds it.
-    const bool run_tail = tail && begin <= full && end > full;
-    if (run_tail) launches.push_back({full, 1, tail, true});
-    const std::uint64_t range_samples =
-        (std::min(end, full) - std::min(begin, full)) * job.batch + (run_tail ? tail : 0);
-
-    const DataBuffers data = upload_job_data(device, job);
-    // tabulated importance: the pilot's map, made once per prepared job.
-    cl::Buffer table;
-    if (job.importance.method == Importance::Method::Tabulated) {
-      if (pj.table.empty())
-        throw std::logic_error("a tabulated job ran before its warm-up ran the pilot");
-      table = upload_reals(device, job.precision, pj.table);
-    } else {
-      table = cl::Buffer(device.context(), CL_MEM_READ_ONLY, 64);
-    }
-    const bool strat = job.sampler == Sampler::Stratified;  // only it needs a grid
-    const int udims = strat ? job.point_dims() : 0;
-    LayoutBuffers main_layout = upload_layout(device, job.batch, udims);
-    LayoutBuffers tail_layout = run_tail ? upload_layout(device, tail, udims) : main_layout;
-
-    const std::uint64_t max_chunks =
-        std::max(per_launch * chunks_of(job.batch), run_tail ? chunks_of(tail) : 0);
-    if (max_chunks > 0xffffffffull) throw std::runtime_error("batch too large for one launch");
-
-    const std::uint64_t max_sobol =
-        sobol ? std::max(per_launch * sobol_words(job.batch), run_tail ? sobol_words(tail) : 0) : 1;
-    const bool rejection = job.importance.method == Importance::Method::Rejection;
-    struct Slot {
-      cl::Buffer moments, counts, sobol, tries;
-      std::vector<double> host_moments;
-      std::vector<cl_uint> host_counts;
-      std::vector<cl_ulong> host_tries;
-      std::vector<std::uint32_t> host_sobol;
-      cl::Event done;
-      const Launch* launch = nullptr;
-    };
-    Slot slots[2];
+    LaunchPlan plan(job, opts.first_batch, opts.end_batch);
+    LaunchBuffers buffers = make_buffers(device, pj, plan);
     DrainOnExit drain{device.queue()};
-    for (auto& s : slots) {
-      s.moments = cl::Buffer(device.context(), CL_MEM_WRITE_ONLY, max_chunks * 2 * sizeof(double));
-      s.counts = cl::Buffer(device.context(), CL_MEM_WRITE_ONLY, max_chunks * 2 * sizeof(cl_uint));
-      s.host_moments.resize(max_chunks * 2);
-      s.host_counts.resize(max_chunks * 2);
-      s.sobol = cl::Buffer(device.context(), CL_MEM_READ_ONLY, max_sobol * sizeof(cl_uint));
-      // Candidates per chunk, which only rejection sampling writes.
-      s.tries = cl::Buffer(device.context(), CL_MEM_WRITE_ONLY,
-                           (rejection ? max_chunks : 1) * sizeof(cl_ulong));
-      s.host_tries.resize(rejection ? max_chunks : 0);
-    }
+    const bool rejection = job.importance.method == Importance::Method::Rejection;
+    const std::uint64_t end = std::min(opts.end_batch, job.batches());
 
     IntegrateOutcome out;
-    out.next_batch = begin;
+    out.next_batch = std::min(opts.first_batch, end);
     std::uint64_t done_samples = 0;
     bool go_on = true;
-
-    // After a stop, launches still in flight are waited for but not merged.
-    auto finish = [&](Slot& s) {
+    // Merges a finished launch's batches in order. After a stop, launches
+    // still in flight are waited for but not merged.
+    auto collect = [&](Slot& s) {
       s.done.wait();
-      const Launch& l = *s.launch;
+      const Launch l = *s.launch;
+      s.launch.reset();
       const std::uint64_t cpb = chunks_of(l.batch_size);
       for (std::uint64_t b = 0; b < l.batches && !out.stopped; ++b) {
-        TallyRecord r;
-        for (std::uint64_t c = 0; c < cpb; ++c) {
-          const std::size_t i = b * cpb + c;
-          r.moments.merge(Moments{static_cast<double>(s.host_counts[2 * i]), s.host_moments[2 * i],
-                                  s.host_moments[2 * i + 1]});
-          r.nonfinite += s.host_counts[2 * i + 1];
-          if (rejection) r.attempts += s.host_tries[i];
-        }
+        const TallyRecord r = batch_record(s, b, cpb, rejection);
         reducer.add_batch(r.moments, r.nonfinite, r.attempts);
         if (opts.on_batch) opts.on_batch(l.first_batch + b, r);
         out.next_batch = l.first_batch + b + 1;
@@ -359,68 +465,24 @@ IntegrateOutcome run_integrate(Device& device, const IntegrateBuild& pj, const R
         }
       }
       done_samples += l.batches * l.batch_size;
-      s.launch = nullptr;
-      if (opts.progress) opts.progress(done_samples, range_samples);
+      if (opts.progress) opts.progress(done_samples, plan.samples);
       if (!out.stopped && opts.after_launch && !opts.after_launch(out.next_batch, reducer))
         go_on = false;
     };
 
     const std::size_t wg = work_group_size(device, opts.work_group_size);
-    auto& q = device.queue();
     std::size_t launched = 0;
-    for (; launched < launches.size() && go_on; ++launched) {
-      Slot& s = slots[launched % 2];
+    for (std::optional<Launch> l; go_on && (l = plan.next()); ++launched) {
+      Slot& s = buffers.slots[launched % 2];
       if (s.launch) {
-        finish(s);
+        collect(s);
         if (!go_on) break;
       }
-      const Launch& l = launches[launched];
-      const LayoutBuffers& lay = l.tail ? tail_layout : main_layout;
-      KernelArgs a;
-      a.first_sample = l.first_batch * job.batch;
-      a.batch_size = static_cast<cl_uint>(l.batch_size);
-      a.chunks_per_batch = static_cast<cl_uint>(chunks_of(l.batch_size));
-      a.chunks = static_cast<cl_uint>(a.chunks_per_batch * l.batches);
-      // Batches smaller than a chunk: several to a work-item, so that each
-      // still draws about a chunk's worth of samples.
-      a.per_item = static_cast<cl_uint>(std::max<std::uint64_t>(1, kChunk / l.batch_size));
-      a.key0 = static_cast<cl_uint>(job.seed);
-      a.key1 = static_cast<cl_uint>(job.seed >> 32);
-      a.stream = job.stream();
-      a.layout = &lay.ints;
-      a.inv = &lay.inv;
-      a.reals = &data.reals;
-      a.ints = &data.ints;
-      a.sobol = &s.sobol;
-      if (sobol) {
-        // This launch's batches get their own scrambles, made here while the
-        // device works on the launch before.
-        a.sobol_bits = static_cast<cl_uint>(sobol_index_bits(l.batch_size));
-        s.host_sobol.clear();
-        for (std::uint64_t b = 0; b < l.batches; ++b)
-          sobol_scramble(job.seed, job.stream(), l.first_batch + b, job.point_dims(),
-                         static_cast<int>(a.sobol_bits), &s.host_sobol);
-        q.enqueueWriteBuffer(s.sobol, CL_FALSE, 0, s.host_sobol.size() * sizeof(cl_uint),
-                             s.host_sobol.data());
-      }
-      a.moments = &s.moments;
-      a.counts = &s.counts;
-      a.tries = &s.tries;
-      a.table = &table;
-      enqueue_integrate(q, kernel, a, wg);
-      const std::uint64_t chunks = a.chunks;
-      q.enqueueReadBuffer(s.moments, CL_FALSE, 0, chunks * 2 * sizeof(double),
-                          s.host_moments.data());
-      if (rejection)
-        q.enqueueReadBuffer(s.tries, CL_FALSE, 0, chunks * sizeof(cl_ulong), s.host_tries.data());
-      q.enqueueReadBuffer(s.counts, CL_FALSE, 0, chunks * 2 * sizeof(cl_uint), s.host_counts.data(),
-                          nullptr, &s.done);
-      q.flush();
-      s.launch = &l;
+      enqueue(device, kernel, job, buffers, s, *l, wg);
     }
     // Merge what is still in flight, in launch order.
     for (std::size_t k = launched >= 2 ? launched - 2 : 0; k < launched; ++k)
-      if (slots[k % 2].launch) finish(slots[k % 2]);
+      if (buffers.slots[k % 2].launch) collect(buffers.slots[k % 2]);
 
     out.complete = out.stopped || out.next_batch >= end;
     out.reducer = reducer;
