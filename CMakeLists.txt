@@ -72,7 +72,6 @@ add_library(strata_core STATIC
   src/run/kinds.cpp
   src/run/merge.cpp
   src/run/parts.cpp
-  src/run/request.cpp
   src/run/result_json.cpp
   src/run/run.cpp
   src/run/sweep.cpp
@@ -91,6 +90,7 @@ target_compile_options(strata_core PRIVATE -Wall -Wextra)
 add_executable(strata
   src/cli/main.cpp
   src/cli/merge_command.cpp
+  src/cli/request.cpp
   src/cli/run_command.cpp
   src/cli/sweep_command.cpp
   src/cli/summary.cpp

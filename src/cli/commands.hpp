@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "run/request.hpp"
+#include "cli/request.hpp"
 #include "strata/job.hpp"
 
 namespace strata {

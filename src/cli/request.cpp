@@ -1,4 +1,4 @@
-#include "run/request.hpp"
+#include "cli/request.hpp"
 
 #include <cerrno>
 #include <cstdio>

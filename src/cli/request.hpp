@@ -1,7 +1,7 @@
 #pragma once
-// A request to run configs: which, where, on what device, with what
-// overrides, and how the runs are split and saved. The commands of the CLI
-// (src/cli) and `strata sweep` take it.
+// A request to run configs, as the command line gives it: which, where, on
+// what device, with what overrides, how the runs are split and saved, and
+// how much to print; and the exit statuses of the commands.
 #include <cstddef>
 #include <filesystem>
 #include <iosfwd>
