@@ -208,37 +208,27 @@ void warm_up(Device& device, IntegrateBuild& p, std::size_t requested_wg) {
   const auto t0 = Clock::now();
   try {
     cl::Buffer dummy(device.context(), CL_MEM_READ_WRITE, 64);
-    if (p.job.sampler == Sampler::Vegas) {
-      // No parts: every work-item returns at once. Its uint arguments 0
-      // (nstrat and bins 1), then its buffers.
-      cl::Kernel kernel(p.program, "strata_vegas");
-      kernel.setArg(0, cl_ulong{0});
-      for (cl_uint i = 1; i < kVegasArgReals; ++i)
-        kernel.setArg(i, cl_uint{i == 3 || i == 5 ? 1u : 0u});
-      for (cl_uint i = kVegasArgReals; i < kVegasArgs; ++i) kernel.setArg(i, dummy);
-      const std::size_t wg = vegas_work_group_size(device, requested_wg);
-      device.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(wg ? wg : 1),
-                                          wg ? cl::NDRange(wg) : cl::NullRange);
-    } else {
-      cl::Kernel kernel(p.program, "strata_integrate");
-      KernelArgs a;  // no chunks: every work-item returns at once
-      a.layout = a.inv = a.reals = a.ints = a.sobol = a.moments = a.counts = a.tries = a.table =
-          &dummy;
-      enqueue_integrate(device.queue(), kernel, a, work_group_size(device, requested_wg));
-    }
+    cl::Kernel kernel(p.program, "strata_integrate");
+    KernelArgs a;  // no chunks: every work-item returns at once
+    a.layout = a.inv = a.reals = a.ints = a.sobol = a.moments = a.counts = a.tries = a.table =
+        &dummy;
+    enqueue_integrate(device.queue(), kernel, a, work_group_size(device, requested_wg));
     device.queue().finish();
   } catch (const cl::Error& e) {
     throw ClError(e.what(), e.err());
   }
-  if (p.pilot) warm_up(device, *p.pilot, requested_wg);
   p.build_seconds += since(t0);
-  if (p.pilot && p.table.empty()) {
-    const Job& job = p.job;
-    const auto tp = Clock::now();
-    p.table = run_tabulation_pilot(device, *p.pilot, job.importance.bins, job.importance.pilot,
-                                   job.importance.floor, requested_wg)
-                  .edges();
-    p.pilot_seconds = since(tp);
+  if (p.pilot) {
+    // The pilot is a vegas iteration of the job without importance.
+    warm_up_vegas(device, *p.pilot, requested_wg);
+    if (p.table.empty()) {
+      const Job& job = p.job;
+      const auto tp = Clock::now();
+      p.table = run_tabulation_pilot(device, *p.pilot, job.importance.bins, job.importance.pilot,
+                                     job.importance.floor, requested_wg)
+                    .edges();
+      p.pilot_seconds = since(tp);
+    }
   }
 }
 

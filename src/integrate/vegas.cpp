@@ -129,7 +129,6 @@ int most_vegas_per_axis(std::uint64_t n, int dims) {
   }
 }
 
-
 int deep_vegas_bins(int mw, int m) {
   const int hi = std::max(2, std::min(mw, kDefaultVegasBins)), lo = std::max(2, hi / 2);
   int best = 0;

@@ -214,6 +214,27 @@ class Iterator {
 
 }  // namespace
 
+void warm_up_vegas(Device& device, IntegrateBuild& p, std::size_t requested_wg) {
+  const auto t0 = Clock::now();
+  try {
+    // No parts: every work-item returns at once. Its uint arguments 0
+    // (nstrat and bins 1), then its buffers.
+    cl::Buffer dummy(device.context(), CL_MEM_READ_WRITE, 64);
+    cl::Kernel kernel(p.program, "strata_vegas");
+    kernel.setArg(0, cl_ulong{0});
+    for (cl_uint i = 1; i < kVegasArgReals; ++i)
+      kernel.setArg(i, cl_uint{i == 3 || i == 5 ? 1u : 0u});
+    for (cl_uint i = kVegasArgReals; i < kVegasArgs; ++i) kernel.setArg(i, dummy);
+    const std::size_t wg = vegas_work_group_size(device, requested_wg);
+    device.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(wg ? wg : 1),
+                                        wg ? cl::NDRange(wg) : cl::NullRange);
+    device.queue().finish();
+  } catch (const cl::Error& e) {
+    throw ClError(e.what(), e.err());
+  }
+  p.build_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
 int vegas_bins(const Job& job) {
   if (job.vegas.bins) return job.vegas.bins;
   const int b = default_vegas_bins(job.batch, job.point_dims());

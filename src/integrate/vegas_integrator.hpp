@@ -32,6 +32,10 @@ enum VegasArg : unsigned {
   kVegasArgs
 };
 
+// The vegas kernel launched once with no work, as warm_up() does for the
+// integrate kernel; adds its time to build_seconds.
+void warm_up_vegas(Device& device, IntegrateBuild& job, std::size_t work_group_size = 0);
+
 // The map's intervals per axis: the config's bins, or the default for its
 // averaged iterations, but no more than half the samples of its smallest
 // iteration (fewer than 2 samples to an interval leave most untrained),

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "cl/kernel_source.hpp"
 #include "integrate/integrate_job.hpp"
 #include "integrate/vegas_integrator.hpp"
 
@@ -46,10 +47,12 @@ class VegasJob : public PreparedJob {
   }
   const BuildInfo& build() const override { return info_; }
   void warm_up() override {
-    strata::warm_up(device_, build_, wg_);
+    warm_up_vegas(device_, build_, wg_);
     info_.seconds = build_.build_seconds;
   }
   std::unique_ptr<PreparedJob> rebind(const Job& j) const override {
+    if (integrate_source(j, build_.width) != integrate_source(job(), build_.width))
+      throw std::logic_error("job '" + j.name + "' needs a program of its own");
     IntegrateBuild b = build_;
     b.job = j;
     return std::make_unique<VegasJob>(device_, std::move(b), wg_);
