@@ -5,6 +5,7 @@
 
 #include "cl/kernel_source.hpp"
 #include "core/tallies.hpp"
+#include "integrate/built_job.hpp"
 #include "integrate/integrator.hpp"
 #include "integrate/vegas_integrator.hpp"
 #include "integrate/vegas_job.hpp"
@@ -14,31 +15,22 @@ namespace strata {
 namespace {
 
 // Batches of samples, merged into one tally by Chan's formula.
-class IntegrateJob : public PreparedJob {
+class IntegrateJob : public BuiltJob {
  public:
-  IntegrateJob(Device& device, IntegrateBuild build, std::size_t wg)
-      : device_(device), build_(std::move(build)), wg_(wg) {
-    info_ = {build_.build_seconds, build_.width, build_.cache};
-  }
-  const Job& job() const override { return build_.job; }
+  using BuiltJob::BuiltJob;
   std::uint64_t batches() const override { return job().batches(); }
   Capabilities can() const override { return {true, true, true}; }
   std::string describe() const override {
     const Job& j = job();
-    return std::to_string(j.samples) + " samples in " + std::to_string(j.batches()) + " batches, " +
-           to_string(j.sampler) + ", " + to_string(j.precision) + ", " + lanes(build_.width);
+    return std::to_string(j.samples) + " samples in " + std::to_string(j.batches()) + " batches" +
+           build_words();
   }
-  const BuildInfo& build() const override { return info_; }
   void warm_up() override {
     strata::warm_up(device_, build_, wg_);
     info_.seconds = build_.build_seconds;
   }
   std::unique_ptr<PreparedJob> rebind(const Job& j) const override {
-    if (integrate_source(j, build_.width) != integrate_source(job(), build_.width))
-      throw std::logic_error("job '" + j.name + "' needs a program of its own");
-    IntegrateBuild b = build_;
-    b.job = j;
-    return std::make_unique<IntegrateJob>(device_, std::move(b), wg_);
+    return std::make_unique<IntegrateJob>(device_, rebuilt_for(j), wg_);
   }
   std::unique_ptr<Reduction> start() const override { return std::make_unique<Tallies>(1); }
   std::unique_ptr<Reduction> restore(const nlohmann::json& saved) const override {
@@ -78,22 +70,9 @@ class IntegrateJob : public PreparedJob {
   bool target_met(const Reduction& r) const override { return integrate_target_met(job(), r); }
   Result result(const Reduction& r) const override {
     Result res = integrate_result(job(), r);
-    res.build_seconds = info_.seconds;
-    res.lanes = info_.lanes;
-    res.cache = info_.cache;
-    res.device = device_.info().name;
+    add_provenance(res);
     return res;
   }
-
-  static std::string lanes(int width) {
-    return width > 1 ? std::to_string(width) + " lanes" : std::string("scalar");
-  }
-
- private:
-  Device& device_;
-  IntegrateBuild build_;
-  std::size_t wg_;
-  BuildInfo info_;
 };
 
 }  // namespace

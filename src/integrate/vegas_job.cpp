@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "cl/kernel_source.hpp"
+#include "integrate/built_job.hpp"
 #include "integrate/integrate_job.hpp"
 #include "integrate/vegas_integrator.hpp"
 
@@ -27,13 +27,9 @@ class VegasReduction : public Reduction {
   std::uint64_t merged_ = 0;
 };
 
-class VegasJob : public PreparedJob {
+class VegasJob : public BuiltJob {
  public:
-  VegasJob(Device& device, IntegrateBuild build, std::size_t wg)
-      : device_(device), build_(std::move(build)), wg_(wg) {
-    info_ = {build_.build_seconds, build_.width, build_.cache};
-  }
-  const Job& job() const override { return build_.job; }
+  using BuiltJob::BuiltJob;
   std::uint64_t batches() const override {
     return static_cast<std::uint64_t>(job().vegas.total_iterations());
   }
@@ -41,21 +37,15 @@ class VegasJob : public PreparedJob {
   std::string describe() const override {
     const Job& j = job();
     return std::to_string(j.samples) + " samples in " + std::to_string(j.vegas.warmup) +
-           " warm-up and " + std::to_string(j.vegas.iterations) + " averaged iterations, " +
-           to_string(j.sampler) + ", " + to_string(j.precision) + ", " +
-           (build_.width > 1 ? std::to_string(build_.width) + " lanes" : std::string("scalar"));
+           " warm-up and " + std::to_string(j.vegas.iterations) + " averaged iterations" +
+           build_words();
   }
-  const BuildInfo& build() const override { return info_; }
   void warm_up() override {
     warm_up_vegas(device_, build_, wg_);
     info_.seconds = build_.build_seconds;
   }
   std::unique_ptr<PreparedJob> rebind(const Job& j) const override {
-    if (integrate_source(j, build_.width) != integrate_source(job(), build_.width))
-      throw std::logic_error("job '" + j.name + "' needs a program of its own");
-    IntegrateBuild b = build_;
-    b.job = j;
-    return std::make_unique<VegasJob>(device_, std::move(b), wg_);
+    return std::make_unique<VegasJob>(device_, rebuilt_for(j), wg_);
   }
   std::unique_ptr<Reduction> start() const override { return std::make_unique<VegasReduction>(); }
   std::unique_ptr<Reduction> restore(const nlohmann::json&) const override {
@@ -115,18 +105,9 @@ class VegasJob : public PreparedJob {
     }
     res.vegas = s;
     res.seconds = o.seconds;
-    res.build_seconds = info_.seconds;
-    res.lanes = info_.lanes;
-    res.cache = info_.cache;
-    res.device = device_.info().name;
+    add_provenance(res);
     return res;
   }
-
- private:
-  Device& device_;
-  IntegrateBuild build_;
-  std::size_t wg_;
-  BuildInfo info_;
 };
 
 }  // namespace

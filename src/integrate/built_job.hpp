@@ -1,0 +1,52 @@
+#pragma once
+// What the integrate kind's prepared jobs (batches of samples, and vegas)
+// share: the device, the built program and the job it was built for, the
+// work-group size, and how the build came about.
+#include <stdexcept>
+#include <string>
+
+#include "cl/device.hpp"
+#include "cl/kernel_source.hpp"
+#include "core/kind.hpp"
+#include "integrate/integrator.hpp"
+
+namespace strata {
+
+class BuiltJob : public PreparedJob {
+ public:
+  BuiltJob(Device& device, IntegrateBuild build, std::size_t wg)
+      : device_(device), build_(std::move(build)), wg_(wg) {
+    info_ = {build_.build_seconds, build_.width, build_.cache};
+  }
+  const Job& job() const override { return build_.job; }
+  const BuildInfo& build() const override { return info_; }
+
+ protected:
+  // The build for `j`, which must need no program of its own.
+  IntegrateBuild rebuilt_for(const Job& j) const {
+    if (integrate_source(j, build_.width) != integrate_source(job(), build_.width))
+      throw std::logic_error("job '" + j.name + "' needs a program of its own");
+    IntegrateBuild b = build_;
+    b.job = j;
+    return b;
+  }
+  // ", stratified, double, 8 lanes": the tail of describe().
+  std::string build_words() const {
+    return std::string(", ") + to_string(job().sampler) + ", " + to_string(job().precision) + ", " +
+           (build_.width > 1 ? std::to_string(build_.width) + " lanes" : "scalar");
+  }
+  // A result's provenance: the build and the device.
+  void add_provenance(Result& r) const {
+    r.build_seconds = info_.seconds;
+    r.lanes = info_.lanes;
+    r.cache = info_.cache;
+    r.device = device_.info().name;
+  }
+
+  Device& device_;
+  IntegrateBuild build_;
+  std::size_t wg_;
+  BuildInfo info_;
+};
+
+}  // namespace strata
