@@ -64,21 +64,18 @@ VegasMap tabulated_map(int dims, int bins, const std::vector<double>& hist, doub
 // The adaptive stratification: the y cube cut into per_axis^dims equal
 // hypercubes, as many as allow kVegasPerHypercube samples to each on
 // average (but no more than kMaxVegasHypercubes). Two, the fewest that give
-// a hypercube a variance, measured best on the Genz battery: in few
-// dimensions the depth of the stratification is worth more than room to
-// move samples, and in many the hypercubes are few anyway.
+// a hypercube a variance: the depth of the stratification is worth more
+// than room to move samples.
 // per_axis and the map's bins are kept commensurate (one divides the other):
 // then no hypercube straddles an interval edge, where the Jacobian jumps,
-// and inside each the integrand is as smooth as f itself. Without that, the
-// jumps alone keep the variance of a sharp peak 10-100 times higher. And
-// when they are many, a hypercube should lie inside one interval per axis,
-// not span several: then the map trains on the hypercubes' variances,
-// where stratification still leaves error. Trained on each sample's
-// (f J)^2 instead, it converges to intervals of equal probability, whose
-// tail intervals span ranges where f falls by orders of magnitude; a
-// hypercube of several intervals cannot cut those, and on a 2-d Gaussian
-// with 128 hypercubes and 256 intervals per axis each iteration's
-// variance then grows 50-fold as the map converges.
+// and inside each the integrand is as smooth as f itself. And when they
+// are many, a hypercube should lie inside one interval per axis, not span
+// several: then the map trains on the hypercubes' variances, where
+// stratification still leaves error. Trained on each sample's (f J)^2
+// instead, it converges to intervals of equal probability, whose tail
+// intervals span ranges where f falls by orders of magnitude, and a
+// hypercube of several intervals cannot cut those. docs/SAMPLERS.md (vegas)
+// has the figures.
 constexpr std::uint64_t kVegasPerHypercube = 2;
 constexpr std::uint64_t kMaxVegasHypercubes = std::uint64_t{1} << 20;
 constexpr int kDefaultVegasBins = 256;
@@ -108,12 +105,8 @@ int deep_vegas_bins(int mw, int m);
 // The map's intervals per axis to aim for: kDefaultVegasBins up to 5
 // dimensions, 5/dims of it beyond (160 in 8). Each interval trains on the
 // (f J)^2 of the samples in it, whose spread grows with the axes that
-// vary across it, so more dimensions want more samples to an interval: on
-// the battery's 8-d integrands 160 intervals gave 1.25 times less variance
-// than 256 on the product peak and the kink, 2.5 times less on the step,
-// 1.05 on the corner peak, none on the oscillation and 1.17 times more on
-// the Gaussian; in 5-d, 130 gave up to 1.9 times more on the peaks. (6 and
-// 7 dimensions are interpolated, not measured.)
+// vary across it, so more dimensions want more samples to an interval
+// (docs/SAMPLERS.md, the map, has the figures).
 int vegas_bins_target(int dims);
 // The map's intervals per axis when the config sets none, for averaged
 // iterations of n samples: vegas_bins_target, or a multiple of the
