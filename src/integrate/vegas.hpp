@@ -117,18 +117,18 @@ int default_vegas_bins(std::uint64_t n, int dims);
 // VegasHypercubes::axes for many dimensions).
 VegasHypercubes plan_vegas_hypercubes(std::uint64_t n, int dims, int bins);
 
+// Whether an iteration of n samples over H hypercubes allocates them by
+// the sigmas of the one before: only if at least a third of its samples are
+// spare (n >= 3H). With fewer, the few that move change the variance too
+// little to pay for the sigmas and the allocation (docs/SAMPLERS.md has
+// the figures).
+constexpr std::uint64_t kVegasAdaptFrom = 3;
+inline bool vegas_adapts(std::uint64_t n, std::uint64_t H) { return n >= kVegasAdaptFrom * H; }
 // Samples per hypercube for one iteration of n: 2 to each, and the other n -
 // 2H in proportion to sigma_h^beta (Lepage 2021, section 3; beta = 1 is
 // Neyman's optimal allocation, less damps the noise of small-sample sigmas).
 // Cumulative rounding makes them sum to n exactly. With no sigmas (the first
 // iteration), or none above 0, the allocation is even.
-// Whether an iteration of n samples over H hypercubes allocates them by
-// the sigmas of the one before: only if at least a third of its samples are
-// spare (n >= 3H). With fewer, the few that move change the variance by
-// under 1% on the Genz battery (at 2 per hypercube, in 2 and 5 dimensions),
-// while the sigmas and the allocation cost a quarter of the iteration's time.
-constexpr std::uint64_t kVegasAdaptFrom = 3;
-inline bool vegas_adapts(std::uint64_t n, std::uint64_t H) { return n >= kVegasAdaptFrom * H; }
 std::vector<std::uint32_t> allocate_vegas(std::uint64_t n, std::uint64_t hypercubes,
                                           const std::vector<double>& sigma, double beta);
 
@@ -181,13 +181,13 @@ double chi2_upper_tail(double x, int k);
 constexpr double kVegasMinQ = 0.01;
 // An averaged iteration whose error is more than this many times the
 // median iteration's: equal iterations on about the same map and
-// allocation give errors within a factor 2-3.5 of one another on the Genz
-// battery (the first averaged one, before the allocation adapts, the
-// largest), while one that drew a rare large value reports ten times the
-// others'. Then the others' errors missed that value too: the integrand
-// has a heavy tail (a discontinuity the map straddles, a peak it has not
-// found) and no error is to be trusted. Leading iterations whose error more
-// than halves in the next are the map still converging, and are left out.
+// allocation give errors of about the same size, and one well above them
+// drew a rare large value. Then the others' errors missed that value too:
+// the integrand has a heavy tail (a discontinuity the map straddles, a peak
+// it has not found) and no error is to be trusted. The factor lies between
+// the spread of equal iterations and the error of one with a rare value
+// (docs/SAMPLERS.md has both). Leading iterations whose error more than
+// halves in the next are the map still converging, and are left out.
 constexpr double kVegasMaxErrorSpread = 5;
 std::vector<std::string> vegas_doubts(const VegasAverage& a,
                                       const std::vector<VegasIteration>& averaged);
