@@ -322,9 +322,8 @@ std::vector<std::string> vegas_doubts(const VegasAverage& a,
                   "discontinuity or a peak the map has not found");
   }
   // Leading iterations whose error more than halves in the next are the
-  // map still converging (each iteration trains it, and on a narrow 8-d
-  // peak the errors fall twelvefold over five iterations): the spread is
-  // judged after them.
+  // map still converging (each iteration trains it; docs/SAMPLERS.md has a
+  // narrow 8-d peak's errors): the spread is judged after them.
   std::size_t settled = 0;
   while (settled + 1 < averaged.size() &&
          averaged[settled].standard_error > 2 * averaged[settled + 1].standard_error)
