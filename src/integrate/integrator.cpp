@@ -69,8 +69,9 @@ DataBuffers upload_job_data(Device& d, const Job& job) {
 namespace {
 
 // The work-group size when the user sets none. On PoCL's CPU device small
-// groups measured about 5% faster than the driver's own choice, and they keep
-// PoCL's per-group context (private arrays times the group size) small.
+// groups run faster than the driver's own choice (docs/PERFORMANCE.md), and
+// they keep PoCL's per-group context (private arrays times the group size)
+// small.
 std::size_t default_work_group_size(const Device& d) { return d.info().type == "cpu" ? 32 : 0; }
 
 }  // namespace
