@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -25,11 +26,29 @@ namespace {
 using test::job_from_toml;
 using test::z_score;
 
+// x for y, and the Jacobian, on m's packed map, as kernels/vegas.cl maps a
+// sample.
+double map_packed(const VegasMap& m, const double* y, double* x) {
+  const std::vector<std::uint64_t> p = m.packed();
+  const int bins = m.bins();
+  double jac = 1;
+  for (int d = 0; d < m.dims(); ++d) {
+    const double t = y[d] * bins;
+    const int i = std::min(static_cast<int>(t), bins - 1);
+    const std::uint64_t g = p[static_cast<std::size_t>(d) * bins + i];
+    const double lo = static_cast<double>(g & 0xffffffffu) * kVegasEdgeUnit,
+                 w = static_cast<double>(g >> 32) * kVegasEdgeUnit;
+    x[d] = lo + w * (t - i);
+    jac *= w * bins;
+  }
+  return jac;
+}
+
 TEST(VegasMap, StartsAsTheIdentity) {
   VegasMap m(3, 16);
   const double y[3] = {0.1, 0.55, 0.999};
   double x[3];
-  EXPECT_DOUBLE_EQ(m.map(y, x), 1.0);
+  EXPECT_DOUBLE_EQ(map_packed(m, y, x), 1.0);
   for (int d = 0; d < 3; ++d) EXPECT_NEAR(x[d], y[d], 1e-15);
 }
 
@@ -56,7 +75,7 @@ TEST(VegasMap, PackedMapIsContinuousAndCoversTheAxis) {
   // The Jacobian is the packed interval's width times B.
   const double y[2] = {10.5 / B, 0.5};
   double x[2];
-  const double jac = m.map(y, x);
+  const double jac = map_packed(m, y, x);
   const std::uint64_t g0 = p[10], g1 = p[B + 32];
   EXPECT_DOUBLE_EQ(jac, static_cast<double>(g0 >> 32) * kVegasEdgeUnit * B *
                             static_cast<double>(g1 >> 32) * kVegasEdgeUnit * B);

@@ -95,21 +95,6 @@ std::vector<std::uint64_t> VegasMap::packed() const {
   return out;
 }
 
-double VegasMap::map(const double* y, double* x) const {
-  const std::vector<std::uint64_t> p = packed();
-  double jac = 1;
-  for (int d = 0; d < dims_; ++d) {
-    const double t = y[d] * bins_;
-    const int i = std::min(static_cast<int>(t), bins_ - 1);
-    const std::uint64_t g = p[static_cast<std::size_t>(d) * bins_ + i];
-    const double lo = static_cast<double>(g & 0xffffffffu) * kVegasEdgeUnit,
-                 w = static_cast<double>(g >> 32) * kVegasEdgeUnit;
-    x[d] = lo + w * (t - i);
-    jac *= w * bins_;
-  }
-  return jac;
-}
-
 int most_vegas_per_axis(std::uint64_t n, int dims) {
   const std::uint64_t most =
       std::min(kMaxVegasHypercubes, std::max<std::uint64_t>(1, n / kVegasPerHypercube));

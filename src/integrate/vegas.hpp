@@ -37,9 +37,6 @@ class VegasMap {
   // the estimate stays unbiased; an interval narrower than the unit
   // becomes empty and its samples weigh 0.
   std::vector<std::uint64_t> packed() const;
-  // x for y, and the Jacobian, on the packed map; what the kernel does, for
-  // tests.
-  double map(const double* y, double* x) const;
   // Moves axis d's edges to equal steps of the cumulative weight r (bins
   // values, one per current interval, spread evenly inside it).
   void rebin_axis(int d, const std::vector<double>& r);
