@@ -13,6 +13,24 @@
 namespace strata {
 namespace {
 
+// The unscrambled point j, coordinate d, as a 32-bit fraction.
+std::uint32_t sobol_point(int d, std::uint32_t j) {
+  const SobolDirections& v = sobol_directions().at(static_cast<std::size_t>(d));
+  std::uint32_t x = 0;
+  for (int k = 0; j; ++k, j >>= 1)
+    if (j & 1) x ^= v[k];
+  return x;
+}
+
+// Point j of a scrambled batch from sobol_scramble's words for coordinate d,
+// as kernels/integrate.cl draws it.
+std::uint32_t sobol_scrambled_point(const std::uint32_t* words, int bits, std::uint32_t j) {
+  std::uint32_t x = words[bits];
+  for (int k = 0; k < bits; ++k)
+    if ((j >> k) & 1) x ^= words[k];
+  return x;
+}
+
 // The first 16 points of dimensions 1, 2, 3, 100, 512 and 1024 of the
 // unscrambled sequence with the new-joe-kuo-6.21201 numbers, as SciPy 1.x
 // (scipy.stats.qmc.Sobol(d=1024, scramble=False).random(16)) gives them. SciPy

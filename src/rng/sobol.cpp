@@ -71,14 +71,6 @@ const std::vector<SobolDirections>& sobol_directions() {
   return dirs;
 }
 
-std::uint32_t sobol_point(int d, std::uint32_t j) {
-  const SobolDirections& v = sobol_directions().at(static_cast<std::size_t>(d));
-  std::uint32_t x = 0;
-  for (int k = 0; j; ++k, j >>= 1)
-    if (j & 1) x ^= v[k];
-  return x;
-}
-
 int sobol_index_bits(std::uint64_t batch) { return batch <= 1 ? 0 : std::bit_width(batch - 1); }
 
 void sobol_scramble(std::uint64_t seed, std::uint32_t stream, std::uint64_t batch, int dims,
@@ -107,13 +99,6 @@ void sobol_scramble(std::uint64_t seed, std::uint32_t stream, std::uint64_t batc
     }
     out->push_back(words[32]);
   }
-}
-
-std::uint32_t sobol_scrambled_point(const std::uint32_t* words, int bits, std::uint32_t j) {
-  std::uint32_t x = words[bits];
-  for (int k = 0; k < bits; ++k)
-    if ((j >> k) & 1) x ^= words[k];
-  return x;
 }
 
 }  // namespace strata

@@ -23,9 +23,6 @@ using SobolDirections = std::array<std::uint32_t, kSobolBits>;
 // v_{d,k} for d < kSobolMaxDims, as 32-bit fractions (bit 31 is 1/2).
 const std::vector<SobolDirections>& sobol_directions();
 
-// The unscrambled point j, coordinate d, as a 32-bit fraction.
-std::uint32_t sobol_point(int d, std::uint32_t j);
-
 // Bits of the index a batch of `batch` points needs.
 int sobol_index_bits(std::uint64_t batch);
 
@@ -35,8 +32,5 @@ int sobol_index_bits(std::uint64_t batch);
 // batch, the coordinate and the job's stream in the counter.
 void sobol_scramble(std::uint64_t seed, std::uint32_t stream, std::uint64_t batch, int dims,
                     int bits, std::vector<std::uint32_t>* out);
-
-// Point j of a scrambled batch from sobol_scramble's words for coordinate d.
-std::uint32_t sobol_scrambled_point(const std::uint32_t* words, int bits, std::uint32_t j);
 
 }  // namespace strata
