@@ -60,19 +60,13 @@ VegasMap tabulated_map(int dims, int bins, const std::vector<double>& hist, doub
 
 // The adaptive stratification: the y cube cut into per_axis^dims equal
 // hypercubes, as many as allow kVegasPerHypercube samples to each on
-// average (but no more than kMaxVegasHypercubes). Two, the fewest that give
-// a hypercube a variance: the depth of the stratification is worth more
-// than room to move samples.
-// per_axis and the map's bins are kept commensurate (one divides the other):
-// then no hypercube straddles an interval edge, where the Jacobian jumps,
-// and inside each the integrand is as smooth as f itself. And when they
-// are many, a hypercube should lie inside one interval per axis, not span
-// several: then the map trains on the hypercubes' variances, where
-// stratification still leaves error. Trained on each sample's (f J)^2
-// instead, it converges to intervals of equal probability, whose tail
-// intervals span ranges where f falls by orders of magnitude, and a
-// hypercube of several intervals cannot cut those. docs/SAMPLERS.md (vegas)
-// has the figures.
+// average (but no more than kMaxVegasHypercubes): two, the fewest that give
+// a hypercube a variance, since depth of stratification is worth more than
+// room to move samples. per_axis and the map's bins are kept commensurate
+// (one divides the other), so that no hypercube straddles an interval edge,
+// where the Jacobian jumps; with more hypercubes than intervals, each lies
+// inside one interval per axis and the map trains on the hypercubes'
+// variances. docs/SAMPLERS.md (vegas) has the reasons and the figures.
 constexpr std::uint64_t kVegasPerHypercube = 2;
 constexpr std::uint64_t kMaxVegasHypercubes = std::uint64_t{1} << 20;
 constexpr int kDefaultVegasBins = 256;
@@ -100,9 +94,8 @@ constexpr int kVegasDeepCubes = 16;
 // axis any of them allows, since those carry the estimate.
 int deep_vegas_bins(int mw, int m);
 // The map's intervals per axis to aim for: kDefaultVegasBins up to 5
-// dimensions, 5/dims of it beyond (160 in 8). Each interval trains on the
-// (f J)^2 of the samples in it, whose spread grows with the axes that
-// vary across it, so more dimensions want more samples to an interval
+// dimensions, 5/dims of it beyond (160 in 8): in more dimensions an
+// interval's training data is noisier and wants more samples
 // (docs/SAMPLERS.md, the map, has the figures).
 int vegas_bins_target(int dims);
 // The map's intervals per axis when the config sets none, for averaged
@@ -116,9 +109,8 @@ VegasHypercubes plan_vegas_hypercubes(std::uint64_t n, int dims, int bins);
 
 // Whether an iteration of n samples over H hypercubes allocates them by
 // the sigmas of the one before: only if at least a third of its samples are
-// spare (n >= 3H). With fewer, the few that move change the variance too
-// little to pay for the sigmas and the allocation (docs/SAMPLERS.md has
-// the figures).
+// spare (n >= 3H): with fewer, moving them gains less than the sigmas and
+// the allocation cost (docs/SAMPLERS.md has the figures).
 constexpr std::uint64_t kVegasAdaptFrom = 3;
 inline bool vegas_adapts(std::uint64_t n, std::uint64_t H) { return n >= kVegasAdaptFrom * H; }
 // Samples per hypercube for one iteration of n: 2 to each, and the other n -
@@ -177,12 +169,10 @@ double chi2_upper_tail(double x, int k);
 // or Inf.
 constexpr double kVegasMinQ = 0.01;
 // An averaged iteration whose error is more than this many times the
-// median iteration's: equal iterations on about the same map and
-// allocation give errors of about the same size, and one well above them
-// drew a rare large value. Then the others' errors missed that value too:
-// the integrand has a heavy tail (a discontinuity the map straddles, a peak
-// it has not found) and no error is to be trusted. The factor lies between
-// the spread of equal iterations and the error of one with a rare value
+// median iteration's drew a rare large value that the others missed, so no
+// error is to be trusted: the integrand has a heavy tail (a discontinuity
+// the map straddles, a peak it has not found). The factor lies above the
+// spread of equal iterations and below the error of one with a rare value
 // (docs/SAMPLERS.md has both). Leading iterations whose error more than
 // halves in the next are the map still converging, and are left out.
 constexpr double kVegasMaxErrorSpread = 5;
