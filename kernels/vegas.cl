@@ -154,8 +154,8 @@ STRATA_INLINE void strata_vegas_end(STRATA_ULANE h, STRATA_DLANE cnt, STRATA_DLA
   const STRATA_DLANE vn = var / max(cnt, 1.0);
   *part_mean += STRATA_DSELECT((STRATA_DLANE)0.0, mean, STRATA_MASK(cnt > 0));
   *part_var += STRATA_DSELECT((STRATA_DLANE)0.0, vn, STRATA_MASK(cnt > 1));
-  // Each only when asked (the square root and the lane stores cost a
-  // training iteration a few percent).
+  // Each only when asked: the square root and the lane stores cost a
+  // training iteration time (docs/PERFORMANCE.md).
   if (want_sigma) {
     uint hl[STRATA_WIDTH];
     int ok[STRATA_WIDTH];
