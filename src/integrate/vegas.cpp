@@ -95,21 +95,6 @@ std::vector<std::uint64_t> VegasMap::packed() const {
   return out;
 }
 
-double VegasMap::map(const double* y, double* x) const {
-  const std::vector<std::uint64_t> p = packed();
-  double jac = 1;
-  for (int d = 0; d < dims_; ++d) {
-    const double t = y[d] * bins_;
-    const int i = std::min(static_cast<int>(t), bins_ - 1);
-    const std::uint64_t g = p[static_cast<std::size_t>(d) * bins_ + i];
-    const double lo = static_cast<double>(g & 0xffffffffu) * kVegasEdgeUnit,
-                 w = static_cast<double>(g >> 32) * kVegasEdgeUnit;
-    x[d] = lo + w * (t - i);
-    jac *= w * bins_;
-  }
-  return jac;
-}
-
 int most_vegas_per_axis(std::uint64_t n, int dims) {
   const std::uint64_t most =
       std::min(kMaxVegasHypercubes, std::max<std::uint64_t>(1, n / kVegasPerHypercube));
@@ -321,9 +306,8 @@ std::vector<std::string> vegas_doubts(const VegasAverage& a,
                   "discontinuity or a peak the map has not found");
   }
   // Leading iterations whose error more than halves in the next are the
-  // map still converging (each iteration trains it, and on a narrow 8-d
-  // peak the errors fall twelvefold over five iterations): the spread is
-  // judged after them.
+  // map still converging (each iteration trains it; docs/SAMPLERS.md has a
+  // narrow 8-d peak's errors): the spread is judged after them.
   std::size_t settled = 0;
   while (settled + 1 < averaged.size() &&
          averaged[settled].standard_error > 2 * averaged[settled + 1].standard_error)

@@ -37,9 +37,6 @@ class VegasMap {
   // the estimate stays unbiased; an interval narrower than the unit
   // becomes empty and its samples weigh 0.
   std::vector<std::uint64_t> packed() const;
-  // x for y, and the Jacobian, on the packed map; what the kernel does, for
-  // tests.
-  double map(const double* y, double* x) const;
   // Moves axis d's edges to equal steps of the cumulative weight r (bins
   // values, one per current interval, spread evenly inside it).
   void rebin_axis(int d, const std::vector<double>& r);
@@ -63,22 +60,13 @@ VegasMap tabulated_map(int dims, int bins, const std::vector<double>& hist, doub
 
 // The adaptive stratification: the y cube cut into per_axis^dims equal
 // hypercubes, as many as allow kVegasPerHypercube samples to each on
-// average (but no more than kMaxVegasHypercubes). Two, the fewest that give
-// a hypercube a variance, measured best on the Genz battery: in few
-// dimensions the depth of the stratification is worth more than room to
-// move samples, and in many the hypercubes are few anyway.
-// per_axis and the map's bins are kept commensurate (one divides the other):
-// then no hypercube straddles an interval edge, where the Jacobian jumps,
-// and inside each the integrand is as smooth as f itself. Without that, the
-// jumps alone keep the variance of a sharp peak 10-100 times higher. And
-// when they are many, a hypercube should lie inside one interval per axis,
-// not span several: then the map trains on the hypercubes' variances,
-// where stratification still leaves error. Trained on each sample's
-// (f J)^2 instead, it converges to intervals of equal probability, whose
-// tail intervals span ranges where f falls by orders of magnitude; a
-// hypercube of several intervals cannot cut those, and on a 2-d Gaussian
-// with 128 hypercubes and 256 intervals per axis each iteration's
-// variance then grows 50-fold as the map converges.
+// average (but no more than kMaxVegasHypercubes): two, the fewest that give
+// a hypercube a variance, since depth of stratification is worth more than
+// room to move samples. per_axis and the map's bins are kept commensurate
+// (one divides the other), so that no hypercube straddles an interval edge,
+// where the Jacobian jumps; with more hypercubes than intervals, each lies
+// inside one interval per axis and the map trains on the hypercubes'
+// variances. docs/SAMPLERS.md (vegas) has the reasons and the figures.
 constexpr std::uint64_t kVegasPerHypercube = 2;
 constexpr std::uint64_t kMaxVegasHypercubes = std::uint64_t{1} << 20;
 constexpr int kDefaultVegasBins = 256;
@@ -106,14 +94,9 @@ constexpr int kVegasDeepCubes = 16;
 // axis any of them allows, since those carry the estimate.
 int deep_vegas_bins(int mw, int m);
 // The map's intervals per axis to aim for: kDefaultVegasBins up to 5
-// dimensions, 5/dims of it beyond (160 in 8). Each interval trains on the
-// (f J)^2 of the samples in it, whose spread grows with the axes that
-// vary across it, so more dimensions want more samples to an interval: on
-// the battery's 8-d integrands 160 intervals gave 1.25 times less variance
-// than 256 on the product peak and the kink, 2.5 times less on the step,
-// 1.05 on the corner peak, none on the oscillation and 1.17 times more on
-// the Gaussian; in 5-d, 130 gave up to 1.9 times more on the peaks. (6 and
-// 7 dimensions are interpolated, not measured.)
+// dimensions, 5/dims of it beyond (160 in 8): in more dimensions an
+// interval's training data is noisier and wants more samples
+// (docs/SAMPLERS.md, the map, has the figures).
 int vegas_bins_target(int dims);
 // The map's intervals per axis when the config sets none, for averaged
 // iterations of n samples: vegas_bins_target, or a multiple of the
@@ -124,18 +107,17 @@ int default_vegas_bins(std::uint64_t n, int dims);
 // VegasHypercubes::axes for many dimensions).
 VegasHypercubes plan_vegas_hypercubes(std::uint64_t n, int dims, int bins);
 
+// Whether an iteration of n samples over H hypercubes allocates them by
+// the sigmas of the one before: only if at least a third of its samples are
+// spare (n >= 3H): with fewer, moving them gains less than the sigmas and
+// the allocation cost (docs/SAMPLERS.md has the figures).
+constexpr std::uint64_t kVegasAdaptFrom = 3;
+inline bool vegas_adapts(std::uint64_t n, std::uint64_t H) { return n >= kVegasAdaptFrom * H; }
 // Samples per hypercube for one iteration of n: 2 to each, and the other n -
 // 2H in proportion to sigma_h^beta (Lepage 2021, section 3; beta = 1 is
 // Neyman's optimal allocation, less damps the noise of small-sample sigmas).
 // Cumulative rounding makes them sum to n exactly. With no sigmas (the first
 // iteration), or none above 0, the allocation is even.
-// Whether an iteration of n samples over H hypercubes allocates them by
-// the sigmas of the one before: only if at least a third of its samples are
-// spare (n >= 3H). With fewer, the few that move change the variance by
-// under 1% on the Genz battery (at 2 per hypercube, in 2 and 5 dimensions),
-// while the sigmas and the allocation cost a quarter of the iteration's time.
-constexpr std::uint64_t kVegasAdaptFrom = 3;
-inline bool vegas_adapts(std::uint64_t n, std::uint64_t H) { return n >= kVegasAdaptFrom * H; }
 std::vector<std::uint32_t> allocate_vegas(std::uint64_t n, std::uint64_t hypercubes,
                                           const std::vector<double>& sigma, double beta);
 
@@ -187,14 +169,12 @@ double chi2_upper_tail(double x, int k);
 // or Inf.
 constexpr double kVegasMinQ = 0.01;
 // An averaged iteration whose error is more than this many times the
-// median iteration's: equal iterations on about the same map and
-// allocation give errors within a factor 2-3.5 of one another on the Genz
-// battery (the first averaged one, before the allocation adapts, the
-// largest), while one that drew a rare large value reports ten times the
-// others'. Then the others' errors missed that value too: the integrand
-// has a heavy tail (a discontinuity the map straddles, a peak it has not
-// found) and no error is to be trusted. Leading iterations whose error more
-// than halves in the next are the map still converging, and are left out.
+// median iteration's drew a rare large value that the others missed, so no
+// error is to be trusted: the integrand has a heavy tail (a discontinuity
+// the map straddles, a peak it has not found). The factor lies above the
+// spread of equal iterations and below the error of one with a rare value
+// (docs/SAMPLERS.md has both). Leading iterations whose error more than
+// halves in the next are the map still converging, and are left out.
 constexpr double kVegasMaxErrorSpread = 5;
 std::vector<std::string> vegas_doubts(const VegasAverage& a,
                                       const std::vector<VegasIteration>& averaged);
