@@ -2,8 +2,9 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(strata_tests
-  test_support.cpp
-  cli_support.cpp
+  support/config_support.cpp
+  support/test_support.cpp
+  support/cli_support.cpp
   batch_test.cpp
   checkpoint_test.cpp
   shard_test.cpp
@@ -27,7 +28,8 @@ add_executable(strata_tests
   golden_test.cpp
   resolved_test.cpp)
 target_link_libraries(strata_tests PRIVATE strata_core GTest::gtest_main)
-target_include_directories(strata_tests PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_include_directories(strata_tests PRIVATE ${CMAKE_SOURCE_DIR}/src
+  ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(strata_tests PRIVATE
   STRATA_BINARY="$<TARGET_FILE:strata>"
   STRATA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

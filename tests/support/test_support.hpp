@@ -1,14 +1,15 @@
 #pragma once
-// Shared by the tests: one device and one program cache for the whole test
-// binary, and jobs made from TOML text through the real config parser. A
-// missing OpenCL device fails the tests; it never skips them.
+// Shared by the device tests: one device and one program cache for the whole
+// test binary (with the config helpers of config_support.hpp). A missing
+// OpenCL device fails the tests; it never skips them.
 #include <gtest/gtest.h>
 
 #include <functional>
 #include <string>
 
-#include "strata/config.hpp"
 #include "cl/device.hpp"
+#include "config_support.hpp"
+#include "strata/config.hpp"
 #include "integrate/integrator.hpp"
 #include "cl/program_cache.hpp"
 
@@ -17,16 +18,9 @@ namespace strata::test {
 Device& device();
 ProgramCache& cache();
 
-// Parses a config holding exactly one job; fails the test on any issue.
-Job job_from_toml(const std::string& toml);
-
 // Builds and runs a job on the test device (vegas jobs through run_vegas);
 // *lanes (if given) receives the build's lanes per work-item.
 Estimate integrate(const Job& job, std::size_t work_group_size = 0, int* lanes = nullptr);
-
-// Parses `toml` (file "t.toml") and checks that some issue's key contains
-// `key` and its reason contains `words`.
-void expect_config_issue(const std::string& toml, const std::string& key, const std::string& words);
 
 // |estimate - exact| in units of the reported standard error.
 double z_score(const Estimate& e, double exact);

@@ -28,17 +28,6 @@ ProgramCache& cache() {
   return c;
 }
 
-Job job_from_toml(const std::string& toml) {
-  std::vector<ConfigIssue> issues;
-  auto jobs = parse_config(toml, "test.toml", Overrides{}, issues);
-  for (const auto& i : issues) ADD_FAILURE() << i.str();
-  if (jobs.size() != 1) {
-    ADD_FAILURE() << "expected one job, got " << jobs.size();
-    return Job{};
-  }
-  return jobs[0];
-}
-
 Estimate integrate(const Job& job, std::size_t work_group_size, int* lanes) {
   auto p = prepare_job(device(), cache(), job, work_group_size);
   if (lanes) *lanes = p->build().lanes;
@@ -61,18 +50,6 @@ void expect_honest_over_seeds(const std::function<Job(int seed)>& job_for, doubl
   const double ratio = std::sqrt(spread.variance()) / (sum_sigma / K);
   EXPECT_GT(ratio, 0.7) << "reported sigma too large";
   EXPECT_LT(ratio, 1.3) << "reported sigma too small";
-}
-
-void expect_config_issue(const std::string& toml, const std::string& key,
-                         const std::string& words) {
-  std::vector<ConfigIssue> issues;
-  parse_config(toml, "t.toml", Overrides{}, issues);
-  bool found = false;
-  for (const auto& i : issues)
-    found = found || (i.key.find(key) != std::string::npos &&
-                      i.reason.find(words) != std::string::npos && i.file == "t.toml");
-  EXPECT_TRUE(found) << "wanted an issue on " << key << " saying '" << words << "' for:\n"
-                     << toml << (issues.empty() ? "(no issue)" : "got: " + issues[0].str());
 }
 
 double z_score(const Estimate& e, double exact) {
