@@ -1,6 +1,7 @@
 // Domains and importance sampling: integrals over directions and the simplex
 // with every point set, the cosine lobe's zero variance where p has the shape
-// of f, honest errors, and configs that make no sense refused.
+// of f, and honest errors (the configs that make no sense are refused in
+// unit/domain_test.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,26 +16,6 @@ namespace strata {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-
-// Each config fragment (added to a minimal valid job) must be refused with
-// an issue on `key` whose reason contains `says`.
-struct Refusal {
-  const char* toml;
-  const char* key;
-  const char* says;
-};
-
-void expect_refused(std::initializer_list<Refusal> cases) {
-  for (const Refusal& b : cases) {
-    std::vector<ConfigIssue> issues;
-    parse_config(std::string("[[job]]\nname = \"d\"\nintegrand = \"1\"\nsamples = 1000\n") + b.toml,
-                 "d.toml", {}, issues);
-    bool found = false;
-    for (const auto& i : issues)
-      found = found || (i.key == b.key && i.reason.find(b.says) != std::string::npos);
-    EXPECT_TRUE(found) << b.toml << "\n" << (issues.empty() ? "(no issue)" : issues[0].str());
-  }
-}
 
 struct DomainCase {
   const char* name;
@@ -146,29 +127,6 @@ TEST_P(HonestOnDomains, SpreadOverSeedsMatchesReportedError) {
 INSTANTIATE_TEST_SUITE_P(Samplers, HonestOnDomains,
                          ::testing::Values("plain", "stratified", "latin", "sobol"));
 
-TEST(DomainConfig, NonsenseIsRefusedWithTheKey) {
-  expect_refused({
-      {"domain = \"hemisphere\"\ndims = 2\n", "job[0].dims", "must be 3"},
-      {"domain = \"sphere\"\nlower = -1.0\n", "job[0].lower", "no meaning on the sphere"},
-      {"domain = \"disc\"\n", "job[0].domain", "unknown domain 'disc'"},
-      {"dims = 3\nimportance = { method = \"cosine\" }\n", "job[0].importance.method",
-       "set domain = \"hemisphere\""},
-      {"domain = \"hemisphere\"\nimportance = { method = \"cosnie\" }\n",
-       "job[0].importance.method", "unknown method 'cosnie'"},
-      {"domain = \"hemisphere\"\nimportance = { method = \"cosine\", exponant = 2 }\n",
-       "job[0].importance.exponant", "did you mean 'exponent'"},
-      {"domain = \"hemisphere\"\nimportance = { method = \"cosine\", exponent = -1 }\n",
-       "job[0].importance.exponent", "from 0"},
-      {"domain = \"simplex\"\ndims = 1024\n", "job[0].dims", "below 1024"},
-  });
-}
-
-}  // namespace
-}  // namespace strata
-
-namespace strata {
-namespace {
-
 // A density of the integrand's own shape on every axis: f / p is 1.
 TEST(InverseCdf, ZeroVarianceWhenThePdfIsTheIntegrand) {
   for (const char* sampler : {"plain", "stratified", "latin", "sobol"}) {
@@ -202,24 +160,6 @@ sampler = "plain"
   const double exact = (1 - 6 * std::exp(-5.0)) * 1.5;
   EXPECT_LT(std::abs(e.estimate - exact), 4 * e.standard_error) << e.estimate << " vs " << exact;
   EXPECT_GT(e.standard_error, 0);
-}
-
-TEST(InverseCdf, BadSettingsAreRefused) {
-  expect_refused({
-      {"dims = 2\nimportance = { method = \"inverse_cdf\", pdf = \"1\" }\n",
-       "job[0].importance.inverse_cdf", "is missing"},
-      {"dims = 2\nimportance = { method = \"inverse_cdf\", pdf = [\"1\", \"1\", \"1\"], "
-       "inverse_cdf = \"u\" }\n",
-       "job[0].importance.pdf", "has 3 expressions but dims = 2"},
-      {"domain = \"sphere\"\nimportance = { method = \"inverse_cdf\", pdf = \"1\", "
-       "inverse_cdf = \"u\" }\n",
-       "job[0].importance.method", "needs domain = \"box\""},
-      {"domain = \"hemisphere\"\nimportance = { method = \"cosine\", pdf = \"1\" }\n",
-       "job[0].importance.pdf", "is not a key of method = \"cosine\""},
-      {"dims = 1\nparams = { u = 0.5 }\nimportance = { method = \"inverse_cdf\", pdf = \"1\", "
-       "inverse_cdf = \"u\" }\n",
-       "job[0].params.u", "argument of the importance expressions"},
-  });
 }
 
 // A mistake in the density is reported at its line in the config.

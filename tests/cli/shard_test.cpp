@@ -1,43 +1,15 @@
-// Shards: a fixed, contiguous split of a job's batches; partial results that
-// `strata merge` joins into exactly the result of an unsharded run, and
-// refuses to join when shards are missing, repeated or of another config.
-#include "core/shard.hpp"
-
+// Shards: partial results that `strata merge` joins into exactly the result
+// of an unsharded run, and refuses to join when shards are missing, repeated
+// or of another config.
 #include <gtest/gtest.h>
+
+#include <string>
 
 #include "cli_support.hpp"
 
 namespace {
 
 using namespace strata::test;
-
-TEST(Shard, RangesTileTheBatchesInOrder) {
-  for (std::uint64_t batches : {0u, 1u, 2u, 5u, 100u, 1001u})
-    for (std::uint64_t n : {1u, 2u, 3u, 7u, 64u}) {
-      std::uint64_t at = 0, smallest = UINT64_MAX, largest = 0;
-      for (std::uint64_t i = 0; i < n; ++i) {
-        strata::Shard s{i, n};
-        EXPECT_EQ(s.first_batch(batches), at);
-        at = s.end_batch(batches);
-        const std::uint64_t size = s.end_batch(batches) - s.first_batch(batches);
-        smallest = std::min(smallest, size);
-        largest = std::max(largest, size);
-      }
-      EXPECT_EQ(at, batches);
-      EXPECT_LE(largest - smallest, 1u) << batches << " batches in " << n << " shards";
-    }
-}
-
-TEST(Shard, ParsesIOfN) {
-  std::string why;
-  auto s = strata::parse_shard("2/5", &why);
-  ASSERT_TRUE(s);
-  EXPECT_EQ(s->index, 2u);
-  EXPECT_EQ(s->count, 5u);
-  EXPECT_EQ(s->str(), "2/5");
-  for (const char* bad : {"5/5", "1/0", "-1/3", "1", "a/b", "1/2/3", ""})
-    EXPECT_FALSE(strata::parse_shard(bad, &why)) << bad;
-}
 
 // Two jobs: stratified (its 1234567 samples run as 24 whole batches), and
 // plain with a short last batch.

@@ -1,6 +1,6 @@
 // Philox4x32-10 against the known-answer vectors published with Random123
-// (file kat_vectors of the Random123 distribution), on the host and, through
-// kernels/philox.cl, on the device in scalar and vector lanes.
+// (philox_kat.hpp), through kernels/philox.cl on the device in scalar and
+// vector lanes.
 #include "rng/philox.hpp"
 
 #include <gtest/gtest.h>
@@ -8,40 +8,13 @@
 #include <sstream>
 
 #include "cl/kernel_source.hpp"
+#include "philox_kat.hpp"
 #include "test_support.hpp"
 
 namespace strata {
 namespace {
 
-struct Kat {
-  PhiloxCounter ctr;
-  PhiloxKey key;
-  PhiloxCounter out;
-};
-const Kat kKat[] = {
-    {{0, 0, 0, 0}, {0, 0}, {0x6627e8d5, 0xe169c58d, 0xbc57ac4c, 0x9b00dbd8}},
-    {{0xffffffff, 0xffffffff, 0xffffffff, 0xffffffff},
-     {0xffffffff, 0xffffffff},
-     {0x408f276d, 0x41c83b0e, 0xa20bc7c6, 0x6d5451fd}},
-    {{0x243f6a88, 0x85a308d3, 0x13198a2e, 0x03707344},
-     {0xa4093822, 0x299f31d0},
-     {0xd16cfe09, 0x94fdcceb, 0x5001e420, 0x24126ea1}},
-};
-
-TEST(Philox, HostKnownAnswers) {
-  for (const auto& k : kKat) EXPECT_EQ(philox4x32_10(k.ctr, k.key), k.out);
-}
-
-TEST(Philox, HostIsConstexpr) {
-  static_assert(philox4x32_10({0, 0, 0, 0}, {0, 0})[0] == 0x6627e8d5u);
-}
-
-TEST(Philox, UniformsAreInsideTheOpenInterval) {
-  EXPECT_GT(u01_open_float(0), 0.0f);
-  EXPECT_LT(u01_open_float(0xffffffffu), 1.0f);
-  EXPECT_GT(u01_open_double(0, 0), 0.0);
-  EXPECT_LT(u01_open_double(0xffffffffu, 0xffffffffu), 1.0);
-}
+using test::kKat;
 
 // Runs the KAT kernel with `width` lanes; lane l of work-item i computes
 // vector i (the counter words are broadcast to every lane).
