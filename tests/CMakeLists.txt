@@ -46,24 +46,37 @@ set(STRATA_CLI_TESTS
   cli/target_test.cpp
   cli/vegas_test.cpp)
 
-add_executable(strata_tests
-  support/config_support.cpp
-  support/test_support.cpp
-  support/cli_support.cpp
-  ${STRATA_UNIT_TESTS}
-  ${STRATA_DEVICE_TESTS}
-  ${STRATA_CLI_TESTS})
-target_link_libraries(strata_tests PRIVATE strata_core GTest::gtest_main)
-target_include_directories(strata_tests PRIVATE ${CMAKE_SOURCE_DIR}/src
+# Host helpers any test binary may use (configs from TOML text, config
+# issues): no device, no child process.
+add_library(strata_test_config STATIC support/config_support.cpp)
+target_link_libraries(strata_test_config PUBLIC strata_core GTest::gtest)
+target_include_directories(strata_test_config PUBLIC ${CMAKE_SOURCE_DIR}/src
   ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_compile_definitions(strata_tests PRIVATE
-  STRATA_BINARY="$<TARGET_FILE:strata>"
-  STRATA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-add_dependencies(strata_tests strata)
 
 # The tests share one program cache inside the build tree: kernels compile
 # once per build directory, and the user's own cache is left alone.
 set(STRATA_TEST_ENV "STRATA_CACHE_DIR=${CMAKE_BINARY_DIR}/test-kernel-cache")
-gtest_discover_tests(strata_tests
-  DISCOVERY_TIMEOUT 120
-  PROPERTIES ENVIRONMENT "${STRATA_TEST_ENV}" TIMEOUT 600)
+
+# One binary per label: `ctest -L unit`, `ctest -L device`, `ctest -L cli`.
+function(strata_test_binary name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE strata_test_config GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE STRATA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  gtest_discover_tests(${name}
+    DISCOVERY_TIMEOUT 120
+    PROPERTIES LABELS ${label} ENVIRONMENT "${STRATA_TEST_ENV}" TIMEOUT 600)
+endfunction()
+
+# unit: pure host code; it links neither the device fixture nor the child
+# process helpers, and passes with no OpenCL platform at all.
+strata_test_binary(strata_unit_tests unit ${STRATA_UNIT_TESTS})
+
+# device: the OpenCL device through the library, one device and one program
+# cache for the whole binary (support/test_support.cpp).
+strata_test_binary(strata_device_tests device support/test_support.cpp ${STRATA_DEVICE_TESTS})
+
+# cli: build/strata run as a child process (support/cli_support.cpp), so the
+# executable is built first.
+strata_test_binary(strata_cli_tests cli support/cli_support.cpp ${STRATA_CLI_TESTS})
+target_compile_definitions(strata_cli_tests PRIVATE STRATA_BINARY="$<TARGET_FILE:strata>")
+add_dependencies(strata_cli_tests strata)
