@@ -1,41 +1,82 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_executable(strata_tests
-  test_support.cpp
-  cli_support.cpp
-  batch_test.cpp
-  checkpoint_test.cpp
-  shard_test.cpp
-  sobol_test.cpp
-  latin_test.cpp
-  domain_test.cpp
-  target_test.cpp
-  sweep_test.cpp
-  cli_test.cpp
-  config_test.cpp
-  integrate_test.cpp
-  moments_test.cpp
-  philox_test.cpp
-  plot_test.cpp
-  program_cache_test.cpp
-  stratify_test.cpp
-  vegas_test.cpp
-  rejection_test.cpp
-  tabulated_test.cpp
-  matrix_test.cpp
-  golden_test.cpp
-  resolved_test.cpp)
-target_link_libraries(strata_tests PRIVATE strata_core GTest::gtest_main)
-target_include_directories(strata_tests PRIVATE ${CMAKE_SOURCE_DIR}/src)
-target_compile_definitions(strata_tests PRIVATE
-  STRATA_BINARY="$<TARGET_FILE:strata>"
-  STRATA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-add_dependencies(strata_tests strata)
+# The tests by what they need: unit/ pure host code, device/ the OpenCL
+# device through the library, cli/ the built strata executable as a child
+# process. Shared helpers are in support/.
+set(STRATA_UNIT_TESTS
+  unit/batch_test.cpp
+  unit/checkpoint_test.cpp
+  unit/config_test.cpp
+  unit/domain_test.cpp
+  unit/moments_test.cpp
+  unit/philox_test.cpp
+  unit/plot_test.cpp
+  unit/reducer_test.cpp
+  unit/rejection_test.cpp
+  unit/resolved_test.cpp
+  unit/shard_test.cpp
+  unit/sobol_test.cpp
+  unit/stratify_test.cpp
+  unit/sweep_test.cpp
+  unit/tabulated_test.cpp
+  unit/vegas_test.cpp)
+set(STRATA_DEVICE_TESTS
+  device/checkpoint_test.cpp
+  device/domain_test.cpp
+  device/integrate_test.cpp
+  device/latin_test.cpp
+  device/matrix_test.cpp
+  device/philox_test.cpp
+  device/program_cache_test.cpp
+  device/rejection_test.cpp
+  device/sobol_test.cpp
+  device/tabulated_test.cpp
+  device/target_test.cpp
+  device/vegas_test.cpp)
+set(STRATA_CLI_TESTS
+  cli/batch_test.cpp
+  cli/checkpoint_test.cpp
+  cli/cli_test.cpp
+  cli/golden_test.cpp
+  cli/rejection_test.cpp
+  cli/shard_test.cpp
+  cli/sweep_test.cpp
+  cli/tabulated_test.cpp
+  cli/target_test.cpp
+  cli/vegas_test.cpp)
+
+# Host helpers any test binary may use (configs from TOML text, config
+# issues): no device, no child process.
+add_library(strata_test_config STATIC support/config_support.cpp)
+target_link_libraries(strata_test_config PUBLIC strata_core GTest::gtest)
+target_include_directories(strata_test_config PUBLIC ${CMAKE_SOURCE_DIR}/src
+  ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
 # The tests share one program cache inside the build tree: kernels compile
 # once per build directory, and the user's own cache is left alone.
 set(STRATA_TEST_ENV "STRATA_CACHE_DIR=${CMAKE_BINARY_DIR}/test-kernel-cache")
-gtest_discover_tests(strata_tests
-  DISCOVERY_TIMEOUT 120
-  PROPERTIES ENVIRONMENT "${STRATA_TEST_ENV}" TIMEOUT 600)
+
+# One binary per label: `ctest -L unit`, `ctest -L device`, `ctest -L cli`.
+function(strata_test_binary name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE strata_test_config GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE STRATA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  gtest_discover_tests(${name}
+    DISCOVERY_TIMEOUT 120
+    PROPERTIES LABELS ${label} ENVIRONMENT "${STRATA_TEST_ENV}" TIMEOUT 600)
+endfunction()
+
+# unit: pure host code; it links neither the device fixture nor the child
+# process helpers, and passes with no OpenCL platform at all.
+strata_test_binary(strata_unit_tests unit ${STRATA_UNIT_TESTS})
+
+# device: the OpenCL device through the library, one device and one program
+# cache for the whole binary (support/test_support.cpp).
+strata_test_binary(strata_device_tests device support/test_support.cpp ${STRATA_DEVICE_TESTS})
+
+# cli: build/strata run as a child process (support/cli_support.cpp), so the
+# executable is built first.
+strata_test_binary(strata_cli_tests cli support/cli_support.cpp ${STRATA_CLI_TESTS})
+target_compile_definitions(strata_cli_tests PRIVATE STRATA_BINARY="$<TARGET_FILE:strata>")
+add_dependencies(strata_cli_tests strata)
