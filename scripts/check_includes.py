@@ -60,6 +60,9 @@ from collections import defaultdict, deque
 SCANNED_DIRS = ["include", "src", "tests", "examples", "bench"]
 EXTENSIONS = (".hpp", ".cpp")
 SEARCH_PATH = ["include", "src"]  # after the including file's own folder
+# Tests also find their shared support (tests/CMakeLists.txt puts it on
+# their include path).
+TEST_SEARCH_PATH = ["tests/support"]
 GENERATED = {"strata/version.hpp": "cmake/version.hpp.in"}
 NO_OPENCL = ["src/core/", "src/rng/", "src/config/", "include/strata/"]
 PUBLIC = "include/strata/"
@@ -139,6 +142,8 @@ def resolve(root, rel, delim, name):
     if delim == '"':
         candidates.append(os.path.join(os.path.dirname(rel), name))
     candidates += [os.path.join(d, name) for d in SEARCH_PATH]
+    if rel.startswith("tests/"):
+        candidates += [os.path.join(d, name) for d in TEST_SEARCH_PATH]
     for c in candidates:
         c = os.path.normpath(c).replace(os.sep, "/")
         if not c.startswith("../") and os.path.isfile(os.path.join(root, c)):
