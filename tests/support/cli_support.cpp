@@ -76,9 +76,11 @@ Proc wait_for(const Child& c) {
 }
 
 void Cli::SetUp() {
+  // Per process too: two builds' suites may run the same test at once.
   dir = fs::path(::testing::TempDir()) /
         ("strata_cli_" +
-         std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+         std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+         std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   out = dir / "out";
