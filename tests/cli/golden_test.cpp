@@ -98,6 +98,7 @@ class Golden : public Cli {
   }
 
   void TearDown() override {
+    Cli::TearDown();
     if (!update_ || HasFailure()) return;
     // Each test adds its own keys to what is on file.
     nlohmann::json f = file_;

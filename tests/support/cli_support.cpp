@@ -86,6 +86,11 @@ void Cli::SetUp() {
   out = dir / "out";
 }
 
+void Cli::TearDown() {
+  std::error_code ec;
+  if (!HasFailure()) fs::remove_all(dir, ec);
+}
+
 fs::path Cli::write(const std::string& name, const std::string& text) {
   const fs::path p = dir / name;
   std::ofstream(p) << text;

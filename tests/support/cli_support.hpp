@@ -38,6 +38,8 @@ nlohmann::json numbers_of(const nlohmann::json& result);
 class Cli : public ::testing::Test {
  protected:
   void SetUp() override;
+  // A passing test leaves nothing behind; a failing one keeps its files to look at.
+  void TearDown() override;
   fs::path write(const std::string& name, const std::string& text);
   std::size_t files_in_out() const;
   fs::path dir, out;
