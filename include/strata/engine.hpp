@@ -42,7 +42,9 @@ struct SessionOptions {
 // One run's range and hooks.
 struct RunControl {
   // The batches to run, [first_batch, end_batch) of the job's (a shard's
-  // share, say); a run of part of a job returns complete = false.
+  // share, say). The result is of those batches alone; its `complete` says
+  // whether the range ran to its end (or the job met its target), and
+  // `next_batch` where a stopped run would go on.
   std::uint64_t first_batch = 0;
   std::uint64_t end_batch = UINT64_MAX;
   // After each launch, with samples done and in all.
