@@ -5,6 +5,7 @@ include(GoogleTest)
 # device through the library, cli/ the built strata executable as a child
 # process. Shared helpers are in support/.
 set(STRATA_UNIT_TESTS
+  unit/batch_loop_test.cpp
   unit/batch_test.cpp
   unit/checkpoint_test.cpp
   unit/config_test.cpp
