@@ -133,6 +133,28 @@ TEST_F(Cli, SweepTableInTheConfig) {
   EXPECT_NE(b.err.find("did you mean 'samplers'"), std::string::npos) << b.err;
 }
 
+// As with run: a bad config, or a job that cannot be swept, stops everything
+// unless --keep-going, which sweeps the others and exits 1.
+TEST_F(Cli, SweepKeepsGoingPastBadConfigsWhenAsked) {
+  auto good = write("smooth.toml", kSmooth);
+  auto bad = write("bad.toml", "[[job]]\nname = \"bad\"\ndims = 0\nintegrand = \"x[0]\"\n");
+  auto target = write("target.toml",
+                      "[[job]]\nname = \"tgt\"\ndims = 1\nintegrand = \"x[0]\"\n"
+                      "target_rel_error = 1e-3\nsamples = 1e6\n");
+  const std::string args = "sweep " + good.string() + " " + bad.string() + " " + target.string() +
+                           " --samples 1e3,1e4 -q --out " + out.string();
+  Proc refused = run_strata(args);
+  EXPECT_EQ(refused.status, 2);
+  EXPECT_NE(refused.err.find("--keep-going"), std::string::npos) << refused.err;
+  EXPECT_EQ(files_in_out(), 0u);
+  Proc kept = run_strata(args + " --keep-going");
+  EXPECT_EQ(kept.status, 1) << kept.err;
+  EXPECT_NE(kept.err.find("job[0].dims"), std::string::npos) << kept.err;
+  EXPECT_NE(kept.err.find("target error"), std::string::npos) << kept.err;
+  EXPECT_TRUE(fs::exists(out / "smooth.sweep.json"));
+  EXPECT_FALSE(fs::exists(out / "tgt.sweep.json"));
+}
+
 TEST_F(Cli, SweepRefusesWhatItCannotRun) {
   auto cfg = write("s.toml", std::string(kSmooth) + "samples = 1000\n");
   Proc none = run_strata("sweep " + cfg.string() + " --out " + out.string());
