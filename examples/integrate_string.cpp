@@ -21,10 +21,11 @@ exact = 0.5577462853510335
     const std::vector<strata::Job> jobs = strata::jobs_from_toml(config, "example.toml");
     strata::Prepared job = session.prepare(jobs.at(0));
     const strata::Result r = session.run(job);
-    const double z = std::abs(r.estimate.estimate - *r.job.exact) / r.estimate.standard_error;
+    const double z =
+        std::abs(r.estimate.estimate - *r.job.integral().exact) / r.estimate.standard_error;
     std::printf("%s on %s: %.10g ± %.3g (%.2f standard errors from the exact %.10g)\n",
                 r.job.name.c_str(), session.device_name().c_str(), r.estimate.estimate,
-                r.estimate.standard_error, z, *r.job.exact);
+                r.estimate.standard_error, z, *r.job.integral().exact);
     for (const auto& w : r.warnings) std::printf("warning: %s\n", w.c_str());
     return 0;
   } catch (const std::exception& e) {

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <variant>
 #include <vector>
 
 namespace strata {
@@ -89,31 +90,41 @@ struct Param {
   double real = 0;
 };
 
-struct Job {
-  // Where it came from, for messages and for the integrand's #line.
-  std::string file;
-  int line = 0;            // line of the [[job]] header
-  int index = 0;           // position among the file's [[job]] tables
-  int integrand_line = 0;  // line where the integrand text starts
-  int integrand_column = 1;
-
-  std::string name;
-  std::string type = "integrate";
+// What a job of type "integrate" integrates: the integrand over its
+// domain, and how its samples are drawn and weighed.
+struct Integral {
   int dims = 1;
   std::vector<double> lower, upper;  // the box (domain = box)
   Domain domain = Domain::Box;
   Importance importance;
   VegasSettings vegas;  // sampler = vegas
   std::string integrand;
+  int integrand_line = 0;  // where the integrand's text starts in the config
+  int integrand_column = 1;
   std::vector<Param> params;  // sorted by name
+  Precision precision = Precision::Double;
+  std::optional<double> exact;
+};
+
+struct Job {
+  // Where it came from, for messages and for the integrand's #line.
+  std::string file;
+  int line = 0;   // line of the [[job]] header
+  int index = 0;  // position among the file's [[job]] tables
+
+  std::string name;
+  std::string type = "integrate";
+  // What the job computes, by its type: one alternative per kind of job.
+  std::variant<Integral> kind;
+  Integral& integral() { return std::get<Integral>(kind); }
+  const Integral& integral() const { return std::get<Integral>(kind); }
+
   std::uint64_t samples = 0;
   // What the config asked for, when round_to_batches() lowered it; else 0.
   std::uint64_t requested_samples = 0;
   std::uint64_t batch = 0;
   Sampler sampler = Sampler::Stratified;
   std::uint64_t seed = 1;
-  Precision precision = Precision::Double;
-  std::optional<double> exact;
   // Stop once stderr <= max(target_abs, target_rel * |estimate|), with
   // samples as the ceiling (and at least kMinTargetBatches batches).
   std::optional<double> target_rel, target_abs;
@@ -133,13 +144,16 @@ struct Job {
   void split_vegas();
   // The samples of vegas iteration `it` (warm-up ones first).
   std::uint64_t vegas_iteration_samples(int it) const {
+    const VegasSettings& vegas = integral().vegas;
     return it < vegas.warmup ? vegas.warmup_samples : batch;
   }
   // The fewest and the most samples of its iterations.
   std::uint64_t vegas_smallest_iteration() const {
+    const VegasSettings& vegas = integral().vegas;
     return vegas.warmup ? std::min(batch, vegas.warmup_samples) : batch;
   }
   std::uint64_t vegas_largest_iteration() const {
+    const VegasSettings& vegas = integral().vegas;
     return vegas.warmup ? std::max(batch, vegas.warmup_samples) : batch;
   }
   // A replicated sampler's batches must be alike for their spread to be its

@@ -57,15 +57,17 @@ std::string quoted(const std::string& s) {
 std::string integrate_source(const Job& job, int width, bool positions) {
   std::ostringstream s;
   s << "#define STRATA_WIDTH " << width << "\n"
-    << "#define STRATA_DOUBLE " << (job.precision == Precision::Double ? 1 : 0) << "\n"
-    << "#define DIMS " << job.dims << "\n"
+    << "#define STRATA_DOUBLE " << (job.integral().precision == Precision::Double ? 1 : 0) << "\n"
+    << "#define DIMS " << job.integral().dims << "\n"
     << "#define STRATA_UDIMS " << job.point_dims() << "\n"
-    << "#define STRATA_DOMAIN " << static_cast<int>(job.domain) << "\n"
-    << "#define STRATA_IMPORTANCE " << static_cast<int>(job.importance.method) << "\n"
-    << "#define STRATA_COS_EXPONENT " << exponent_literal(job.importance.exponent) << "\n"
-    << "#define STRATA_COS_EXPONENT_IS_ONE " << (job.importance.exponent == 1 ? 1 : 0) << "\n"
-    << "#define STRATA_REJECTION_MAX " << exponent_literal(job.importance.max) << "\n"
-    << "#define STRATA_TAB_BINS " << job.importance.bins << "\n"
+    << "#define STRATA_DOMAIN " << static_cast<int>(job.integral().domain) << "\n"
+    << "#define STRATA_IMPORTANCE " << static_cast<int>(job.integral().importance.method) << "\n"
+    << "#define STRATA_COS_EXPONENT " << exponent_literal(job.integral().importance.exponent)
+    << "\n"
+    << "#define STRATA_COS_EXPONENT_IS_ONE " << (job.integral().importance.exponent == 1 ? 1 : 0)
+    << "\n"
+    << "#define STRATA_REJECTION_MAX " << exponent_literal(job.integral().importance.max) << "\n"
+    << "#define STRATA_TAB_BINS " << job.integral().importance.bins << "\n"
     << "#define STRATA_CHUNK " << kChunk << "\n"
     << "#define STRATA_SAMPLER " << static_cast<int>(job.sampler) << "\n"
     << "#define STRATA_UNIT_BOX " << (job.unit_box() ? 1 : 0) << "\n";
@@ -75,8 +77,8 @@ std::string integrate_source(const Job& job, int width, bool positions) {
   // function: their values come from a buffer (see job_data), so jobs that
   // differ only in values share one program.
   auto params = [&] {
-    int reals = 2 * job.dims, ints = 0;
-    for (const auto& p : job.params) {
+    int reals = 2 * job.integral().dims, ints = 0;
+    for (const auto& p : job.integral().params) {
       if (p.is_integer)
         s << "  const " << (p.integer == static_cast<int>(p.integer) ? "int " : "long ") << p.name
           << " = strata_ints[" << ints++ << "];\n";
@@ -85,10 +87,10 @@ std::string integrate_source(const Job& job, int width, bool positions) {
     }
   };
   const std::string args = "__constant strata_scalar* strata_reals, __constant long* strata_ints";
-  if (job.importance.method == Importance::Method::InverseCdf) {
+  if (job.integral().importance.method == Importance::Method::InverseCdf) {
     // The user's density and its inverse CDF, per axis: a function of axis
     // strata_d and of t (the pdf) or u (the inverse CDF).
-    const auto& imp = job.importance;
+    const auto& imp = job.integral().importance;
     auto function = [&](const char* name, const char* var, const std::vector<std::string>& exprs,
                         const std::vector<int>& lines) {
       s << "#line 1 \"<strata prelude>\"\n"
@@ -108,10 +110,10 @@ std::string integrate_source(const Job& job, int width, bool positions) {
     function("strata_pdf", "t", imp.pdf, imp.pdf_lines);
     function("strata_icdf", "u", imp.inverse_cdf, imp.inverse_cdf_lines);
   }
-  if (job.importance.method == Importance::Method::Rejection) {
+  if (job.integral().importance.method == Importance::Method::Rejection) {
     // The user's density of the point x, for rejection.
-    const int line = positions && !job.importance.pdf_lines.empty()
-                         ? std::max(job.importance.pdf_lines[0], 1)
+    const int line = positions && !job.integral().importance.pdf_lines.empty()
+                         ? std::max(job.integral().importance.pdf_lines[0], 1)
                          : 1;
     const std::string file =
         quoted(positions && !job.file.empty() ? job.file : std::string("<importance>"));
@@ -119,7 +121,7 @@ std::string integrate_source(const Job& job, int width, bool positions) {
       << "STRATA_INLINE real strata_pdf_x(const real* x, " << args << ") {\n";
     params();
     s << "  return (\n#line " << line << " " << file << "\n"
-      << job.importance.pdf[0] << "\n);\n}\n";
+      << job.integral().importance.pdf[0] << "\n);\n}\n";
   }
   s << "#line 1 \"<strata prelude>\"\n"
     << "STRATA_INLINE real strata_integrand(const real* x, " << args << ") {\n";
@@ -128,15 +130,17 @@ std::string integrate_source(const Job& job, int width, bool positions) {
   // integrand's column, so compiler messages point into the file. Left out
   // of the builds that succeed, so that the same integrand at another line
   // or in another file is the same program.
-  const int line = positions ? std::max(job.integrand_line, 1) : 1;
+  const int line = positions ? std::max(job.integral().integrand_line, 1) : 1;
   const std::string file =
       quoted(positions && !job.file.empty() ? job.file : std::string("<integrand>"));
   const std::string pad(
-      positions ? static_cast<std::size_t>(std::max(job.integrand_column - 1, 0)) : 0, ' ');
-  if (integrand_is_body(job.integrand)) {
-    s << "#line " << line << " " << file << "\n" << pad << job.integrand << "\n}\n";
+      positions ? static_cast<std::size_t>(std::max(job.integral().integrand_column - 1, 0)) : 0,
+      ' ');
+  if (integrand_is_body(job.integral().integrand)) {
+    s << "#line " << line << " " << file << "\n" << pad << job.integral().integrand << "\n}\n";
   } else {
-    s << "  return (\n#line " << line << " " << file << "\n" << pad << job.integrand << "\n);\n}\n";
+    s << "  return (\n#line " << line << " " << file << "\n"
+      << pad << job.integral().integrand << "\n);\n}\n";
   }
   s << "#line 1 \"integrate.cl\"\n" << kernel_file("integrate.cl") << "\n";
   if (job.sampler == Sampler::Vegas)
@@ -146,9 +150,10 @@ std::string integrate_source(const Job& job, int width, bool positions) {
 
 JobData job_data(const Job& job) {
   JobData d;
-  for (int i = 0; i < job.dims; ++i) d.reals.push_back(job.lower[i]);
-  for (int i = 0; i < job.dims; ++i) d.reals.push_back(job.upper[i] - job.lower[i]);
-  for (const auto& p : job.params) {
+  for (int i = 0; i < job.integral().dims; ++i) d.reals.push_back(job.integral().lower[i]);
+  for (int i = 0; i < job.integral().dims; ++i)
+    d.reals.push_back(job.integral().upper[i] - job.integral().lower[i]);
+  for (const auto& p : job.integral().params) {
     if (p.is_integer)
       d.ints.push_back(p.integer);
     else

@@ -65,7 +65,7 @@ bool prepare_all(const RunRequest& req, ProgramCache& cache, Prepared& p, std::o
       p.jobs.push_back(prepare_job(*p.device, cache, j, req.work_group_size));
       if (warm) p.jobs.back()->warm_up();
     } catch (const BuildError& e) {
-      err << "error: " << j.file << ":" << j.integrand_line << ": job[" << j.index
+      err << "error: " << j.file << ":" << j.integral().integrand_line << ": job[" << j.index
           << "].integrand: " << e.what() << "; the compiler said:\n"
           << e.log() << "\n";
       p.refused.push_back({j.name, "build error", NAN, NAN, j.samples, 0});
@@ -91,10 +91,11 @@ void print_outcome(std::ostream& out, const RunRequest& req, const Result& r,
   const Job& job = r.job;
   const Estimate& e = r.estimate;
   out << job.name << ": " << fmt("%.10g", e.estimate) << " ± " << fmt("%.3g", e.standard_error);
-  if (job.exact) {
-    out << " (error " << fmt("%.3g", e.estimate - *job.exact);
+  if (job.integral().exact) {
+    out << " (error " << fmt("%.3g", e.estimate - *job.integral().exact);
     if (e.standard_error > 0)
-      out << ", " << fmt("%.2f", std::abs(e.estimate - *job.exact) / e.standard_error) << " σ";
+      out << ", " << fmt("%.2f", std::abs(e.estimate - *job.integral().exact) / e.standard_error)
+          << " σ";
     out << ")";
   }
   out << "  " << samples << " samples in " << fmt("%.3f", r.seconds) << " s ("

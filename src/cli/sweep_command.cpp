@@ -91,7 +91,7 @@ int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err)
         built[i].push_back(prepare_job(*device, cache, j, req.run.work_group_size));
         built[i].back()->warm_up();
       } catch (const BuildError& e) {
-        err << "error: " << j.file << ":" << j.integrand_line << ": job[" << j.index
+        err << "error: " << j.file << ":" << j.integral().integrand_line << ": job[" << j.index
             << "].integrand: " << e.what() << "; the compiler said:\n"
             << e.log() << "\n";
         ++bad;

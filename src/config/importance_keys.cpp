@@ -24,9 +24,9 @@ struct ImportanceInput {
 };
 
 void read_cosine(const ImportanceInput& in, Job& job) {
-  Importance& imp = job.importance;
+  Importance& imp = job.integral().importance;
   imp.method = Importance::Method::Cosine;
-  if (job.domain != Domain::Hemisphere)
+  if (job.integral().domain != Domain::Hemisphere)
     in.c.error(line_of(in.m), in.sub("method"),
                "cosine sampling is over the hemisphere around z; set domain = \"hemisphere\"");
   if (const toml::node* e = in.t.get("exponent")) {
@@ -39,10 +39,10 @@ void read_cosine(const ImportanceInput& in, Job& job) {
 }
 
 void read_tabulated(const ImportanceInput& in, Job& job) {
-  Importance& imp = job.importance;
+  Importance& imp = job.integral().importance;
   Ctx& c = in.c;
   imp.method = Importance::Method::Tabulated;
-  if (job.domain != Domain::Box)
+  if (job.integral().domain != Domain::Box)
     c.error(line_of(in.m), in.sub("method"),
             "tabulated builds a density on the axes of a box; it needs domain = \"box\"");
   if (const toml::node* e = in.t.get("bins")) {
@@ -73,7 +73,7 @@ void read_tabulated(const ImportanceInput& in, Job& job) {
 
 // pdf: one expression of the point x; max: a bound on it.
 void read_rejection(const ImportanceInput& in, Job& job) {
-  Importance& imp = job.importance;
+  Importance& imp = job.integral().importance;
   Ctx& c = in.c;
   imp.method = Importance::Method::Rejection;
   const toml::node* e = in.t.get("pdf");
@@ -134,13 +134,14 @@ void read_expressions(const ImportanceInput& in, const char* k, const char* var,
 }
 
 void read_inverse_cdf(const ImportanceInput& in, Job& job) {
-  Importance& imp = job.importance;
+  Importance& imp = job.integral().importance;
   imp.method = Importance::Method::InverseCdf;
-  if (job.domain != Domain::Box)
+  if (job.integral().domain != Domain::Box)
     in.c.error(line_of(in.m), in.sub("method"),
                "inverse_cdf warps the axes of a box; it needs domain = \"box\"");
-  read_expressions(in, "pdf", "t", job.dims, imp.pdf, imp.pdf_lines);
-  read_expressions(in, "inverse_cdf", "u", job.dims, imp.inverse_cdf, imp.inverse_cdf_lines);
+  read_expressions(in, "pdf", "t", job.integral().dims, imp.pdf, imp.pdf_lines);
+  read_expressions(in, "inverse_cdf", "u", job.integral().dims, imp.inverse_cdf,
+                   imp.inverse_cdf_lines);
 }
 
 // Each method's own keys, and its reader.

@@ -38,11 +38,11 @@ void locate_integrand(std::string_view text, const toml::node& n, Job& job) {
   // TOML trims only a newline that follows the delimiter at once.
   const bool newline_after = delim == 3 && (after.empty() || after == "\r");
   if (newline_after) {
-    job.integrand_line = line + 1;
-    job.integrand_column = 1;
+    job.integral().integrand_line = line + 1;
+    job.integral().integrand_column = 1;
   } else {
-    job.integrand_line = line;
-    job.integrand_column = col + static_cast<int>(delim);
+    job.integral().integrand_line = line;
+    job.integral().integrand_column = col + static_cast<int>(delim);
   }
 }
 
@@ -50,29 +50,30 @@ void locate_integrand(std::string_view text, const toml::node& n, Job& job) {
 void read_domain(const JobInput& in, Job& job) {
   if (auto s = in.get_string("domain")) {
     if (auto d = domain_from_string(*s))
-      job.domain = *d;
+      job.integral().domain = *d;
     else
       in.c.error(line_of(*in.t.get("domain")), in.key("domain"),
                  "unknown domain '" + *s +
                      "'; expected \"box\", \"hemisphere\", \"sphere\" or \"simplex\"");
   }
-  if (job.domain != Domain::Box)
+  if (job.integral().domain != Domain::Box)
     for (const char* k : {"lower", "upper"})
       if (const toml::node* n = in.t.get(k))
         in.c.error(line_of(*n), in.key(k),
-                   std::string("has no meaning on the ") + to_string(job.domain) +
+                   std::string("has no meaning on the ") + to_string(job.integral().domain) +
                        " domain; leave it out (only domain = \"box\" takes bounds)");
 }
 
-// Whether job.dims is known and fits the domain, so that the bounds and the
+// Whether job.integral().dims is known and fits the domain, so that the bounds and the
 // per-axis importance expressions can be checked against it.
 bool read_dims(const JobInput& in, Job& job) {
   Ctx& c = in.c;
-  const bool directions = job.domain == Domain::Hemisphere || job.domain == Domain::Sphere;
+  const bool directions =
+      job.integral().domain == Domain::Hemisphere || job.integral().domain == Domain::Sphere;
   const toml::node* n = in.t.get("dims");
   bool dims_ok = false;
   if (directions && !n) {
-    job.dims = 3;  // x[0..2] is a unit vector
+    job.integral().dims = 3;  // x[0..2] is a unit vector
     dims_ok = true;
   } else if (n) {
     if (auto i = n->as_integer()) {
@@ -81,7 +82,7 @@ bool read_dims(const JobInput& in, Job& job) {
                 "must be between 1 and " + std::to_string(kMaxDims) + ", got " +
                     std::to_string(i->get()));
       else {
-        job.dims = static_cast<int>(i->get());
+        job.integral().dims = static_cast<int>(i->get());
         dims_ok = true;
       }
     } else {
@@ -90,13 +91,13 @@ bool read_dims(const JobInput& in, Job& job) {
   } else {
     c.error(job.line, in.key("dims"), "is missing; say how many dimensions the integral has");
   }
-  if (dims_ok && directions && job.dims != 3) {
+  if (dims_ok && directions && job.integral().dims != 3) {
     c.error(line_of(*n), in.key("dims"),
-            std::string("must be 3 on the ") + to_string(job.domain) +
+            std::string("must be 3 on the ") + to_string(job.integral().domain) +
                 " domain (x[0..2] is a unit direction); leave it out");
     return false;
   }
-  if (dims_ok && job.domain == Domain::Simplex && job.dims + 1 > kMaxDims) {
+  if (dims_ok && job.integral().domain == Domain::Simplex && job.integral().dims + 1 > kMaxDims) {
     c.error(line_of(*n), in.key("dims"),
             "must be below " + std::to_string(kMaxDims) +
                 " on the simplex (its points take dims + 1 uniforms)");
@@ -108,14 +109,16 @@ bool read_dims(const JobInput& in, Job& job) {
 // lower, upper
 void read_box(const JobInput& in, bool dims_ok, Job& job) {
   const toml::table& t = in.t;
-  job.lower = bounds(in.c, t.get("lower"), in.key("lower"), job.dims, 0.0, dims_ok);
-  job.upper = bounds(in.c, t.get("upper"), in.key("upper"), job.dims, 1.0, dims_ok);
-  if (!dims_ok || job.lower.size() != job.upper.size()) return;
-  for (std::size_t i = 0; i < job.lower.size(); ++i) {
-    if (!(job.lower[i] < job.upper[i])) {
+  job.integral().lower =
+      bounds(in.c, t.get("lower"), in.key("lower"), job.integral().dims, 0.0, dims_ok);
+  job.integral().upper =
+      bounds(in.c, t.get("upper"), in.key("upper"), job.integral().dims, 1.0, dims_ok);
+  if (!dims_ok || job.integral().lower.size() != job.integral().upper.size()) return;
+  for (std::size_t i = 0; i < job.integral().lower.size(); ++i) {
+    if (!(job.integral().lower[i] < job.integral().upper[i])) {
       std::ostringstream os;
-      os << "lower must be below upper on every axis; on axis " << i << " lower = " << job.lower[i]
-         << " and upper = " << job.upper[i];
+      os << "lower must be below upper on every axis; on axis " << i
+         << " lower = " << job.integral().lower[i] << " and upper = " << job.integral().upper[i];
       const toml::node* n = t.get("upper") ? t.get("upper") : t.get("lower");
       in.c.error(n ? line_of(*n) : job.line, in.key("upper"), os.str());
       return;
@@ -129,7 +132,7 @@ void read_integrand(const JobInput& in, Job& job) {
       if (s->find_first_not_of(" \t\r\n") == std::string::npos)
         in.c.error(line_of(*n), in.key("integrand"),
                    "is empty; write an OpenCL C expression or body");
-      job.integrand = *s;
+      job.integral().integrand = *s;
       locate_integrand(in.text, *n, job);
     }
   } else {
@@ -198,9 +201,9 @@ void read_params(const JobInput& in, Job& job) {
                      "DIMS, x, real, or starts with strata_");
       continue;
     }
-    if (auto p = read_param(in.c, name, pv, pkey)) job.params.push_back(*p);
+    if (auto p = read_param(in.c, name, pv, pkey)) job.integral().params.push_back(*p);
   }
-  std::sort(job.params.begin(), job.params.end(),
+  std::sort(job.integral().params.begin(), job.integral().params.end(),
             [](const Param& a, const Param& b) { return a.name < b.name; });
 }
 
@@ -248,9 +251,9 @@ void read_sampler(const JobInput& in, Job& job) {
 void read_precision(const JobInput& in, Job& job) {
   if (auto s = in.get_string("precision")) {
     if (*s == "single")
-      job.precision = Precision::Single;
+      job.integral().precision = Precision::Single;
     else if (*s == "double")
-      job.precision = Precision::Double;
+      job.integral().precision = Precision::Double;
     else
       in.c.error(line_of(*in.t.get("precision")), in.key("precision"),
                  "unknown precision '" + *s + "'; expected \"single\" or \"double\"");
@@ -269,7 +272,7 @@ void read_seed_and_checks(const JobInput& in, Job& job) {
   if (in.ov.seed) job.seed = *in.ov.seed;
   if (const toml::node* n = in.t.get("exact")) {
     if (auto v = as_number(*n); v && std::isfinite(*v))
-      job.exact = *v;
+      job.integral().exact = *v;
     else
       c.error(line_of(*n), in.key("exact"), "must be a finite number, got " + type_name(*n));
   }

@@ -41,13 +41,17 @@ const std::vector<std::string>& sampler_names() {
 const char* to_string(Precision p) { return p == Precision::Single ? "single" : "double"; }
 
 void Job::split_vegas() {
-  if (vegas.iterations == 0) vegas.iterations = default_vegas_iterations(point_dims());
-  const auto w = static_cast<std::uint64_t>(vegas.warmup);
-  const auto i = static_cast<std::uint64_t>(vegas.iterations);
-  vegas.warmup_samples =
-      w ? static_cast<std::uint64_t>(static_cast<double>(samples) * vegas.warmup_fraction) / w : 0;
-  batch = (samples - w * vegas.warmup_samples) / i;
-  const std::uint64_t total = w * vegas.warmup_samples + i * batch;
+  if (integral().vegas.iterations == 0)
+    integral().vegas.iterations = default_vegas_iterations(point_dims());
+  const auto w = static_cast<std::uint64_t>(integral().vegas.warmup);
+  const auto i = static_cast<std::uint64_t>(integral().vegas.iterations);
+  integral().vegas.warmup_samples =
+      w ? static_cast<std::uint64_t>(static_cast<double>(samples) *
+                                     integral().vegas.warmup_fraction) /
+              w
+        : 0;
+  batch = (samples - w * integral().vegas.warmup_samples) / i;
+  const std::uint64_t total = w * integral().vegas.warmup_samples + i * batch;
   if (total != samples && !requested_samples) requested_samples = samples;
   samples = total;
 }
@@ -99,40 +103,43 @@ std::uint64_t default_pilot(std::uint64_t n) {
   return std::clamp<std::uint64_t>(n / 10, std::uint64_t{1} << 14, std::uint64_t{1} << 22);
 }
 
-double Job::estimate_scale() const { return importance.method != Importance::Method::None ? 1 : measure(); }
+double Job::estimate_scale() const {
+  return integral().importance.method != Importance::Method::None ? 1 : measure();
+}
 
 double Job::measure() const {
-  switch (domain) {
+  switch (integral().domain) {
     case Domain::Hemisphere:
       return 2 * std::numbers::pi;
     case Domain::Sphere:
       return 4 * std::numbers::pi;
     case Domain::Simplex:
-      return 1 / std::tgamma(dims + 1.0);
+      return 1 / std::tgamma(integral().dims + 1.0);
     case Domain::Box:
       break;
   }
   double v = 1;
-  for (std::size_t i = 0; i < lower.size(); ++i) v *= upper[i] - lower[i];
+  for (std::size_t i = 0; i < integral().lower.size(); ++i)
+    v *= integral().upper[i] - integral().lower[i];
   return v;
 }
 
 int Job::point_dims() const {
-  switch (domain) {
+  switch (integral().domain) {
     case Domain::Hemisphere:
     case Domain::Sphere:
       return 2;
     case Domain::Simplex:
-      return dims + 1;
+      return integral().dims + 1;
     case Domain::Box:
       break;
   }
-  return dims;
+  return integral().dims;
 }
 
 bool Job::unit_box() const {
-  for (std::size_t i = 0; i < lower.size(); ++i)
-    if (lower[i] != 0.0 || upper[i] != 1.0) return false;
+  for (std::size_t i = 0; i < integral().lower.size(); ++i)
+    if (integral().lower[i] != 0.0 || integral().upper[i] != 1.0) return false;
   return true;
 }
 
@@ -143,7 +150,7 @@ std::uint32_t Job::stream() const {
 
 nlohmann::json Job::resolved() const {
   nlohmann::json params_json = nlohmann::json::object();
-  for (const auto& p : params) {
+  for (const auto& p : integral().params) {
     if (p.is_integer)
       params_json[p.name] = p.integer;
     else
@@ -151,42 +158,44 @@ nlohmann::json Job::resolved() const {
   }
   nlohmann::json j = {{"name", name},
                       {"type", type},
-                      {"dims", dims},
-                      {"lower", lower},
-                      {"upper", upper},
-                      {"integrand", integrand},
+                      {"dims", integral().dims},
+                      {"lower", integral().lower},
+                      {"upper", integral().upper},
+                      {"integrand", integral().integrand},
                       {"params", params_json},
                       {"samples", samples},
                       {"batch", batch},
                       {"sampler", to_string(sampler)},
-                      {"precision", to_string(precision)},
+                      {"precision", to_string(integral().precision)},
                       {"seed", seed}};
-  if (exact) j["exact"] = *exact;
+  if (integral().exact) j["exact"] = *integral().exact;
   if (target_rel) j["target_rel_error"] = *target_rel;
   if (target_abs) j["target_abs_error"] = *target_abs;
   // Only when not the default, so that box jobs keep their hashes.
-  if (domain != Domain::Box) j["domain"] = to_string(domain);
-  if (importance.method == Importance::Method::Cosine)
-    j["importance"] = {{"method", "cosine"}, {"exponent", importance.exponent}};
-  if (importance.method == Importance::Method::InverseCdf)
+  if (integral().domain != Domain::Box) j["domain"] = to_string(integral().domain);
+  if (integral().importance.method == Importance::Method::Cosine)
+    j["importance"] = {{"method", "cosine"}, {"exponent", integral().importance.exponent}};
+  if (integral().importance.method == Importance::Method::InverseCdf)
     j["importance"] = {{"method", "inverse_cdf"},
-                       {"pdf", importance.pdf},
-                       {"inverse_cdf", importance.inverse_cdf}};
-  if (importance.method == Importance::Method::Rejection)
-    j["importance"] = {{"method", "rejection"}, {"pdf", importance.pdf}, {"max", importance.max}};
-  if (importance.method == Importance::Method::Tabulated)
+                       {"pdf", integral().importance.pdf},
+                       {"inverse_cdf", integral().importance.inverse_cdf}};
+  if (integral().importance.method == Importance::Method::Rejection)
+    j["importance"] = {{"method", "rejection"},
+                       {"pdf", integral().importance.pdf},
+                       {"max", integral().importance.max}};
+  if (integral().importance.method == Importance::Method::Tabulated)
     j["importance"] = {{"method", "tabulated"},
-                       {"bins", importance.bins},
-                       {"pilot", importance.pilot},
-                       {"floor", importance.floor}};
+                       {"bins", integral().importance.bins},
+                       {"pilot", integral().importance.pilot},
+                       {"floor", integral().importance.floor}};
   if (sampler == Sampler::Vegas)
-    j["vegas"] = {{"iterations", vegas.iterations},
-                  {"warmup", vegas.warmup},
-                  {"warmup_fraction", vegas.warmup_fraction},
-                  {"warmup_samples", vegas.warmup_samples},
-                  {"bins", vegas.bins},
-                  {"alpha", vegas.alpha},
-                  {"beta", vegas.beta}};
+    j["vegas"] = {{"iterations", integral().vegas.iterations},
+                  {"warmup", integral().vegas.warmup},
+                  {"warmup_fraction", integral().vegas.warmup_fraction},
+                  {"warmup_samples", integral().vegas.warmup_samples},
+                  {"bins", integral().vegas.bins},
+                  {"alpha", integral().vegas.alpha},
+                  {"beta", integral().vegas.beta}};
   return j;
 }
 
@@ -197,17 +206,17 @@ Job job_from_resolved(const nlohmann::json& r) {
     Job j;
     j.name = r.at("name").get<std::string>();
     j.type = r.at("type").get<std::string>();
-    j.dims = r.at("dims").get<int>();
-    j.lower = r.at("lower").get<std::vector<double>>();
-    j.upper = r.at("upper").get<std::vector<double>>();
-    j.integrand = r.at("integrand").get<std::string>();
+    j.integral().dims = r.at("dims").get<int>();
+    j.integral().lower = r.at("lower").get<std::vector<double>>();
+    j.integral().upper = r.at("upper").get<std::vector<double>>();
+    j.integral().integrand = r.at("integrand").get<std::string>();
     for (const auto& [k, v] : r.at("params").items()) {
       Param p;
       p.name = k;
       p.is_integer = v.is_number_integer();
       if (p.is_integer) p.integer = v.get<std::int64_t>();
       p.real = v.get<double>();
-      j.params.push_back(p);
+      j.integral().params.push_back(p);
     }
     j.samples = r.at("samples").get<std::uint64_t>();
     j.batch = r.at("batch").get<std::uint64_t>();
@@ -216,49 +225,49 @@ Job job_from_resolved(const nlohmann::json& r) {
       j.sampler = *s;
     else
       throw std::runtime_error("unknown sampler '" + sampler + "'");
-    j.precision =
+    j.integral().precision =
         r.at("precision").get<std::string>() == "single" ? Precision::Single : Precision::Double;
     j.seed = r.at("seed").get<std::uint64_t>();
-    if (r.contains("exact")) j.exact = r.at("exact").get<double>();
+    if (r.contains("exact")) j.integral().exact = r.at("exact").get<double>();
     if (r.contains("target_rel_error")) j.target_rel = r.at("target_rel_error").get<double>();
     if (r.contains("target_abs_error")) j.target_abs = r.at("target_abs_error").get<double>();
     if (r.contains("domain")) {
       auto d = domain_from_string(r.at("domain").get<std::string>());
       if (!d) throw std::runtime_error("unknown domain " + r.at("domain").dump());
-      j.domain = *d;
+      j.integral().domain = *d;
     }
     if (r.contains("importance")) {
       const auto& imp = r.at("importance");
       const std::string method = imp.at("method").get<std::string>();
       if (method == "cosine") {
-        j.importance.method = Importance::Method::Cosine;
-        j.importance.exponent = imp.at("exponent").get<double>();
+        j.integral().importance.method = Importance::Method::Cosine;
+        j.integral().importance.exponent = imp.at("exponent").get<double>();
       } else if (method == "inverse_cdf") {
-        j.importance.method = Importance::Method::InverseCdf;
-        j.importance.pdf = imp.at("pdf").get<std::vector<std::string>>();
-        j.importance.inverse_cdf = imp.at("inverse_cdf").get<std::vector<std::string>>();
+        j.integral().importance.method = Importance::Method::InverseCdf;
+        j.integral().importance.pdf = imp.at("pdf").get<std::vector<std::string>>();
+        j.integral().importance.inverse_cdf = imp.at("inverse_cdf").get<std::vector<std::string>>();
       } else if (method == "tabulated") {
-        j.importance.method = Importance::Method::Tabulated;
-        j.importance.bins = imp.at("bins").get<int>();
-        j.importance.pilot = imp.at("pilot").get<std::uint64_t>();
-        j.importance.floor = imp.at("floor").get<double>();
+        j.integral().importance.method = Importance::Method::Tabulated;
+        j.integral().importance.bins = imp.at("bins").get<int>();
+        j.integral().importance.pilot = imp.at("pilot").get<std::uint64_t>();
+        j.integral().importance.floor = imp.at("floor").get<double>();
       } else if (method == "rejection") {
-        j.importance.method = Importance::Method::Rejection;
-        j.importance.pdf = imp.at("pdf").get<std::vector<std::string>>();
-        j.importance.max = imp.at("max").get<double>();
+        j.integral().importance.method = Importance::Method::Rejection;
+        j.integral().importance.pdf = imp.at("pdf").get<std::vector<std::string>>();
+        j.integral().importance.max = imp.at("max").get<double>();
       } else {
         throw std::runtime_error("unknown importance method '" + method + "'");
       }
     }
     if (r.contains("vegas")) {
       const auto& v = r.at("vegas");
-      j.vegas.iterations = v.at("iterations").get<int>();
-      j.vegas.warmup = v.at("warmup").get<int>();
-      j.vegas.warmup_fraction = v.at("warmup_fraction").get<double>();
-      j.vegas.warmup_samples = v.at("warmup_samples").get<std::uint64_t>();
-      j.vegas.bins = v.at("bins").get<int>();
-      j.vegas.alpha = v.at("alpha").get<double>();
-      j.vegas.beta = v.at("beta").get<double>();
+      j.integral().vegas.iterations = v.at("iterations").get<int>();
+      j.integral().vegas.warmup = v.at("warmup").get<int>();
+      j.integral().vegas.warmup_fraction = v.at("warmup_fraction").get<double>();
+      j.integral().vegas.warmup_samples = v.at("warmup_samples").get<std::uint64_t>();
+      j.integral().vegas.bins = v.at("bins").get<int>();
+      j.integral().vegas.alpha = v.at("alpha").get<double>();
+      j.integral().vegas.beta = v.at("beta").get<double>();
     }
     if (j.batch < 1 || j.samples < 1) throw std::runtime_error("samples and batch must be >= 1");
     return j;

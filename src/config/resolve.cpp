@@ -7,8 +7,8 @@ namespace {
 
 // The inverse_cdf expressions take t and u as their arguments.
 void check_importance_args(const JobInput& in, const Job& job) {
-  if (job.importance.method != Importance::Method::InverseCdf) return;
-  for (const auto& p : job.params)
+  if (job.integral().importance.method != Importance::Method::InverseCdf) return;
+  for (const auto& p : job.integral().params)
     if (p.name == "t" || p.name == "u")
       in.c.error(line_of(*in.t.get("params")), in.key("params") + "." + p.name,
                  "'" + p.name +
@@ -27,10 +27,10 @@ void check_vegas_job(const JobInput& in, Job& job) {
             "a vegas job splits its samples evenly over its iterations; drop batch and set "
             "iterations and warmup");
   job.batch_given = false;  // a --sampler vegas override splits samples the same way
-  if (job.importance.method == Importance::Method::Rejection ||
-      job.importance.method == Importance::Method::Tabulated)
+  if (job.integral().importance.method == Importance::Method::Rejection ||
+      job.integral().importance.method == Importance::Method::Tabulated)
     c.error(line_of(*in.t.get("importance")), in.key("importance"),
-            std::string(to_string(job.importance.method)) +
+            std::string(to_string(job.integral().importance.method)) +
                 " importance does not compose with vegas (which adapts its own density); use "
                 "another sampler");
   if (job.has_target())
@@ -42,8 +42,9 @@ void check_vegas_job(const JobInput& in, Job& job) {
 // The tabulated pilot, the batch, and a vegas job's iterations, where the
 // config leaves them to strata; then whole batches.
 void fill_defaults(Job& job) {
-  if (job.importance.method == Importance::Method::Tabulated && job.importance.pilot == 0)
-    job.importance.pilot = default_pilot(job.samples);
+  if (job.integral().importance.method == Importance::Method::Tabulated &&
+      job.integral().importance.pilot == 0)
+    job.integral().importance.pilot = default_pilot(job.samples);
   if (job.sampler == Sampler::Vegas && job.samples > 0) {
     job.split_vegas();
   } else if (!job.batch_given && job.samples > 0) {
@@ -62,16 +63,17 @@ void check_vegas_iterations(const JobInput& in, const Job& job) {
     c.error(job.line, in.key("samples"),
             "a vegas job needs at least " + std::to_string(kMinVegasIteration) +
                 " samples in each iteration, and samples = " + std::to_string(job.samples) +
-                " gives " + std::to_string(job.vegas.warmup_samples) + " to each of " +
-                std::to_string(job.vegas.warmup) + " warm-up iterations and " +
-                std::to_string(job.batch) + " to each of " + std::to_string(job.vegas.iterations) +
+                " gives " + std::to_string(job.integral().vegas.warmup_samples) + " to each of " +
+                std::to_string(job.integral().vegas.warmup) + " warm-up iterations and " +
+                std::to_string(job.batch) + " to each of " +
+                std::to_string(job.integral().vegas.iterations) +
                 "; raise samples (or lower iterations, warmup or warmup_fraction)");
-  if (c.ok && job.vegas.bins > 0 &&
-      static_cast<std::uint64_t>(job.vegas.bins) * 2 > job.vegas_smallest_iteration()) {
+  if (c.ok && job.integral().vegas.bins > 0 &&
+      static_cast<std::uint64_t>(job.integral().vegas.bins) * 2 > job.vegas_smallest_iteration()) {
     const toml::node* n = in.t.get("bins");
     c.error(n ? line_of(*n) : job.line, in.key("bins"),
-            std::to_string(job.vegas.bins) + " intervals need at least " +
-                std::to_string(2 * job.vegas.bins) +
+            std::to_string(job.integral().vegas.bins) + " intervals need at least " +
+                std::to_string(2 * job.integral().vegas.bins) +
                 " samples in each iteration to train them, and the smallest has " +
                 std::to_string(job.vegas_smallest_iteration()) +
                 "; lower bins (or leave it out: the default fits the samples) or raise samples");

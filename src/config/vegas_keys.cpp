@@ -55,12 +55,12 @@ bool says_vegas(const toml::table& t) {
 
 void read_vegas_keys(const JobInput& in, Job& job) {
   const VegasInput v{in, says_vegas(in.t)};
-  v.integer("iterations", 1, 1000, job.vegas.iterations);
-  v.integer("warmup", 0, 1000, job.vegas.warmup);
-  v.integer("bins", 2, kMaxVegasBins, job.vegas.bins);
-  v.real("alpha", 4, job.vegas.alpha);
-  v.real("warmup_fraction", 0.9, job.vegas.warmup_fraction);
-  v.real("beta", 1, job.vegas.beta);
+  v.integer("iterations", 1, 1000, job.integral().vegas.iterations);
+  v.integer("warmup", 0, 1000, job.integral().vegas.warmup);
+  v.integer("bins", 2, kMaxVegasBins, job.integral().vegas.bins);
+  v.real("alpha", 4, job.integral().vegas.alpha);
+  v.real("warmup_fraction", 0.9, job.integral().vegas.warmup_fraction);
+  v.real("beta", 1, job.integral().vegas.beta);
 }
 
 }  // namespace strata::cfg

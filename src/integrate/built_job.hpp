@@ -32,7 +32,8 @@ class BuiltJob : public PreparedJob {
   }
   // ", stratified, double, 8 lanes": the tail of describe().
   std::string build_words() const {
-    return std::string(", ") + to_string(job().sampler) + ", " + to_string(job().precision) + ", " +
+    return std::string(", ") + to_string(job().sampler) + ", " +
+           to_string(job().integral().precision) + ", " +
            (build_.width > 1 ? std::to_string(build_.width) + " lanes" : "scalar");
   }
   // A result's provenance: the build and the device.

@@ -122,9 +122,12 @@ nlohmann::json sampler_params(const Job& job) {
     case Sampler::Latin:
       return {{"slices_per_axis", job.batch}};
     case Sampler::Vegas:
-      return {{"iterations", job.vegas.iterations}, {"warmup", job.vegas.warmup},
-              {"samples_per_iteration", job.batch}, {"bins", vegas_bins(job)},
-              {"alpha", job.vegas.alpha},           {"beta", job.vegas.beta}};
+      return {{"iterations", job.integral().vegas.iterations},
+              {"warmup", job.integral().vegas.warmup},
+              {"samples_per_iteration", job.batch},
+              {"bins", vegas_bins(job)},
+              {"alpha", job.integral().vegas.alpha},
+              {"beta", job.integral().vegas.beta}};
     case Sampler::Sobol:
       return {{"points_per_batch", job.batch},
               {"direction_numbers", "Joe-Kuo new-joe-kuo-6.21201"},
@@ -142,9 +145,9 @@ std::vector<std::string> integrate_warnings(const Job& job, const Estimate& e, b
   if (job.requested_samples && job.sampler == Sampler::Vegas)
     warnings.push_back(
         "samples rounded down from " + std::to_string(job.requested_samples) + " to " +
-        std::to_string(job.samples) + " (" + std::to_string(job.vegas.warmup) +
-        " warm-up iterations of " + std::to_string(job.vegas.warmup_samples) + " and " +
-        std::to_string(job.vegas.iterations) + " of " + std::to_string(job.batch) + ")");
+        std::to_string(job.samples) + " (" + std::to_string(job.integral().vegas.warmup) +
+        " warm-up iterations of " + std::to_string(job.integral().vegas.warmup_samples) + " and " +
+        std::to_string(job.integral().vegas.iterations) + " of " + std::to_string(job.batch) + ")");
   else if (job.requested_samples)
     warnings.push_back("samples rounded down from " + std::to_string(job.requested_samples) +
                        " to " + std::to_string(job.samples) + " (" + std::to_string(job.batches()) +
@@ -155,8 +158,8 @@ std::vector<std::string> integrate_warnings(const Job& job, const Estimate& e, b
                        " samples; raise samples (the ceiling) or loosen the target");
   // A normalized pdf below max keeps 1 / (max * measure) of the candidates;
   // more than 5 binomial sigmas away from that, it is not both.
-  if (job.importance.method == Importance::Method::Rejection && e.attempts > 0) {
-    const double want = 1 / (job.importance.max * job.measure());
+  if (job.integral().importance.method == Importance::Method::Rejection && e.attempts > 0) {
+    const double want = 1 / (job.integral().importance.max * job.measure());
     const double got = static_cast<double>(e.used + e.nonfinite) / e.attempts;
     const double sd = std::sqrt(std::max(want * (1 - want), 0.0) / e.attempts);
     if (std::abs(got - want) > 5 * sd + 1e-12) {
@@ -170,7 +173,7 @@ std::vector<std::string> integrate_warnings(const Job& job, const Estimate& e, b
   }
   // Single precision resolves about 7 digits: below that, rounding in the
   // integrand biases the estimate by more than its standard error says.
-  if (job.precision == Precision::Single && std::isfinite(e.standard_error) &&
+  if (job.integral().precision == Precision::Single && std::isfinite(e.standard_error) &&
       e.standard_error < kSingleResolution * std::abs(e.estimate))
     warnings.push_back(
         "the standard error is below single precision's resolution (about 1e-6 of the "

@@ -61,7 +61,7 @@ DataBuffers upload_job_data(Device& d, const Job& job) {
   const JobData data = job_data(job);
   DataBuffers b;
   const auto flags = CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR;
-  b.reals = upload_reals(d, job.precision, data.reals);
+  b.reals = upload_reals(d, job.integral().precision, data.reals);
   std::vector<cl_long> i(data.ints.begin(), data.ints.end());
   b.ints = cl::Buffer(d.context(), flags, i.size() * sizeof(cl_long), i.data());
   return b;
@@ -170,7 +170,7 @@ IntegrateBuild prepare(Device& device, ProgramCache& cache, const Job& job) {
                              " has no double precision (cl_khr_fp64), which strata needs to "
                              "accumulate moments; pick another device with --device");
   const std::string opts = build_options();
-  const int vw = vector_width(job.precision);
+  const int vw = vector_width(job.integral().precision);
   const CacheStats before = cache.stats();
   auto where = [&] {
     const CacheStats& now = cache.stats();
@@ -182,15 +182,15 @@ IntegrateBuild prepare(Device& device, ProgramCache& cache, const Job& job) {
   // Vector lanes need DIMS vectors of private memory per work-item; past a
   // few hundred dimensions scalar work-items are the better shape anyway.
   for (int width : {vw, 1}) {
-    if (width > 1 && std::max(job.dims, job.point_dims()) > 256) continue;
+    if (width > 1 && std::max(job.integral().dims, job.point_dims()) > 256) continue;
     if (auto prog = cache.try_build(device, integrate_source(job, width), opts, &log)) {
       p.program = *prog;
       p.width = width;
       p.cache = where();
-      if (job.importance.method == Importance::Method::Tabulated) {
+      if (job.integral().importance.method == Importance::Method::Tabulated) {
         Job pilot = job;
         pilot.sampler = Sampler::Vegas;
-        pilot.importance = Importance{};
+        pilot.integral().importance = Importance{};
         p.pilot = std::make_shared<IntegrateBuild>(prepare(device, cache, pilot));
       }
       p.build_seconds = since(t0);
@@ -225,8 +225,9 @@ void warm_up(Device& device, IntegrateBuild& p, std::size_t requested_wg) {
     if (p.table.empty()) {
       const Job& job = p.job;
       const auto tp = Clock::now();
-      p.table = run_tabulation_pilot(device, *p.pilot, job.importance.bins, job.importance.pilot,
-                                     job.importance.floor, requested_wg)
+      p.table = run_tabulation_pilot(device, *p.pilot, job.integral().importance.bins,
+                                     job.integral().importance.pilot,
+                                     job.integral().importance.floor, requested_wg)
                     .edges();
       p.pilot_seconds = since(tp);
     }
@@ -330,10 +331,10 @@ LaunchBuffers make_buffers(Device& device, const IntegrateBuild& pj, const Launc
   const Job& job = pj.job;
   LaunchBuffers b;
   b.data = upload_job_data(device, job);
-  if (job.importance.method == Importance::Method::Tabulated) {
+  if (job.integral().importance.method == Importance::Method::Tabulated) {
     if (pj.table.empty())
       throw std::logic_error("a tabulated job ran before its warm-up ran the pilot");
-    b.table = upload_reals(device, job.precision, pj.table);
+    b.table = upload_reals(device, job.integral().precision, pj.table);
   } else {
     b.table = cl::Buffer(device.context(), CL_MEM_READ_ONLY, 64);
   }
@@ -342,7 +343,7 @@ LaunchBuffers make_buffers(Device& device, const IntegrateBuild& pj, const Launc
   b.main_layout = upload_layout(device, job.batch, udims);
   b.tail_layout = plan.run_tail ? upload_layout(device, plan.tail(), udims) : b.main_layout;
   if (plan.max_chunks > 0xffffffffull) throw std::runtime_error("batch too large for one launch");
-  const bool rejection = job.importance.method == Importance::Method::Rejection;
+  const bool rejection = job.integral().importance.method == Importance::Method::Rejection;
   const std::uint64_t chunks = plan.max_chunks;
   for (auto& s : b.slots) {
     s.moments = cl::Buffer(device.context(), CL_MEM_WRITE_ONLY, chunks * 2 * sizeof(double));
@@ -397,7 +398,7 @@ void enqueue(Device& device, cl::Kernel& kernel, const Job& job, LaunchBuffers& 
   enqueue_integrate(q, kernel, a, wg);
   const std::uint64_t chunks = a.chunks;
   q.enqueueReadBuffer(s.moments, CL_FALSE, 0, chunks * 2 * sizeof(double), s.host_moments.data());
-  if (job.importance.method == Importance::Method::Rejection)
+  if (job.integral().importance.method == Importance::Method::Rejection)
     q.enqueueReadBuffer(s.tries, CL_FALSE, 0, chunks * sizeof(cl_ulong), s.host_tries.data());
   q.enqueueReadBuffer(s.counts, CL_FALSE, 0, chunks * 2 * sizeof(cl_uint), s.host_counts.data(),
                       nullptr, &s.done);
@@ -431,7 +432,7 @@ IntegrateOutcome run_integrate(Device& device, const IntegrateBuild& pj, const R
     LaunchPlan plan(job, opts.first_batch, opts.end_batch);
     LaunchBuffers buffers = make_buffers(device, pj, plan);
     DrainOnExit drain{device.queue()};
-    const bool rejection = job.importance.method == Importance::Method::Rejection;
+    const bool rejection = job.integral().importance.method == Importance::Method::Rejection;
     const std::uint64_t end = std::min(opts.end_batch, job.batches());
 
     IntegrateOutcome out;

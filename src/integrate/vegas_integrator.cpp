@@ -114,7 +114,8 @@ class Iterator {
       kernel_.setArg(a++, static_cast<cl_uint>(per_part));
       n_parts = (groups + per_part - 1) / per_part;
     } else {
-      const std::vector<std::uint32_t> alloc = allocate_vegas(n, H, sigma, job_.vegas.beta);
+      const std::vector<std::uint32_t> alloc =
+          allocate_vegas(n, H, sigma, job_.integral().vegas.beta);
       layout_ = vegas_layout(alloc, W_, kVegasPart);
       // Each hypercube's first sample, and by position in the order its
       // first sample and count; the order padded with W hypercubes of none.
@@ -236,15 +237,15 @@ void warm_up_vegas(Device& device, IntegrateBuild& p, std::size_t requested_wg) 
 }
 
 int vegas_bins(const Job& job) {
-  if (job.vegas.bins) return job.vegas.bins;
+  if (job.integral().vegas.bins) return job.integral().vegas.bins;
   const int b = default_vegas_bins(job.batch, job.point_dims());
   // When the averaged iterations' hypercubes lie inside the intervals, so
   // must the warm-up's, so that every iteration trains the map on
   // hypercube variances (see VegasHypercubes): intervals no finer than the
   // warm-up's hypercubes, which the averaged ones cut further.
   const int m = most_vegas_per_axis(job.batch, job.point_dims());
-  if (job.vegas.warmup && m >= b) {
-    const int mw = most_vegas_per_axis(job.vegas.warmup_samples, job.point_dims());
+  if (job.integral().vegas.warmup && m >= b) {
+    const int mw = most_vegas_per_axis(job.integral().vegas.warmup_samples, job.point_dims());
     if (mw < b && mw >= kVegasDeepCubes) return deep_vegas_bins(mw, m);
   }
   const int most = static_cast<int>(
@@ -263,13 +264,14 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
   VegasOutcome out;
   const int U = job.point_dims();
   const int B = vegas_bins(job);
-  const int T = job.vegas.total_iterations();
+  const int T = job.integral().vegas.total_iterations();
   // The hypercubes of each kind of iteration; buffers fit the larger.
-  const VegasHypercubes warm = plan_vegas_hypercubes(job.vegas.warmup_samples, U, B);
+  const VegasHypercubes warm = plan_vegas_hypercubes(job.integral().vegas.warmup_samples, U, B);
   const VegasHypercubes main = plan_vegas_hypercubes(job.batch, U, B);
   out.hypercubes = main;
-  const std::uint64_t max_h = std::max(job.vegas.warmup ? warm.hypercubes : 1, main.hypercubes);
-  const std::uint64_t max_n = std::max(job.vegas.warmup_samples, job.batch);
+  const std::uint64_t max_h =
+      std::max(job.integral().vegas.warmup ? warm.hypercubes : 1, main.hypercubes);
+  const std::uint64_t max_n = std::max(job.integral().vegas.warmup_samples, job.batch);
   const double volume = job.estimate_scale();
   try {
     Iterator iterate(device, pj, opts.work_group_size, max_n, max_h, B);
@@ -279,26 +281,27 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
     std::vector<VegasIteration> averaged;
     for (int it = 0; it < T; ++it) {
       const std::uint64_t n = job.vegas_iteration_samples(it);
-      const VegasHypercubes& strata = it < job.vegas.warmup ? warm : main;
+      const VegasHypercubes& strata = it < job.integral().vegas.warmup ? warm : main;
       const std::uint64_t H = strata.hypercubes;
       // The first averaged iteration may cut the cube differently from the
       // warm-up: its sigmas do not carry over.
       if (sigma.size() != H) sigma.clear();
       // The next iteration moves samples by this one's sigmas only if it has
       // the same hypercubes and samples enough to spare (vegas_adapts).
-      const bool next_adapts = it + 1 < T && job.vegas.beta > 0 &&
-                               (it + 1 < job.vegas.warmup ? warm : main).hypercubes == H &&
-                               vegas_adapts(job.vegas_iteration_samples(it + 1), H);
+      const bool next_adapts =
+          it + 1 < T && job.integral().vegas.beta > 0 &&
+          (it + 1 < job.integral().vegas.warmup ? warm : main).hypercubes == H &&
+          vegas_adapts(job.vegas_iteration_samples(it + 1), H);
       // The map is refined after every iteration but the last.
       IterationOut o = iterate.run(map, strata, n, first_sample, sigma, next_adapts,
                                    it + 1 < T ? Training::Vegas : Training::None);
       sigma = std::move(o.sigma);
       VegasIteration r = o.r;
-      if (it >= job.vegas.warmup) averaged.push_back(r);
+      if (it >= job.integral().vegas.warmup) averaged.push_back(r);
       r.estimate *= volume;
       r.standard_error *= volume;
       out.iterations.push_back(r);
-      if (it + 1 < T) map.refine(o.train, job.vegas.alpha);
+      if (it + 1 < T) map.refine(o.train, job.integral().vegas.alpha);
 
       first_sample += n;
       if (opts.progress) opts.progress(first_sample, job.samples);

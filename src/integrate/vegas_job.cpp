@@ -31,14 +31,14 @@ class VegasJob : public BuiltJob {
  public:
   using BuiltJob::BuiltJob;
   std::uint64_t batches() const override {
-    return static_cast<std::uint64_t>(job().vegas.total_iterations());
+    return static_cast<std::uint64_t>(job().integral().vegas.total_iterations());
   }
   Capabilities can() const override { return {}; }
   std::string describe() const override {
     const Job& j = job();
-    return std::to_string(j.samples) + " samples in " + std::to_string(j.vegas.warmup) +
-           " warm-up and " + std::to_string(j.vegas.iterations) + " averaged iterations" +
-           build_words();
+    return std::to_string(j.samples) + " samples in " + std::to_string(j.integral().vegas.warmup) +
+           " warm-up and " + std::to_string(j.integral().vegas.iterations) +
+           " averaged iterations" + build_words();
   }
   void warm_up() override {
     warm_up_vegas(device_, build_, wg_);
@@ -101,7 +101,7 @@ class VegasJob : public BuiltJob {
     for (std::size_t i = 0; i < o.iterations.size(); ++i) {
       const auto& it = o.iterations[i];
       s.iterations.push_back({it.estimate, it.standard_error, it.samples, it.nonfinite,
-                              static_cast<int>(i) >= j.vegas.warmup});
+                              static_cast<int>(i) >= j.integral().vegas.warmup});
     }
     res.vegas = s;
     res.seconds = o.seconds;

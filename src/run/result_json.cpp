@@ -17,9 +17,9 @@ nlohmann::json result_json(const Result& res) {
       {"name", job.name},
       {"type", job.type},
       {"sampler", to_string(job.sampler)},
-      {"precision", to_string(job.precision)},
-      {"dims", job.dims},
-      {"domain", to_string(job.domain)},
+      {"precision", to_string(job.integral().precision)},
+      {"dims", job.integral().dims},
+      {"domain", to_string(job.integral().domain)},
       {"samples", job.samples},
       {"batch", job.batch},
       {"batches", e.batches},
@@ -58,21 +58,22 @@ nlohmann::json result_json(const Result& res) {
     if (job.target_abs) r["target_abs_error"] = *job.target_abs;
     r["min_batches"] = kMinTargetBatches;
   }
-  if (job.importance.method == Importance::Method::Tabulated) {
-    r["pilot_samples"] = job.importance.pilot;
-    r["importance"] = {
-        {"method", "tabulated"}, {"bins", job.importance.bins}, {"floor", job.importance.floor}};
+  if (job.integral().importance.method == Importance::Method::Tabulated) {
+    r["pilot_samples"] = job.integral().importance.pilot;
+    r["importance"] = {{"method", "tabulated"},
+                       {"bins", job.integral().importance.bins},
+                       {"floor", job.integral().importance.floor}};
   }
-  if (job.importance.method == Importance::Method::Rejection) {
+  if (job.integral().importance.method == Importance::Method::Rejection) {
     // Samples kept per candidate drawn: 1 / (max * measure of the domain)
     // when pdf is normalized and below max.
     r["attempts"] = e.attempts;
     r["acceptance"] =
         e.attempts ? num(static_cast<double>(e.used + e.nonfinite) / e.attempts) : nlohmann::json();
   }
-  if (job.exact) {
-    r["exact"] = *job.exact;
-    r["error"] = num(e.estimate - *job.exact);
+  if (job.integral().exact) {
+    r["exact"] = *job.integral().exact;
+    r["error"] = num(e.estimate - *job.integral().exact);
   }
   nlohmann::json warnings = nlohmann::json::array();
   for (const auto& w : res.warnings) warnings.push_back(w);

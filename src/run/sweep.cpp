@@ -59,9 +59,9 @@ std::optional<Plan> plan_for(const Job& job, const std::vector<std::uint64_t>& s
           "whole, or shard the other samplers alone";
       return std::nullopt;
     }
-    if (job.importance.method == Importance::Method::Rejection ||
-        job.importance.method == Importance::Method::Tabulated) {
-      *why = std::string("sweeps vegas with ") + to_string(job.importance.method) +
+    if (job.integral().importance.method == Importance::Method::Rejection ||
+        job.integral().importance.method == Importance::Method::Tabulated) {
+      *why = std::string("sweeps vegas with ") + to_string(job.integral().importance.method) +
              " importance, which do not compose (vegas adapts its own density); sweep the "
              "other samplers";
       return std::nullopt;
@@ -128,7 +128,7 @@ nlohmann::json write_sweep(const fs::path& out_dir, const Plan& plan, const std:
   csv << "sampler,samples,batch,batches,estimate,stderr,error,seconds\n";
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& p : pts) {
-    const double error = job.exact ? p.e.estimate - *job.exact : NAN;
+    const double error = job.integral().exact ? p.e.estimate - *job.integral().exact : NAN;
     csv << to_string(p.sampler) << "," << p.samples << "," << p.batch << "," << p.e.batches << ","
         << g17(p.e.estimate) << "," << g17(p.e.standard_error) << "," << g17(error) << ","
         << g17(p.seconds) << "\n";
@@ -147,11 +147,12 @@ nlohmann::json write_sweep(const fs::path& out_dir, const Plan& plan, const std:
   LogLogPlot plot;
   plot.title = job.name + ": error against samples";
   plot.xlabel = "samples N";
-  plot.ylabel = job.exact ? "standard error (solid), |error| (dashed)" : "standard error";
+  plot.ylabel =
+      job.integral().exact ? "standard error (solid), |error| (dashed)" : "standard error";
   plot.reference_slope = -0.5;
   for (auto s : plan.samplers) {
     nlohmann::json f = fit_json(fit_of(pts, s, std::nullopt));
-    if (job.exact) f["error"] = fit_json(fit_of(pts, s, job.exact));
+    if (job.integral().exact) f["error"] = fit_json(fit_of(pts, s, job.integral().exact));
     fits[to_string(s)] = f;
     PlotSeries se{std::string(to_string(s)) + ": stderr", {}, {}, false, true};
     PlotSeries er{std::string(to_string(s)) + ": |error|", {}, {}, true, true};
@@ -159,27 +160,27 @@ nlohmann::json write_sweep(const fs::path& out_dir, const Plan& plan, const std:
       if (p.sampler == s) {
         se.x.push_back(static_cast<double>(p.samples));
         se.y.push_back(p.e.standard_error);
-        if (job.exact) {
+        if (job.integral().exact) {
           er.x.push_back(static_cast<double>(p.samples));
-          er.y.push_back(std::abs(p.e.estimate - *job.exact));
+          er.y.push_back(std::abs(p.e.estimate - *job.integral().exact));
         }
       }
     plot.series.push_back(se);
-    if (job.exact) plot.series.push_back(er);
+    if (job.integral().exact) plot.series.push_back(er);
   }
   nlohmann::json j = {{"name", job.name},
                       {"config", job.file},
                       {"config_hash", job.hash()},
                       {"sweep_hash", plan.hash()},
-                      {"dims", job.dims},
+                      {"dims", job.integral().dims},
                       {"seed", job.seed},
-                      {"precision", to_string(job.precision)},
+                      {"precision", to_string(job.integral().precision)},
                       {"samples", plan.ns},
                       {"points", rows},
                       {"fits", fits},
                       {"device", device},
                       {"strata_version", kVersion}};
-  if (job.exact) j["exact"] = *job.exact;
+  if (job.integral().exact) j["exact"] = *job.integral().exact;
   const fs::path base = out_dir / (job.name + ".sweep");
   write_file_atomic(base.string() + ".csv", csv.str());
   write_file_atomic(base.string() + ".svg", render_loglog_svg(plot));

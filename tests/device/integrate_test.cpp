@@ -320,7 +320,7 @@ TEST(Integrate, ScalarLookingIntegrandsGetVectorLanes) {
   Job job =
       job_from_toml(family_toml(kFamilies[4], "plain", "single", 1u << 14, 1u << 10, 1, "-lanes"));
   EXPECT_EQ(prepare(test::device(), test::cache(), job).width, 16);
-  job.precision = Precision::Double;
+  job.integral().precision = Precision::Double;
   EXPECT_EQ(prepare(test::device(), test::cache(), job).width, 8);
 }
 

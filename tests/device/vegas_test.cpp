@@ -67,7 +67,8 @@ integrand = "real a = 17.4 * (x[0] - 0.51), b = 32.6 * (x[1] - 0.83); return exp
   for (int seed = 1; seed <= 3; ++seed) {
     IntegrateBuild p = prepare(test::device(), test::cache(), vegas_job(body, 1 << 20, seed));
     const int bins = vegas_bins(p.job);
-    EXPECT_EQ(plan_vegas_hypercubes(p.job.vegas.warmup_samples, 2, bins).per_axis % bins, 0);
+    EXPECT_EQ(plan_vegas_hypercubes(p.job.integral().vegas.warmup_samples, 2, bins).per_axis % bins,
+              0);
     const VegasOutcome o = run_vegas(test::device(), p, {});
     ASSERT_EQ(o.average.dof, 1);  // 2 averaged iterations in 2 dimensions
     const double first = o.iterations[o.iterations.size() - 2].standard_error;
@@ -157,7 +158,8 @@ integrand = "real s = 0; for (int i = 0; i < DIMS; ++i) { real d = x[i] - 0.5; s
   plain.batch = 1 << 16;
   const Estimate p = test::integrate(plain);
   EXPECT_LT(std::abs(z_score(v, exact)), 4);
-  EXPECT_LT(v.standard_error * 10, p.standard_error) << v.standard_error << " vs plain " << p.standard_error;
+  EXPECT_LT(v.standard_error * 10, p.standard_error)
+      << v.standard_error << " vs plain " << p.standard_error;
 }
 
 TEST(Vegas, BitsDoNotDependOnTheWorkGroupSize) {

@@ -26,7 +26,7 @@ TEST(ReadConfigs, ReturnsTheValidJobsAndEveryProblem) {
   ASSERT_EQ(c.jobs.size(), 2u);
   EXPECT_EQ(c.jobs[0].name, "a");
   EXPECT_EQ(c.jobs[1].name, "dup");
-  EXPECT_EQ(c.jobs[1].integrand, "1.0") << "the first use of a name is the valid one";
+  EXPECT_EQ(c.jobs[1].integral().integrand, "1.0") << "the first use of a name is the valid one";
   ASSERT_GE(c.issues.size(), 3u);  // the repeated name, dims, and the missing keys
   bool dup = false;
   for (const auto& i : c.issues) dup = dup || i.reason.find("also used at") != std::string::npos;

@@ -44,13 +44,13 @@ TEST(Config, GoodConfigHasDefaults) {
   ASSERT_EQ(jobs.size(), 1u);
   const Job& j = jobs[0];
   EXPECT_EQ(j.name, "ok");
-  EXPECT_EQ(j.lower, std::vector<double>(2, 0.0));
-  EXPECT_EQ(j.upper, std::vector<double>(2, 1.0));
+  EXPECT_EQ(j.integral().lower, std::vector<double>(2, 0.0));
+  EXPECT_EQ(j.integral().upper, std::vector<double>(2, 1.0));
   EXPECT_EQ(j.sampler, Sampler::Stratified);
-  EXPECT_EQ(j.precision, Precision::Double);
+  EXPECT_EQ(j.integral().precision, Precision::Double);
   EXPECT_EQ(j.batch, 62u);  // samples / 16: at least 16 batches
-  EXPECT_EQ(j.integrand_line, 4);
-  EXPECT_EQ(j.integrand_column, 14);
+  EXPECT_EQ(j.integral().integrand_line, 4);
+  EXPECT_EQ(j.integral().integrand_column, 14);
 }
 
 TEST(Config, MultilineIntegrandStartsOnTheNextLine) {
@@ -60,8 +60,8 @@ TEST(Config, MultilineIntegrandStartsOnTheNextLine) {
       "100\n",
       "m.toml", Overrides{}, issues);
   ASSERT_EQ(jobs.size(), 1u);
-  EXPECT_EQ(jobs[0].integrand_line, 5);
-  EXPECT_EQ(jobs[0].integrand_column, 1);
+  EXPECT_EQ(jobs[0].integral().integrand_line, 5);
+  EXPECT_EQ(jobs[0].integral().integrand_column, 1);
 }
 
 TEST(Config, OverridesReplaceSeedAndSamples) {
@@ -160,8 +160,8 @@ TEST(Config, LongParameterNames) {
                            Overrides{}, issues);
   ASSERT_TRUE(issues.empty()) << issues[0].str();
   ASSERT_EQ(jobs.size(), 1u);
-  ASSERT_EQ(jobs[0].params.size(), 1u);
-  EXPECT_EQ(jobs[0].params[0].name, name);
+  ASSERT_EQ(jobs[0].integral().params.size(), 1u);
+  EXPECT_EQ(jobs[0].integral().params[0].name, name);
   expect_issue(std::string(kGood) + "params = { \"" + name + "-\" = 1 }\n", "job[0].params.q",
                "cannot name a parameter", 6);
 }

@@ -112,13 +112,13 @@ importance = { method = "inverse_cdf", pdf = "1", inverse_cdf = "u" }
   ASSERT_TRUE(j.resolved().contains("vegas"));
   expect_round_trip(j);
   const Job back = job_from_resolved(j.resolved());
-  EXPECT_EQ(back.vegas.iterations, 7);
-  EXPECT_EQ(back.vegas.warmup, 3);
-  EXPECT_EQ(back.vegas.warmup_fraction, 0.2);
-  EXPECT_EQ(back.vegas.warmup_samples, j.vegas.warmup_samples);
-  EXPECT_EQ(back.vegas.bins, 40);
-  EXPECT_EQ(back.vegas.alpha, 1.5);
-  EXPECT_EQ(back.vegas.beta, 0.5);
+  EXPECT_EQ(back.integral().vegas.iterations, 7);
+  EXPECT_EQ(back.integral().vegas.warmup, 3);
+  EXPECT_EQ(back.integral().vegas.warmup_fraction, 0.2);
+  EXPECT_EQ(back.integral().vegas.warmup_samples, j.integral().vegas.warmup_samples);
+  EXPECT_EQ(back.integral().vegas.bins, 40);
+  EXPECT_EQ(back.integral().vegas.alpha, 1.5);
+  EXPECT_EQ(back.integral().vegas.beta, 0.5);
   EXPECT_EQ(back.batch, j.batch);
   EXPECT_EQ(back.samples, j.samples);
 }

@@ -44,8 +44,8 @@ TEST(Tabulated, ConfigErrorsNameTheKey) {
   auto jobs =
       parse_config(head + "importance = { method = \"tabulated\" }\n", "t.toml", {}, issues);
   ASSERT_TRUE(issues.empty());
-  EXPECT_EQ(jobs[0].importance.pilot, 16384u);
-  EXPECT_EQ(jobs[0].importance.bins, 64);
+  EXPECT_EQ(jobs[0].integral().importance.pilot, 16384u);
+  EXPECT_EQ(jobs[0].integral().importance.bins, 64);
 }
 
 }  // namespace

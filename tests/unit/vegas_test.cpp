@@ -202,9 +202,9 @@ TEST(VegasHypercubes, AsManyHypercubesAsTwoSamplesEachAllowCommensurateWithTheMa
 TEST(VegasHypercubes, DefaultBinsFitTheSmallestIteration) {
   Job j;
   j.sampler = Sampler::Vegas;
-  j.dims = 2;
-  j.lower = {0, 0};
-  j.upper = {1, 1};
+  j.integral().dims = 2;
+  j.integral().lower = {0, 0};
+  j.integral().upper = {1, 1};
   j.samples = 16384;
   j.split_vegas();  // warm-up iterations of 327, averaged ones of 2949
   const int b = vegas_bins(j);
@@ -219,7 +219,7 @@ TEST(VegasHypercubes, DefaultBinsFitTheSmallestIteration) {
   const int bw = vegas_bins(j);
   EXPECT_EQ(bw, deep_vegas_bins(204, 974));
   EXPECT_EQ(bw, 194);
-  EXPECT_EQ(plan_vegas_hypercubes(j.vegas.warmup_samples, 2, bw).per_axis, bw);
+  EXPECT_EQ(plan_vegas_hypercubes(j.integral().vegas.warmup_samples, 2, bw).per_axis, bw);
   EXPECT_EQ(plan_vegas_hypercubes(j.batch, 2, bw).per_axis, 5 * bw);
 }
 
@@ -325,16 +325,16 @@ TEST(VegasConfig, KeysAreCheckedAndDefaulted) {
       parse_config(std::string(kHead) + "sampler = \"vegas\"\n", "v.toml", {}, issues);
   ASSERT_TRUE(issues.empty());
   const Job& j = jobs.at(0);
-  EXPECT_EQ(j.vegas.iterations, 2);  // in 2 dimensions (default_vegas_iterations)
-  EXPECT_EQ(j.vegas.warmup, 5);
-  EXPECT_EQ(j.vegas.warmup_samples, 2000u);  // a tenth, over 5
-  EXPECT_EQ(j.batch, 45000u);                // the rest, over 2
+  EXPECT_EQ(j.integral().vegas.iterations, 2);  // in 2 dimensions (default_vegas_iterations)
+  EXPECT_EQ(j.integral().vegas.warmup, 5);
+  EXPECT_EQ(j.integral().vegas.warmup_samples, 2000u);  // a tenth, over 5
+  EXPECT_EQ(j.batch, 45000u);                           // the rest, over 2
   EXPECT_EQ(j.samples, 100000u);
   std::string five(kHead);
   five.replace(five.find("dims = 2"), 8, "dims = 5");
   const auto jobs5 = parse_config(five + "sampler = \"vegas\"\n", "v.toml", {}, issues);
   ASSERT_TRUE(issues.empty());
-  EXPECT_EQ(jobs5.at(0).vegas.iterations, 5);
+  EXPECT_EQ(jobs5.at(0).integral().vegas.iterations, 5);
   EXPECT_EQ(jobs5.at(0).batch, 18000u);
   test::expect_config_issue(std::string(kHead) + "iterations = 3\n", "iterations",
                             "sampler = \"vegas\"");
