@@ -80,6 +80,13 @@ const std::vector<std::string>& sampler_names();
 // depend on one another: its error comes from the spread of batch means, so
 // it needs at least 2 batches. (A vegas job's batches are its iterations.)
 inline bool is_replicated(Sampler s) { return s != Sampler::Plain; }
+// Whether a sampler's batches stay the same as its sample count grows, so
+// that a run of N samples is the first batches of one of more: plain's at
+// any batch, a replicated sampler's when the config fixes the batch, never
+// vegas's iterations, which are cut from the whole count.
+inline bool batches_extend(Sampler s, bool batch_given) {
+  return s != Sampler::Vegas && (s == Sampler::Plain || batch_given);
+}
 const char* to_string(Precision p);
 
 // A named constant visible to the integrand.
@@ -156,6 +163,9 @@ struct Job {
     const VegasSettings& vegas = integral().vegas;
     return vegas.warmup ? std::max(batch, vegas.warmup_samples) : batch;
   }
+  // The job at `n` samples in batches of `batch`, rounded as a config's
+  // would be (a vegas job: its iterations split afresh from n, batch unused).
+  void resize(std::uint64_t n, std::uint64_t batch);
   // A replicated sampler's batches must be alike for their spread to be its
   // error (a short last batch of a Sobol' job is no net at all), so its
   // samples are rounded down to whole batches; plain jobs keep a short one.

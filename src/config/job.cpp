@@ -56,6 +56,17 @@ void Job::split_vegas() {
   samples = total;
 }
 
+void Job::resize(std::uint64_t n, std::uint64_t b) {
+  samples = n;
+  requested_samples = 0;
+  if (sampler == Sampler::Vegas) {
+    split_vegas();
+    return;
+  }
+  batch = b;
+  round_to_batches();
+}
+
 void Job::round_to_batches() {
   if (sampler == Sampler::Vegas) return;  // split_vegas does its own rounding
   if (!is_replicated(sampler) || batch == 0 || samples <= batch || samples % batch == 0) return;

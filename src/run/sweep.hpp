@@ -36,23 +36,14 @@ struct Plan {
   std::vector<Sampler> samplers;
   std::uint64_t batch = 1;  // of the extending samplers
 
-  bool extends(Sampler s) const {
-    return s != Sampler::Vegas && (s == Sampler::Plain || base.batch_given);
-  }
+  bool extends(Sampler s) const { return batches_extend(s, base.batch_given); }
   std::uint64_t batch_for(Sampler s, std::uint64_t n) const {
     return extends(s) ? batch : default_batch(n, s);
   }
   Job at(Sampler s, std::uint64_t n) const {
     Job j = base;
     j.sampler = s;
-    j.samples = n;
-    j.requested_samples = 0;
-    if (s == Sampler::Vegas) {
-      j.split_vegas();  // each point its own run, iterations and all
-      return j;
-    }
-    j.batch = batch_for(s, n);
-    j.round_to_batches();
+    j.resize(n, batch_for(s, n));  // a vegas point is its own run, iterations and all
     return j;
   }
   nlohmann::json describe() const {
