@@ -19,15 +19,16 @@ find_package(Threads REQUIRED)
 
 # Kernels are real .cl files, embedded into the library at build time so that
 # build/strata runs from any working directory.
-file(GLOB STRATA_KERNELS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/*.cl
-     ${CMAKE_SOURCE_DIR}/data/*.txt)
+file(GLOB_RECURSE STRATA_KERNELS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/*.cl
+     ${CMAKE_SOURCE_DIR}/kernels/*.h)
+file(GLOB STRATA_TABLES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/data/*.txt)
 set(STRATA_EMBEDDED ${CMAKE_BINARY_DIR}/generated/embedded_kernels.cpp)
 add_custom_command(
   OUTPUT ${STRATA_EMBEDDED}
   COMMAND ${CMAKE_COMMAND} -DOUT=${STRATA_EMBEDDED} -DDIR=${CMAKE_SOURCE_DIR}/kernels
           -DDATA=${CMAKE_SOURCE_DIR}/data
           -P ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
-  DEPENDS ${STRATA_KERNELS} ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
+  DEPENDS ${STRATA_KERNELS} ${STRATA_TABLES} ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
   COMMENT "Embedding OpenCL kernels")
 
 configure_file(${CMAKE_SOURCE_DIR}/cmake/version.hpp.in

@@ -89,7 +89,7 @@ namespace {
 
 std::uint64_t chunks_of(std::uint64_t samples) { return (samples + kChunk - 1) / kChunk; }
 
-// The arguments of kernels/integrate.cl's strata_integrate, in order.
+// The arguments of kernels/integrate/integrate.cl's strata_integrate, in order.
 struct KernelArgs {
   cl_ulong first_sample = 0;
   cl_uint batch_size = 1;

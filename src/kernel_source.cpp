@@ -52,6 +52,12 @@ std::string quoted(const std::string& s) {
   return q + "\"";
 }
 
+// An embedded kernel file behind a #line naming it, so that compiler messages
+// point into the file.
+void append_file(std::ostringstream& s, const std::string& name) {
+  s << "#line 1 " << quoted(name) << "\n" << kernel_file(name) << "\n";
+}
+
 }  // namespace
 
 std::string integrate_source(const Job& job, int width, bool positions) {
@@ -69,8 +75,8 @@ std::string integrate_source(const Job& job, int width, bool positions) {
     << "#define STRATA_CHUNK " << kChunk << "\n"
     << "#define STRATA_SAMPLER " << static_cast<int>(job.sampler) << "\n"
     << "#define STRATA_UNIT_BOX " << (job.unit_box() ? 1 : 0) << "\n";
-  s << "#line 1 \"lanes.cl\"\n" << kernel_file("lanes.cl") << "\n";
-  s << "#line 1 \"philox.cl\"\n" << kernel_file("philox.cl") << "\n";
+  append_file(s, "common/lanes.cl");
+  append_file(s, "common/philox.cl");
   // The user's code, with the job's parameters as constants of the
   // function: their values come from a buffer (see job_data), so jobs that
   // differ only in values share one program.
@@ -138,9 +144,8 @@ std::string integrate_source(const Job& job, int width, bool positions) {
   } else {
     s << "  return (\n#line " << line << " " << file << "\n" << pad << job.integrand << "\n);\n}\n";
   }
-  s << "#line 1 \"integrate.cl\"\n" << kernel_file("integrate.cl") << "\n";
-  if (job.sampler == Sampler::Vegas)
-    s << "#line 1 \"vegas.cl\"\n" << kernel_file("vegas.cl") << "\n";
+  append_file(s, "integrate/integrate.cl");
+  if (job.sampler == Sampler::Vegas) append_file(s, "integrate/vegas.cl");
   return s.str();
 }
 

@@ -11,7 +11,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// What an iteration trains the map on: kernels/vegas.cl's STRATA_TRAIN_*.
+// What an iteration trains the map on: kernels/integrate/vegas.cl's STRATA_TRAIN_*.
 enum class Training : cl_uint { None = 0, Vegas = 1, Abs = 2 };
 
 // One iteration's outputs, in fixed order.
@@ -21,7 +21,7 @@ struct IterationOut {
   std::vector<double> sigma;  // per hypercube, when asked for
 };
 
-// Runs iterations of kernels/vegas.cl, with buffers for iterations of up to
+// Runs iterations of kernels/integrate/vegas.cl, with buffers for iterations of up to
 // max_n samples and max_h hypercubes. W_, the kernel's lanes, is the size
 // of its groups of hypercubes: the bits depend on it as on the lane order
 // of plain sampling's sums, and never on the work-group size.

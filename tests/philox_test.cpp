@@ -1,6 +1,6 @@
 // Philox4x32-10 against the known-answer vectors published with Random123
 // (file kat_vectors of the Random123 distribution), on the host and, through
-// kernels/philox.cl, on the device in scalar and vector lanes.
+// kernels/common/philox.cl, on the device in scalar and vector lanes.
 #include "strata/philox.hpp"
 
 #include <gtest/gtest.h>
@@ -49,10 +49,10 @@ std::vector<cl_uint> device_kat(int width) {
   auto& dev = test::device();
   std::ostringstream src;
   src << "#define STRATA_WIDTH " << width << "\n#define STRATA_DOUBLE 0\n"
-      << kernel_file("lanes.cl") << kernel_file("philox.cl");
+      << kernel_file("common/lanes.cl") << kernel_file("common/philox.cl");
   // The vector build checks every lane gives the same answer, then stores lane 0.
   if (width == 1) {
-    src << kernel_file("philox_kat.cl");
+    src << kernel_file("test/philox_kat.cl");
   } else {
     src << R"(
 __kernel void strata_philox_kat(__global const uint* ctr, __global const uint* key,

@@ -89,7 +89,7 @@ cl::Buffer upload_reals(Device& device, Precision precision, const std::vector<d
 // The work-group size to launch with: `requested`, or strata's default for
 // the device when it is 0.
 std::size_t work_group_size(const Device& device, std::size_t requested);
-// The same for kernels/vegas.cl.
+// The same for kernels/integrate/vegas.cl.
 std::size_t vegas_work_group_size(const Device& device, std::size_t requested);
 
 struct IntegrateOutcome {

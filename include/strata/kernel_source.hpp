@@ -1,5 +1,5 @@
 #pragma once
-// Turns a Job into OpenCL C: a few #defines, the embedded kernels/*.cl files,
+// Turns a Job into OpenCL C: a few #defines, the embedded kernels/**.cl files,
 // and the user's integrand wrapped as `real strata_integrand(const real *x)`
 // behind a #line directive, so compiler messages name the config file and
 // the integrand's own lines. What varies between similar jobs (name, seed,
@@ -19,7 +19,8 @@ namespace strata {
 // large enough that the host's merges cost nothing next to the sampling.
 constexpr unsigned kChunk = 4096;
 
-// The text of an embedded kernel file (e.g. "philox.cl"); throws if unknown.
+// The text of an embedded kernel file, by its path under kernels/ (e.g.
+// "common/philox.cl"), or of a data table by its name; throws if unknown.
 std::string_view kernel_file(const std::string& name);
 
 // width 1: scalar work-items; 16 (single) or 8 (double): vector lanes.

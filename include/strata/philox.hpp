@@ -3,7 +3,7 @@
 // "Parallel random numbers: as easy as 1, 2, 3" (SC'11). A random block is a
 // pure function of a 128-bit counter and a 64-bit key, so any sample can be
 // drawn without state: that is what makes strata's results independent of how
-// batches are split. kernels/philox.cl is the device twin of this header; the
+// batches are split. kernels/common/philox.cl is the device twin of this header; the
 // known-answer test runs the same vectors through both.
 #include <array>
 #include <cstdint>

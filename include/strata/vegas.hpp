@@ -5,7 +5,7 @@
 // hypercubes of its adaptive stratification and their sample allocation, and
 // the weighted average of iterations. Pure functions of doubles in a fixed
 // order, so a seed reproduces every iteration's grid and allocation bit for
-// bit. kernels/vegas.cl draws the samples.
+// bit. kernels/integrate/vegas.cl draws the samples.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -30,7 +30,7 @@ class VegasMap {
   // ((1 - d_i) / -ln d_i)^alpha, the 1978 paper's rule, which keeps a noisy
   // histogram from collapsing the grid. A row with no weight is left alone.
   void refine(const std::vector<double>& hist, double alpha);
-  // The map as kernels/vegas.cl reads it: per axis and interval, one word
+  // The map as kernels/integrate/vegas.cl reads it: per axis and interval, one word
   // holding the interval's lower edge (low 32 bits) and width (high 32
   // bits) in units of kVegasEdgeUnit, so that one load per axis finds both.
   // Edges rounded to the unit keep the map continuous and onto [0, 1], so
@@ -149,7 +149,7 @@ inline bool vegas_adapts(std::uint64_t n, std::uint64_t H) { return n >= kVegasA
 std::vector<std::uint32_t> allocate_vegas(std::uint64_t n, std::uint64_t hypercubes,
                                           const std::vector<double>& sigma, double beta);
 
-// An adaptive iteration's layout for kernels/vegas.cl, which puts a
+// An adaptive iteration's layout for kernels/integrate/vegas.cl, which puts a
 // hypercube in each lane of a group of W: the hypercubes by count, largest
 // first (a stable counting sort, so the order is a function of the counts
 // alone), so that a group's lanes have about equal work; the groups, each

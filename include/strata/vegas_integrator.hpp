@@ -1,5 +1,5 @@
 #pragma once
-// Runs a vegas job: warmup + iterations iterations of kernels/vegas.cl, each
+// Runs a vegas job: warmup + iterations iterations of kernels/integrate/vegas.cl, each
 // on the map and allocation the iterations before it trained, then the
 // weighted average of the last `iterations`. Every step on the host is a
 // fixed-order function of the kernel's outputs, so a seed gives the same
@@ -18,7 +18,7 @@ namespace strata {
 // on the work-group size.
 constexpr std::uint64_t kVegasPart = 4096;
 
-// kernels/vegas.cl's arguments by position: first_sample (a ulong), then
+// kernels/integrate/vegas.cl's arguments by position: first_sample (a ulong), then
 // uints up to kVegasArgReals, then its buffers in this order (5 tables).
 enum VegasArg : unsigned {
   kVegasArgReals = 16,

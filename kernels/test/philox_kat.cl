@@ -1,4 +1,4 @@
-// Known-answer check of kernels/philox.cl on the device: one work-item per
+// Known-answer check of kernels/common/philox.cl on the device: one work-item per
 // vector, counter in ctr[4i..4i+3], key in key[2i..2i+1].
 __kernel void strata_philox_kat(__global const uint* ctr, __global const uint* key,
                                 __global uint* out) {
