@@ -63,8 +63,10 @@ add_library(strata_core STATIC
   src/vegas.cpp
   src/vegas_integrator.cpp
   ${STRATA_EMBEDDED})
+# The source root too: the host includes kernels/common/shared.h, the numbers
+# it shares with the kernels.
 target_include_directories(strata_core PUBLIC
-  ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)
+  ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(strata_core PUBLIC
   CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
   CL_HPP_ENABLE_EXCEPTIONS CL_TARGET_OPENCL_VERSION=120)

@@ -62,7 +62,9 @@ void append_file(std::ostringstream& s, const std::string& name) {
 
 std::string integrate_source(const Job& job, int width, bool positions) {
   std::ostringstream s;
-  s << "#define STRATA_WIDTH " << width << "\n"
+  append_file(s, "common/shared.h");
+  s << "#line 1 \"<strata prelude>\"\n"
+    << "#define STRATA_WIDTH " << width << "\n"
     << "#define STRATA_DOUBLE " << (job.precision == Precision::Double ? 1 : 0) << "\n"
     << "#define DIMS " << job.dims << "\n"
     << "#define STRATA_UDIMS " << job.point_dims() << "\n"
@@ -72,7 +74,6 @@ std::string integrate_source(const Job& job, int width, bool positions) {
     << "#define STRATA_COS_EXPONENT_IS_ONE " << (job.importance.exponent == 1 ? 1 : 0) << "\n"
     << "#define STRATA_REJECTION_MAX " << exponent_literal(job.importance.max) << "\n"
     << "#define STRATA_TAB_BINS " << job.importance.bins << "\n"
-    << "#define STRATA_CHUNK " << kChunk << "\n"
     << "#define STRATA_SAMPLER " << static_cast<int>(job.sampler) << "\n"
     << "#define STRATA_UNIT_BOX " << (job.unit_box() ? 1 : 0) << "\n";
   append_file(s, "common/lanes.cl");

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "kernels/common/shared.h"
 #include "strata/error.hpp"
 
 namespace strata {
@@ -11,8 +12,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// What an iteration trains the map on: kernels/integrate/vegas.cl's STRATA_TRAIN_*.
-enum class Training : cl_uint { None = 0, Vegas = 1, Abs = 2 };
+// What an iteration trains the map on: the kernel's `train`.
+enum class Training : cl_uint {
+  None = STRATA_TRAIN_NONE,
+  Vegas = STRATA_TRAIN_VEGAS,
+  Abs = STRATA_TRAIN_ABS,
+};
 
 // One iteration's outputs, in fixed order.
 struct IterationOut {

@@ -10,6 +10,8 @@
 #include <string_view>
 #include <vector>
 
+#include "kernels/common/shared.h"
+
 namespace strata {
 
 // A job with a target error runs at least this many batches before it may
@@ -18,22 +20,38 @@ namespace strata {
 // stop on an early under-estimate too often.
 constexpr std::uint64_t kMinTargetBatches = 16;
 
-// The values are kernels/integrate.cl's STRATA_SAMPLER_* numbers.
-enum class Sampler { Plain, Stratified, Latin, Sobol, Vegas };
+// The values are the kernels' numbers (kernels/common/shared.h).
+enum class Sampler {
+  Plain = STRATA_SAMPLER_PLAIN,
+  Stratified = STRATA_SAMPLER_STRATIFIED,
+  Latin = STRATA_SAMPLER_LATIN,
+  Sobol = STRATA_SAMPLER_SOBOL,
+  Vegas = STRATA_SAMPLER_VEGAS,
+};
 enum class Precision { Single, Double };
 
-// Where the integral is taken. The values are kernels/integrate.cl's
-// STRATA_DOMAIN_* numbers. A domain maps the point set's unit cube onto
-// itself, so every sampler works on every domain.
-enum class Domain { Box, Hemisphere, Sphere, Simplex };
+// Where the integral is taken. A domain maps the point set's unit cube onto
+// itself, so every sampler works on every domain. The values are the
+// kernels' numbers, as are Importance::Method's.
+enum class Domain {
+  Box = STRATA_DOMAIN_BOX,
+  Hemisphere = STRATA_DOMAIN_HEMISPHERE,
+  Sphere = STRATA_DOMAIN_SPHERE,
+  Simplex = STRATA_DOMAIN_SIMPLEX,
+};
 const char* to_string(Domain d);
 std::optional<Domain> domain_from_string(std::string_view name);
 
 // Importance sampling: the point set places u in the unit cube, the method
 // warps u into x with density p, and each sample is f(x) / p(x).
 struct Importance {
-  // The kernel's STRATA_IMPORTANCE_* numbers.
-  enum class Method { None, Cosine, InverseCdf, Rejection, Tabulated };
+  enum class Method {
+    None = STRATA_IMPORTANCE_NONE,
+    Cosine = STRATA_IMPORTANCE_COSINE,
+    InverseCdf = STRATA_IMPORTANCE_INVERSE_CDF,
+    Rejection = STRATA_IMPORTANCE_REJECTION,
+    Tabulated = STRATA_IMPORTANCE_TABULATED,
+  };
   Method method = Method::None;
   double exponent = 1;  // cosine: p proportional to cos^exponent of the angle to z
   // inverse_cdf: OpenCL C expressions of t (the density on an axis, over its

@@ -1,15 +1,16 @@
 #pragma once
-// Turns a Job into OpenCL C: a few #defines, the embedded kernels/**.cl files,
-// and the user's integrand wrapped as `real strata_integrand(const real *x)`
-// behind a #line directive, so compiler messages name the config file and
-// the integrand's own lines. What varies between similar jobs (name, seed,
-// bounds, parameter values) reaches the kernel as arguments, so a batch of
-// such jobs compiles once.
+// Turns a Job into OpenCL C: the numbers of kernels/common/shared.h, a few
+// #defines, the embedded kernel files, and the user's integrand wrapped as
+// `real strata_integrand(const real *x)` behind a #line directive, so
+// compiler messages name the config file and the integrand's own lines. What varies between similar
+// jobs (name, seed, bounds, parameter values) reaches the kernel as arguments, so a batch of such
+// jobs compiles once.
 #include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "kernels/common/shared.h"
 #include "strata/job.hpp"
 
 namespace strata {
@@ -17,7 +18,7 @@ namespace strata {
 // Samples per work-item chunk: the unit the kernel reduces before the host
 // merges. Fixed, so results never depend on how work-items are grouped;
 // large enough that the host's merges cost nothing next to the sampling.
-constexpr unsigned kChunk = 4096;
+constexpr unsigned kChunk = STRATA_CHUNK;
 
 // The text of an embedded kernel file, by its path under kernels/ (e.g.
 // "common/philox.cl"), or of a data table by its name; throws if unknown.

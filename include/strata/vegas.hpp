@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "kernels/common/shared.h"
+
 namespace strata {
 
 // A separable map of the unit cube onto itself: on each axis, `bins`
@@ -51,7 +53,7 @@ class VegasMap {
 
 // The resolution of the packed map: 2^-31, so that one interval can span
 // the whole axis within 32 bits.
-constexpr double kVegasEdgeUnit = 1.0 / 2147483648.0;
+constexpr double kVegasEdgeUnit = STRATA_VEGAS_EDGE_UNIT;
 
 // The density of `tabulated` importance sampling: per axis, the pilot's
 // histogram `hist` (dims rows of bins sums of |f|, over equal intervals)

@@ -4,19 +4,13 @@
 // result depends on the chunk size (fixed) and never on the work-group size.
 //
 // Defined by the host before lanes.cl: DIMS (of the integrand's x),
-// STRATA_UDIMS (of the point set's u), STRATA_CHUNK, STRATA_SAMPLER,
-// STRATA_DOMAIN and STRATA_IMPORTANCE (the numbers below), STRATA_UNIT_BOX,
+// STRATA_UDIMS (of the point set's u), STRATA_SAMPLER, STRATA_DOMAIN and
+// STRATA_IMPORTANCE (numbers of common/shared.h), STRATA_UNIT_BOX,
 // STRATA_COS_EXPONENT, and strata_integrand(), the user's code. The job's values
 // come as arguments: the RNG key and stream, and `reals` (lower bounds and
 // widths per axis, then the real parameters) and `ints` (integer parameters).
 
 #define STRATA_ITERS (STRATA_CHUNK / STRATA_WIDTH)
-
-#define STRATA_SAMPLER_PLAIN 0
-#define STRATA_SAMPLER_STRATIFIED 1
-#define STRATA_SAMPLER_LATIN 2
-#define STRATA_SAMPLER_SOBOL 3
-#define STRATA_SAMPLER_VEGAS 4
 
 // Random words to uniforms in the open interval (0, 1), as the midpoints
 // (k + 1/2) 2^-b: b = 23 bits of one word in single precision, b = 52 bits
@@ -157,16 +151,6 @@ STRATA_INLINE STRATA_ULANE strata_permute(STRATA_ULANE i, uint n, uint key) {
 }
 #endif
 
-#define STRATA_DOMAIN_BOX 0
-#define STRATA_DOMAIN_HEMISPHERE 1
-#define STRATA_DOMAIN_SPHERE 2
-#define STRATA_DOMAIN_SIMPLEX 3
-#define STRATA_IMPORTANCE_NONE 0
-#define STRATA_IMPORTANCE_COSINE 1
-#define STRATA_IMPORTANCE_INVERSE_CDF 2
-#define STRATA_IMPORTANCE_REJECTION 3
-#define STRATA_IMPORTANCE_TABULATED 4
-
 #if STRATA_DOMAIN == STRATA_DOMAIN_HEMISPHERE || STRATA_DOMAIN == STRATA_DOMAIN_SPHERE
 // A unit direction from two uniforms: z = cos(theta) from u[0], the azimuth
 // from u[1]. Uniform z is uniform solid angle (Archimedes' hat-box theorem),
@@ -268,17 +252,6 @@ STRATA_INLINE void strata_place(real* u, real* x, const strata_job* job) {
 #endif
 }
 
-// Rejection from the uniform envelope: candidate x is uniform on the
-// domain, kept with probability pdf(x) / max, so a kept x has density
-// pdf (if pdf <= max everywhere); the sample is f(x) / pdf(x). The first
-// candidate is the point set's u; candidate k >= 1 and every acceptance
-// uniform are Philox draws of the same sample index with block words
-// 0x40000000 + 1024 k + b (b = 1023: the acceptance uniform), apart from the
-// point's own. A lane still rejected after STRATA_MAX_TRIES candidates
-// gives NaN, which the moments count and leave out. *tries gains each
-// valid lane's candidates.
-#define STRATA_MAX_TRIES 4096
-#define STRATA_TRY_BASE 0x40000000u
 // One uniform of Philox at (index, block word c2).
 STRATA_INLINE real strata_uniform1(STRATA_WLANE index, const strata_job* job, uint c2) {
   STRATA_WLANE c0 = index & 0xffffffffUL, c1 = index >> 32;
@@ -290,20 +263,32 @@ STRATA_INLINE real strata_uniform1(STRATA_WLANE index, const strata_job* job, ui
   return strata_u01(STRATA_CONVERT(uint, c0));
 #endif
 }
+
+// Rejection from the uniform envelope: candidate x is uniform on the
+// domain, kept with probability pdf(x) / max, so a kept x has density
+// pdf (if pdf <= max everywhere); the sample is f(x) / pdf(x). The first
+// candidate is the point set's u; candidate k >= 1 and every acceptance
+// uniform are Philox draws of the same sample index with block words
+// STRATA_TRY_BASE + STRATA_TRY_STRIDE k + b (b = STRATA_TRY_ACCEPT: the
+// acceptance uniform), apart from the point's own. A lane still rejected
+// after STRATA_MAX_TRIES candidates gives NaN, which the moments count and
+// leave out. *tries gains each valid lane's candidates.
 STRATA_INLINE real strata_rejection(real* u, STRATA_WLANE index, STRATA_ILANE valid,
                                     const strata_job* job, STRATA_ULANE* tries) {
   real x[DIMS], cand[DIMS];
   strata_place(u, x, job);
   real p = strata_pdf_x(x, job->reals, job->ints);
-  STRATA_ILANE kept = STRATA_MASK(strata_uniform1(index, job, STRATA_TRY_BASE + 1023) *
-                                      (strata_scalar)STRATA_REJECTION_MAX <
-                                  p);
+  STRATA_ILANE kept =
+      STRATA_MASK(strata_uniform1(index, job, STRATA_TRY_BASE + STRATA_TRY_ACCEPT) *
+                      (strata_scalar)STRATA_REJECTION_MAX <
+                  p);
   STRATA_ULANE n = 1;
   for (uint k = 1; k < STRATA_MAX_TRIES && STRATA_ANY(~kept & valid); ++k) {
     real w[STRATA_UDIMS];
-    strata_uniforms_at(w, index, job->key0, job->key1, job->stream, STRATA_TRY_BASE + 1024 * k);
+    const uint block = STRATA_TRY_BASE + STRATA_TRY_STRIDE * k;
+    strata_uniforms_at(w, index, job->key0, job->key1, job->stream, block);
     strata_place(w, cand, job);
-    const real a = strata_uniform1(index, job, STRATA_TRY_BASE + 1024 * k + 1023);
+    const real a = strata_uniform1(index, job, block + STRATA_TRY_ACCEPT);
     const real pc = strata_pdf_x(cand, job->reals, job->ints);
     const STRATA_ILANE take = ~kept & STRATA_MASK(a * (strata_scalar)STRATA_REJECTION_MAX < pc);
     for (int i = 0; i < DIMS; ++i) x[i] = STRATA_RSELECT(x[i], cand[i], take);

@@ -28,17 +28,14 @@
 // work-group size. Defined by the host before this file, with integrate.cl:
 // everything integrate.cl needs.
 
-// What an iteration trains the map on (kernel argument `train`): nothing
-// (the last iteration, after which the map is not refined), the VEGAS rule,
-// or |f J| (a tabulation pilot). When hypercubes are finer than the map's
-// intervals (cells_per_bin > 0, each lying inside one interval per axis)
-// the VEGAS rule trains on their variance, as GSL's VEGAS does in its
-// stratified mode: the intervals then gather where stratification still
-// leaves variance, rather than where f^2 is large. Otherwise each sample's
-// (f J)^2 trains it.
-#define STRATA_TRAIN_NONE 0
-#define STRATA_TRAIN_VEGAS 1
-#define STRATA_TRAIN_ABS 2
+// What an iteration trains the map on (kernel argument `train`, one of
+// common/shared.h's STRATA_TRAIN_*): nothing (the last iteration, after which
+// the map is not refined), the VEGAS rule, or |f J| (a tabulation pilot).
+// When hypercubes are finer than the map's intervals (cells_per_bin > 0,
+// each lying inside one interval per axis) the VEGAS rule trains on their
+// variance, as GSL's VEGAS does in its stratified mode: the intervals then
+// gather where stratification still leaves variance, rather than where f^2
+// is large. Otherwise each sample's (f J)^2 trains it.
 
 // Lane-wise shifted sums (as in integrate.cl: accumulating v - K with K the
 // lane's first finite value keeps the variance free of cancellation), with
@@ -78,7 +75,7 @@ STRATA_INLINE void strata_vegas_corner(STRATA_ULANE h, uint nstrat, uint strat_a
 // Interval b of axis d of the packed map: its lower edge and width.
 STRATA_INLINE void strata_vegas_interval(__global const ulong* grid, int d, uint bins,
                                          STRATA_ILANE b, real* lo, real* width) {
-  const strata_scalar unit = (strata_scalar)0x1p-31;  // kVegasEdgeUnit
+  const strata_scalar unit = (strata_scalar)STRATA_VEGAS_EDGE_UNIT;
   const STRATA_WLANE g = STRATA_GATHER_AS(STRATA_WLANE, grid + (ulong)d * bins, b);
   *lo = STRATA_CONVERT(STRATA_REAL_T, STRATA_CONVERT(uint, g)) * unit;
   *width = STRATA_CONVERT(STRATA_REAL_T, STRATA_CONVERT(uint, g >> 32)) * unit;
