@@ -78,6 +78,7 @@ std::string integrate_source(const Job& job, int width, bool positions) {
     << "#define STRATA_UNIT_BOX " << (job.unit_box() ? 1 : 0) << "\n";
   append_file(s, "common/lanes.cl");
   append_file(s, "common/philox.cl");
+  append_file(s, "common/uniforms.cl");
   // The user's code, with the job's parameters as constants of the
   // function: their values come from a buffer (see job_data), so jobs that
   // differ only in values share one program.

@@ -5,6 +5,10 @@
 // loop is a call, so explicit lanes are what make a CPU device fast.
 //
 // Defined by the host before this file: STRATA_WIDTH, STRATA_DOUBLE.
+
+// Every kernel function is STRATA_INLINE: without always_inline PoCL keeps
+// some as calls, and the vectorizer gives up on the whole sample loop.
+#define STRATA_INLINE inline __attribute__((always_inline))
 #define STRATA_CAT_(a, b) a##b
 #define STRATA_CAT(a, b) STRATA_CAT_(a, b)
 #if STRATA_WIDTH == 1

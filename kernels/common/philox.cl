@@ -3,10 +3,6 @@
 // samples at once. Keys are the same for every lane, so they stay scalar.
 // include/strata/philox.hpp is the host twin; tests run the Random123
 // known-answer vectors through both.
-//
-// always_inline matters: without it PoCL keeps this as a call and the
-// vectorizer gives up on the whole sample loop.
-#define STRATA_INLINE inline __attribute__((always_inline))
 
 #define STRATA_PHILOX_M0 0xD2511F53u
 #define STRATA_PHILOX_M1 0xCD9E8D57u

@@ -12,81 +12,6 @@
 
 #define STRATA_ITERS (STRATA_CHUNK / STRATA_WIDTH)
 
-// Random words to uniforms in the open interval (0, 1), as the midpoints
-// (k + 1/2) 2^-b: b = 23 bits of one word in single precision, b = 52 bits
-// of two words in double (one bit fewer than the mantissa, so the top
-// midpoint does not round up to 1). Same as include/strata/philox.hpp.
-#if STRATA_DOUBLE
-#define STRATA_DIMS_PER_BLOCK 2
-STRATA_INLINE real strata_u01(STRATA_ULANE a, STRATA_ULANE b) {
-  return STRATA_CONVERT(double, a >> 6) * 0x1p-26 + STRATA_CONVERT(double, b >> 6) * 0x1p-52 +
-         0x1p-53;
-}
-#define STRATA_ONE_BELOW 0x1.fffffffffffffp-1
-#else
-#define STRATA_DIMS_PER_BLOCK 4
-STRATA_INLINE real strata_u01(STRATA_ULANE a) {
-  return STRATA_CONVERT(float, a >> 9) * 0x1p-23f + 0x1p-24f;
-}
-#define STRATA_ONE_BELOW 0x1.fffffep-1f
-#endif
-#define STRATA_BLOCKS ((STRATA_UDIMS + STRATA_DIMS_PER_BLOCK - 1) / STRATA_DIMS_PER_BLOCK)
-
-// The uniforms of one sample are Philox(counter = (index lo, index hi, block,
-// stream), key = seed): a pure function of the global sample index. The
-// counter words live in 64-bit lanes, as the rounds want them.
-// `base` is added to the block word: 0 for a sample's own point; other
-// draws of the same sample (rejection's later candidates) set high bits.
-STRATA_INLINE void strata_uniforms_at(real* x, STRATA_WLANE index, uint k0, uint k1, uint stream,
-                                      uint base) {
-#if STRATA_UDIMS <= 64
-#pragma unroll
-#endif
-  for (int b = 0; b < STRATA_BLOCKS; ++b) {
-    STRATA_WLANE c0 = index & 0xffffffffUL, c1 = index >> 32;
-    STRATA_WLANE c2 = (STRATA_WLANE)((ulong)(base + b)), c3 = (STRATA_WLANE)((ulong)stream);
-    strata_philox4x32_10_wide(&c0, &c1, &c2, &c3, k0, k1);
-    const STRATA_ULANE w0 = STRATA_CONVERT(uint, c0), w1 = STRATA_CONVERT(uint, c1);
-    const STRATA_ULANE w2 = STRATA_CONVERT(uint, c2), w3 = STRATA_CONVERT(uint, c3);
-#if STRATA_DOUBLE
-    x[2 * b] = strata_u01(w0, w1);
-    if (2 * b + 1 < STRATA_UDIMS) x[2 * b + 1] = strata_u01(w2, w3);
-#else
-    x[4 * b] = strata_u01(w0);
-    if (4 * b + 1 < STRATA_UDIMS) x[4 * b + 1] = strata_u01(w1);
-    if (4 * b + 2 < STRATA_UDIMS) x[4 * b + 2] = strata_u01(w2);
-    if (4 * b + 3 < STRATA_UDIMS) x[4 * b + 3] = strata_u01(w3);
-#endif
-  }
-}
-
-STRATA_INLINE void strata_uniforms(real* x, STRATA_WLANE index, uint k0, uint k1, uint stream) {
-  strata_uniforms_at(x, index, k0, k1, stream, 0);
-}
-
-// Uniforms of 32 bits each, four to a Philox block in either precision (in
-// double, half the blocks of strata_uniforms): for vegas, where they place
-// a sample in its hypercube to 2^-32 of the hypercube's width, far below
-// any integrand's scale. In (0, 1), the middles of the 2^32 steps.
-STRATA_INLINE void strata_uniforms32(real* x, STRATA_WLANE index, uint k0, uint k1, uint stream) {
-#if !STRATA_DOUBLE
-  strata_uniforms(x, index, k0, k1, stream);
-#else
-#if STRATA_UDIMS <= 64
-#pragma unroll
-#endif
-  for (int b = 0; b < (STRATA_UDIMS + 3) / 4; ++b) {
-    STRATA_WLANE c0 = index & 0xffffffffUL, c1 = index >> 32;
-    STRATA_WLANE c2 = (STRATA_WLANE)((ulong)b), c3 = (STRATA_WLANE)((ulong)stream);
-    strata_philox4x32_10_wide(&c0, &c1, &c2, &c3, k0, k1);
-    const STRATA_WLANE w[4] = {c0, c1, c2, c3};
-    for (int j = 0; j < 4; ++j)
-      if (4 * b + j < STRATA_UDIMS)
-        x[4 * b + j] = STRATA_CONVERT(double, STRATA_CONVERT(uint, w[j])) * 0x1p-32 + 0x1p-33;
-  }
-#endif
-}
-
 typedef struct {
   uint key0, key1, stream;
   __constant strata_scalar* reals;
@@ -252,18 +177,6 @@ STRATA_INLINE void strata_place(real* u, real* x, const strata_job* job) {
 #endif
 }
 
-// One uniform of Philox at (index, block word c2).
-STRATA_INLINE real strata_uniform1(STRATA_WLANE index, const strata_job* job, uint c2) {
-  STRATA_WLANE c0 = index & 0xffffffffUL, c1 = index >> 32;
-  STRATA_WLANE w2 = (STRATA_WLANE)((ulong)c2), w3 = (STRATA_WLANE)((ulong)job->stream);
-  strata_philox4x32_10_wide(&c0, &c1, &w2, &w3, job->key0, job->key1);
-#if STRATA_DOUBLE
-  return strata_u01(STRATA_CONVERT(uint, c0), STRATA_CONVERT(uint, c1));
-#else
-  return strata_u01(STRATA_CONVERT(uint, c0));
-#endif
-}
-
 // Rejection from the uniform envelope: candidate x is uniform on the
 // domain, kept with probability pdf(x) / max, so a kept x has density
 // pdf (if pdf <= max everywhere); the sample is f(x) / pdf(x). The first
@@ -278,17 +191,17 @@ STRATA_INLINE real strata_rejection(real* u, STRATA_WLANE index, STRATA_ILANE va
   real x[DIMS], cand[DIMS];
   strata_place(u, x, job);
   real p = strata_pdf_x(x, job->reals, job->ints);
-  STRATA_ILANE kept =
-      STRATA_MASK(strata_uniform1(index, job, STRATA_TRY_BASE + STRATA_TRY_ACCEPT) *
-                      (strata_scalar)STRATA_REJECTION_MAX <
-                  p);
+  const real a0 = strata_uniform_at(index, job->key0, job->key1, job->stream,
+                                    STRATA_TRY_BASE + STRATA_TRY_ACCEPT);
+  STRATA_ILANE kept = STRATA_MASK(a0 * (strata_scalar)STRATA_REJECTION_MAX < p);
   STRATA_ULANE n = 1;
   for (uint k = 1; k < STRATA_MAX_TRIES && STRATA_ANY(~kept & valid); ++k) {
     real w[STRATA_UDIMS];
     const uint block = STRATA_TRY_BASE + STRATA_TRY_STRIDE * k;
     strata_uniforms_at(w, index, job->key0, job->key1, job->stream, block);
     strata_place(w, cand, job);
-    const real a = strata_uniform1(index, job, block + STRATA_TRY_ACCEPT);
+    const real a =
+        strata_uniform_at(index, job->key0, job->key1, job->stream, block + STRATA_TRY_ACCEPT);
     const real pc = strata_pdf_x(cand, job->reals, job->ints);
     const STRATA_ILANE take = ~kept & STRATA_MASK(a * (strata_scalar)STRATA_REJECTION_MAX < pc);
     for (int i = 0; i < DIMS; ++i) x[i] = STRATA_RSELECT(x[i], cand[i], take);
