@@ -79,6 +79,7 @@ std::string integrate_source(const Job& job, int width, bool positions) {
   append_file(s, "common/lanes.cl");
   append_file(s, "common/philox.cl");
   append_file(s, "common/uniforms.cl");
+  append_file(s, "common/moments.cl");
   // The user's code, with the job's parameters as constants of the
   // function: their values come from a buffer (see job_data), so jobs that
   // differ only in values share one program.

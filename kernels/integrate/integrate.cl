@@ -392,28 +392,13 @@ STRATA_INLINE void strata_chunk(uint gid, ulong first_sample, uint batch_size,
     }
   }
 
-  // Merge the lanes in lane order (Chan et al.).
-  double k_l[STRATA_WIDTH], s1_l[STRATA_WIDTH], s2_l[STRATA_WIDTH];
-  int n_l[STRATA_WIDTH], bad_l[STRATA_WIDTH];
-  STRATA_STORE(shift, k_l);
-  STRATA_STORE(s1, s1_l);
-  STRATA_STORE(s2, s2_l);
-  STRATA_STORE(count, n_l);
+  double n, mean, m2;
+  strata_merge_lanes(STRATA_CONVERT(double, count), shift, s1, s2, STRATA_MERGE_RATIO, &n, &mean,
+                     &m2);
+  int bad_l[STRATA_WIDTH];
   STRATA_STORE(nonfinite, bad_l);
-  double n = 0, mean = 0, m2 = 0;
   uint bad = 0;
-  for (int l = 0; l < STRATA_WIDTH; ++l) {
-    bad += (uint)bad_l[l];
-    const double nb = (double)n_l[l];
-    if (nb == 0) continue;
-    const double mb = k_l[l] + s1_l[l] / nb;
-    const double m2b = fmax(s2_l[l] - s1_l[l] * s1_l[l] / nb, 0.0);
-    const double total = n + nb;
-    const double delta = mb - mean;
-    mean += delta * (nb / total);
-    m2 += m2b + delta * delta * (n * (nb / total));
-    n = total;
-  }
+  for (int l = 0; l < STRATA_WIDTH; ++l) bad += (uint)bad_l[l];
   out_moments[2 * gid] = mean;
   out_moments[2 * gid + 1] = m2;
   out_counts[2 * gid] = (uint)n;

@@ -37,7 +37,7 @@
 // gather where stratification still leaves variance, rather than where f^2
 // is large. Otherwise each sample's (f J)^2 trains it.
 
-// Lane-wise shifted sums (as in integrate.cl: accumulating v - K with K the
+// Lane-wise shifted sums (as in common/moments.cl: accumulating v - K with K the
 // lane's first finite value keeps the variance free of cancellation), with
 // negated counts (masks are -1).
 typedef struct {
@@ -285,27 +285,14 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
 
     STRATA_DLANE cnt, mean, m2;
     if (alone) {
-      // The lanes' sums merged in lane order (Chan, Golub and LeVeque), into
-      // lane 0.
-      double c_l[STRATA_WIDTH], sh_l[STRATA_WIDTH], s1_l[STRATA_WIDTH], s2_l[STRATA_WIDTH];
+      // The lanes' sums merged in lane order, into lane 0.
+      double c, mc, m2c;
+      strata_merge_lanes(-STRATA_CONVERT(double, a.cnt), a.shift, a.s1, a.s2,
+                         STRATA_MERGE_PRODUCT, &c, &mc, &m2c);
       int bad_l[STRATA_WIDTH];
-      STRATA_STORE(-STRATA_CONVERT(double, a.cnt), c_l);
-      STRATA_STORE(a.shift, sh_l);
-      STRATA_STORE(a.s1, s1_l);
-      STRATA_STORE(a.s2, s2_l);
       STRATA_STORE(a.bad, bad_l);
-      double c = 0, mc = 0, m2c = 0;
       int bad = 0;
-      for (int l = 0; l < STRATA_WIDTH; ++l) {
-        bad += bad_l[l];
-        if (c_l[l] == 0) continue;
-        const double ml = sh_l[l] + s1_l[l] / c_l[l];
-        const double m2l = fmax(s2_l[l] - s1_l[l] * s1_l[l] / c_l[l], 0.0);
-        const double tot = c + c_l[l], delta = ml - mc;
-        mc += delta * c_l[l] / tot;
-        m2c += m2l + delta * delta * c * c_l[l] / tot;
-        c = tot;
-      }
+      for (int l = 0; l < STRATA_WIDTH; ++l) bad += bad_l[l];
       part_n -= valid & (int)c;
       part_bad += valid & bad;
       cnt = STRATA_DSELECT((STRATA_DLANE)0.0, (STRATA_DLANE)c, valid);
