@@ -71,7 +71,6 @@ std::string integrate_source(const Job& job, int width, bool positions) {
     << "#define STRATA_DOMAIN " << static_cast<int>(job.domain) << "\n"
     << "#define STRATA_IMPORTANCE " << static_cast<int>(job.importance.method) << "\n"
     << "#define STRATA_COS_EXPONENT " << exponent_literal(job.importance.exponent) << "\n"
-    << "#define STRATA_COS_EXPONENT_IS_ONE " << (job.importance.exponent == 1 ? 1 : 0) << "\n"
     << "#define STRATA_REJECTION_MAX " << exponent_literal(job.importance.max) << "\n"
     << "#define STRATA_TAB_BINS " << job.importance.bins << "\n"
     << "#define STRATA_SAMPLER " << static_cast<int>(job.sampler) << "\n"
@@ -80,6 +79,7 @@ std::string integrate_source(const Job& job, int width, bool positions) {
   append_file(s, "common/philox.cl");
   append_file(s, "common/uniforms.cl");
   append_file(s, "common/moments.cl");
+  append_file(s, "common/warps.cl");
   // The user's code, with the job's parameters as constants of the
   // function: their values come from a buffer (see job_data), so jobs that
   // differ only in values share one program.
@@ -147,6 +147,7 @@ std::string integrate_source(const Job& job, int width, bool positions) {
   } else {
     s << "  return (\n#line " << line << " " << file << "\n" << pad << job.integrand << "\n);\n}\n";
   }
+  append_file(s, "integrate/job.cl");
   append_file(s, "integrate/integrate.cl");
   if (job.sampler == Sampler::Vegas) append_file(s, "integrate/vegas.cl");
   return s.str();

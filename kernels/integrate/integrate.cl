@@ -3,25 +3,11 @@
 // nonfinite). The host merges chunks and then batches in index order, so the
 // result depends on the chunk size (fixed) and never on the work-group size.
 //
-// Defined by the host before lanes.cl: DIMS (of the integrand's x),
-// STRATA_UDIMS (of the point set's u), STRATA_SAMPLER, STRATA_DOMAIN and
-// STRATA_IMPORTANCE (numbers of common/shared.h), STRATA_UNIT_BOX,
-// STRATA_COS_EXPONENT, and strata_integrand(), the user's code. The job's values
-// come as arguments: the RNG key and stream, and `reals` (lower bounds and
-// widths per axis, then the real parameters) and `ints` (integer parameters).
+// Defined by the host before this file: what job.cl needs (and job.cl
+// itself), STRATA_SAMPLER (a number of common/shared.h), and for rejection
+// STRATA_REJECTION_MAX and the user's strata_pdf_x().
 
 #define STRATA_ITERS (STRATA_CHUNK / STRATA_WIDTH)
-
-typedef struct {
-  uint key0, key1, stream;
-  __constant strata_scalar* reals;
-  __constant long* ints;
-  __constant uint* layout;
-  __constant double* inv;
-  __global const uint* sobol;  // per batch of the launch, per axis: bits words + shift
-  uint sobol_bits;
-  __global const strata_scalar* table;  // tabulated: per axis, STRATA_TAB_BINS + 1 edges
-} strata_job;
 
 // The batch a chunk belongs to.
 typedef struct {
@@ -76,134 +62,37 @@ STRATA_INLINE STRATA_ULANE strata_permute(STRATA_ULANE i, uint n, uint key) {
 }
 #endif
 
-#if STRATA_DOMAIN == STRATA_DOMAIN_HEMISPHERE || STRATA_DOMAIN == STRATA_DOMAIN_SPHERE
-// A unit direction from two uniforms: z = cos(theta) from u[0], the azimuth
-// from u[1]. Uniform z is uniform solid angle (Archimedes' hat-box theorem),
-// so without importance the weight is 1 and the host multiplies by the
-// domain's 2 pi or 4 pi. The cosine lobe p = (n + 1) / (2 pi) cos^n(theta)
-// has z = u^(1 / (n + 1)) by inverse CDF, and weight 1 / p.
-STRATA_INLINE real strata_warp(const real* u, real* x) {
-#if STRATA_IMPORTANCE == STRATA_IMPORTANCE_COSINE && STRATA_COS_EXPONENT_IS_ONE
-  const real z = sqrt(u[0]);  // the cosine-weighted lobe, without pow
-  const real w = (real)M_PI / z;
-#elif STRATA_IMPORTANCE == STRATA_IMPORTANCE_COSINE
-  // Powers through exp and log, which vectorize (u and z are above 0):
-  // z = u^(1/(n+1)) and z^n = u^(n/(n+1)).
-  const real lu = log(u[0]);
-  const real z = exp(lu * (real)(1.0 / (STRATA_COS_EXPONENT + 1.0)));
-  const real w = (real)(2.0 * M_PI / (STRATA_COS_EXPONENT + 1.0)) *
-                 exp(lu * (real)(-STRATA_COS_EXPONENT / (STRATA_COS_EXPONENT + 1.0)));
-#elif STRATA_DOMAIN == STRATA_DOMAIN_HEMISPHERE
-  const real z = u[0];
-  const real w = 1;
-#else
-  const real z = 1 - 2 * u[0];
-  const real w = 1;
-#endif
-  const real r = sqrt(fmax((real)0, 1 - z * z));
-  const real phi = (real)(2.0 * M_PI) * u[1];
-  x[0] = r * cos(phi);
-  x[1] = r * sin(phi);
-  x[2] = z;
-  return w;
-}
-#elif STRATA_DOMAIN == STRATA_DOMAIN_SIMPLEX
-// A uniform point of the simplex {x >= 0, sum x <= 1} from DIMS + 1 uniforms:
-// normalized exponential spacings E_i = -log(u_i) are uniform on the
-// simplex's DIMS + 1 barycentric coordinates (Devroye, "Non-Uniform Random
-// Variate Generation", 1986, V.2); the first DIMS of them are the point.
-STRATA_INLINE real strata_warp(const real* u, real* x) {
-  real sum = -log(u[DIMS]);
-  for (int i = 0; i < DIMS; ++i) {
-    x[i] = -log(u[i]);
-    sum += x[i];
-  }
-  const real inv = 1 / sum;
-  for (int i = 0; i < DIMS; ++i) x[i] *= inv;
-  return (real)1;
-}
-#endif
-
-// The weighted integrand at the point u of the unit cube: the domain's map
-// (or the importance warp) from u to x, then f(x) times the weight.
-STRATA_INLINE real strata_value(real* u, const strata_job* job) {
-#if STRATA_IMPORTANCE == STRATA_IMPORTANCE_INVERSE_CDF
-  // Each axis warped by the user's inverse CDF: x has density prod pdf_d,
-  // and the sample is f(x) / p(x).
-  real p = 1;
-  for (int i = 0; i < DIMS; ++i) {
-    const real t = strata_icdf(i, u[i], job->reals, job->ints);
-    p *= strata_pdf(i, t, job->reals, job->ints);
-    u[i] = t;
-  }
-  return strata_integrand(u, job->reals, job->ints) / p;
-#elif STRATA_IMPORTANCE == STRATA_IMPORTANCE_TABULATED
-  // The pilot's separable density: on each axis STRATA_TAB_BINS intervals
-  // of equal probability; u in interval i lands linearly inside it, where
-  // the density (over the box) is 1 / (bins * interval * box width).
-  real w = 1;
-  for (int d = 0; d < DIMS; ++d) {
-    const real t = u[d] * (strata_scalar)STRATA_TAB_BINS;
-    const STRATA_ILANE i = min(STRATA_CONVERT(int, t), STRATA_TAB_BINS - 1);
-    __global const strata_scalar* e = job->table + d * (STRATA_TAB_BINS + 1);
-    const real lo = STRATA_GATHER(e, i), width = STRATA_GATHER(e + 1, i) - lo;
-    const real xu = fmin(lo + width * (t - STRATA_CONVERT(STRATA_REAL_T, i)), (real)STRATA_ONE_BELOW);
-    w *= width * (strata_scalar)STRATA_TAB_BINS * job->reals[DIMS + d];
-    u[d] = job->reals[d] + job->reals[DIMS + d] * xu;
-  }
-  return strata_integrand(u, job->reals, job->ints) * w;
-#elif STRATA_DOMAIN == STRATA_DOMAIN_BOX
-#if !STRATA_UNIT_BOX
-#if DIMS <= 64
-#pragma unroll
-#endif
-  for (int i = 0; i < DIMS; ++i) u[i] = job->reals[i] + job->reals[DIMS + i] * u[i];
-#endif
-  return strata_integrand(u, job->reals, job->ints);
-#else
-  real x[DIMS];
-  const real weight = strata_warp(u, x);
-  return strata_integrand(x, job->reals, job->ints) * weight;
-#endif
-}
-
 #if STRATA_IMPORTANCE == STRATA_IMPORTANCE_REJECTION
 // A uniform point of the domain for the unit-cube point u.
 STRATA_INLINE void strata_place(real* u, real* x, const strata_job* job) {
 #if STRATA_DOMAIN == STRATA_DOMAIN_BOX
   for (int i = 0; i < DIMS; ++i) x[i] = job->reals[i] + job->reals[DIMS + i] * u[i];
 #else
-  strata_warp(u, x);
+  STRATA_WARP(u, x);
 #endif
 }
 
-// Rejection from the uniform envelope: candidate x is uniform on the
-// domain, kept with probability pdf(x) / max, so a kept x has density
-// pdf (if pdf <= max everywhere); the sample is f(x) / pdf(x). The first
-// candidate is the point set's u; candidate k >= 1 and every acceptance
-// uniform are Philox draws of the same sample index with block words
-// STRATA_TRY_BASE + STRATA_TRY_STRIDE k + b (b = STRATA_TRY_ACCEPT: the
-// acceptance uniform), apart from the point's own. A lane still rejected
-// after STRATA_MAX_TRIES candidates gives NaN, which the moments count and
-// leave out. *tries gains each valid lane's candidates.
+// Rejection from the uniform envelope (common/warps.cl): a kept x has
+// density pdf (if pdf <= max everywhere), and the sample is f(x) / pdf(x).
+// A lane still rejected after STRATA_MAX_TRIES candidates gives NaN, which
+// the moments count and leave out. *tries gains each valid lane's
+// candidates.
 STRATA_INLINE real strata_rejection(real* u, STRATA_WLANE index, STRATA_ILANE valid,
                                     const strata_job* job, STRATA_ULANE* tries) {
+  const strata_scalar bound = (strata_scalar)STRATA_REJECTION_MAX;
   real x[DIMS], cand[DIMS];
   strata_place(u, x, job);
   real p = strata_pdf_x(x, job->reals, job->ints);
-  const real a0 = strata_uniform_at(index, job->key0, job->key1, job->stream,
-                                    STRATA_TRY_BASE + STRATA_TRY_ACCEPT);
-  STRATA_ILANE kept = STRATA_MASK(a0 * (strata_scalar)STRATA_REJECTION_MAX < p);
+  STRATA_ILANE kept = strata_rejection_keeps(
+      strata_rejection_uniform(index, job->key0, job->key1, job->stream, 0), bound, p);
   STRATA_ULANE n = 1;
   for (uint k = 1; k < STRATA_MAX_TRIES && STRATA_ANY(~kept & valid); ++k) {
     real w[STRATA_UDIMS];
-    const uint block = STRATA_TRY_BASE + STRATA_TRY_STRIDE * k;
-    strata_uniforms_at(w, index, job->key0, job->key1, job->stream, block);
+    strata_rejection_candidate(w, index, job->key0, job->key1, job->stream, k);
     strata_place(w, cand, job);
-    const real a =
-        strata_uniform_at(index, job->key0, job->key1, job->stream, block + STRATA_TRY_ACCEPT);
+    const real a = strata_rejection_uniform(index, job->key0, job->key1, job->stream, k);
     const real pc = strata_pdf_x(cand, job->reals, job->ints);
-    const STRATA_ILANE take = ~kept & STRATA_MASK(a * (strata_scalar)STRATA_REJECTION_MAX < pc);
+    const STRATA_ILANE take = ~kept & strata_rejection_keeps(a, bound, pc);
     for (int i = 0; i < DIMS; ++i) x[i] = STRATA_RSELECT(x[i], cand[i], take);
     p = STRATA_RSELECT(p, pc, take);
     n += STRATA_AS(uint, STRATA_MASK(~kept != 0)) & 1u;

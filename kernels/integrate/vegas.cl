@@ -25,8 +25,8 @@
 // its part the sums of its hypercubes' means and of var_h / n_h, its finite
 // and nonfinite counts, and a histogram per axis of the map's training data
 // by interval. Parts are made by the host, so the bits never depend on the
-// work-group size. Defined by the host before this file, with integrate.cl:
-// everything integrate.cl needs.
+// work-group size. Defined by the host before this file, with job.cl:
+// everything job.cl needs.
 
 // What an iteration trains the map on (kernel argument `train`, one of
 // common/shared.h's STRATA_TRAIN_*): nothing (the last iteration, after which
