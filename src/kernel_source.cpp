@@ -148,8 +148,9 @@ std::string integrate_source(const Job& job, int width, bool positions) {
     s << "  return (\n#line " << line << " " << file << "\n" << pad << job.integrand << "\n);\n}\n";
   }
   append_file(s, "integrate/job.cl");
-  append_file(s, "integrate/integrate.cl");
-  if (job.sampler == Sampler::Vegas) append_file(s, "integrate/vegas.cl");
+  // One entry point: a vegas job never launches strata_integrate, so its
+  // program need not build it.
+  append_file(s, job.sampler == Sampler::Vegas ? "integrate/vegas.cl" : "integrate/integrate.cl");
   return s.str();
 }
 
