@@ -23,6 +23,7 @@ add_executable(strata_tests
   vegas_test.cpp
   rejection_test.cpp
   tabulated_test.cpp
+  warps_test.cpp
   matrix_test.cpp
   golden_test.cpp)
 target_link_libraries(strata_tests PRIVATE strata_core GTest::gtest_main)
