@@ -15,17 +15,18 @@
 // `form` is a constant at every call, so the branch folds away.
 #define STRATA_MERGE_RATIO 0
 #define STRATA_MERGE_PRODUCT 1
-STRATA_INLINE void strata_merge_lanes(STRATA_DLANE cnt, STRATA_DLANE shift, STRATA_DLANE s1,
+STRATA_INLINE void strata_merge_lanes(STRATA_ILANE cnt, STRATA_DLANE shift, STRATA_DLANE s1,
                                       STRATA_DLANE s2, const int form, double* n_out,
                                       double* mean_out, double* m2_out) {
-  double n_l[STRATA_WIDTH], k_l[STRATA_WIDTH], s1_l[STRATA_WIDTH], s2_l[STRATA_WIDTH];
+  double k_l[STRATA_WIDTH], s1_l[STRATA_WIDTH], s2_l[STRATA_WIDTH];
+  int n_l[STRATA_WIDTH];
   STRATA_STORE(cnt, n_l);
   STRATA_STORE(shift, k_l);
   STRATA_STORE(s1, s1_l);
   STRATA_STORE(s2, s2_l);
   double n = 0, mean = 0, m2 = 0;
   for (int l = 0; l < STRATA_WIDTH; ++l) {
-    const double nb = n_l[l];
+    const double nb = (double)n_l[l];
     if (nb == 0) continue;
     const double mb = k_l[l] + s1_l[l] / nb;
     const double m2b = fmax(s2_l[l] - s1_l[l] * s1_l[l] / nb, 0.0);

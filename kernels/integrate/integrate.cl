@@ -282,8 +282,7 @@ STRATA_INLINE void strata_chunk(uint gid, ulong first_sample, uint batch_size,
   }
 
   double n, mean, m2;
-  strata_merge_lanes(STRATA_CONVERT(double, count), shift, s1, s2, STRATA_MERGE_RATIO, &n, &mean,
-                     &m2);
+  strata_merge_lanes(count, shift, s1, s2, STRATA_MERGE_RATIO, &n, &mean, &m2);
   int bad_l[STRATA_WIDTH];
   STRATA_STORE(nonfinite, bad_l);
   uint bad = 0;

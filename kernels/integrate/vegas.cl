@@ -287,8 +287,7 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
     if (alone) {
       // The lanes' sums merged in lane order, into lane 0.
       double c, mc, m2c;
-      strata_merge_lanes(-STRATA_CONVERT(double, a.cnt), a.shift, a.s1, a.s2,
-                         STRATA_MERGE_PRODUCT, &c, &mc, &m2c);
+      strata_merge_lanes(-a.cnt, a.shift, a.s1, a.s2, STRATA_MERGE_PRODUCT, &c, &mc, &m2c);
       int bad_l[STRATA_WIDTH];
       STRATA_STORE(a.bad, bad_l);
       int bad = 0;
