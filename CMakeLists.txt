@@ -20,15 +20,16 @@ find_package(Threads REQUIRED)
 
 # Kernels are real .cl files, embedded into the library at build time so that
 # build/strata runs from any working directory.
-file(GLOB STRATA_KERNELS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/*.cl
-     ${CMAKE_SOURCE_DIR}/data/*.txt)
+file(GLOB_RECURSE STRATA_KERNELS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/*.cl
+     ${CMAKE_SOURCE_DIR}/kernels/*.h)
+file(GLOB STRATA_TABLES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/data/*.txt)
 set(STRATA_EMBEDDED ${CMAKE_BINARY_DIR}/generated/embedded_kernels.cpp)
 add_custom_command(
   OUTPUT ${STRATA_EMBEDDED}
   COMMAND ${CMAKE_COMMAND} -DOUT=${STRATA_EMBEDDED} -DDIR=${CMAKE_SOURCE_DIR}/kernels
           -DDATA=${CMAKE_SOURCE_DIR}/data
           -P ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
-  DEPENDS ${STRATA_KERNELS} ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
+  DEPENDS ${STRATA_KERNELS} ${STRATA_TABLES} ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
   COMMENT "Embedding OpenCL kernels")
 
 configure_file(${CMAKE_SOURCE_DIR}/cmake/version.hpp.in
@@ -78,8 +79,10 @@ add_library(strata_core STATIC
   ${STRATA_EMBEDDED})
 target_include_directories(strata_core PUBLIC
   ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)
-# The library's own internal headers ("core/kind.hpp"), kept off its public include path.
-target_include_directories(strata_core PRIVATE ${CMAKE_SOURCE_DIR}/src)
+# The library's own internal headers ("core/kind.hpp"), kept off its public
+# include path, and the source root, for kernels/common/shared.h: the numbers
+# the host shares with the kernels.
+target_include_directories(strata_core PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR})
 target_compile_definitions(strata_core PUBLIC
   CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
   CL_HPP_ENABLE_EXCEPTIONS CL_TARGET_OPENCL_VERSION=120)
@@ -96,7 +99,7 @@ add_executable(strata
   src/cli/summary.cpp
 )
 target_link_libraries(strata PRIVATE strata_core CLI11::CLI11)
-target_include_directories(strata PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_include_directories(strata PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR})
 set_target_properties(strata PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 if(STRATA_BUILD_TESTS)

@@ -59,7 +59,10 @@ from collections import defaultdict, deque
 
 SCANNED_DIRS = ["include", "src", "tests", "examples", "bench"]
 EXTENSIONS = (".hpp", ".cpp")
-SEARCH_PATH = ["include", "src"]  # after the including file's own folder
+SEARCH_PATH = ["include", "src", "."]  # after the including file's own folder; "." for kernels/common/shared.h
+# The numbers the host shares with the kernels: plain #defines that any
+# layer but the public headers may include.
+SHARED_WITH_KERNELS = "kernels/common/shared.h"
 # Tests also find their shared support (tests/CMakeLists.txt puts it on
 # their include path).
 TEST_SEARCH_PATH = ["tests/support"]
@@ -241,6 +244,8 @@ def check(root):
             to = layer_of(target)
             if to is None and target in GENERATED.values():
                 to = "strata"
+            if target == SHARED_WITH_KERNELS and layer != "strata":
+                continue  # plain #defines, below every layer
             if layer == "strata":
                 if to != "strata":
                     problems.append(f"{f}:{line}: {shown}: a public header includes an "

@@ -34,7 +34,8 @@ set(STRATA_DEVICE_TESTS
   device/sobol_test.cpp
   device/tabulated_test.cpp
   device/target_test.cpp
-  device/vegas_test.cpp)
+  device/vegas_test.cpp
+  device/warps_test.cpp)
 set(STRATA_CLI_TESTS
   cli/batch_test.cpp
   cli/checkpoint_test.cpp
@@ -51,7 +52,7 @@ set(STRATA_CLI_TESTS
 # issues): no device, no child process.
 add_library(strata_test_config STATIC support/config_support.cpp)
 target_link_libraries(strata_test_config PUBLIC strata_core GTest::gtest)
-target_include_directories(strata_test_config PUBLIC ${CMAKE_SOURCE_DIR}/src
+target_include_directories(strata_test_config PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}
   ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
 # The tests share one program cache inside the build tree: kernels compile

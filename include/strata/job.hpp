@@ -19,22 +19,23 @@ namespace strata {
 // stop on an early under-estimate too often.
 constexpr std::uint64_t kMinTargetBatches = 16;
 
-// The values are kernels/integrate.cl's STRATA_SAMPLER_* numbers.
-enum class Sampler { Plain, Stratified, Latin, Sobol, Vegas };
+// The values are the kernels' numbers (kernels/common/shared.h; the kernel
+// source assembly checks that they agree, as it does Domain's and
+// Importance::Method's).
+enum class Sampler { Plain = 0, Stratified = 1, Latin = 2, Sobol = 3, Vegas = 4 };
 enum class Precision { Single, Double };
 
-// Where the integral is taken. The values are kernels/integrate.cl's
-// STRATA_DOMAIN_* numbers. A domain maps the point set's unit cube onto
-// itself, so every sampler works on every domain.
-enum class Domain { Box, Hemisphere, Sphere, Simplex };
+// Where the integral is taken. A domain maps the point set's unit cube onto
+// itself, so every sampler works on every domain. The values are the
+// kernels' numbers, as are Importance::Method's.
+enum class Domain { Box = 0, Hemisphere = 1, Sphere = 2, Simplex = 3 };
 const char* to_string(Domain d);
 std::optional<Domain> domain_from_string(std::string_view name);
 
 // Importance sampling: the point set places u in the unit cube, the method
 // warps u into x with density p, and each sample is f(x) / p(x).
 struct Importance {
-  // The kernel's STRATA_IMPORTANCE_* numbers.
-  enum class Method { None, Cosine, InverseCdf, Rejection, Tabulated };
+  enum class Method { None = 0, Cosine = 1, InverseCdf = 2, Rejection = 3, Tabulated = 4 };
   Method method = Method::None;
   double exponent = 1;  // cosine: p proportional to cos^exponent of the angle to z
   // inverse_cdf: OpenCL C expressions of t (the density on an axis, over its

@@ -7,6 +7,23 @@
 #include <stdexcept>
 
 namespace strata {
+
+// The public enums carry the kernels' numbers: checked here, where the
+// numbers go into the kernels' source.
+static_assert(static_cast<int>(Sampler::Plain) == STRATA_SAMPLER_PLAIN);
+static_assert(static_cast<int>(Sampler::Stratified) == STRATA_SAMPLER_STRATIFIED);
+static_assert(static_cast<int>(Sampler::Latin) == STRATA_SAMPLER_LATIN);
+static_assert(static_cast<int>(Sampler::Sobol) == STRATA_SAMPLER_SOBOL);
+static_assert(static_cast<int>(Sampler::Vegas) == STRATA_SAMPLER_VEGAS);
+static_assert(static_cast<int>(Domain::Box) == STRATA_DOMAIN_BOX);
+static_assert(static_cast<int>(Domain::Hemisphere) == STRATA_DOMAIN_HEMISPHERE);
+static_assert(static_cast<int>(Domain::Sphere) == STRATA_DOMAIN_SPHERE);
+static_assert(static_cast<int>(Domain::Simplex) == STRATA_DOMAIN_SIMPLEX);
+static_assert(static_cast<int>(Importance::Method::None) == STRATA_IMPORTANCE_NONE);
+static_assert(static_cast<int>(Importance::Method::Cosine) == STRATA_IMPORTANCE_COSINE);
+static_assert(static_cast<int>(Importance::Method::InverseCdf) == STRATA_IMPORTANCE_INVERSE_CDF);
+static_assert(static_cast<int>(Importance::Method::Rejection) == STRATA_IMPORTANCE_REJECTION);
+static_assert(static_cast<int>(Importance::Method::Tabulated) == STRATA_IMPORTANCE_TABULATED);
 namespace detail {
 const std::map<std::string, std::string_view>& embedded_kernels();
 }
@@ -52,11 +69,19 @@ std::string quoted(const std::string& s) {
   return q + "\"";
 }
 
+// An embedded kernel file behind a #line naming it, so that compiler messages
+// point into the file.
+void append_file(std::ostringstream& s, const std::string& name) {
+  s << "#line 1 " << quoted(name) << "\n" << kernel_file(name) << "\n";
+}
+
 }  // namespace
 
 std::string integrate_source(const Job& job, int width, bool positions) {
   std::ostringstream s;
-  s << "#define STRATA_WIDTH " << width << "\n"
+  append_file(s, "common/shared.h");
+  s << "#line 1 \"<strata prelude>\"\n"
+    << "#define STRATA_WIDTH " << width << "\n"
     << "#define STRATA_DOUBLE " << (job.integral().precision == Precision::Double ? 1 : 0) << "\n"
     << "#define DIMS " << job.integral().dims << "\n"
     << "#define STRATA_UDIMS " << job.point_dims() << "\n"
@@ -64,15 +89,15 @@ std::string integrate_source(const Job& job, int width, bool positions) {
     << "#define STRATA_IMPORTANCE " << static_cast<int>(job.integral().importance.method) << "\n"
     << "#define STRATA_COS_EXPONENT " << exponent_literal(job.integral().importance.exponent)
     << "\n"
-    << "#define STRATA_COS_EXPONENT_IS_ONE " << (job.integral().importance.exponent == 1 ? 1 : 0)
-    << "\n"
     << "#define STRATA_REJECTION_MAX " << exponent_literal(job.integral().importance.max) << "\n"
     << "#define STRATA_TAB_BINS " << job.integral().importance.bins << "\n"
-    << "#define STRATA_CHUNK " << kChunk << "\n"
     << "#define STRATA_SAMPLER " << static_cast<int>(job.sampler) << "\n"
     << "#define STRATA_UNIT_BOX " << (job.unit_box() ? 1 : 0) << "\n";
-  s << "#line 1 \"lanes.cl\"\n" << kernel_file("lanes.cl") << "\n";
-  s << "#line 1 \"philox.cl\"\n" << kernel_file("philox.cl") << "\n";
+  append_file(s, "common/lanes.cl");
+  append_file(s, "common/philox.cl");
+  append_file(s, "common/uniforms.cl");
+  append_file(s, "common/moments.cl");
+  append_file(s, "common/warps.cl");
   // The user's code, with the job's parameters as constants of the
   // function: their values come from a buffer (see job_data), so jobs that
   // differ only in values share one program.
@@ -142,9 +167,10 @@ std::string integrate_source(const Job& job, int width, bool positions) {
     s << "  return (\n#line " << line << " " << file << "\n"
       << pad << job.integral().integrand << "\n);\n}\n";
   }
-  s << "#line 1 \"integrate.cl\"\n" << kernel_file("integrate.cl") << "\n";
-  if (job.sampler == Sampler::Vegas)
-    s << "#line 1 \"vegas.cl\"\n" << kernel_file("vegas.cl") << "\n";
+  append_file(s, "integrate/job.cl");
+  // One entry point: a vegas job never launches strata_integrate, so its
+  // program need not build it.
+  append_file(s, job.sampler == Sampler::Vegas ? "integrate/vegas.cl" : "integrate/integrate.cl");
   return s.str();
 }
 

@@ -25,22 +25,19 @@
 // its part the sums of its hypercubes' means and of var_h / n_h, its finite
 // and nonfinite counts, and a histogram per axis of the map's training data
 // by interval. Parts are made by the host, so the bits never depend on the
-// work-group size. Defined by the host before this file, with integrate.cl:
-// everything integrate.cl needs.
+// work-group size. Defined by the host before this file, with job.cl:
+// everything job.cl needs.
 
-// What an iteration trains the map on (kernel argument `train`): nothing
-// (the last iteration, after which the map is not refined), the VEGAS rule,
-// or |f J| (a tabulation pilot). When hypercubes are finer than the map's
-// intervals (cells_per_bin > 0, each lying inside one interval per axis)
-// the VEGAS rule trains on their variance, as GSL's VEGAS does in its
-// stratified mode: the intervals then gather where stratification still
-// leaves variance, rather than where f^2 is large. Otherwise each sample's
-// (f J)^2 trains it.
-#define STRATA_TRAIN_NONE 0
-#define STRATA_TRAIN_VEGAS 1
-#define STRATA_TRAIN_ABS 2
+// What an iteration trains the map on (kernel argument `train`, one of
+// common/shared.h's STRATA_TRAIN_*): nothing (the last iteration, after which
+// the map is not refined), the VEGAS rule, or |f J| (a tabulation pilot).
+// When hypercubes are finer than the map's intervals (cells_per_bin > 0,
+// each lying inside one interval per axis) the VEGAS rule trains on their
+// variance, as GSL's VEGAS does in its stratified mode: the intervals then
+// gather where stratification still leaves variance, rather than where f^2
+// is large. Otherwise each sample's (f J)^2 trains it.
 
-// Lane-wise shifted sums (as in integrate.cl: accumulating v - K with K the
+// Lane-wise shifted sums (as in common/moments.cl: accumulating v - K with K the
 // lane's first finite value keeps the variance free of cancellation), with
 // negated counts (masks are -1).
 typedef struct {
@@ -78,7 +75,7 @@ STRATA_INLINE void strata_vegas_corner(STRATA_ULANE h, uint nstrat, uint strat_a
 // Interval b of axis d of the packed map: its lower edge and width.
 STRATA_INLINE void strata_vegas_interval(__global const ulong* grid, int d, uint bins,
                                          STRATA_ILANE b, real* lo, real* width) {
-  const strata_scalar unit = (strata_scalar)0x1p-31;  // kVegasEdgeUnit
+  const strata_scalar unit = (strata_scalar)STRATA_VEGAS_EDGE_UNIT;
   const STRATA_WLANE g = STRATA_GATHER_AS(STRATA_WLANE, grid + (ulong)d * bins, b);
   *lo = STRATA_CONVERT(STRATA_REAL_T, STRATA_CONVERT(uint, g)) * unit;
   *width = STRATA_CONVERT(STRATA_REAL_T, STRATA_CONVERT(uint, g >> 32)) * unit;
@@ -288,27 +285,13 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
 
     STRATA_DLANE cnt, mean, m2;
     if (alone) {
-      // The lanes' sums merged in lane order (Chan, Golub and LeVeque), into
-      // lane 0.
-      double c_l[STRATA_WIDTH], sh_l[STRATA_WIDTH], s1_l[STRATA_WIDTH], s2_l[STRATA_WIDTH];
+      // The lanes' sums merged in lane order, into lane 0.
+      double c, mc, m2c;
+      strata_merge_lanes(-a.cnt, a.shift, a.s1, a.s2, STRATA_MERGE_PRODUCT, &c, &mc, &m2c);
       int bad_l[STRATA_WIDTH];
-      STRATA_STORE(-STRATA_CONVERT(double, a.cnt), c_l);
-      STRATA_STORE(a.shift, sh_l);
-      STRATA_STORE(a.s1, s1_l);
-      STRATA_STORE(a.s2, s2_l);
       STRATA_STORE(a.bad, bad_l);
-      double c = 0, mc = 0, m2c = 0;
       int bad = 0;
-      for (int l = 0; l < STRATA_WIDTH; ++l) {
-        bad += bad_l[l];
-        if (c_l[l] == 0) continue;
-        const double ml = sh_l[l] + s1_l[l] / c_l[l];
-        const double m2l = fmax(s2_l[l] - s1_l[l] * s1_l[l] / c_l[l], 0.0);
-        const double tot = c + c_l[l], delta = ml - mc;
-        mc += delta * c_l[l] / tot;
-        m2c += m2l + delta * delta * c * c_l[l] / tot;
-        c = tot;
-      }
+      for (int l = 0; l < STRATA_WIDTH; ++l) bad += bad_l[l];
       part_n -= valid & (int)c;
       part_bad += valid & bad;
       cnt = STRATA_DSELECT((STRATA_DLANE)0.0, (STRATA_DLANE)c, valid);

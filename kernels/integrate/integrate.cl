@@ -3,106 +3,11 @@
 // nonfinite). The host merges chunks and then batches in index order, so the
 // result depends on the chunk size (fixed) and never on the work-group size.
 //
-// Defined by the host before lanes.cl: DIMS (of the integrand's x),
-// STRATA_UDIMS (of the point set's u), STRATA_CHUNK, STRATA_SAMPLER,
-// STRATA_DOMAIN and STRATA_IMPORTANCE (the numbers below), STRATA_UNIT_BOX,
-// STRATA_COS_EXPONENT, and strata_integrand(), the user's code. The job's values
-// come as arguments: the RNG key and stream, and `reals` (lower bounds and
-// widths per axis, then the real parameters) and `ints` (integer parameters).
+// Defined by the host before this file: what job.cl needs (and job.cl
+// itself), STRATA_SAMPLER (a number of common/shared.h), and for rejection
+// STRATA_REJECTION_MAX and the user's strata_pdf_x().
 
 #define STRATA_ITERS (STRATA_CHUNK / STRATA_WIDTH)
-
-#define STRATA_SAMPLER_PLAIN 0
-#define STRATA_SAMPLER_STRATIFIED 1
-#define STRATA_SAMPLER_LATIN 2
-#define STRATA_SAMPLER_SOBOL 3
-#define STRATA_SAMPLER_VEGAS 4
-
-// Random words to uniforms in the open interval (0, 1), as the midpoints
-// (k + 1/2) 2^-b: b = 23 bits of one word in single precision, b = 52 bits
-// of two words in double (one bit fewer than the mantissa, so the top
-// midpoint does not round up to 1). Same as include/strata/philox.hpp.
-#if STRATA_DOUBLE
-#define STRATA_DIMS_PER_BLOCK 2
-STRATA_INLINE real strata_u01(STRATA_ULANE a, STRATA_ULANE b) {
-  return STRATA_CONVERT(double, a >> 6) * 0x1p-26 + STRATA_CONVERT(double, b >> 6) * 0x1p-52 +
-         0x1p-53;
-}
-#define STRATA_ONE_BELOW 0x1.fffffffffffffp-1
-#else
-#define STRATA_DIMS_PER_BLOCK 4
-STRATA_INLINE real strata_u01(STRATA_ULANE a) {
-  return STRATA_CONVERT(float, a >> 9) * 0x1p-23f + 0x1p-24f;
-}
-#define STRATA_ONE_BELOW 0x1.fffffep-1f
-#endif
-#define STRATA_BLOCKS ((STRATA_UDIMS + STRATA_DIMS_PER_BLOCK - 1) / STRATA_DIMS_PER_BLOCK)
-
-// The uniforms of one sample are Philox(counter = (index lo, index hi, block,
-// stream), key = seed): a pure function of the global sample index. The
-// counter words live in 64-bit lanes, as the rounds want them.
-// `base` is added to the block word: 0 for a sample's own point; other
-// draws of the same sample (rejection's later candidates) set high bits.
-STRATA_INLINE void strata_uniforms_at(real* x, STRATA_WLANE index, uint k0, uint k1, uint stream,
-                                      uint base) {
-#if STRATA_UDIMS <= 64
-#pragma unroll
-#endif
-  for (int b = 0; b < STRATA_BLOCKS; ++b) {
-    STRATA_WLANE c0 = index & 0xffffffffUL, c1 = index >> 32;
-    STRATA_WLANE c2 = (STRATA_WLANE)((ulong)(base + b)), c3 = (STRATA_WLANE)((ulong)stream);
-    strata_philox4x32_10_wide(&c0, &c1, &c2, &c3, k0, k1);
-    const STRATA_ULANE w0 = STRATA_CONVERT(uint, c0), w1 = STRATA_CONVERT(uint, c1);
-    const STRATA_ULANE w2 = STRATA_CONVERT(uint, c2), w3 = STRATA_CONVERT(uint, c3);
-#if STRATA_DOUBLE
-    x[2 * b] = strata_u01(w0, w1);
-    if (2 * b + 1 < STRATA_UDIMS) x[2 * b + 1] = strata_u01(w2, w3);
-#else
-    x[4 * b] = strata_u01(w0);
-    if (4 * b + 1 < STRATA_UDIMS) x[4 * b + 1] = strata_u01(w1);
-    if (4 * b + 2 < STRATA_UDIMS) x[4 * b + 2] = strata_u01(w2);
-    if (4 * b + 3 < STRATA_UDIMS) x[4 * b + 3] = strata_u01(w3);
-#endif
-  }
-}
-
-STRATA_INLINE void strata_uniforms(real* x, STRATA_WLANE index, uint k0, uint k1, uint stream) {
-  strata_uniforms_at(x, index, k0, k1, stream, 0);
-}
-
-// Uniforms of 32 bits each, four to a Philox block in either precision (in
-// double, half the blocks of strata_uniforms): for vegas, where they place
-// a sample in its hypercube to 2^-32 of the hypercube's width, far below
-// any integrand's scale. In (0, 1), the middles of the 2^32 steps.
-STRATA_INLINE void strata_uniforms32(real* x, STRATA_WLANE index, uint k0, uint k1, uint stream) {
-#if !STRATA_DOUBLE
-  strata_uniforms(x, index, k0, k1, stream);
-#else
-#if STRATA_UDIMS <= 64
-#pragma unroll
-#endif
-  for (int b = 0; b < (STRATA_UDIMS + 3) / 4; ++b) {
-    STRATA_WLANE c0 = index & 0xffffffffUL, c1 = index >> 32;
-    STRATA_WLANE c2 = (STRATA_WLANE)((ulong)b), c3 = (STRATA_WLANE)((ulong)stream);
-    strata_philox4x32_10_wide(&c0, &c1, &c2, &c3, k0, k1);
-    const STRATA_WLANE w[4] = {c0, c1, c2, c3};
-    for (int j = 0; j < 4; ++j)
-      if (4 * b + j < STRATA_UDIMS)
-        x[4 * b + j] = STRATA_CONVERT(double, STRATA_CONVERT(uint, w[j])) * 0x1p-32 + 0x1p-33;
-  }
-#endif
-}
-
-typedef struct {
-  uint key0, key1, stream;
-  __constant strata_scalar* reals;
-  __constant long* ints;
-  __constant uint* layout;
-  __constant double* inv;
-  __global const uint* sobol;  // per batch of the launch, per axis: bits words + shift
-  uint sobol_bits;
-  __global const strata_scalar* table;  // tabulated: per axis, STRATA_TAB_BINS + 1 edges
-} strata_job;
 
 // The batch a chunk belongs to.
 typedef struct {
@@ -157,155 +62,37 @@ STRATA_INLINE STRATA_ULANE strata_permute(STRATA_ULANE i, uint n, uint key) {
 }
 #endif
 
-#define STRATA_DOMAIN_BOX 0
-#define STRATA_DOMAIN_HEMISPHERE 1
-#define STRATA_DOMAIN_SPHERE 2
-#define STRATA_DOMAIN_SIMPLEX 3
-#define STRATA_IMPORTANCE_NONE 0
-#define STRATA_IMPORTANCE_COSINE 1
-#define STRATA_IMPORTANCE_INVERSE_CDF 2
-#define STRATA_IMPORTANCE_REJECTION 3
-#define STRATA_IMPORTANCE_TABULATED 4
-
-#if STRATA_DOMAIN == STRATA_DOMAIN_HEMISPHERE || STRATA_DOMAIN == STRATA_DOMAIN_SPHERE
-// A unit direction from two uniforms: z = cos(theta) from u[0], the azimuth
-// from u[1]. Uniform z is uniform solid angle (Archimedes' hat-box theorem),
-// so without importance the weight is 1 and the host multiplies by the
-// domain's 2 pi or 4 pi. The cosine lobe p = (n + 1) / (2 pi) cos^n(theta)
-// has z = u^(1 / (n + 1)) by inverse CDF, and weight 1 / p.
-STRATA_INLINE real strata_warp(const real* u, real* x) {
-#if STRATA_IMPORTANCE == STRATA_IMPORTANCE_COSINE && STRATA_COS_EXPONENT_IS_ONE
-  const real z = sqrt(u[0]);  // the cosine-weighted lobe, without pow
-  const real w = (real)M_PI / z;
-#elif STRATA_IMPORTANCE == STRATA_IMPORTANCE_COSINE
-  // Powers through exp and log, which vectorize (u and z are above 0):
-  // z = u^(1/(n+1)) and z^n = u^(n/(n+1)).
-  const real lu = log(u[0]);
-  const real z = exp(lu * (real)(1.0 / (STRATA_COS_EXPONENT + 1.0)));
-  const real w = (real)(2.0 * M_PI / (STRATA_COS_EXPONENT + 1.0)) *
-                 exp(lu * (real)(-STRATA_COS_EXPONENT / (STRATA_COS_EXPONENT + 1.0)));
-#elif STRATA_DOMAIN == STRATA_DOMAIN_HEMISPHERE
-  const real z = u[0];
-  const real w = 1;
-#else
-  const real z = 1 - 2 * u[0];
-  const real w = 1;
-#endif
-  const real r = sqrt(fmax((real)0, 1 - z * z));
-  const real phi = (real)(2.0 * M_PI) * u[1];
-  x[0] = r * cos(phi);
-  x[1] = r * sin(phi);
-  x[2] = z;
-  return w;
-}
-#elif STRATA_DOMAIN == STRATA_DOMAIN_SIMPLEX
-// A uniform point of the simplex {x >= 0, sum x <= 1} from DIMS + 1 uniforms:
-// normalized exponential spacings E_i = -log(u_i) are uniform on the
-// simplex's DIMS + 1 barycentric coordinates (Devroye, "Non-Uniform Random
-// Variate Generation", 1986, V.2); the first DIMS of them are the point.
-STRATA_INLINE real strata_warp(const real* u, real* x) {
-  real sum = -log(u[DIMS]);
-  for (int i = 0; i < DIMS; ++i) {
-    x[i] = -log(u[i]);
-    sum += x[i];
-  }
-  const real inv = 1 / sum;
-  for (int i = 0; i < DIMS; ++i) x[i] *= inv;
-  return (real)1;
-}
-#endif
-
-// The weighted integrand at the point u of the unit cube: the domain's map
-// (or the importance warp) from u to x, then f(x) times the weight.
-STRATA_INLINE real strata_value(real* u, const strata_job* job) {
-#if STRATA_IMPORTANCE == STRATA_IMPORTANCE_INVERSE_CDF
-  // Each axis warped by the user's inverse CDF: x has density prod pdf_d,
-  // and the sample is f(x) / p(x).
-  real p = 1;
-  for (int i = 0; i < DIMS; ++i) {
-    const real t = strata_icdf(i, u[i], job->reals, job->ints);
-    p *= strata_pdf(i, t, job->reals, job->ints);
-    u[i] = t;
-  }
-  return strata_integrand(u, job->reals, job->ints) / p;
-#elif STRATA_IMPORTANCE == STRATA_IMPORTANCE_TABULATED
-  // The pilot's separable density: on each axis STRATA_TAB_BINS intervals
-  // of equal probability; u in interval i lands linearly inside it, where
-  // the density (over the box) is 1 / (bins * interval * box width).
-  real w = 1;
-  for (int d = 0; d < DIMS; ++d) {
-    const real t = u[d] * (strata_scalar)STRATA_TAB_BINS;
-    const STRATA_ILANE i = min(STRATA_CONVERT(int, t), STRATA_TAB_BINS - 1);
-    __global const strata_scalar* e = job->table + d * (STRATA_TAB_BINS + 1);
-    const real lo = STRATA_GATHER(e, i), width = STRATA_GATHER(e + 1, i) - lo;
-    const real xu = fmin(lo + width * (t - STRATA_CONVERT(STRATA_REAL_T, i)), (real)STRATA_ONE_BELOW);
-    w *= width * (strata_scalar)STRATA_TAB_BINS * job->reals[DIMS + d];
-    u[d] = job->reals[d] + job->reals[DIMS + d] * xu;
-  }
-  return strata_integrand(u, job->reals, job->ints) * w;
-#elif STRATA_DOMAIN == STRATA_DOMAIN_BOX
-#if !STRATA_UNIT_BOX
-#if DIMS <= 64
-#pragma unroll
-#endif
-  for (int i = 0; i < DIMS; ++i) u[i] = job->reals[i] + job->reals[DIMS + i] * u[i];
-#endif
-  return strata_integrand(u, job->reals, job->ints);
-#else
-  real x[DIMS];
-  const real weight = strata_warp(u, x);
-  return strata_integrand(x, job->reals, job->ints) * weight;
-#endif
-}
-
 #if STRATA_IMPORTANCE == STRATA_IMPORTANCE_REJECTION
 // A uniform point of the domain for the unit-cube point u.
 STRATA_INLINE void strata_place(real* u, real* x, const strata_job* job) {
 #if STRATA_DOMAIN == STRATA_DOMAIN_BOX
   for (int i = 0; i < DIMS; ++i) x[i] = job->reals[i] + job->reals[DIMS + i] * u[i];
 #else
-  strata_warp(u, x);
+  STRATA_WARP(u, x);
 #endif
 }
 
-// Rejection from the uniform envelope: candidate x is uniform on the
-// domain, kept with probability pdf(x) / max, so a kept x has density
-// pdf (if pdf <= max everywhere); the sample is f(x) / pdf(x). The first
-// candidate is the point set's u; candidate k >= 1 and every acceptance
-// uniform are Philox draws of the same sample index with block words
-// 0x40000000 + 1024 k + b (b = 1023: the acceptance uniform), apart from the
-// point's own. A lane still rejected after STRATA_MAX_TRIES candidates
-// gives NaN, which the moments count and leave out. *tries gains each
-// valid lane's candidates.
-#define STRATA_MAX_TRIES 4096
-#define STRATA_TRY_BASE 0x40000000u
-// One uniform of Philox at (index, block word c2).
-STRATA_INLINE real strata_uniform1(STRATA_WLANE index, const strata_job* job, uint c2) {
-  STRATA_WLANE c0 = index & 0xffffffffUL, c1 = index >> 32;
-  STRATA_WLANE w2 = (STRATA_WLANE)((ulong)c2), w3 = (STRATA_WLANE)((ulong)job->stream);
-  strata_philox4x32_10_wide(&c0, &c1, &w2, &w3, job->key0, job->key1);
-#if STRATA_DOUBLE
-  return strata_u01(STRATA_CONVERT(uint, c0), STRATA_CONVERT(uint, c1));
-#else
-  return strata_u01(STRATA_CONVERT(uint, c0));
-#endif
-}
+// Rejection from the uniform envelope (common/warps.cl): a kept x has
+// density pdf (if pdf <= max everywhere), and the sample is f(x) / pdf(x).
+// A lane still rejected after STRATA_MAX_TRIES candidates gives NaN, which
+// the moments count and leave out. *tries gains each valid lane's
+// candidates.
 STRATA_INLINE real strata_rejection(real* u, STRATA_WLANE index, STRATA_ILANE valid,
                                     const strata_job* job, STRATA_ULANE* tries) {
+  const strata_scalar bound = (strata_scalar)STRATA_REJECTION_MAX;
   real x[DIMS], cand[DIMS];
   strata_place(u, x, job);
   real p = strata_pdf_x(x, job->reals, job->ints);
-  STRATA_ILANE kept = STRATA_MASK(strata_uniform1(index, job, STRATA_TRY_BASE + 1023) *
-                                      (strata_scalar)STRATA_REJECTION_MAX <
-                                  p);
+  STRATA_ILANE kept = strata_rejection_keeps(
+      strata_rejection_uniform(index, job->key0, job->key1, job->stream, 0), bound, p);
   STRATA_ULANE n = 1;
   for (uint k = 1; k < STRATA_MAX_TRIES && STRATA_ANY(~kept & valid); ++k) {
     real w[STRATA_UDIMS];
-    strata_uniforms_at(w, index, job->key0, job->key1, job->stream, STRATA_TRY_BASE + 1024 * k);
+    strata_rejection_candidate(w, index, job->key0, job->key1, job->stream, k);
     strata_place(w, cand, job);
-    const real a = strata_uniform1(index, job, STRATA_TRY_BASE + 1024 * k + 1023);
+    const real a = strata_rejection_uniform(index, job->key0, job->key1, job->stream, k);
     const real pc = strata_pdf_x(cand, job->reals, job->ints);
-    const STRATA_ILANE take = ~kept & STRATA_MASK(a * (strata_scalar)STRATA_REJECTION_MAX < pc);
+    const STRATA_ILANE take = ~kept & strata_rejection_keeps(a, bound, pc);
     for (int i = 0; i < DIMS; ++i) x[i] = STRATA_RSELECT(x[i], cand[i], take);
     p = STRATA_RSELECT(p, pc, take);
     n += STRATA_AS(uint, STRATA_MASK(~kept != 0)) & 1u;
@@ -494,28 +281,12 @@ STRATA_INLINE void strata_chunk(uint gid, ulong first_sample, uint batch_size,
     }
   }
 
-  // Merge the lanes in lane order (Chan et al.).
-  double k_l[STRATA_WIDTH], s1_l[STRATA_WIDTH], s2_l[STRATA_WIDTH];
-  int n_l[STRATA_WIDTH], bad_l[STRATA_WIDTH];
-  STRATA_STORE(shift, k_l);
-  STRATA_STORE(s1, s1_l);
-  STRATA_STORE(s2, s2_l);
-  STRATA_STORE(count, n_l);
+  double n, mean, m2;
+  strata_merge_lanes(count, shift, s1, s2, STRATA_MERGE_RATIO, &n, &mean, &m2);
+  int bad_l[STRATA_WIDTH];
   STRATA_STORE(nonfinite, bad_l);
-  double n = 0, mean = 0, m2 = 0;
   uint bad = 0;
-  for (int l = 0; l < STRATA_WIDTH; ++l) {
-    bad += (uint)bad_l[l];
-    const double nb = (double)n_l[l];
-    if (nb == 0) continue;
-    const double mb = k_l[l] + s1_l[l] / nb;
-    const double m2b = fmax(s2_l[l] - s1_l[l] * s1_l[l] / nb, 0.0);
-    const double total = n + nb;
-    const double delta = mb - mean;
-    mean += delta * (nb / total);
-    m2 += m2b + delta * delta * (n * (nb / total));
-    n = total;
-  }
+  for (int l = 0; l < STRATA_WIDTH; ++l) bad += (uint)bad_l[l];
   out_moments[2 * gid] = mean;
   out_moments[2 * gid + 1] = m2;
   out_counts[2 * gid] = (uint)n;
