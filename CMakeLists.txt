@@ -57,11 +57,11 @@ add_library(strata_core STATIC
   src/core/interrupt.cpp
   src/core/moments.cpp
   src/core/plot.cpp
-  src/core/progress.cpp
   src/core/reducer.cpp
   src/core/shard.cpp
   src/core/tallies.cpp
   src/integrate/integrate_job.cpp
+  src/integrate/integrate_source.cpp
   src/integrate/integrator.cpp
   src/integrate/vegas.cpp
   src/integrate/vegas_integrator.cpp
@@ -93,6 +93,7 @@ target_compile_options(strata_core PRIVATE -Wall -Wextra)
 add_executable(strata
   src/cli/main.cpp
   src/cli/merge_command.cpp
+  src/cli/progress.cpp
   src/cli/request.cpp
   src/cli/run_command.cpp
   src/cli/sweep_command.cpp

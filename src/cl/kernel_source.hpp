@@ -1,49 +1,26 @@
 #pragma once
-// Turns a Job into OpenCL C: the numbers of kernels/common/shared.h, a few
-// #defines, the embedded kernel files, and the user's integrand wrapped as
-// `real strata_integrand(const real *x)` behind a #line directive, so
-// compiler messages name the config file and the integrand's own lines. What varies between similar
-// jobs (name, seed, bounds, parameter values) reaches the kernel as arguments, so a batch of such
-// jobs compiles once.
-#include <cstdint>
+// Kernel text: the kernel files embedded at build time (by their path under
+// kernels/), the #line directives that make compiler messages name them,
+// and the options every strata program is built with.
 #include <string>
 #include <string_view>
-#include <vector>
 
-#include "kernels/common/shared.h"
 #include "strata/job.hpp"
 
 namespace strata {
 
-// Samples per work-item chunk: the unit the kernel reduces before the host
-// merges. Fixed, so results never depend on how work-items are grouped;
-// large enough that the host's merges cost nothing next to the sampling.
-constexpr unsigned kChunk = STRATA_CHUNK;
-
 // The text of an embedded kernel file, by its path under kernels/ (e.g.
 // "common/philox.cl"), or of a data table by its name; throws if unknown.
 std::string_view kernel_file(const std::string& name);
+// The file behind a #line naming it.
+std::string kernel_text(const std::string& name);
+// A #line directive, and the C string literal a #line path must be.
+std::string line_directive(int line, const std::string& file);
+std::string quoted_path(const std::string& file);
 
-// width 1: scalar work-items; 16 (single) or 8 (double): vector lanes.
-// `positions`: point compiler messages at the config file's lines (for the
-// build whose log the user sees); without, the source does not depend on
-// where the integrand was written.
-std::string integrate_source(const Job& job, int width, bool positions = false);
-
-// The values the kernel reads from buffers rather than from its source:
-// lower bounds, then widths (upper - lower) per axis, then the real
-// parameters in name order; and the integer parameters.
-struct JobData {
-  std::vector<double> reals;
-  std::vector<std::int64_t> ints;
-};
-JobData job_data(const Job& job);
+// Lanes per work-item of a vector build: 16 (single) or 8 (double).
 int vector_width(Precision p);
 // Build options for every strata program.
 std::string build_options();
-
-// True when the integrand text is a body (has a return statement) rather
-// than a bare expression.
-bool integrand_is_body(std::string_view text);
 
 }  // namespace strata

@@ -4,7 +4,7 @@
 
 #include "cli/commands.hpp"
 #include "core/counts.hpp"
-#include "core/progress.hpp"
+#include "cli/progress.hpp"
 #include "strata/version.hpp"
 
 namespace {

@@ -10,7 +10,7 @@
 #include "cli/commands.hpp"
 #include "cli/summary.hpp"
 #include "core/interrupt.hpp"
-#include "core/progress.hpp"
+#include "cli/progress.hpp"
 #include "run/kinds.hpp"
 #include "run/run.hpp"
 #include "strata/error.hpp"

@@ -8,7 +8,7 @@
 #include "cl/device.hpp"
 #include "cli/commands.hpp"
 #include "core/atomic_file.hpp"
-#include "core/progress.hpp"
+#include "cli/progress.hpp"
 #include "run/kinds.hpp"
 #include "run/sweep.hpp"
 #include "strata/error.hpp"

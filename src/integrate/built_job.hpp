@@ -7,6 +7,7 @@
 
 #include "cl/device.hpp"
 #include "cl/kernel_source.hpp"
+#include "integrate/integrate_source.hpp"
 #include "core/kind.hpp"
 #include "integrate/integrator.hpp"
 

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "cl/kernel_source.hpp"
+#include "integrate/integrate_source.hpp"
 #include "integrate/vegas_integrator.hpp"
 #include "rng/grid.hpp"
 #include "rng/sobol.hpp"

@@ -1,4 +1,4 @@
-#include "core/progress.hpp"
+#include "cli/progress.hpp"
 
 #include <unistd.h>
 
