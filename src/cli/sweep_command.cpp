@@ -7,9 +7,10 @@
 
 #include "cl/device.hpp"
 #include "cli/commands.hpp"
-#include "core/atomic_file.hpp"
 #include "cli/progress.hpp"
+#include "core/atomic_file.hpp"
 #include "run/kinds.hpp"
+#include "run/run.hpp"
 #include "run/sweep.hpp"
 #include "strata/error.hpp"
 #include "strata/version.hpp"
@@ -60,7 +61,7 @@ int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err)
   std::size_t bad = 0;
   for (const auto& j : lc.jobs) {
     std::string why;
-    if (auto p = plan_for(j, req.samples, req.samplers, req.run.shard.has_value(), &why))
+    if (auto p = plan_for(j, req.samples, req.samplers, &why))
       plans.push_back(*p);
     else {
       err << "error: " << j.file << ":" << j.line << ": job '" << j.name << "' " << why << "\n";
@@ -88,8 +89,11 @@ int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err)
     for (auto s : plans[i].samplers) {
       const Job j = plans[i].at(s, plans[i].ns.back());
       try {
-        built[i].push_back(prepare_job(*device, cache, j, req.run.work_group_size));
-        built[i].back()->warm_up();
+        auto pj = prepare_job(*device, cache, j, req.run.work_group_size);
+        if (const std::string why = refusal(*pj, req.run.shard); !why.empty())
+          throw std::runtime_error("its " + std::string(to_string(s)) + " sweep: " + why);
+        pj->warm_up();
+        built[i].push_back(std::move(pj));
       } catch (const BuildError& e) {
         err << "error: " << j.file << ":" << j.integral().integrand_line << ": job[" << j.index
             << "].integrand: " << e.what() << "; the compiler said:\n"
@@ -102,7 +106,8 @@ int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err)
       }
     }
   if (bad && !keep_going) {
-    err << bad << " kernel" << (bad == 1 ? "" : "s") << " could not be built; nothing was run\n";
+    err << bad << " kernel" << (bad == 1 ? "" : "s")
+        << " could not be built or run as asked; nothing was run\n";
     return kExitUsage;
   }
   // With --keep-going, a job with a kernel that did not build is left out.

@@ -30,7 +30,7 @@ namespace fs = std::filesystem;
 std::string Plan::hash() const { return hex64(fnv1a64(describe().dump())); }
 
 std::optional<Plan> plan_for(const Job& job, const std::vector<std::uint64_t>& samples,
-                             const std::vector<Sampler>& samplers, bool sharded, std::string* why) {
+                             const std::vector<Sampler>& samplers, std::string* why) {
   if (job.has_target()) {
     *why =
         "has a target error, but a sweep sets its own sample counts; drop "
@@ -53,12 +53,6 @@ std::optional<Plan> plan_for(const Job& job, const std::vector<std::uint64_t>& s
   p.batch = job.batch_given ? job.batch : default_batch(p.ns[0]);
   for (auto s : p.samplers) {
     if (s != Sampler::Vegas) continue;
-    if (sharded) {
-      *why =
-          "sweeps vegas, which cannot be sharded (each iteration trains the next); sweep it "
-          "whole, or shard the other samplers alone";
-      return std::nullopt;
-    }
     if (job.integral().importance.method == Importance::Method::Rejection ||
         job.integral().importance.method == Importance::Method::Tabulated) {
       *why = std::string("sweeps vegas with ") + to_string(job.integral().importance.method) +

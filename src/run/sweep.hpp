@@ -68,10 +68,10 @@ struct Point {
 };
 
 // Why a job cannot be swept over `samples` with `samplers` (empty: its
-// [job.sweep] table's, else its own sampler) by a run that is `sharded`, or
-// its plan.
+// [job.sweep] table's, else its own sampler), or its plan. (Whether its
+// samplers shard is their kinds' to say, once built.)
 std::optional<Plan> plan_for(const Job& job, const std::vector<std::uint64_t>& samples,
-                             const std::vector<Sampler>& samplers, bool sharded, std::string* why);
+                             const std::vector<Sampler>& samplers, std::string* why);
 
 using Progress = std::function<void(std::uint64_t done, std::uint64_t total)>;
 
