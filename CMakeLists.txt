@@ -93,6 +93,7 @@ target_compile_options(strata_core PRIVATE -Wall -Wextra)
 add_executable(strata
   src/cli/main.cpp
   src/cli/merge_command.cpp
+  src/cli/preamble.cpp
   src/cli/progress.cpp
   src/cli/request.cpp
   src/cli/run_command.cpp

@@ -3,8 +3,8 @@
 #include <iostream>
 
 #include "cli/commands.hpp"
-#include "core/counts.hpp"
 #include "cli/progress.hpp"
+#include "core/counts.hpp"
 #include "strata/version.hpp"
 
 namespace {

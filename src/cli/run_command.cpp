@@ -8,9 +8,10 @@
 
 #include "cl/device.hpp"
 #include "cli/commands.hpp"
+#include "cli/preamble.hpp"
+#include "cli/progress.hpp"
 #include "cli/summary.hpp"
 #include "core/interrupt.hpp"
-#include "cli/progress.hpp"
 #include "run/kinds.hpp"
 #include "run/run.hpp"
 #include "strata/error.hpp"
@@ -38,42 +39,22 @@ struct Prepared {
 // With keep_going, bad configs and kernels are reported and left out.
 bool prepare_all(const RunRequest& req, ProgramCache& cache, Prepared& p, std::ostream& out,
                  std::ostream& err, int* status, bool warm) {
-  LoadedConfigs lc = read_configs(req.configs, req.overrides);
-  for (const auto& i : lc.issues) err << "error: " << i.str() << "\n";
-  p.config_errors = lc.issues.size();
-  if (!lc.issues.empty()) {
-    err << lc.issues.size() << " config error" << (lc.issues.size() == 1 ? "" : "s");
-    if (!req.keep_going || lc.jobs.empty()) {
-      err << "; nothing was run"
-          << (req.keep_going || !warm ? "" : " (--keep-going runs the valid jobs)") << "\n";
-      *status = kExitUsage;
-      return false;
-    }
-    err << "; running the " << lc.jobs.size() << " valid job" << (lc.jobs.size() == 1 ? "" : "s")
-        << " (--keep-going)\n";
-  }
-  try {
-    p.device.emplace(Device::open(req.device));
-  } catch (const std::exception& e) {
-    err << "error: " << e.what() << "\n";
+  std::optional<LoadedConfigs> lc = read_request_configs(req, req.overrides, "running", warm, err);
+  if (!lc) {
     *status = kExitUsage;
     return false;
   }
-  if (!req.quiet) out << "device: " << p.device->info().name << "\n";
-  for (const auto& j : lc.jobs) {
-    try {
-      p.jobs.push_back(prepare_job(*p.device, cache, j, req.work_group_size));
-      if (warm) p.jobs.back()->warm_up();
-    } catch (const BuildError& e) {
-      err << "error: " << j.file << ":" << j.integral().integrand_line << ": job[" << j.index
-          << "].integrand: " << e.what() << "; the compiler said:\n"
-          << e.log() << "\n";
+  p.config_errors = lc->issues.size();
+  p.device = open_request_device(req, out, err);
+  if (!p.device) {
+    *status = kExitUsage;
+    return false;
+  }
+  for (const auto& j : lc->jobs) {
+    if (auto pj = build_job(*p.device, cache, j, req, warm, err))
+      p.jobs.push_back(std::move(pj));
+    else
       p.refused.push_back({j.name, "build error", NAN, NAN, j.samples, 0});
-    } catch (const std::exception& e) {
-      err << "error: " << j.file << ":" << j.line << ": job '" << j.name << "': " << e.what()
-          << "\n";
-      p.refused.push_back({j.name, "build error", NAN, NAN, j.samples, 0});
-    }
   }
   if (!p.refused.empty() && !req.keep_going) {
     err << p.refused.size() << " job" << (p.refused.size() == 1 ? "" : "s")

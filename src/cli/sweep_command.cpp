@@ -7,6 +7,7 @@
 
 #include "cl/device.hpp"
 #include "cli/commands.hpp"
+#include "cli/preamble.hpp"
 #include "cli/progress.hpp"
 #include "core/atomic_file.hpp"
 #include "run/kinds.hpp"
@@ -44,22 +45,13 @@ int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err)
   // With counts on the command line a config needs no samples of its own.
   Overrides ov = req.run.overrides;
   if (!req.samples.empty()) ov.samples = req.samples.back();
-  const LoadedConfigs lc = read_configs(req.run.configs, ov);
+  const std::optional<LoadedConfigs> lc = read_request_configs(req.run, ov, "sweeping", true, err);
+  if (!lc) return kExitUsage;
   const bool keep_going = req.run.keep_going;
-  for (const auto& i : lc.issues) err << "error: " << i.str() << "\n";
-  std::size_t left_out = lc.issues.size();
-  if (!lc.issues.empty()) {
-    err << lc.issues.size() << " config error" << (lc.issues.size() == 1 ? "" : "s");
-    if (!keep_going || lc.jobs.empty()) {
-      err << "; nothing was run" << (keep_going ? "" : " (--keep-going runs the valid jobs)")
-          << "\n";
-      return kExitUsage;
-    }
-    err << "; sweeping the valid jobs (--keep-going)\n";
-  }
+  std::size_t left_out = lc->issues.size();
   std::vector<Plan> plans;
   std::size_t bad = 0;
-  for (const auto& j : lc.jobs) {
+  for (const auto& j : lc->jobs) {
     std::string why;
     if (auto p = plan_for(j, req.samples, req.samplers, &why))
       plans.push_back(*p);
@@ -74,36 +66,28 @@ int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err)
   }
   left_out += bad;
   ProgramCache cache = program_cache_for(req.run);
-  std::optional<Device> device;
-  try {
-    device.emplace(Device::open(req.run.device));
-  } catch (const std::exception& e) {
-    err << "error: " << e.what() << "\n";
-    return kExitUsage;
-  }
-  if (!req.run.quiet) out << "device: " << device->info().name << "\n";
+  std::optional<Device> device = open_request_device(req.run, out, err);
+  if (!device) return kExitUsage;
   // Every kernel is built before anything runs.
   std::vector<std::vector<std::unique_ptr<PreparedJob>>> built(plans.size());
   bad = 0;
   for (std::size_t i = 0; i < plans.size(); ++i)
     for (auto s : plans[i].samplers) {
       const Job j = plans[i].at(s, plans[i].ns.back());
-      try {
-        auto pj = prepare_job(*device, cache, j, req.run.work_group_size);
-        if (const std::string why = refusal(*pj, req.run.shard); !why.empty())
-          throw std::runtime_error("its " + std::string(to_string(s)) + " sweep: " + why);
-        pj->warm_up();
-        built[i].push_back(std::move(pj));
-      } catch (const BuildError& e) {
-        err << "error: " << j.file << ":" << j.integral().integrand_line << ": job[" << j.index
-            << "].integrand: " << e.what() << "; the compiler said:\n"
-            << e.log() << "\n";
+      auto pj = build_job(*device, cache, j, req.run, false, err,
+                          "its " + std::string(to_string(s)) + " sweep: ");
+      if (!pj) {
         ++bad;
-      } catch (const std::exception& e) {
-        err << "error: " << j.file << ":" << j.line << ": job '" << j.name << "': " << e.what()
-            << "\n";
-        ++bad;
+        continue;
       }
+      if (const std::string why = refusal(*pj, req.run.shard); !why.empty()) {
+        err << "error: " << j.file << ":" << j.line << ": job '" << j.name << "': its "
+            << to_string(s) << " sweep: " << why << "\n";
+        ++bad;
+        continue;
+      }
+      pj->warm_up();
+      built[i].push_back(std::move(pj));
     }
   if (bad && !keep_going) {
     err << bad << " kernel" << (bad == 1 ? "" : "s")
