@@ -80,7 +80,12 @@ int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err)
         ++bad;
         continue;
       }
-      if (const std::string why = refusal(*pj, req.run.shard); !why.empty()) {
+      // The kind says what it cannot run: a shard, or a point too small or
+      // too large for it.
+      std::string why = refusal(*pj, req.run.shard);
+      for (std::size_t k = 0; k < plans[i].ns.size() && why.empty(); ++k)
+        why = pj->refusal(plans[i].at(s, plans[i].ns[k]));
+      if (!why.empty()) {
         err << "error: " << j.file << ":" << j.line << ": job '" << j.name << "': its "
             << to_string(s) << " sweep: " << why << "\n";
         ++bad;

@@ -73,6 +73,9 @@ class PreparedJob {
   // The same program for another job that differs only in what the program
   // does not depend on (samples, batch, seed): a sweep's points.
   virtual std::unique_ptr<PreparedJob> rebind(const Job& job) const = 0;
+  // Why this kind cannot run `job`, the same program at other samples (a
+  // sweep's point), or "" when it can.
+  virtual std::string refusal(const Job& job) const = 0;
 
   virtual std::unique_ptr<Reduction> start() const = 0;
   // Throws std::runtime_error when `saved` is not a reduction of this kind.

@@ -32,6 +32,12 @@ class IntegrateJob : public BuiltJob {
   std::unique_ptr<PreparedJob> rebind(const Job& j) const override {
     return std::make_unique<IntegrateJob>(device_, rebuilt_for(j), wg_);
   }
+  std::string refusal(const Job& j) const override {
+    if (!is_replicated(j.sampler) || j.batches() >= 2) return "";
+    return "at " + std::to_string(j.samples) + " samples it has fewer than 2 batches of " +
+           std::to_string(j.batch) + ", which a " + to_string(j.sampler) +
+           " job needs to estimate its error; lower batch or raise the sample count";
+  }
   std::unique_ptr<Reduction> start() const override { return std::make_unique<Tallies>(1); }
   std::unique_ptr<Reduction> restore(const nlohmann::json& saved) const override {
     return std::make_unique<Tallies>(Tallies::restore(saved, 1));
@@ -102,6 +108,12 @@ Result integrate_result(const Job& j, const Reduction& r) {
 
 std::unique_ptr<PreparedJob> prepare_integrate(Device& device, ProgramCache& cache, const Job& job,
                                                std::size_t work_group_size) {
+  const Importance::Method m = job.integral().importance.method;
+  if (job.sampler == Sampler::Vegas &&
+      (m == Importance::Method::Rejection || m == Importance::Method::Tabulated))
+    throw std::runtime_error(std::string(to_string(m)) +
+                             " importance and vegas do not compose (vegas adapts its own "
+                             "density); use another sampler");
   IntegrateBuild b = prepare(device, cache, job);
   if (job.sampler == Sampler::Vegas) return make_vegas_job(device, std::move(b), work_group_size);
   return std::make_unique<IntegrateJob>(device, std::move(b), work_group_size);

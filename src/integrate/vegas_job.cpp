@@ -6,6 +6,7 @@
 #include "integrate/built_job.hpp"
 #include "integrate/integrate_job.hpp"
 #include "integrate/vegas_integrator.hpp"
+#include "strata/config.hpp"
 
 namespace strata {
 namespace {
@@ -46,6 +47,17 @@ class VegasJob : public BuiltJob {
   }
   std::unique_ptr<PreparedJob> rebind(const Job& j) const override {
     return std::make_unique<VegasJob>(device_, rebuilt_for(j), wg_);
+  }
+  std::string refusal(const Job& j) const override {
+    const std::string at = "at " + std::to_string(j.samples) + " samples it ";
+    if (j.vegas_smallest_iteration() < kMinVegasIteration)
+      return at + "leaves a vegas iteration fewer than " + std::to_string(kMinVegasIteration) +
+             " samples; raise the sample count";
+    if (j.vegas_largest_iteration() > kMaxBatch)
+      return at +
+             "gives a vegas iteration more than 2^31 samples; lower the sample count, or "
+             "raise iterations";
+    return "";
   }
   std::unique_ptr<Reduction> start() const override { return std::make_unique<VegasReduction>(); }
   std::unique_ptr<Reduction> restore(const nlohmann::json&) const override {

@@ -51,38 +51,6 @@ std::optional<Plan> plan_for(const Job& job, const std::vector<std::uint64_t>& s
                                              : std::vector<Sampler>{job.sampler};
   // The smallest N still gets 16 batches to estimate its error from.
   p.batch = job.batch_given ? job.batch : default_batch(p.ns[0]);
-  for (auto s : p.samplers) {
-    if (s != Sampler::Vegas) continue;
-    if (job.integral().importance.method == Importance::Method::Rejection ||
-        job.integral().importance.method == Importance::Method::Tabulated) {
-      *why = std::string("sweeps vegas with ") + to_string(job.integral().importance.method) +
-             " importance, which do not compose (vegas adapts its own density); sweep the "
-             "other samplers";
-      return std::nullopt;
-    }
-    if (p.at(s, p.ns[0]).vegas_smallest_iteration() < kMinVegasIteration) {
-      *why = "its smallest sweep point, " + std::to_string(p.ns[0]) +
-             " samples, leaves a vegas iteration fewer than " + std::to_string(kMinVegasIteration) +
-             " samples; raise the smallest count";
-      return std::nullopt;
-    }
-    for (const std::uint64_t n : p.ns)
-      if (p.at(s, n).vegas_largest_iteration() > kMaxBatch) {
-        *why = "its sweep point of " + std::to_string(n) +
-               " samples gives a vegas iteration more than 2^31 samples; lower the largest "
-               "count, or raise iterations";
-        return std::nullopt;
-      }
-  }
-  for (auto s : p.samplers)
-    if (s != Sampler::Vegas && is_replicated(s) && p.at(s, p.ns[0]).batches() < 2) {
-      *why = "its smallest sweep point, " + std::to_string(p.ns[0]) + " samples, has fewer than " +
-             "2 batches of " + std::to_string(p.batch_for(s, p.ns[0])) + ", which a " +
-             to_string(s) +
-             " sweep needs to estimate its error; lower batch or raise the "
-             "smallest count";
-      return std::nullopt;
-    }
   return p;
 }
 

@@ -41,6 +41,7 @@ class Counting : public PreparedJob {
   std::unique_ptr<PreparedJob> rebind(const Job&) const override {
     return std::make_unique<Counting>(*this);
   }
+  std::string refusal(const Job&) const override { return ""; }
   std::unique_ptr<Reduction> start() const override { return std::make_unique<Tallies>(1); }
   std::unique_ptr<Reduction> restore(const nlohmann::json& saved) const override {
     return std::make_unique<Tallies>(Tallies::restore(saved, 1));
