@@ -1,7 +1,7 @@
 // Philox4x32-10 (Salmon, Moraes, Dror, Shaw, SC'11), written for any lane type:
 // STRATA_ULANE is uint in scalar builds and uintN when a work-item carries N
 // samples at once. Keys are the same for every lane, so they stay scalar.
-// include/strata/philox.hpp is the host twin; tests run the Random123
+// src/rng/philox.hpp is the host twin; tests run the Random123
 // known-answer vectors through both.
 
 #define STRATA_PHILOX_M0 0xD2511F53u

@@ -5,7 +5,7 @@
 // Random words to uniforms in the open interval (0, 1), as the midpoints
 // (k + 1/2) 2^-b: b = 23 bits of one word in single precision, b = 52 bits
 // of two words in double (one bit fewer than the mantissa, so the top
-// midpoint does not round up to 1). Same as include/strata/philox.hpp.
+// midpoint does not round up to 1). Same as the tests' host copy (tests/support/uniforms.hpp).
 #if STRATA_DOUBLE
 #define STRATA_DIMS_PER_BLOCK 2
 STRATA_INLINE real strata_u01(STRATA_ULANE a, STRATA_ULANE b) {

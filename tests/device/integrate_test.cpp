@@ -16,9 +16,13 @@
 #include "strata/error.hpp"
 #include "strata/result.hpp"
 #include "test_support.hpp"
+#include "uniforms.hpp"
 
 namespace strata {
 namespace {
+
+using test::u01_open_double;
+using test::u01_open_float;
 
 using test::integrate;
 using test::job_from_toml;

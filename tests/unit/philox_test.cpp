@@ -5,9 +5,13 @@
 #include <gtest/gtest.h>
 
 #include "philox_kat.hpp"
+#include "uniforms.hpp"
 
 namespace strata {
 namespace {
+
+using test::u01_open_double;
+using test::u01_open_float;
 
 using test::kKat;
 
