@@ -52,6 +52,7 @@ add_library(strata_core STATIC
   src/core/checkpoint.cpp
   src/core/counts.cpp
   src/core/exact_json.cpp
+  src/core/files.cpp
   src/core/fit.cpp
   src/core/hash.cpp
   src/core/interrupt.cpp

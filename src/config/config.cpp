@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "config/parts.hpp"
+#include "core/files.hpp"
 
 namespace strata {
 
@@ -168,10 +169,7 @@ LoadedConfigs read_configs(const std::vector<std::string>& paths, const Override
   for (const auto& p : paths) {
     std::error_code ec;
     if (fs::is_directory(p, ec)) {
-      std::vector<std::string> found;
-      for (const auto& e : fs::directory_iterator(p, ec))
-        if (e.path().extension() == ".toml") found.push_back(e.path().string());
-      std::sort(found.begin(), found.end());
+      const std::vector<std::string> found = files_in(p, ".toml");
       if (found.empty()) issues.push_back({p, 0, "", "directory holds no *.toml configs"});
       files.insert(files.end(), found.begin(), found.end());
     } else {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/exact_json.hpp"
+#include "core/files.hpp"
 #include "core/reducer.hpp"
 #include "run/kinds.hpp"
 #include "run/result_json.hpp"
@@ -36,10 +37,7 @@ std::vector<std::string> expand(const std::vector<std::string>& parts, bool* any
     std::error_code ec;
     if (fs::is_directory(p, ec)) {
       *any_dir = true;
-      std::vector<std::string> found;
-      for (const auto& e : fs::directory_iterator(p, ec))
-        if (e.path().extension() == ".json") found.push_back(e.path().string());
-      std::sort(found.begin(), found.end());
+      const std::vector<std::string> found = files_in(p, ".json");
       files.insert(files.end(), found.begin(), found.end());
     } else {
       files.push_back(p);

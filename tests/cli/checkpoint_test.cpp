@@ -22,22 +22,11 @@ using strata::test::Proc;
 using strata::test::read_json;
 using strata::test::read_text;
 
-// About a second of sampling, in 9 launches of 2^25 samples (5 for a shard
-// of two): long enough to be stopped in the middle.
-const char* kLong = R"toml([[job]]
-name = "long"
-dims = 3
-integrand = "x[0] * x[1] + sin(x[2])"
-samples = 3e8
-sampler = "stratified"
-precision = "single"
-)toml";
-
 class Interrupt : public Cli {
  protected:
   // Starts a run and waits for its first checkpoint.
   strata::test::Child start_and_wait(const std::string& extra = "") {
-    cfg = write("long.toml", kLong);
+    cfg = write("long.toml", strata::test::kLongJob);
     auto c = strata::test::start_strata(
         "run " + cfg.string() + " --checkpoint-every 0.01 --out " + out.string() + extra, dir);
     const auto ck = checkpoint_path(out, "long");

@@ -28,17 +28,6 @@ using namespace strata::test;
 const fs::path kSource = STRATA_SOURCE_DIR;
 const fs::path kGolden = kSource / "tests" / "golden" / "bits.json";
 
-// About a second of sampling in launches of 2^25: long enough to be killed
-// after its first checkpoint.
-const char* kLong = R"toml([[job]]
-name = "long"
-dims = 3
-integrand = "x[0] * x[1] + sin(x[2])"
-samples = 3e8
-sampler = "stratified"
-precision = "single"
-)toml";
-
 std::string bits_of(const nlohmann::json& v) {
   return v.is_number() ? strata::double_bits(v.get<double>()) : "null";
 }
@@ -55,16 +44,18 @@ class Golden : public Cli {
     if (in) file_ = nlohmann::json::parse(in);
     compare_ = !update_ && file_.value("device", "") == device_;
     if (!update_ && !compare_)
-      std::printf("note: %s was recorded on '%s', not on this device ('%s'): only the paths to "
-                  "each result are compared with one another\n",
-                  kGolden.c_str(), file_.value("device", "").c_str(), device_.c_str());
+      std::printf(
+          "note: %s was recorded on '%s', not on this device ('%s'): only the paths to "
+          "each result are compared with one another\n",
+          kGolden.c_str(), file_.value("device", "").c_str(), device_.c_str());
   }
 
   // One observation of a result's bits under `key`: against the file (or,
   // off its device, against the first observation of that key).
   void observe(const std::string& key, const nlohmann::json& estimate,
                const nlohmann::json& standard_error, const std::string& how) {
-    const nlohmann::json got = {{"estimate", bits_of(estimate)}, {"stderr", bits_of(standard_error)}};
+    const nlohmann::json got = {{"estimate", bits_of(estimate)},
+                                {"stderr", bits_of(standard_error)}};
     auto [it, fresh] = seen_.emplace(key, got);
     if (!fresh) EXPECT_EQ(it->second, got) << key << " by " << how << " differs from its first run";
     if (compare_) {
@@ -142,8 +133,8 @@ TEST_F(Golden, BatteryKeepsItsBitsWholeShardedAndMerged) {
   std::string parts;
   for (int i = 0; i < 3; ++i) {
     const fs::path d = dir / ("part" + std::to_string(i));
-    Proc s = run_strata("run " + cfg + " -q --shard " + std::to_string(i) + "/3 --out " +
-                        d.string());
+    Proc s =
+        run_strata("run " + cfg + " -q --shard " + std::to_string(i) + "/3 --out " + d.string());
     ASSERT_EQ(s.status, 0) << s.err;
     parts += d.string() + " ";
   }
@@ -153,15 +144,14 @@ TEST_F(Golden, BatteryKeepsItsBitsWholeShardedAndMerged) {
 }
 
 TEST_F(Golden, ResumedRunKeepsTheBitsOfAWholeOne) {
-  const fs::path cfg = write("long.toml", kLong);
+  const fs::path cfg = write("long.toml", kLongJob);
   Proc whole = run_strata("run " + cfg.string() + " -q --out " + (dir / "whole").string());
   ASSERT_EQ(whole.status, 0) << whole.err;
   observe_results("resume/", dir / "whole", "run");
 
   // Killed outright after its first checkpoint, then run again: it resumes.
-  Child c = start_strata("run " + cfg.string() + " -q --checkpoint-every 0.01 --out " +
-                             out.string(),
-                         dir);
+  Child c = start_strata(
+      "run " + cfg.string() + " -q --checkpoint-every 0.01 --out " + out.string(), dir);
   const fs::path ck = out / "long.checkpoint.json";
   for (int i = 0; i < 3000 && !fs::exists(ck); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -189,8 +179,8 @@ TEST_F(Golden, SweepKeepsItsBitsWholeAndSharded) {
   for (int i = 0; i < 2; ++i) {
     const fs::path d = dir / ("part" + std::to_string(i));
     Proc p = run_strata("sweep " + cfg + " -q --samples 1e3:1e7:x10 --sampler " +
-                        "plain,stratified,latin,sobol --shard " + std::to_string(i) +
-                        "/2 --out " + d.string());
+                        "plain,stratified,latin,sobol --shard " + std::to_string(i) + "/2 --out " +
+                        d.string());
     ASSERT_EQ(p.status, 0) << p.err;
     parts += d.string() + " ";
   }

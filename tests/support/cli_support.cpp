@@ -9,6 +9,15 @@
 
 namespace strata::test {
 
+const char* const kLongJob = R"toml([[job]]
+name = "long"
+dims = 3
+integrand = "x[0] * x[1] + sin(x[2])"
+samples = 3e8
+sampler = "stratified"
+precision = "single"
+)toml";
+
 namespace {
 int decode(int rc) {
   if (WIFEXITED(rc)) return WEXITSTATUS(rc);

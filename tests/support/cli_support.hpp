@@ -17,6 +17,10 @@ struct Proc {
   std::string out, err;
 };
 
+// A job of about a second of sampling, in 9 launches of 2^25 samples (5 for
+// a shard of two): long enough to be stopped in the middle.
+extern const char* const kLongJob;
+
 // Runs `strata ARGS` to the end.
 Proc run_strata(const std::string& args);
 
