@@ -34,12 +34,16 @@ The rules
         core       strata, core
         rng        strata, core, rng
         cl         strata, core, rng, cl
-        config     strata, core, config
+        scene      strata, core, scene
+        config     strata, core, scene, config
         integrate  strata, core, rng, cl, config, integrate
+        render     strata, core, rng, cl, scene, config, render
         run        everything but cli
         cli        everything
-      so the order is strata < core < rng < cl, config < integrate < run <
-      cli. core may not include rng: nothing in core draws random numbers
+      so the order is strata < core < rng < cl, scene < config < integrate,
+      render < run < cli. scene holds what a render's scene is made of on
+      the host (meshes, their BVH), which the config reader already needs to
+      refuse a bad OBJ. core may not include rng: nothing in core draws random numbers
       today (the sequences live in rng/, the bookkeeping of samples in core/),
       and rng may build on core. A folder of src/ missing from ALLOWED is
       itself a problem, so a new layer gets a rule when it is made. tests/,
@@ -67,17 +71,19 @@ SHARED_WITH_KERNELS = "kernels/common/shared.h"
 # their include path).
 TEST_SEARCH_PATH = ["tests/support"]
 GENERATED = {"strata/version.hpp": "cmake/version.hpp.in"}
-NO_OPENCL = ["src/core/", "src/rng/", "src/config/", "include/strata/"]
+NO_OPENCL = ["src/core/", "src/rng/", "src/scene/", "src/config/", "include/strata/"]
 PUBLIC = "include/strata/"
 FREE = {"tests", "examples", "bench"}  # may include any project header
 
-_ALL = {"strata", "core", "rng", "cl", "config", "integrate", "run", "cli"}
+_ALL = {"strata", "core", "rng", "cl", "scene", "config", "integrate", "render", "run", "cli"}
 ALLOWED = {
     "core": {"strata", "core"},
     "rng": {"strata", "core", "rng"},
     "cl": {"strata", "core", "rng", "cl"},
-    "config": {"strata", "core", "config"},
+    "scene": {"strata", "core", "scene"},
+    "config": {"strata", "core", "scene", "config"},
     "integrate": {"strata", "core", "rng", "cl", "config", "integrate"},
+    "render": {"strata", "core", "rng", "cl", "scene", "config", "render"},
     "run": _ALL - {"cli"},
     "cli": _ALL,
 }

@@ -9,6 +9,6 @@ $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends \
   build-essential cmake pkg-config \
   pocl-opencl-icd ocl-icd-opencl-dev opencl-clhpp-headers clinfo \
-  libopenimageio-dev libgtest-dev \
+  libopenimageio-dev openimageio-tools libtinyobjloader-dev libgtest-dev \
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev \
   python3

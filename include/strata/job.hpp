@@ -11,6 +11,8 @@
 #include <variant>
 #include <vector>
 
+#include "strata/render.hpp"
+
 namespace strata {
 
 // A job with a target error runs at least this many batches before it may
@@ -123,10 +125,15 @@ struct Job {
   std::string name;
   std::string type = "integrate";
   // What the job computes, by its type: one alternative per kind of job.
-  std::variant<Integral> kind;
+  std::variant<Integral, Render> kind;
   Integral& integral() { return std::get<Integral>(kind); }
   const Integral& integral() const { return std::get<Integral>(kind); }
+  Render& render() { return std::get<Render>(kind); }
+  const Render& render() const { return std::get<Render>(kind); }
+  bool is_render() const { return std::holds_alternative<Render>(kind); }
 
+  // An integral's samples; a render's samples per pixel (spp), and its
+  // batch the samples per pixel of one pass.
   std::uint64_t samples = 0;
   // What the config asked for, when round_to_batches() lowered it; else 0.
   std::uint64_t requested_samples = 0;
