@@ -67,8 +67,12 @@ add_library(strata_core STATIC
   src/integrate/vegas.cpp
   src/integrate/vegas_integrator.cpp
   src/integrate/vegas_job.cpp
+  src/render/image_reduction.cpp
+  src/render/render_job.cpp
+  src/render/scene_data.cpp
   src/rng/sobol.cpp
   src/rng/grid.cpp
+  src/scene/bvh.cpp
   src/scene/transform.cpp
   src/run/batch_loop.cpp
   src/run/engine.cpp

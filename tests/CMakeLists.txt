@@ -30,6 +30,7 @@ set(STRATA_DEVICE_TESTS
   device/matrix_test.cpp
   device/philox_test.cpp
   device/program_cache_test.cpp
+  device/render_test.cpp
   device/rejection_test.cpp
   device/sobol_test.cpp
   device/tabulated_test.cpp

@@ -2,7 +2,9 @@
 // What running a job gives back: the numbers, how they came about and what
 // to doubt about them, as values. Writing them to a file is a separate step
 // (the CLI's <out>/<name>.json).
+#include <array>
 #include <cstdint>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -39,6 +41,18 @@ struct VegasSummary {
   std::vector<VegasIterationResult> iterations;  // warm-up first
 };
 
+// A render's image, row by row from the top left: per pixel the mean
+// radiance and the variance of that mean (R, G, B), and the samples it took
+// (finite or not).
+struct Image {
+  int width = 0, height = 0;
+  std::vector<float> mean, variance;  // 3 per pixel
+  std::vector<std::uint32_t> spp;
+  std::array<double, 3> mean_rgb{}, standard_error_rgb{};  // of the image's mean
+  std::uint64_t paths = 0, nonfinite = 0;
+  std::uint64_t converged = 0;  // adaptive: pixels that met the target before the ceiling
+};
+
 struct Result {
   Job job;  // as resolved
   Estimate estimate;
@@ -51,6 +65,9 @@ struct Result {
   nlohmann::json sampler_params = nlohmann::json::object();
   std::vector<std::string> warnings;
   std::optional<VegasSummary> vegas;
+  // A render's image; its estimate is the image's mean radiance (the
+  // average of R, G and B over every pixel).
+  std::shared_ptr<const Image> image;
 
   double seconds = 0;  // of sampling, over every resumed run or merged shard
   double build_seconds = 0;

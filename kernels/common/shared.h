@@ -50,4 +50,25 @@
 #define STRATA_TRY_STRIDE 1024
 #define STRATA_TRY_ACCEPT 1023
 
+// Render materials: strata::Material::Type.
+#define STRATA_MATERIAL_DIFFUSE 0
+#define STRATA_MATERIAL_MIRROR 1
+#define STRATA_MATERIAL_DIELECTRIC 2
+
+// A render pixel's state in the kernel's double16: finite samples, the
+// running mean and M2 of R, G, B and of their average (the pixel's
+// radiance, whose error adaptive sampling and the image's mean use), and
+// the samples that were NaN or Inf. The host keeps the first
+// STRATA_PIXEL_WORDS of them.
+#define STRATA_PIXEL_N 0
+#define STRATA_PIXEL_MEAN 1
+#define STRATA_PIXEL_M2 5
+#define STRATA_PIXEL_NONFINITE 9
+#define STRATA_PIXEL_WORDS 10
+
+// The Philox blocks of one render sample: block 0 for the camera, then two
+// per path vertex (its BSDF's, its light sample's).
+#define STRATA_RENDER_CAMERA_BLOCK 0
+#define STRATA_RENDER_BLOCKS_PER_VERTEX 2
+
 #endif

@@ -1,0 +1,65 @@
+#include "render/image_reduction.hpp"
+
+#include <cstring>
+#include <stdexcept>
+
+namespace strata {
+
+namespace {
+
+// Doubles as the hex digits of their bytes, so that a checkpoint reads
+// back to the same bits; 16 digits a double.
+std::string to_hex(const std::vector<double>& v) {
+  static const char* digits = "0123456789abcdef";
+  std::string out;
+  out.reserve(v.size() * 16);
+  for (double d : v) {
+    std::uint64_t u;
+    std::memcpy(&u, &d, sizeof u);
+    for (int s = 60; s >= 0; s -= 4) out.push_back(digits[(u >> s) & 0xF]);
+  }
+  return out;
+}
+
+std::vector<double> from_hex(const std::string& s) {
+  if (s.size() % 16) throw std::runtime_error("pixel state is not whole doubles");
+  std::vector<double> v(s.size() / 16);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    std::uint64_t u = 0;
+    for (std::size_t k = 0; k < 16; ++k) {
+      const char c = s[16 * i + k];
+      const int d = c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1;
+      if (d < 0) throw std::runtime_error("pixel state holds a character that is not hex");
+      u = u << 4 | static_cast<std::uint64_t>(d);
+    }
+    std::memcpy(&v[i], &u, sizeof u);
+  }
+  return v;
+}
+
+}  // namespace
+
+void ImageReduction::add(const BatchRecord&) {
+  throw std::logic_error("a render's passes are not replayed from records");
+}
+
+nlohmann::json ImageReduction::save() const {
+  return {{"pixels", pixels()}, {"passes", passes_}, {"state", to_hex(state_)}};
+}
+
+ImageReduction ImageReduction::restore(const nlohmann::json& saved, std::uint64_t pixels) {
+  if (!saved.is_object() || !saved.contains("state") || !saved.contains("passes"))
+    throw std::runtime_error("not the saved state of a render");
+  if (saved.value("pixels", std::uint64_t{0}) != pixels)
+    throw std::runtime_error("the saved render has " +
+                             std::to_string(saved.value("pixels", std::uint64_t{0})) +
+                             " pixels, this job " + std::to_string(pixels));
+  ImageReduction r;
+  r.state_ = from_hex(saved.at("state").get<std::string>());
+  if (r.state_.size() != pixels * kWords)
+    throw std::runtime_error("the saved render's pixel state is cut short");
+  r.passes_ = saved.at("passes").get<std::uint64_t>();
+  return r;
+}
+
+}  // namespace strata

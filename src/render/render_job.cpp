@@ -1,0 +1,312 @@
+#include "render/render_job.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "cl/kernel_source.hpp"
+#include "render/image_reduction.hpp"
+#include "render/scene_data.hpp"
+#include "strata/error.hpp"
+
+namespace strata {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// A pass's samples of every pixel: [first, end) of the spp.
+std::uint64_t pass_first(const Job& j, std::uint64_t b) { return std::min(b * j.batch, j.samples); }
+std::uint64_t pass_end(const Job& j, std::uint64_t b) {
+  return std::min((b + 1) * j.batch, j.samples);
+}
+
+cl::Buffer read_only(Device& d, const void* data, std::size_t bytes) {
+  // OpenCL refuses empty buffers: an absent table is one unused word.
+  static const std::uint32_t none = 0;
+  if (bytes == 0) return cl::Buffer(d.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, 4,
+                                    const_cast<std::uint32_t*>(&none));
+  return cl::Buffer(d.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, bytes,
+                    const_cast<void*>(data));
+}
+template <class T>
+cl::Buffer read_only(Device& d, const std::vector<T>& v) {
+  return read_only(d, v.data(), v.size() * sizeof(T));
+}
+
+cl_float4 float4_at(const std::vector<float>& v, std::size_t i) {
+  cl_float4 f;
+  for (int k = 0; k < 4; ++k) f.s[k] = v[4 * i + k];
+  return f;
+}
+
+// The scene's buffers on the device, shared by the jobs a sweep rebinds.
+struct SceneBuffers {
+  SceneData data;
+  cl::Buffer tris, tri_shape, nodes, spheres, shapes, materials, light_cdf, light_prim;
+};
+
+class RenderJob : public PreparedJob {
+ public:
+  RenderJob(Device& device, cl::Program program, std::shared_ptr<const SceneBuffers> scene,
+            const Job& job, std::size_t wg, BuildInfo info)
+      : device_(device), program_(std::move(program)), scene_(std::move(scene)), job_(job),
+        wg_(wg), info_(std::move(info)) {}
+
+  const Job& job() const override { return job_; }
+  std::uint64_t batches() const override { return job_.batches(); }
+  std::size_t tallies() const override { return job_.render().pixels() * 3; }
+  Capabilities can() const override { return {false, true, false}; }
+  std::string describe() const override {
+    const Render& r = job_.render();
+    std::ostringstream s;
+    s << r.width << "x" << r.height << ", " << job_.samples << " spp in " << batches()
+      << " passes, " << (job_.sampler == Sampler::Plain ? "independent" : to_string(job_.sampler))
+      << ", " << scene_->data.ntris() << " triangles, " << scene_->data.nspheres() << " spheres, "
+      << scene_->data.nlights() << " light" << (scene_->data.nlights() == 1 ? "" : "s");
+    return s.str();
+  }
+  const BuildInfo& build() const override { return info_; }
+  void warm_up() override {
+    // PoCL finishes its compile for a work-group size at the first launch:
+    // one pass of no samples keeps that out of the sampling time.
+    const auto t0 = Clock::now();
+    ImageReduction scratch(job_.render().pixels());
+    launch(scratch, 0, 0, /*read_back=*/false);
+    info_.seconds += since(t0);
+  }
+  std::unique_ptr<PreparedJob> rebind(const Job& j) const override {
+    return std::make_unique<RenderJob>(device_, program_, scene_, j, wg_, info_);
+  }
+  std::string refusal(const Job&) const override { return ""; }
+  std::unique_ptr<Reduction> start() const override {
+    return std::make_unique<ImageReduction>(job_.render().pixels());
+  }
+  std::unique_ptr<Reduction> restore(const nlohmann::json& saved) const override {
+    return std::make_unique<ImageReduction>(
+        ImageReduction::restore(saved, job_.render().pixels()));
+  }
+  std::uint64_t run(std::uint64_t first, std::uint64_t end, Reduction& r,
+                    const BatchHooks& hooks) override {
+    ImageReduction& img = dynamic_cast<ImageReduction&>(r);
+    end = std::min(end, batches());
+    std::uint64_t done = 0;
+    const std::uint64_t total = work(first, end);
+    for (std::uint64_t b = first; b < end; ++b) {
+      launch(img, pass_first(job_, b), pass_end(job_, b), true);
+      img.set_merged(b + 1);
+      done += job_.render().pixels() * (pass_end(job_, b) - pass_first(job_, b));
+      const bool stop = hooks.batch && hooks.batch(b, BatchRecord{}, img);
+      const bool go_on = !hooks.launch || hooks.launch(done, total);
+      if (stop || !go_on) return b + 1;
+    }
+    return end;
+  }
+  std::uint64_t work(std::uint64_t first, std::uint64_t end) const override {
+    end = std::min(end, batches());
+    if (first >= end) return 0;
+    return job_.render().pixels() * (pass_end(job_, end - 1) - pass_first(job_, first));
+  }
+  bool target_met(const Reduction&) const override { return false; }
+  Result result(const Reduction& r) const override {
+    Result out = render_result(job_, r);
+    out.build_seconds = info_.seconds;
+    out.lanes = info_.lanes;
+    out.cache = info_.cache;
+    out.device = device_.info().name;
+    return out;
+  }
+
+ private:
+  // Samples [first, end) of every pixel, merged into img's state.
+  void launch(ImageReduction& img, std::uint64_t first, std::uint64_t end, bool read_back) {
+    const Render& rd = job_.render();
+    const SceneData& d = scene_->data;
+    const std::uint64_t pixels = rd.pixels();
+    try {
+      if (state_() == nullptr || state_pixels_ != pixels) {
+        state_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE, pixels * sizeof(cl_double16));
+        state_pixels_ = pixels;
+      }
+      // The host keeps STRATA_PIXEL_WORDS of the kernel's 16 per pixel.
+      std::vector<double> wide(pixels * 16, 0.0);
+      const std::vector<double>& s = img.state();
+      for (std::uint64_t i = 0; i < pixels; ++i)
+        std::copy_n(&s[i * ImageReduction::kWords], ImageReduction::kWords, &wide[i * 16]);
+      cl::CommandQueue& q = device_.queue();
+      q.enqueueWriteBuffer(state_, CL_FALSE, 0, wide.size() * sizeof(double), wide.data());
+      cl::Kernel k(program_, "strata_render");
+      const std::vector<float> cam = camera_data(rd);
+      int a = 0;
+      k.setArg(a++, scene_->tris);
+      k.setArg(a++, scene_->tri_shape);
+      k.setArg(a++, static_cast<cl_uint>(d.ntris()));
+      k.setArg(a++, scene_->nodes);
+      k.setArg(a++, scene_->spheres);
+      k.setArg(a++, static_cast<cl_uint>(d.nspheres()));
+      k.setArg(a++, scene_->shapes);
+      k.setArg(a++, scene_->materials);
+      k.setArg(a++, scene_->light_cdf);
+      k.setArg(a++, scene_->light_prim);
+      k.setArg(a++, static_cast<cl_uint>(d.nlights()));
+      for (int i = 0; i < 4; ++i) k.setArg(a++, float4_at(cam, i));
+      cl_int4 settings;
+      settings.s[0] = rd.max_depth;
+      settings.s[1] = rd.rr_depth;
+      settings.s[2] = rd.nee ? 1 : 0;
+      settings.s[3] = static_cast<int>(job_.sampler);
+      k.setArg(a++, settings);
+      cl_float4 bg;
+      for (int i = 0; i < 3; ++i) bg.s[i] = static_cast<float>(rd.background[i]);
+      bg.s[3] = 0;
+      k.setArg(a++, bg);
+      k.setArg(a++, static_cast<cl_uint>(rd.width));
+      k.setArg(a++, static_cast<cl_uint>(rd.height));
+      k.setArg(a++, static_cast<cl_uint>(0));  // first pixel
+      k.setArg(a++, static_cast<cl_uint>(pixels));
+      k.setArg(a++, static_cast<cl_uint>(first));
+      k.setArg(a++, static_cast<cl_uint>(end));
+      k.setArg(a++, static_cast<cl_uint>(job_.samples));
+      k.setArg(a++, static_cast<cl_uint>(job_.stream()));
+      k.setArg(a++, static_cast<cl_uint>(job_.seed));
+      k.setArg(a++, static_cast<cl_uint>(job_.seed >> 32));
+      k.setArg(a++, static_cast<cl_float>(job_.target_rel.value_or(0.0)));
+      k.setArg(a++, static_cast<cl_uint>(rd.min_spp));
+      k.setArg(a++, state_);
+      const std::size_t wg = wg_ ? wg_ : (device_.info().type == "cpu" ? 16 : 64);
+      q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange((pixels + wg - 1) / wg * wg),
+                             cl::NDRange(wg));
+      if (read_back) {
+        q.enqueueReadBuffer(state_, CL_TRUE, 0, wide.size() * sizeof(double), wide.data());
+        std::vector<double>& out = img.state();
+        for (std::uint64_t i = 0; i < pixels; ++i)
+          std::copy_n(&wide[i * 16], ImageReduction::kWords, &out[i * ImageReduction::kWords]);
+      } else {
+        q.finish();
+      }
+    } catch (const cl::Error& e) {
+      throw ClError(e.what(), e.err());
+    }
+  }
+
+  Device& device_;
+  cl::Program program_;
+  std::shared_ptr<const SceneBuffers> scene_;
+  Job job_;
+  std::size_t wg_;
+  BuildInfo info_;
+  cl::Buffer state_;
+  std::uint64_t state_pixels_ = 0;
+};
+
+}  // namespace
+
+std::string render_source() {
+  std::ostringstream s;
+  s << kernel_text("common/shared.h");
+  s << "#line 1 \"<strata prelude>\"\n#define STRATA_WIDTH 1\n#define STRATA_DOUBLE 0\n";
+  for (const char* f : {"common/lanes.cl", "common/philox.cl", "render/points.cl",
+                        "render/brute.cl", "render/scene.cl", "render/path.cl"})
+    s << kernel_text(f);
+  return s.str();
+}
+
+std::unique_ptr<PreparedJob> prepare_render(Device& device, ProgramCache& cache, const Job& job,
+                                            std::size_t work_group_size) {
+  const auto t0 = Clock::now();
+  if (!device.info().fp64)
+    throw std::runtime_error("device " + device.info().name +
+                             " has no double precision (cl_khr_fp64), which strata needs to "
+                             "accumulate each pixel's moments; pick another device with --device");
+  const CacheStats before = cache.stats();
+  cl::Program program = cache.build(device, render_source(), build_options());
+  const CacheStats& now = cache.stats();
+  BuildInfo info;
+  info.cache = now.compiles > before.compiles     ? "compiled"
+               : now.disk_hits > before.disk_hits ? "disk"
+                                                  : "memory";
+  auto scene = std::make_shared<SceneBuffers>();
+  scene->data = scene_data(job.render());
+  const SceneData& d = scene->data;
+  try {
+    scene->tris = read_only(device, d.tris);
+    scene->tri_shape = read_only(device, d.tri_shape);
+    scene->nodes = read_only(device, d.nodes);
+    scene->spheres = read_only(device, d.spheres);
+    scene->shapes = read_only(device, d.shapes);
+    scene->materials = read_only(device, d.materials);
+    scene->light_cdf = read_only(device, d.light_cdf);
+    scene->light_prim = read_only(device, d.light_prim);
+  } catch (const cl::Error& e) {
+    throw ClError(e.what(), e.err());
+  }
+  info.seconds = since(t0);
+  info.lanes = 1;
+  return std::make_unique<RenderJob>(device, std::move(program), std::move(scene), job,
+                                     work_group_size, info);
+}
+
+std::unique_ptr<Reduction> render_reduction(const Job& job) {
+  return std::make_unique<ImageReduction>(job.render().pixels());
+}
+
+Result render_result(const Job& job, const Reduction& r) {
+  const ImageReduction& img = dynamic_cast<const ImageReduction&>(r);
+  const Render& rd = job.render();
+  auto image = std::make_shared<Image>();
+  image->width = rd.width;
+  image->height = rd.height;
+  const std::uint64_t P = img.pixels();
+  image->mean.resize(P * 3);
+  image->variance.resize(P * 3);
+  image->spp.resize(P);
+  std::array<double, 4> sum{}, var{};
+  for (std::uint64_t i = 0; i < P; ++i) {
+    const double* s = img.pixel(i);
+    const double n = s[STRATA_PIXEL_N];
+    const double nonfinite = s[STRATA_PIXEL_NONFINITE];
+    image->spp[i] = static_cast<std::uint32_t>(n + nonfinite);
+    image->paths += static_cast<std::uint64_t>(n + nonfinite);
+    image->nonfinite += static_cast<std::uint64_t>(nonfinite);
+    if (job.target_rel && n + nonfinite < static_cast<double>(job.samples)) ++image->converged;
+    for (int c = 0; c < 4; ++c) {
+      const double mean = s[STRATA_PIXEL_MEAN + c];
+      const double v = n > 1 ? s[STRATA_PIXEL_M2 + c] / ((n - 1) * n) : 0.0;
+      sum[c] += mean;
+      var[c] += v;
+      if (c < 3) {
+        image->mean[3 * i + c] = static_cast<float>(mean);
+        image->variance[3 * i + c] = static_cast<float>(v);
+      }
+    }
+  }
+  const double Pd = static_cast<double>(P);
+  for (int c = 0; c < 3; ++c) {
+    image->mean_rgb[c] = sum[c] / Pd;
+    image->standard_error_rgb[c] = std::sqrt(var[c]) / Pd;
+  }
+  Result out;
+  out.job = job;
+  Estimate& e = out.estimate;
+  e.estimate = sum[3] / Pd;
+  e.standard_error = std::sqrt(var[3]) / Pd;
+  e.ci95_factor = 1.959963984540054;
+  e.ci95_lo = e.estimate - e.ci95_factor * e.standard_error;
+  e.ci95_hi = e.estimate + e.ci95_factor * e.standard_error;
+  e.used = image->paths - image->nonfinite;
+  e.nonfinite = image->nonfinite;
+  e.batches = img.merged();
+  e.variance = e.standard_error * e.standard_error * static_cast<double>(e.used);
+  out.complete = img.merged() >= job.batches();
+  out.next_batch = img.merged();
+  out.converged = job.target_rel && image->converged == P;
+  if (image->nonfinite)
+    out.warnings.push_back(std::to_string(image->nonfinite) +
+                           " path samples were NaN or Inf and were left out of their pixels");
+  out.sampler_params = {{"spp_per_pass", job.batch}};
+  out.image = std::move(image);
+  return out;
+}
+
+}  // namespace strata
