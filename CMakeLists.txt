@@ -17,6 +17,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenImageIO REQUIRED)
 
 # Kernels are real .cl files, embedded into the library at build time so that
 # build/strata runs from any working directory.
@@ -76,6 +77,7 @@ add_library(strata_core STATIC
   src/scene/transform.cpp
   src/run/batch_loop.cpp
   src/run/engine.cpp
+  src/run/image_output.cpp
   src/run/kinds.cpp
   src/run/merge.cpp
   src/run/parts.cpp
@@ -93,7 +95,7 @@ target_compile_definitions(strata_core PUBLIC
   CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
   CL_HPP_ENABLE_EXCEPTIONS CL_TARGET_OPENCL_VERSION=120)
 target_link_libraries(strata_core PUBLIC OpenCL::OpenCL nlohmann_json::nlohmann_json
-  PRIVATE tomlplusplus::tomlplusplus Threads::Threads)
+  PRIVATE tomlplusplus::tomlplusplus Threads::Threads OpenImageIO::OpenImageIO)
 target_compile_options(strata_core PRIVATE -Wall -Wextra)
 
 add_executable(strata

@@ -44,6 +44,12 @@ std::unique_ptr<PreparedJob> build_job(Device& device, ProgramCache& cache, cons
     if (warm) pj->warm_up();
     return pj;
   } catch (const BuildError& e) {
+    if (j.is_render()) {
+      err << "error: the render kernel does not compile for job '" << j.name << "': " << e.what()
+          << "; the compiler said:\n"
+          << e.log() << "\n";
+      return nullptr;
+    }
     err << "error: " << j.file << ":" << j.integral().integrand_line << ": job[" << j.index
         << "].integrand: " << e.what() << "; the compiler said:\n"
         << e.log() << "\n";

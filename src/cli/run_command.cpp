@@ -71,8 +71,19 @@ void print_outcome(std::ostream& out, const RunRequest& req, const Result& r,
                    std::uint64_t samples) {
   const Job& job = r.job;
   const Estimate& e = r.estimate;
+  if (r.image) {
+    const Image& img = *r.image;
+    out << job.name << ": " << img.width << "x" << img.height << ", mean radiance "
+        << fmt("%.6g", e.estimate) << " ± " << fmt("%.3g", e.standard_error) << "  " << img.paths
+        << " paths in " << fmt("%.3f", r.seconds) << " s (" << fmt("%.3g", img.paths / r.seconds)
+        << " paths/s)";
+    if (job.target_rel)
+      out << ", " << img.converged << " of " << img.spp.size() << " pixels met the target";
+    if (img.nonfinite) out << ", " << img.nonfinite << " NaN/Inf paths left out";
+    return;
+  }
   out << job.name << ": " << fmt("%.10g", e.estimate) << " ± " << fmt("%.3g", e.standard_error);
-  if (job.integral().exact) {
+  if (!job.is_render() && job.integral().exact) {
     out << " (error " << fmt("%.3g", e.estimate - *job.integral().exact);
     if (e.standard_error > 0)
       out << ", " << fmt("%.2f", std::abs(e.estimate - *job.integral().exact) / e.standard_error)

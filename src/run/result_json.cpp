@@ -4,13 +4,78 @@
 #include <cstdio>
 
 #include "core/atomic_file.hpp"
+#include "run/image_output.hpp"
 #include "strata/version.hpp"
 
 namespace strata {
 
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
+namespace {
+
+nlohmann::json rgb(const std::array<double, 3>& v) { return {num(v[0]), num(v[1]), num(v[2])}; }
+
+nlohmann::json warnings_json(const Result& res) {
+  nlohmann::json warnings = nlohmann::json::array();
+  for (const auto& w : res.warnings) warnings.push_back(w);
+  return warnings;
+}
+
+// A render's fields: what it drew, how fast, and the image's mean radiance
+// with its standard error, per channel and averaged.
+nlohmann::json render_json(const Result& res) {
+  const Job& job = res.job;
+  const Render& rd = job.render();
+  const Estimate& e = res.estimate;
+  const Image& img = *res.image;
+  nlohmann::json outputs = nlohmann::json::object();
+  for (const auto& [what, file] : image_output_names(job)) outputs[what] = file;
+  nlohmann::json r = {
+      {"name", job.name},
+      {"type", job.type},
+      {"width", rd.width},
+      {"height", rd.height},
+      {"sampler", job.sampler == Sampler::Plain ? "independent" : to_string(job.sampler)},
+      {"spp", job.samples},
+      {"spp_per_pass", job.batch},
+      {"passes", e.batches},
+      {"max_depth", rd.max_depth},
+      {"nee", rd.nee},
+      {"paths", img.paths},
+      {"nonfinite", img.nonfinite},
+      {"seconds", res.seconds},
+      {"paths_per_second",
+       res.seconds > 0 ? num(static_cast<double>(img.paths) / res.seconds) : nlohmann::json()},
+      {"mean_radiance", rgb(img.mean_rgb)},
+      {"mean_radiance_stderr", rgb(img.standard_error_rgb)},
+      {"estimate", num(e.estimate)},
+      {"stderr", num(e.standard_error)},
+      {"outputs", outputs},
+      {"kernel_build_seconds", res.build_seconds},
+      {"kernel_cache", res.cache},
+      {"device", res.device},
+      {"resumes", res.resumes},
+      {"seed", job.seed},
+      {"strata_version", kVersion},
+      {"config", job.file},
+      {"config_hash", job.hash()},
+  };
+  if (job.target_rel) {
+    r["max_spp"] = job.samples;
+    r["mean_spp"] = num(static_cast<double>(img.paths) / static_cast<double>(img.spp.size()));
+    r["target_rel_error"] = *job.target_rel;
+    r["min_spp"] = rd.min_spp;
+    r["converged_pixels"] = img.converged;
+    r["converged"] = res.converged;
+  }
+  r["warnings"] = warnings_json(res);
+  return r;
+}
+
+}  // namespace
+
 nlohmann::json result_json(const Result& res) {
+  if (res.image) return render_json(res);
   const Job& job = res.job;
   const Estimate& e = res.estimate;
   nlohmann::json r = {
@@ -75,9 +140,7 @@ nlohmann::json result_json(const Result& res) {
     r["exact"] = *job.integral().exact;
     r["error"] = num(e.estimate - *job.integral().exact);
   }
-  nlohmann::json warnings = nlohmann::json::array();
-  for (const auto& w : res.warnings) warnings.push_back(w);
-  r["warnings"] = warnings;
+  r["warnings"] = warnings_json(res);
   if (res.vegas) {
     const VegasSummary& v = *res.vegas;
     r["batches"] = v.iterations.size();

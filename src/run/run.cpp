@@ -5,6 +5,7 @@
 
 #include "core/exact_json.hpp"
 #include "run/batch_loop.hpp"
+#include "run/image_output.hpp"
 #include "run/parts.hpp"
 #include "run/result_json.hpp"
 
@@ -56,6 +57,8 @@ void check_partial_target(const fs::path& out_dir, const Job& job,
 
 std::string refusal(const PreparedJob& job, const std::optional<Shard>& shard) {
   if (!shard) return "";
+  if (!job.can().shard && job.job().is_render())
+    return "a render job cannot be sharded yet; run it whole";
   if (!job.can().shard)
     return "a " + std::string(to_string(job.job().sampler)) +
            " job cannot be sharded: each iteration trains the next; run it whole, or shard a job "
@@ -93,6 +96,8 @@ JobRun run_job(PreparedJob& job, const RunSettings& s, const std::optional<Check
   }
   if (run.result.estimate.used == 0 && o.end > o.first)
     throw std::runtime_error("every sample was NaN or Inf; no estimate");
+  // The images first: a result file says its images are there.
+  if (run.result.image) write_image_outputs(s.out_dir, j, *run.result.image);
   nlohmann::json r = result_json(run.result);
   if (s.shard) {
     r.update(part_json(j, *s.shard, o.first, o.end, o.records));
