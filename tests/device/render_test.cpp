@@ -135,3 +135,140 @@ TEST(Render, SameSeedSameBitsWhateverThePassesOrWorkGroups) {
 
 }  // namespace
 }  // namespace strata
+
+namespace strata {
+namespace {
+
+Material of_type(const std::string& name, Material::Type type, double rho = 1, double ior = 1.5) {
+  Material m;
+  m.name = name;
+  m.type = type;
+  m.reflectance = {rho, rho, rho};
+  m.ior = ior;
+  return m;
+}
+
+// A perfect mirror and a clear glass sphere in the furnace neither add nor
+// take light: every pixel shows the background. The mirror does so on
+// every sample; glass chooses between reflection and refraction by their
+// Fresnel weights and roulette ends its long internal paths, so only its
+// mean is exact.
+TEST(Render, MirrorAndGlassSpheresInTheFurnaceConserveEnergy) {
+  const double L = 2.0;
+  Render mirror = furnace(1, L, 8);
+  mirror.materials = {of_type("mirror", Material::Type::Mirror, 1.0)};
+  const Result m = render(render_job(mirror, 8));
+  for (float v : m.image->mean) EXPECT_NEAR(v, L, 1e-5);
+
+  Render glass = furnace(1, L, 8);
+  glass.materials = {of_type("glass", Material::Type::Dielectric, 1, 1.5)};
+  const Result g = render(render_job(glass, 512));
+  const double z = (g.estimate.estimate - L) / g.estimate.standard_error;
+  EXPECT_LT(std::abs(z), 4) << g.estimate.estimate << " +- " << g.estimate.standard_error;
+  EXPECT_GT(g.estimate.standard_error, 0);  // not trivially exact: the paths differ
+}
+
+// A diffuse sphere lit by a small emitting sphere, seen against a dim
+// background: direct light, shadows, bounces and edges.
+Render lit_scene(int size = 16) {
+  Render r = furnace(0.7, 0.2, size);
+  r.max_depth = 8;
+  Shape light = sphere(0, 0.25, {20, 18, 12});
+  light.center = {1.5, 1.5, 1.5};  // out of the camera's view: seen only by its light
+  r.shapes.push_back(light);
+  return r;
+}
+
+// The variance of a pixel's mean falls as 1/spp, and its mean does not
+// move with spp: over the image, the summed variance at 16 spp is four
+// times that at 64 (to 10%, a spread the 256 pixels' estimates allow), and
+// the two images' means agree within 4 of their combined errors.
+TEST(Render, VarianceOfTheMeanFallsAsOneOverSpp) {
+  const Result a = render(render_job(lit_scene(), 16, Sampler::Plain, 3));
+  const Result b = render(render_job(lit_scene(), 64, Sampler::Plain, 4));
+  double va = 0, vb = 0;
+  for (float v : a.image->variance) va += v;
+  for (float v : b.image->variance) vb += v;
+  EXPECT_NEAR(va / vb, 4.0, 0.4);
+  const double se = std::hypot(a.estimate.standard_error, b.estimate.standard_error);
+  EXPECT_LT(std::abs(a.estimate.estimate - b.estimate.estimate), 4 * se);
+}
+
+// Over independent seeds, the image means spread as their reported
+// standard errors say: the mean of ((x_k - mean) / sigma_k)^2, times
+// K / (K - 1), lies in [0.5, 1.6] (chi^2 on 31 degrees of freedom over 31
+// does with probability above 97%).
+TEST(Render, ReportedErrorOfTheImageMeanIsHonestOverSeeds) {
+  const int K = 32;
+  std::vector<double> x, s;
+  for (int k = 0; k < K; ++k) {
+    const Result r = render(render_job(lit_scene(16), 64, Sampler::Plain, 100 + k));
+    x.push_back(r.estimate.estimate);
+    s.push_back(r.estimate.standard_error);
+  }
+  double mean = 0;
+  for (double v : x) mean += v / K;
+  double chi2 = 0;
+  for (int k = 0; k < K; ++k) chi2 += (x[k] - mean) * (x[k] - mean) / (s[k] * s[k]);
+  chi2 /= (K - 1);
+  EXPECT_GT(chi2, 0.5);
+  EXPECT_LT(chi2, 1.6);
+}
+
+// The actual error of the pixels (their spread over seeds, summed over the
+// image) is lower with stratified and Sobol' points than with independent
+// ones.
+TEST(Render, StratifiedAndSobolPixelsSpreadLessThanIndependent) {
+  const int K = 8;
+  auto spread = [&](Sampler s) {
+    std::vector<std::vector<float>> images;
+    for (int k = 0; k < K; ++k)
+      images.push_back(render(render_job(lit_scene(), 16, s, 200 + k)).image->mean);
+    double total = 0;
+    for (std::size_t i = 0; i < images[0].size(); ++i) {
+      double m = 0, m2 = 0;
+      for (int k = 0; k < K; ++k) m += images[k][i] / K;
+      for (int k = 0; k < K; ++k) m2 += (images[k][i] - m) * (images[k][i] - m);
+      total += m2 / (K - 1);
+    }
+    return total;
+  };
+  const double independent = spread(Sampler::Plain);
+  const double stratified = spread(Sampler::Stratified);
+  const double sobol = spread(Sampler::Sobol);
+  EXPECT_LT(stratified, 0.8 * independent) << stratified << " vs " << independent;
+  EXPECT_LT(sobol, 0.8 * independent) << sobol << " vs " << independent;
+}
+
+// Adaptive sampling: a pixel stops once its relative standard error meets
+// the target (after min_spp samples), so the background's pixels, which
+// have none, stop at min_spp, lit ones take more, and the bits are still
+// those of any other cut into passes.
+TEST(Render, AdaptivePixelsStopAtTheirTarget) {
+  Job j = render_job(lit_scene(), 512, Sampler::Plain, 5, 8);
+  j.target_rel = 0.05;
+  j.render().min_spp = 16;
+  const Result r = render(j);
+  const Image& img = *r.image;
+  std::uint32_t least = UINT32_MAX, most = 0;
+  for (std::size_t p = 0; p < img.spp.size(); ++p) {
+    least = std::min(least, img.spp[p]);
+    most = std::max(most, img.spp[p]);
+    if (img.spp[p] < 512) {
+      // Stopped early: it met the target on its radiance (the channels' mean).
+      const double m = (img.mean[3 * p] + img.mean[3 * p + 1] + img.mean[3 * p + 2]) / 3;
+      const double v = img.variance[3 * p] + img.variance[3 * p + 1] + img.variance[3 * p + 2];
+      EXPECT_LE(std::sqrt(v) / 3, 0.05 * m * 1.5 + 1e-12) << "pixel " << p;
+    }
+  }
+  EXPECT_EQ(least, 16u);
+  EXPECT_GT(most, 16u);
+  EXPECT_GT(img.converged, 0u);
+  Job k = j;
+  k.batch = 100;
+  EXPECT_EQ(render(k).image->spp, img.spp);
+  EXPECT_EQ(render(k).image->mean, img.mean);
+}
+
+}  // namespace
+}  // namespace strata
