@@ -3,6 +3,7 @@
 #include <ostream>
 
 #include "cli/commands.hpp"
+#include "run/image_output.hpp"
 #include "run/merge.hpp"
 #include "run/result_json.hpp"
 #include "run/sweep.hpp"
@@ -24,7 +25,9 @@ int merge_command(const MergeRequest& req, std::ostream& out, std::ostream& err)
   int status = kExitOk;
   for (const auto& [name, job_parts] : parts.runs) {
     try {
-      const nlohmann::json r = merge_run(job_parts, parts);
+      const MergedRun m = merge_run(job_parts, parts);
+      const nlohmann::json& r = m.json;
+      if (m.result.image) write_image_outputs(req.out_dir, m.result.job, *m.result.image);
       const auto path = write_result(req.out_dir, name, r);
       if (!req.quiet) {
         auto value = [&](const char* k) { return r[k].is_number() ? r[k].get<double>() : NAN; };

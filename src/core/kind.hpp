@@ -15,6 +15,7 @@
 #include <string>
 
 #include "core/record.hpp"
+#include "core/shard.hpp"
 #include "strata/result.hpp"
 
 namespace strata {
@@ -76,6 +77,12 @@ class PreparedJob {
   // Why this kind cannot run `job`, the same program at other samples (a
   // sweep's point), or "" when it can.
   virtual std::string refusal(const Job& job) const = 0;
+  // A kind whose tallies do not depend on one another (an image's pixels)
+  // shards over them instead of over batches: the part of this job that
+  // shard `s` runs, every batch over its share of the tallies, whose saved
+  // reduction is the shard's partial result. nullptr: it shards over
+  // batches, and its partial results carry their batches' records.
+  virtual std::unique_ptr<PreparedJob> tally_shard(const Shard&) const { return nullptr; }
 
   virtual std::unique_ptr<Reduction> start() const = 0;
   // Throws std::runtime_error when `saved` is not a reduction of this kind.

@@ -50,14 +50,20 @@ struct SceneBuffers {
 class RenderJob : public PreparedJob {
  public:
   RenderJob(Device& device, cl::Program program, std::shared_ptr<const SceneBuffers> scene,
-            const Job& job, std::size_t wg, BuildInfo info)
+            const Job& job, std::size_t wg, BuildInfo info, std::uint64_t first_pixel = 0,
+            std::uint64_t pixels = UINT64_MAX)
       : device_(device), program_(std::move(program)), scene_(std::move(scene)), job_(job),
-        wg_(wg), info_(std::move(info)) {}
+        wg_(wg), info_(std::move(info)), first_pixel_(first_pixel),
+        pixels_(std::min(pixels, job.render().pixels())) {}
 
   const Job& job() const override { return job_; }
   std::uint64_t batches() const override { return job_.batches(); }
-  std::size_t tallies() const override { return job_.render().pixels() * 3; }
-  Capabilities can() const override { return {false, true, false}; }
+  std::size_t tallies() const override { return pixels_ * 3; }
+  // Shards split the rows (tally_shard), not the passes: a pixel's samples
+  // merge one by one in order, so only the shard that owns a pixel can hold
+  // its moments, and a shard's partial result is its rows' state, not a
+  // record of every pass.
+  Capabilities can() const override { return {true, true, false}; }
   std::string describe() const override {
     const Render& r = job_.render();
     std::ostringstream s;
@@ -72,7 +78,7 @@ class RenderJob : public PreparedJob {
     // PoCL finishes its compile for a work-group size at the first launch:
     // one pass of no samples keeps that out of the sampling time.
     const auto t0 = Clock::now();
-    ImageReduction scratch(job_.render().pixels());
+    ImageReduction scratch(pixels_, first_pixel_);
     launch(scratch, 0, 0, /*read_back=*/false);
     info_.seconds += since(t0);
   }
@@ -80,12 +86,19 @@ class RenderJob : public PreparedJob {
     return std::make_unique<RenderJob>(device_, program_, scene_, j, wg_, info_);
   }
   std::string refusal(const Job&) const override { return ""; }
+  std::unique_ptr<PreparedJob> tally_shard(const Shard& s) const override {
+    const Render& r = job_.render();
+    const auto h = static_cast<std::uint64_t>(r.height), w = static_cast<std::uint64_t>(r.width);
+    const std::uint64_t first = s.first_batch(h), end = s.end_batch(h);
+    return std::make_unique<RenderJob>(device_, program_, scene_, job_, wg_, info_, first * w,
+                                       (end - first) * w);
+  }
   std::unique_ptr<Reduction> start() const override {
-    return std::make_unique<ImageReduction>(job_.render().pixels());
+    return std::make_unique<ImageReduction>(pixels_, first_pixel_);
   }
   std::unique_ptr<Reduction> restore(const nlohmann::json& saved) const override {
     return std::make_unique<ImageReduction>(
-        ImageReduction::restore(saved, job_.render().pixels()));
+        ImageReduction::restore(saved, pixels_, first_pixel_));
   }
   std::uint64_t run(std::uint64_t first, std::uint64_t end, Reduction& r,
                     const BatchHooks& hooks) override {
@@ -96,7 +109,7 @@ class RenderJob : public PreparedJob {
     for (std::uint64_t b = first; b < end; ++b) {
       launch(img, pass_first(job_, b), pass_end(job_, b), true);
       img.set_merged(b + 1);
-      done += job_.render().pixels() * (pass_end(job_, b) - pass_first(job_, b));
+      done += pixels_ * (pass_end(job_, b) - pass_first(job_, b));
       const bool stop = hooks.batch && hooks.batch(b, BatchRecord{}, img);
       const bool go_on = !hooks.launch || hooks.launch(done, total);
       if (stop || !go_on) return b + 1;
@@ -106,7 +119,7 @@ class RenderJob : public PreparedJob {
   std::uint64_t work(std::uint64_t first, std::uint64_t end) const override {
     end = std::min(end, batches());
     if (first >= end) return 0;
-    return job_.render().pixels() * (pass_end(job_, end - 1) - pass_first(job_, first));
+    return pixels_ * (pass_end(job_, end - 1) - pass_first(job_, first));
   }
   bool target_met(const Reduction&) const override { return false; }
   Result result(const Reduction& r) const override {
@@ -123,7 +136,7 @@ class RenderJob : public PreparedJob {
   void launch(ImageReduction& img, std::uint64_t first, std::uint64_t end, bool read_back) {
     const Render& rd = job_.render();
     const SceneData& d = scene_->data;
-    const std::uint64_t pixels = rd.pixels();
+    const std::uint64_t pixels = pixels_;
     try {
       if (state_() == nullptr || state_pixels_ != pixels) {
         state_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE, pixels * sizeof(cl_double16));
@@ -163,7 +176,7 @@ class RenderJob : public PreparedJob {
       k.setArg(a++, bg);
       k.setArg(a++, static_cast<cl_uint>(rd.width));
       k.setArg(a++, static_cast<cl_uint>(rd.height));
-      k.setArg(a++, static_cast<cl_uint>(0));  // first pixel
+      k.setArg(a++, static_cast<cl_uint>(first_pixel_));
       k.setArg(a++, static_cast<cl_uint>(pixels));
       k.setArg(a++, static_cast<cl_uint>(first));
       k.setArg(a++, static_cast<cl_uint>(end));
@@ -196,6 +209,7 @@ class RenderJob : public PreparedJob {
   Job job_;
   std::size_t wg_;
   BuildInfo info_;
+  std::uint64_t first_pixel_, pixels_;  // this job's rows: all, or a shard's
   cl::Buffer state_;
   std::uint64_t state_pixels_ = 0;
 };
@@ -251,13 +265,18 @@ std::unique_ptr<Reduction> render_reduction(const Job& job) {
   return std::make_unique<ImageReduction>(job.render().pixels());
 }
 
+std::unique_ptr<Reduction> render_join(const Job& job, const std::vector<nlohmann::json>& saved) {
+  return std::make_unique<ImageReduction>(
+      ImageReduction::join(saved, job.render().pixels(), job.batches()));
+}
+
 Result render_result(const Job& job, const Reduction& r) {
   const ImageReduction& img = dynamic_cast<const ImageReduction&>(r);
   const Render& rd = job.render();
   auto image = std::make_shared<Image>();
-  image->width = rd.width;
-  image->height = rd.height;
   const std::uint64_t P = img.pixels();
+  image->width = rd.width;
+  image->height = static_cast<int>(P / static_cast<std::uint64_t>(rd.width));
   image->mean.resize(P * 3);
   image->variance.resize(P * 3);
   image->spp.resize(P);

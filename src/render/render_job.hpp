@@ -5,6 +5,8 @@
 // image's bits depend on its seed and spp alone: not on the passes, the
 // work-group size, resumes or shards.
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <vector>
 
 #include "cl/device.hpp"
 #include "cl/program_cache.hpp"
@@ -21,6 +23,9 @@ std::unique_ptr<PreparedJob> prepare_render(Device& device, ProgramCache& cache,
 // state), and the result of one.
 std::unique_ptr<Reduction> render_reduction(const Job& job);
 Result render_result(const Job& job, const Reduction& r);
+// The whole image's reduction from its shards' saved ones, in shard order;
+// throws std::runtime_error unless they tile the image.
+std::unique_ptr<Reduction> render_join(const Job& job, const std::vector<nlohmann::json>& saved);
 
 // The render kernel's source (for `strata check` and the cache).
 std::string render_source();

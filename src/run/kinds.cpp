@@ -20,6 +20,12 @@ std::unique_ptr<Reduction> start_reduction(const Job& job) {
   throw std::logic_error("no kind of job named '" + job.type + "'");
 }
 
+std::unique_ptr<Reduction> join_tally_shards(const Job& job,
+                                             const std::vector<nlohmann::json>& saved) {
+  if (job.type == "render") return render_join(job, saved);
+  throw std::runtime_error("a job of type '" + job.type + "' shards over its batches");
+}
+
 Result result_of(const Job& job, const Reduction& r) {
   if (job.type == "integrate") return integrate_result(job, r);
   if (job.type == "render") return render_result(job, r);

@@ -1,7 +1,9 @@
 #pragma once
 // Where a kind of job plugs in: prepare_job turns a Job into the prepared
-// job of its kind (today "integrate", with vegas among its samplers).
+// job of its kind ("integrate", with vegas among its samplers; "render").
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <vector>
 
 #include "cl/device.hpp"
 #include "cl/program_cache.hpp"
@@ -18,5 +20,10 @@ std::unique_ptr<PreparedJob> prepare_job(Device& device, ProgramCache& cache, co
 // reduction its batches merge into, and the result of one.
 std::unique_ptr<Reduction> start_reduction(const Job& job);
 Result result_of(const Job& job, const Reduction& r);
+// The reduction of a job whose kind shards over its tallies, from its
+// shards' saved reductions in shard order; throws std::runtime_error for
+// kinds that shard over batches or parts that do not fit together.
+std::unique_ptr<Reduction> join_tally_shards(const Job& job,
+                                             const std::vector<nlohmann::json>& saved);
 
 }  // namespace strata

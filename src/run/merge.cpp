@@ -72,12 +72,21 @@ Partials read_partials(const std::vector<std::string>& paths) {
   return out;
 }
 
-nlohmann::json merge_run(const std::vector<Part>& parts, const Partials& from) {
-  const Part& p0 = parts.front();
+MergedRun merge_run(const std::vector<Part>& given, const Partials& from) {
+  const Part& p0 = given.front();
   Job job = job_from_resolved(p0.job);
-  const std::vector<BatchRecord> records = join_parts(parts, 0, job.batches(), true);
-  std::unique_ptr<Reduction> reduction = start_reduction(job);
-  for (const auto& r : records) reduction->add(r);
+  std::unique_ptr<Reduction> reduction;
+  if (!p0.reduction.is_null()) {
+    // Shards of the tallies: each holds its share's reduction, whole.
+    std::vector<nlohmann::json> saved;
+    for (const Part& p : check_parts(given, true)) saved.push_back(p.reduction);
+    reduction = join_tally_shards(job, saved);
+  } else {
+    const std::vector<BatchRecord> records = join_parts(given, 0, job.batches(), true);
+    reduction = start_reduction(job);
+    for (const auto& r : records) reduction->add(r);
+  }
+  const std::vector<Part>& parts = given;
   double seconds = 0, build_seconds = 0;
   std::uint64_t resumes = 0;
   std::vector<std::string> devices;
@@ -98,9 +107,11 @@ nlohmann::json merge_run(const std::vector<Part>& parts, const Partials& from) {
   res.cache = "merged";
   for (std::size_t i = 0; i < devices.size(); ++i) res.device += (i ? ", " : "") + devices[i];
   res.resumes = resumes;
-  nlohmann::json r = result_json(res);
-  r["merged_shards"] = p0.count;
-  return r;
+  MergedRun out;
+  out.json = result_json(res);
+  out.json["merged_shards"] = p0.count;
+  out.result = std::move(res);
+  return out;
 }
 
 }  // namespace strata

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "run/parts.hpp"
+#include "strata/result.hpp"
 
 namespace strata {
 
@@ -24,8 +25,12 @@ struct Partials {
 };
 Partials read_partials(const std::vector<std::string>& paths);
 
-// The result JSON of one job from its shards' parts; throws
+// One job's result from its shards' parts, and its result JSON; throws
 // std::runtime_error naming what is missing, repeated or foreign.
-nlohmann::json merge_run(const std::vector<Part>& parts, const Partials& from);
+struct MergedRun {
+  Result result;
+  nlohmann::json json;
+};
+MergedRun merge_run(const std::vector<Part>& parts, const Partials& from);
 
 }  // namespace strata

@@ -41,11 +41,11 @@ Part part_from_json(const nlohmann::json& j, const std::string& file) {
   if (p.count == 0 || p.index >= p.count || p.end < p.first)
     throw std::runtime_error("its shard fields are out of range");
   p.records = j.at("records");
+  p.reduction = j.value("reduction", nlohmann::json());
   return p;
 }
 
-std::vector<BatchRecord> join_parts(std::vector<Part> parts, std::uint64_t first, std::uint64_t end,
-                                    bool every_shard) {
+std::vector<Part> check_parts(std::vector<Part> parts, bool every_shard) {
   if (parts.empty()) throw std::runtime_error("no shard holds its batches");
   const Part& p0 = parts.front();
   for (const auto& p : parts) {
@@ -75,6 +75,20 @@ std::vector<BatchRecord> join_parts(std::vector<Part> parts, std::uint64_t first
     throw std::runtime_error("missing shard" + std::string(missing.size() > 1 ? "s " : " ") +
                              list(missing) + " of " + std::to_string(p0.count) +
                              "; run them with --shard I/" + std::to_string(p0.count));
+  return parts;
+}
+
+std::vector<BatchRecord> join_parts(std::vector<Part> given, std::uint64_t first, std::uint64_t end,
+                                    bool every_shard) {
+  const std::vector<Part> parts = check_parts(std::move(given), every_shard);
+  const Part& p0 = parts.front();
+  std::vector<std::uint64_t> missing;
+  {
+    std::vector<bool> seen(p0.count, false);
+    for (const auto& p : parts) seen[p.index] = true;
+    for (std::uint64_t i = 0; i < p0.count; ++i)
+      if (!seen[i]) missing.push_back(i);
+  }
   // The ranges must tile [first, end): the assignment is fixed, so anything
   // else means a part was edited or came from another strata.
   std::vector<BatchRecord> records;

@@ -23,6 +23,9 @@ struct Part {
   std::uint64_t index = 0, count = 1;
   std::uint64_t first = 0, end = 0;
   nlohmann::json records;
+  // A shard of a kind that shards over its tallies: its saved reduction
+  // (null otherwise).
+  nlohmann::json reduction;
 };
 
 // {"job", "config_hash", "shard": {index, count, first_batch, end_batch},
@@ -36,6 +39,11 @@ Part part_from_json(const nlohmann::json& j, const std::string& file);
 // be of one config and one shard count, each shard at most once (with
 // every_shard, exactly once), and tile the range; throws std::runtime_error
 // naming what is missing, repeated or foreign otherwise.
+// The parts sorted by shard, once each checked to be of one config and
+// one shard count, each shard at most once (with every_shard, exactly
+// once); throws std::runtime_error naming what is wrong.
+std::vector<Part> check_parts(std::vector<Part> parts, bool every_shard);
+
 std::vector<BatchRecord> join_parts(std::vector<Part> parts, std::uint64_t first, std::uint64_t end,
                                     bool every_shard);
 

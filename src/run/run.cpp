@@ -57,8 +57,6 @@ void check_partial_target(const fs::path& out_dir, const Job& job,
 
 std::string refusal(const PreparedJob& job, const std::optional<Shard>& shard) {
   if (!shard) return "";
-  if (!job.can().shard && job.job().is_render())
-    return "a render job cannot be sharded yet; run it whole";
   if (!job.can().shard)
     return "a " + std::string(to_string(job.job().sampler)) +
            " job cannot be sharded: each iteration trains the next; run it whole, or shard a job "
@@ -69,17 +67,21 @@ std::string refusal(const PreparedJob& job, const std::optional<Shard>& shard) {
   return "";
 }
 
-JobRun run_job(PreparedJob& job, const RunSettings& s, const std::optional<Checkpoint>& from) {
-  const Job& j = job.job();
+JobRun run_job(PreparedJob& whole, const RunSettings& s, const std::optional<Checkpoint>& from) {
+  const Job& j = whole.job();
+  // A shard of a kind that shards over its tallies runs all of its batches
+  // over its share of them; any other shard, its range of the batches.
+  const std::unique_ptr<PreparedJob> share = s.shard ? whole.tally_shard(*s.shard) : nullptr;
+  PreparedJob& job = share ? *share : whole;
   LoopOptions lo;
   const std::uint64_t batches = job.batches();
-  lo.first = s.shard ? s.shard->first_batch(batches) : 0;
-  lo.end = s.shard ? s.shard->end_batch(batches) : batches;
+  lo.first = s.shard && !share ? s.shard->first_batch(batches) : 0;
+  lo.end = s.shard && !share ? s.shard->end_batch(batches) : batches;
   lo.resume = from;
   lo.checkpoint = checkpoint_path(s.out_dir, j.name);
   lo.checkpoint_interval = s.checkpoint_interval;
   lo.shard = s.shard ? s.shard->str() : "";
-  lo.keep_records = s.shard.has_value();
+  lo.keep_records = s.shard.has_value() && !share;
   lo.stop = s.stop;
   lo.progress = s.progress;
   LoopOutcome o = run_batches(job, lo);
@@ -97,10 +99,11 @@ JobRun run_job(PreparedJob& job, const RunSettings& s, const std::optional<Check
   if (run.result.estimate.used == 0 && o.end > o.first)
     throw std::runtime_error("every sample was NaN or Inf; no estimate");
   // The images first: a result file says its images are there.
-  if (run.result.image) write_image_outputs(s.out_dir, j, *run.result.image);
+  if (run.result.image && !s.shard) write_image_outputs(s.out_dir, j, *run.result.image);
   nlohmann::json r = result_json(run.result);
   if (s.shard) {
     r.update(part_json(j, *s.shard, o.first, o.end, o.records));
+    if (share) r["reduction"] = o.reduction->save();
     r["partial"] = true;
   }
   run.written = write_result(s.out_dir, j.name, r);

@@ -272,3 +272,48 @@ TEST(Render, AdaptivePixelsStopAtTheirTarget) {
 
 }  // namespace
 }  // namespace strata
+
+namespace strata {
+namespace {
+
+// Shards split the rows: each runs every pass over its own, and the image
+// joined from their saved states has the bits of the whole run.
+TEST(Render, RowShardsJoinToTheBitsOfTheWholeImage) {
+  Render r = lit_scene(12);
+  r.height = 10;
+  const Job j = render_job(r, 8, Sampler::Sobol, 9, 3);
+  const Result whole = render(j);
+  auto pj = prepare_render(test::device(), test::cache(), j, 0);
+  std::vector<nlohmann::json> saved;
+  for (std::uint64_t i = 0; i < 3; ++i) {
+    auto part = pj->tally_shard(Shard{i, 3});
+    ASSERT_TRUE(part);
+    auto red = part->start();
+    part->run(0, part->batches(), *red, {});
+    saved.push_back(red->save());
+  }
+  const Result joined = render_result(j, *render_join(j, saved));
+  EXPECT_EQ(joined.image->mean, whole.image->mean);
+  EXPECT_EQ(joined.image->variance, whole.image->variance);
+  EXPECT_EQ(joined.estimate.estimate, whole.estimate.estimate);
+  std::swap(saved[0], saved[1]);
+  EXPECT_THROW(render_join(j, saved), std::runtime_error);
+  saved.pop_back();
+  EXPECT_THROW(render_join(j, saved), std::runtime_error);
+}
+
+// A checkpoint's saved state reads back to the same bits, and a run that
+// goes on from it ends where an unbroken one does.
+TEST(Render, ResumingFromASavedStateGivesTheSameBits) {
+  const Job j = render_job(lit_scene(8), 12, Sampler::Stratified, 2, 2);
+  const Result whole = render(j);
+  auto pj = prepare_render(test::device(), test::cache(), j, 0);
+  auto red = pj->start();
+  pj->run(0, 2, *red, {});
+  auto back = pj->restore(red->save());
+  pj->run(2, pj->batches(), *back, {});
+  EXPECT_EQ(pj->result(*back).image->mean, whole.image->mean);
+}
+
+}  // namespace
+}  // namespace strata
