@@ -17,6 +17,8 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# The OBJ reader of meshes; its implementation is compiled in src/scene/obj.cpp.
+find_package(tinyobjloader REQUIRED)
 
 # Kernels are real .cl files, embedded into the library at build time so that
 # build/strata runs from any working directory.
@@ -69,6 +71,7 @@ add_library(strata_core STATIC
   src/integrate/vegas_job.cpp
   src/rng/sobol.cpp
   src/rng/grid.cpp
+  src/scene/obj.cpp
   src/scene/transform.cpp
   src/run/batch_loop.cpp
   src/run/engine.cpp
@@ -89,7 +92,7 @@ target_compile_definitions(strata_core PUBLIC
   CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
   CL_HPP_ENABLE_EXCEPTIONS CL_TARGET_OPENCL_VERSION=120)
 target_link_libraries(strata_core PUBLIC OpenCL::OpenCL nlohmann_json::nlohmann_json
-  PRIVATE tomlplusplus::tomlplusplus Threads::Threads)
+  PRIVATE tomlplusplus::tomlplusplus tinyobjloader::tinyobjloader Threads::Threads)
 target_compile_options(strata_core PRIVATE -Wall -Wextra)
 
 add_executable(strata
