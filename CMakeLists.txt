@@ -46,9 +46,17 @@ add_library(strata_core STATIC
   src/config/importance_keys.cpp
   src/config/integrate_keys.cpp
   src/config/job.cpp
+  src/config/material_keys.cpp
+  src/config/render_keys.cpp
+  src/config/render_names.cpp
+  src/config/render_resolved.cpp
   src/config/resolve.cpp
+  src/config/scene_keys.cpp
+  src/config/scene_values.cpp
+  src/config/shape_keys.cpp
   src/config/sweep_keys.cpp
   src/config/toml_util.cpp
+  src/config/transform_keys.cpp
   src/config/vegas_keys.cpp
   src/core/atomic_file.cpp
   src/core/checkpoint.cpp

@@ -16,6 +16,7 @@ set(STRATA_UNIT_TESTS
   unit/plot_test.cpp
   unit/reducer_test.cpp
   unit/rejection_test.cpp
+  unit/render_config_test.cpp
   unit/resolved_test.cpp
   unit/shard_test.cpp
   unit/sobol_test.cpp

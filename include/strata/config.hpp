@@ -40,6 +40,14 @@ constexpr std::uint64_t default_batch(std::uint64_t samples, Sampler s = Sampler
   return s == Sampler::Sobol ? std::bit_floor(b) : b;
 }
 
+// The samples per pixel of one pass of a render job that sets none: about
+// 2^18 samples over the image (enough work for a launch, passes short
+// enough to show progress), at least 1 and at most spp.
+constexpr std::uint64_t default_spp_per_pass(std::uint64_t spp, std::uint64_t pixels) {
+  constexpr std::uint64_t kPassSamples = std::uint64_t{1} << 18;
+  return std::max<std::uint64_t>(1, std::min(spp, (kPassSamples + pixels - 1) / pixels));
+}
+
 // The averaged iterations of a vegas job that sets none: 2 in one or two
 // dimensions, where the map has settled in the warm-up and splitting the
 // samples over more iterations only costs depth of stratification; 5 from

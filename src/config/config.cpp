@@ -24,6 +24,16 @@ std::optional<std::string> JobInput::get_string(const char* k) const {
   return std::nullopt;
 }
 
+void read_seed(const JobInput& in, Job& job) {
+  if (const toml::node* n = in.t.get("seed")) {
+    if (auto i = n->as_integer(); i && i->get() >= 0)
+      job.seed = static_cast<std::uint64_t>(i->get());
+    else
+      in.c.error(line_of(*n), in.key("seed"), "must be a non-negative integer");
+  }
+  if (in.ov.seed) job.seed = *in.ov.seed;
+}
+
 }  // namespace cfg
 
 namespace {
@@ -31,34 +41,17 @@ namespace {
 namespace fs = std::filesystem;
 using namespace cfg;
 
-const std::vector<std::string> kJobKeys = {"name",
-                                           "type",
-                                           "dims",
-                                           "lower",
-                                           "upper",
-                                           "integrand",
-                                           "params",
-                                           "samples",
-                                           "batch",
-                                           "sampler",
-                                           "precision",
-                                           "seed",
-                                           "exact",
-                                           "sweep",
-                                           "domain",
-                                           "importance",
-                                           "target_rel_error",
-                                           "target_abs_error",
-                                           "iterations",
-                                           "warmup",
-                                           "bins",
-                                           "warmup_fraction",
-                                           "alpha",
-                                           "beta"};
-
-// The job types, and the reader of each one's own keys.
-using TypeReader = void (*)(const JobInput&, Job&);
-const std::map<std::string, TypeReader> kTypes = {{"integrate", read_integrate_keys}};
+// The job types: each one's keys, their reader, and the step after it that
+// fills the defaults and checks across keys.
+struct JobType {
+  const char* name;
+  const std::vector<std::string>& (*keys)();
+  void (*read)(const JobInput&, Job&);
+  void (*resolve)(const JobInput&, Job&);
+};
+const std::vector<JobType> kTypes = {
+    {"integrate", integrate_key_names, read_integrate_keys, resolve_job},
+    {"render", render_key_names, read_render_keys, resolve_render}};
 
 // name: it names the job's result file inside the out dir.
 void read_name(const JobInput& in, Job& job) {
@@ -88,16 +81,55 @@ void read_name(const JobInput& in, Job& job) {
     job.name = *s;
 }
 
-// The reader of the job's type. A job of an unknown type is read as an
-// integrate job all the same, so that its other problems are reported in
-// the same pass.
-TypeReader read_type(const JobInput& in) {
-  if (auto s = in.get_string("type")) {
-    if (auto it = kTypes.find(*s); it != kTypes.end()) return it->second;
+// The job's type, as the table names it. A job of an unknown (or wrongly
+// written) type is read as an integrate job all the same, so that its other
+// problems are reported in the same pass.
+const JobType& type_of(const toml::table& t) {
+  if (const toml::node* n = t.get("type"))
+    if (auto s = n->as_string())
+      for (const JobType& type : kTypes)
+        if (s->get() == type.name) return type;
+  return kTypes[0];
+}
+
+void check_type(const JobInput& in) {
+  auto s = in.get_string("type");
+  if (!s) return;
+  std::vector<std::string> names;
+  for (const JobType& type : kTypes) names.push_back(type.name);
+  if (std::find(names.begin(), names.end(), *s) == names.end())
     in.c.error(line_of(*in.t.get("type")), in.key("type"),
-               "unknown job type '" + *s + "'; expected \"integrate\"");
+               "unknown job type '" + *s + "'; expected " + quoted_list(names));
+}
+
+// The keys that are not the type's own, with the closest of its keys as a
+// hint, and the type whose key it is when it is another's.
+void check_keys(const JobInput& in, const JobType& type) {
+  const std::vector<std::string>& known = type.keys();
+  for (auto&& [k, v] : in.t) {
+    if (std::find(known.begin(), known.end(), k.str()) != known.end()) continue;
+    std::string reason = "unknown key";
+    for (const JobType& other : kTypes) {
+      const std::vector<std::string>& theirs = other.keys();
+      if (&other != &type && std::find(theirs.begin(), theirs.end(), k.str()) != theirs.end()) {
+        reason += std::string(" in a job of type \"") + type.name + "\": it is a key of " +
+                  other.name + " jobs" +
+                  (&type == &kTypes[0] ? std::string(" (set type = \"") + other.name + "\")" : "");
+        break;
+      }
+    }
+    std::string hint = closest_key(k.str(), known);
+    // The counts of the one type under the other's names.
+    static const std::map<std::string, std::string> kSameCount = {{"samples", "spp"},
+                                                                  {"batch", "spp_per_pass"},
+                                                                  {"spp", "samples"},
+                                                                  {"spp_per_pass", "batch"}};
+    if (auto it = kSameCount.find(std::string(k.str()));
+        it != kSameCount.end() && std::find(known.begin(), known.end(), it->second) != known.end())
+      hint = it->second;
+    if (!hint.empty()) reason += "; did you mean '" + hint + "'?";
+    in.c.error(static_cast<int>(k.source().begin.line), in.key(k.str()), reason);
   }
-  return read_integrate_keys;
 }
 
 std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t, std::size_t index,
@@ -111,11 +143,12 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
   const bool ok_before = c.ok;
   c.ok = true;
 
-  unknown_keys(c, t, kJobKeys, in.where);
+  const JobType& type = type_of(t);
+  check_keys(in, type);
   read_name(in, job);
-  const TypeReader read_keys = read_type(in);
-  read_keys(in, job);
-  resolve_job(in, job);
+  check_type(in);
+  type.read(in, job);
+  type.resolve(in, job);
 
   const bool ok = c.ok;
   c.ok = ok_before && ok;

@@ -11,6 +11,31 @@
 namespace strata::cfg {
 namespace {
 
+const std::vector<std::string> kIntegrateKeys = {"name",
+                                                 "type",
+                                                 "dims",
+                                                 "lower",
+                                                 "upper",
+                                                 "integrand",
+                                                 "params",
+                                                 "samples",
+                                                 "batch",
+                                                 "sampler",
+                                                 "precision",
+                                                 "seed",
+                                                 "exact",
+                                                 "sweep",
+                                                 "domain",
+                                                 "importance",
+                                                 "target_rel_error",
+                                                 "target_abs_error",
+                                                 "iterations",
+                                                 "warmup",
+                                                 "bins",
+                                                 "warmup_fraction",
+                                                 "alpha",
+                                                 "beta"};
+
 // Names the integrand may not take for a parameter: the ones strata defines
 // itself around the integrand, and C keywords.
 const std::set<std::string> kReserved = {
@@ -263,13 +288,7 @@ void read_precision(const JobInput& in, Job& job) {
 // seed, exact, target_rel_error, target_abs_error
 void read_seed_and_checks(const JobInput& in, Job& job) {
   Ctx& c = in.c;
-  if (const toml::node* n = in.t.get("seed")) {
-    if (auto i = n->as_integer(); i && i->get() >= 0)
-      job.seed = static_cast<std::uint64_t>(i->get());
-    else
-      c.error(line_of(*n), in.key("seed"), "must be a non-negative integer");
-  }
-  if (in.ov.seed) job.seed = *in.ov.seed;
+  read_seed(in, job);
   if (const toml::node* n = in.t.get("exact")) {
     if (auto v = as_number(*n); v && std::isfinite(*v))
       job.integral().exact = *v;
@@ -287,6 +306,8 @@ void read_seed_and_checks(const JobInput& in, Job& job) {
 }
 
 }  // namespace
+
+const std::vector<std::string>& integrate_key_names() { return kIntegrateKeys; }
 
 void read_integrate_keys(const JobInput& in, Job& job) {
   read_domain(in, job);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "config/render_resolved.hpp"
 #include "core/hash.hpp"
 #include "strata/config.hpp"
 
@@ -59,6 +60,10 @@ void Job::split_vegas() {
 void Job::resize(std::uint64_t n, std::uint64_t b) {
   samples = n;
   requested_samples = 0;
+  if (is_render()) {  // spp, and a pass of at most all of them
+    batch = std::min(b, n);
+    return;
+  }
   if (sampler == Sampler::Vegas) {
     split_vegas();
     return;
@@ -160,6 +165,7 @@ std::uint32_t Job::stream() const {
 }
 
 nlohmann::json Job::resolved() const {
+  if (is_render()) return render_resolved(*this);
   nlohmann::json params_json = nlohmann::json::object();
   for (const auto& p : integral().params) {
     if (p.is_integer)
@@ -214,6 +220,7 @@ std::string Job::hash() const { return hex64(fnv1a64(resolved().dump())); }
 
 Job job_from_resolved(const nlohmann::json& r) {
   try {
+    if (r.at("type") == "render") return render_from_resolved(r);
     Job j;
     j.name = r.at("name").get<std::string>();
     j.type = r.at("type").get<std::string>();

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "config/toml_util.hpp"
 #include "strata/config.hpp"
@@ -27,7 +28,11 @@ struct JobInput {
   std::optional<std::string> get_string(const char* k) const;
 };
 
+// The keys every type of job shares but name and type: seed.
+void read_seed(const JobInput& in, Job& job);
+
 // The keys of a job of type "integrate" (importance and sweep included).
+const std::vector<std::string>& integrate_key_names();
 void read_integrate_keys(const JobInput& in, Job& job);
 // importance = { method = ..., ... }
 void read_importance_keys(Ctx& c, const toml::node* n, const std::string& key, Job& job);
@@ -42,5 +47,13 @@ bool says_vegas(const toml::table& t);
 // batch, a vegas job's split, the tabulated pilot) and the checks across
 // them. The vegas keys are read here too.
 void resolve_job(const JobInput& in, Job& job);
+
+// The keys of a job of type "render" (render_keys.cpp), its scene's
+// included (scene_input.hpp): the image, its samples and paths, and the
+// scene, inline or from a scene file; meshes are read here.
+const std::vector<std::string>& render_key_names();
+void read_render_keys(const JobInput& in, Job& job);
+// The pass size and min_spp, once spp is known.
+void resolve_render(const JobInput& in, Job& job);
 
 }  // namespace strata::cfg

@@ -234,15 +234,13 @@ TEST_F(Cli, AFailingJobExitsOneAndTheOthersStillRun) {
   EXPECT_FALSE(fs::exists(out / "all-nan.json"));
 }
 
-// Every config shipped in configs/ runs end to end (with fewer samples).
+// Every integrate config shipped in configs/ runs end to end (with fewer samples).
 TEST_F(Cli, ShippedConfigsRun) {
-  const fs::path configs = fs::path(STRATA_SOURCE_DIR) / "configs";
   int n = 0;
-  for (const auto& e : fs::directory_iterator(configs)) {
-    if (e.path().extension() != ".toml") continue;
+  for (const fs::path& f : shipped_integrate_configs()) {
     ++n;
-    Proc r = run_strata("run " + e.path().string() + " --samples 1e7 --out " + out.string());
-    EXPECT_EQ(r.status, 0) << e.path() << "\n" << r.err;
+    Proc r = run_strata("run " + f.string() + " --samples 1e7 --out " + out.string());
+    EXPECT_EQ(r.status, 0) << f << "\n" << r.err;
   }
   EXPECT_GE(n, 1);
   ASSERT_TRUE(fs::exists(out));

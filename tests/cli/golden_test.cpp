@@ -1,4 +1,4 @@
-// Golden bits: the exact estimate and stderr of every job in configs/ and of
+// Golden bits: the exact estimate and stderr of every integral in configs/ and of
 // the golden battery (tests/golden/battery.toml), run whole, sharded and
 // merged, resumed after a kill, and swept, checked against
 // tests/golden/bits.json. A change that moves a bit of any result fails
@@ -106,7 +106,9 @@ class Golden : public Cli {
 };
 
 TEST_F(Golden, ShippedConfigsKeepTheirBits) {
-  Proc r = run_strata("run " + (kSource / "configs").string() + " -q --out " + out.string());
+  std::string configs;
+  for (const fs::path& f : shipped_integrate_configs()) configs += f.string() + " ";
+  Proc r = run_strata("run " + configs + "-q --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.err;
   observe_results("configs/", out, "run");
 }

@@ -4,8 +4,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
+
+#include "strata/config.hpp"
 
 namespace strata::test {
 
@@ -31,6 +34,20 @@ std::string read_text(const fs::path& p) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+std::vector<fs::path> shipped_integrate_configs() {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(fs::path(STRATA_SOURCE_DIR) / "configs")) {
+    if (e.path().extension() != ".toml") continue;
+    std::vector<ConfigIssue> issues;
+    const auto jobs = parse_config(read_text(e.path()), e.path().string(), Overrides{}, issues);
+    // A config with problems stays in, for the tests that run it to show them.
+    if (std::none_of(jobs.begin(), jobs.end(), [](const Job& j) { return j.is_render(); }))
+      files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
 }
 
 nlohmann::json read_json(const fs::path& p) {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace strata::test {
 
@@ -31,6 +32,12 @@ struct Child {
 };
 Child start_strata(const std::string& args, const fs::path& scratch);
 Proc wait_for(const Child& c);
+
+// configs/*.toml in name order, but those that hold a render job: the
+// render kind runs apart from these tests (an image of 256 samples per
+// pixel is no quick end-to-end run, and --samples 1e7 would make it far
+// longer), so the shipped integrals are what they run and keep the bits of.
+std::vector<fs::path> shipped_integrate_configs();
 
 nlohmann::json read_json(const fs::path& p);
 std::string read_text(const fs::path& p);
