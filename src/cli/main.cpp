@@ -70,7 +70,10 @@ int main(int argc, char** argv) {
 
   CLI::App* run = app.add_subcommand("run", "Run the jobs in the configs and write results");
   add_common(run);
-  run->add_option("--samples", samples, "Samples for every job, e.g. 1e8 (replaces the configs')");
+  // --spp is the same count under a render's name for it: its samples per pixel.
+  run->add_option("--samples,--spp", samples,
+                  "Samples for every job, e.g. 1e8; a render job's samples per pixel "
+                  "(replaces the configs')");
   run->add_option("--sampler", samplers, "Sampler for every job (replaces the configs')");
   add_running(run);
   run->add_flag("--keep-going,-k", req.keep_going,
@@ -99,7 +102,9 @@ int main(int argc, char** argv) {
   CLI::App* check =
       app.add_subcommand("check", "Validate configs and build their kernels; run nothing");
   add_common(check);
-  check->add_option("--samples", samples, "Samples for every job (replaces the configs')");
+  check->add_option("--samples,--spp", samples,
+                    "Samples for every job; a render job's samples per pixel (replaces the "
+                    "configs')");
 
   CLI::App* merge = app.add_subcommand(
       "merge", "Merge the partial results of shards into the results of the whole jobs");

@@ -133,6 +133,19 @@ TEST_F(Cli, CheckRunsNothing) {
   EXPECT_NE(bad.err.find("job[0].dims"), std::string::npos) << bad.err;
 }
 
+// --spp is --samples under a render's name for it: the same count for every job.
+TEST_F(Cli, SppIsTheSamplesOverride) {
+  auto cfg = write("a.toml", kSmall);
+  Proc spp = run_strata("check " + cfg.string() + " --spp 2e4");
+  Proc samples = run_strata("check " + cfg.string() + " --samples 2e4");
+  EXPECT_EQ(spp.status, 0) << spp.err;
+  EXPECT_NE(spp.out.find("20000 samples"), std::string::npos) << spp.out;
+  EXPECT_EQ(spp.out, samples.out);
+  Proc run = run_strata("run " + cfg.string() + " -q --spp 2e4 --out " + out.string());
+  EXPECT_EQ(run.status, 0) << run.err;
+  EXPECT_EQ(read_json(out / "small.json")["samples"], 20000);
+}
+
 TEST_F(Cli, DirectoriesAndDeviceSpecs) {
   write("a.toml", kSmall);
   write("b.toml", "[[job]]\nname = \"other\"\ndims = 1\nintegrand = \"x[0]\"\nsamples = 1000\n");
