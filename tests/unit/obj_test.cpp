@@ -12,8 +12,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// In a folder of the test's own: ctest runs tests side by side.
 fs::path write_obj(const std::string& name, const std::string& text) {
-  const fs::path d = fs::path(::testing::TempDir()) / "strata_obj_test";
+  const fs::path d = fs::path(::testing::TempDir()) / "strata_obj_test" /
+                     ::testing::UnitTest::GetInstance()->current_test_info()->name();
   fs::create_directories(d);
   std::ofstream(d / name, std::ios::binary) << text;
   return d / name;
@@ -82,7 +84,7 @@ TEST(Obj, NegativeIndicesCountBackFromTheLastVertex) {
 
 TEST(Obj, MissingFileSaysSo) {
   try {
-    read_obj(fs::path(::testing::TempDir()) / "strata_obj_test" / "none.obj");
+    read_obj(fs::path(::testing::TempDir()) / "strata_obj_test" / "none" / "none.obj");
     FAIL() << "expected a MeshError";
   } catch (const MeshError& e) {
     EXPECT_EQ(e.line, 0);
