@@ -18,6 +18,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenImageIO REQUIRED)
+# The OBJ reader of meshes (src/scene/obj.cpp).
+find_package(tinyobjloader REQUIRED)
 
 # Kernels are real .cl files, embedded into the library at build time so that
 # build/strata runs from any working directory.
@@ -45,9 +47,17 @@ add_library(strata_core STATIC
   src/config/importance_keys.cpp
   src/config/integrate_keys.cpp
   src/config/job.cpp
+  src/config/material_keys.cpp
+  src/config/render_keys.cpp
+  src/config/render_names.cpp
+  src/config/render_resolved.cpp
   src/config/resolve.cpp
+  src/config/scene_keys.cpp
+  src/config/scene_values.cpp
+  src/config/shape_keys.cpp
   src/config/sweep_keys.cpp
   src/config/toml_util.cpp
+  src/config/transform_keys.cpp
   src/config/vegas_keys.cpp
   src/core/atomic_file.cpp
   src/core/checkpoint.cpp
@@ -74,6 +84,7 @@ add_library(strata_core STATIC
   src/rng/sobol.cpp
   src/rng/grid.cpp
   src/scene/bvh.cpp
+  src/scene/obj.cpp
   src/scene/transform.cpp
   src/run/batch_loop.cpp
   src/run/engine.cpp
@@ -95,7 +106,8 @@ target_compile_definitions(strata_core PUBLIC
   CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
   CL_HPP_ENABLE_EXCEPTIONS CL_TARGET_OPENCL_VERSION=120)
 target_link_libraries(strata_core PUBLIC OpenCL::OpenCL nlohmann_json::nlohmann_json
-  PRIVATE tomlplusplus::tomlplusplus Threads::Threads OpenImageIO::OpenImageIO)
+  PRIVATE tomlplusplus::tomlplusplus tinyobjloader::tinyobjloader Threads::Threads
+          OpenImageIO::OpenImageIO)
 target_compile_options(strata_core PRIVATE -Wall -Wextra)
 
 add_executable(strata

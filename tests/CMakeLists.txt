@@ -11,10 +11,12 @@ set(STRATA_UNIT_TESTS
   unit/config_test.cpp
   unit/domain_test.cpp
   unit/moments_test.cpp
+  unit/obj_test.cpp
   unit/philox_test.cpp
   unit/plot_test.cpp
   unit/reducer_test.cpp
   unit/rejection_test.cpp
+  unit/render_config_test.cpp
   unit/resolved_test.cpp
   unit/shard_test.cpp
   unit/sobol_test.cpp

@@ -133,6 +133,19 @@ TEST_F(Cli, CheckRunsNothing) {
   EXPECT_NE(bad.err.find("job[0].dims"), std::string::npos) << bad.err;
 }
 
+// --spp is --samples under a render's name for it: the same count for every job.
+TEST_F(Cli, SppIsTheSamplesOverride) {
+  auto cfg = write("a.toml", kSmall);
+  Proc spp = run_strata("check " + cfg.string() + " --spp 2e4");
+  Proc samples = run_strata("check " + cfg.string() + " --samples 2e4");
+  EXPECT_EQ(spp.status, 0) << spp.err;
+  EXPECT_NE(spp.out.find("20000 samples"), std::string::npos) << spp.out;
+  EXPECT_EQ(spp.out, samples.out);
+  Proc run = run_strata("run " + cfg.string() + " -q --spp 2e4 --out " + out.string());
+  EXPECT_EQ(run.status, 0) << run.err;
+  EXPECT_EQ(read_json(out / "small.json")["samples"], 20000);
+}
+
 TEST_F(Cli, DirectoriesAndDeviceSpecs) {
   write("a.toml", kSmall);
   write("b.toml", "[[job]]\nname = \"other\"\ndims = 1\nintegrand = \"x[0]\"\nsamples = 1000\n");
@@ -234,15 +247,13 @@ TEST_F(Cli, AFailingJobExitsOneAndTheOthersStillRun) {
   EXPECT_FALSE(fs::exists(out / "all-nan.json"));
 }
 
-// Every config shipped in configs/ runs end to end (with fewer samples).
+// Every integrate config shipped in configs/ runs end to end (with fewer samples).
 TEST_F(Cli, ShippedConfigsRun) {
-  const fs::path configs = fs::path(STRATA_SOURCE_DIR) / "configs";
   int n = 0;
-  for (const auto& e : fs::directory_iterator(configs)) {
-    if (e.path().extension() != ".toml") continue;
+  for (const fs::path& f : shipped_integrate_configs()) {
     ++n;
-    Proc r = run_strata("run " + e.path().string() + " --samples 1e7 --out " + out.string());
-    EXPECT_EQ(r.status, 0) << e.path() << "\n" << r.err;
+    Proc r = run_strata("run " + f.string() + " --samples 1e7 --out " + out.string());
+    EXPECT_EQ(r.status, 0) << f << "\n" << r.err;
   }
   EXPECT_GE(n, 1);
   ASSERT_TRUE(fs::exists(out));
