@@ -18,6 +18,7 @@ set(STRATA_UNIT_TESTS
   unit/resolved_test.cpp
   unit/shard_test.cpp
   unit/sobol_test.cpp
+  unit/sphere_mesh_test.cpp
   unit/stratify_test.cpp
   unit/sweep_test.cpp
   unit/tabulated_test.cpp
@@ -55,6 +56,13 @@ target_link_libraries(strata_test_config PUBLIC strata_core GTest::gtest)
 target_include_directories(strata_test_config PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}
   ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
+# Generated geometry (a tessellated sphere and its OBJ text) for the tests
+# that render or trace meshes: host code, for any binary.
+add_library(strata_test_mesh STATIC support/sphere_mesh.cpp)
+target_link_libraries(strata_test_mesh PUBLIC strata_core)
+target_include_directories(strata_test_mesh PUBLIC ${CMAKE_SOURCE_DIR}/src
+  ${CMAKE_CURRENT_SOURCE_DIR}/support)
+
 # The tests share one program cache inside the build tree: kernels compile
 # once per build directory, and the user's own cache is left alone.
 set(STRATA_TEST_ENV "STRATA_CACHE_DIR=${CMAKE_BINARY_DIR}/test-kernel-cache")
@@ -62,7 +70,7 @@ set(STRATA_TEST_ENV "STRATA_CACHE_DIR=${CMAKE_BINARY_DIR}/test-kernel-cache")
 # One binary per label: `ctest -L unit`, `ctest -L device`, `ctest -L cli`.
 function(strata_test_binary name label)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE strata_test_config GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE strata_test_config strata_test_mesh GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE STRATA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(${name}
     DISCOVERY_TIMEOUT 120
