@@ -69,7 +69,9 @@ add_library(strata_core STATIC
   src/integrate/vegas_job.cpp
   src/rng/sobol.cpp
   src/rng/grid.cpp
+  src/scene/bvh.cpp
   src/scene/transform.cpp
+  src/scene/triangle_bvh.cpp
   src/run/batch_loop.cpp
   src/run/engine.cpp
   src/run/kinds.cpp

@@ -7,6 +7,7 @@ include(GoogleTest)
 set(STRATA_UNIT_TESTS
   unit/batch_loop_test.cpp
   unit/batch_test.cpp
+  unit/bvh_test.cpp
   unit/checkpoint_test.cpp
   unit/config_test.cpp
   unit/domain_test.cpp
