@@ -25,6 +25,7 @@ set(STRATA_UNIT_TESTS
   unit/tabulated_test.cpp
   unit/vegas_test.cpp)
 set(STRATA_DEVICE_TESTS
+  device/bvh_test.cpp
   device/checkpoint_test.cpp
   device/domain_test.cpp
   device/integrate_test.cpp

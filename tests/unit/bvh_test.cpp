@@ -12,6 +12,7 @@
 #include <random>
 #include <string>
 
+#include "cl/kernel_source.hpp"
 #include "scene/triangle_bvh.hpp"
 #include "sphere_mesh.hpp"
 
@@ -204,6 +205,12 @@ TEST(Bvh, DepthIsBoundedOnAnExponentialSpread) {
 
 TEST(Bvh, RefusesLeavesOfNothing) {
   EXPECT_THROW(build_bvh(random_boxes(3, 1), 0), std::invalid_argument);
+}
+
+TEST(Bvh, KernelStackHoldsTheDeepestPath) {
+  const std::string text(kernel_file("render/bvh.cl"));
+  EXPECT_NE(text.find("#define STRATA_BVH_STACK " + std::to_string(kBvhMaxDepth) + "\n"),
+            std::string::npos);
 }
 
 TEST(TriangleBvh, TrianglesAreInLeafOrderAsOriginAndEdges) {
