@@ -60,3 +60,13 @@ if(GSL_FOUND)
   set_target_properties(genz_gsl PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY "$<1:${CMAKE_CURRENT_BINARY_DIR}>")
 endif()
+
+# bvh_rays: rays per second of the render kernel's BVH traversal
+# (kernels/render/bvh.cl) on the OpenCL device, against the tests'
+# tessellated sphere. Built with the project's ordinary flags: the figure is
+# the library's own, not a native reference.
+add_executable(bvh_rays bvh_rays.cpp ${CMAKE_SOURCE_DIR}/tests/support/sphere_mesh.cpp)
+target_link_libraries(bvh_rays PRIVATE strata_core)
+target_include_directories(bvh_rays PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR})
+set_target_properties(bvh_rays PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY "$<1:${CMAKE_CURRENT_BINARY_DIR}>")
