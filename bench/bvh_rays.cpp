@@ -13,8 +13,9 @@
 // process's CPU time over that launch (all of PoCL's threads) a second one,
 // rays per CPU second, which a machine shared with other work disturbs less.
 //
-// Usage: bvh_rays [triangles ...] [--repeats N] [--device SPEC]
-//        (defaults: 100000 1000000, 5 repeats, the first CPU device)
+// Usage: bvh_rays [triangles ...] [--repeats N] [--max-leaf N] [--device SPEC]
+//        (defaults: 100000 1000000, 5 repeats, leaves of 4, the first CPU
+//        device)
 // Prints one line per mesh and ray set.
 #include <sys/resource.h>
 
@@ -136,12 +137,14 @@ Timing time_trace(Device& dev, cl::Program& program, const char* kernel, int lan
 
 int main(int argc, char** argv) {
   std::vector<std::size_t> sizes;
-  int repeats = 5;
+  int repeats = 5, max_leaf = 4;
   std::string spec;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--repeats" && i + 1 < argc) {
       repeats = std::atoi(argv[++i]);
+    } else if (a == "--max-leaf" && i + 1 < argc) {
+      max_leaf = std::atoi(argv[++i]);
     } else if (a == "--device" && i + 1 < argc) {
       spec = argv[++i];
     } else {
@@ -160,10 +163,11 @@ int main(int argc, char** argv) {
     for (std::size_t size : sizes) {
       const Mesh mesh = test::uv_sphere(1.0, size);
       const auto t0 = Clock::now();
-      const TriangleBvh t = build_triangle_bvh(mesh);
-      const double build_s = seconds_since(t0);
-      std::printf("%zu triangles: build %.0f ms (%zu nodes)\n", mesh.triangles.size(),
-                  1e3 * build_s, t.bvh.nodes.size());
+      const double c0 = cpu_seconds();
+      const TriangleBvh t = build_triangle_bvh(mesh, max_leaf);
+      const double build_s = seconds_since(t0), build_cpu = cpu_seconds() - c0;
+      std::printf("%zu triangles: build %.0f ms, %.0f ms of CPU (%zu nodes)\n",
+                  mesh.triangles.size(), 1e3 * build_s, 1e3 * build_cpu, t.bvh.nodes.size());
       for (const auto& [name, rays] :
            {std::pair{"primary", &primary}, std::pair{"random", &random}}) {
         for (const auto& [kernel, lanes] : {std::pair{"strata_bvh_trace_nearest", 1},
