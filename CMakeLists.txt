@@ -17,7 +17,10 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
-find_package(OpenImageIO REQUIRED)
+# OpenImageIO through pkg-config: Debian's CMake package names OpenCV's
+# include directory, which only its -dev package (not needed here) has.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 # The OBJ reader of meshes (src/scene/obj.cpp).
 find_package(tinyobjloader REQUIRED)
 
@@ -86,6 +89,7 @@ add_library(strata_core STATIC
   src/scene/bvh.cpp
   src/scene/obj.cpp
   src/scene/transform.cpp
+  src/scene/triangle_bvh.cpp
   src/run/batch_loop.cpp
   src/run/engine.cpp
   src/run/image_output.cpp
@@ -107,7 +111,7 @@ target_compile_definitions(strata_core PUBLIC
   CL_HPP_ENABLE_EXCEPTIONS CL_TARGET_OPENCL_VERSION=120)
 target_link_libraries(strata_core PUBLIC OpenCL::OpenCL nlohmann_json::nlohmann_json
   PRIVATE tomlplusplus::tomlplusplus tinyobjloader::tinyobjloader Threads::Threads
-          OpenImageIO::OpenImageIO)
+          PkgConfig::OIIO)
 target_compile_options(strata_core PRIVATE -Wall -Wextra)
 
 add_executable(strata

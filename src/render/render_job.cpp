@@ -70,10 +70,16 @@ class RenderJob : public PreparedJob {
     s << r.width << "x" << r.height << ", " << job_.samples << " spp in " << batches()
       << " passes, " << (job_.sampler == Sampler::Plain ? "independent" : to_string(job_.sampler))
       << ", " << scene_->data.ntris() << " triangles, " << scene_->data.nspheres() << " spheres, "
-      << scene_->data.nlights() << " light" << (scene_->data.nlights() == 1 ? "" : "s");
+      << lights() << " light" << (lights() == 1 ? "" : "s");
     return s.str();
   }
   const BuildInfo& build() const override { return info_; }
+  // Emitting shapes (NEE samples their triangles).
+  std::size_t lights() const {
+    std::size_t n = 0;
+    for (const Shape& s : job_.render().shapes) n += s.emits() ? 1 : 0;
+    return n;
+  }
   void warm_up() override {
     // PoCL finishes its compile for a work-group size at the first launch:
     // one pass of no samples keeps that out of the sampling time.
@@ -221,7 +227,7 @@ std::string render_source() {
   s << kernel_text("common/shared.h");
   s << "#line 1 \"<strata prelude>\"\n#define STRATA_WIDTH 1\n#define STRATA_DOUBLE 0\n";
   for (const char* f : {"common/lanes.cl", "common/philox.cl", "render/points.cl",
-                        "render/brute.cl", "render/scene.cl", "render/path.cl"})
+                        "render/bvh.cl", "render/scene.cl", "render/path.cl"})
     s << kernel_text(f);
   return s.str();
 }
