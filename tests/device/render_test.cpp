@@ -3,6 +3,7 @@
 // and bits that do not depend on how the work is cut.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "render/image_reduction.hpp"
@@ -313,6 +314,96 @@ TEST(Render, ResumingFromASavedStateGivesTheSameBits) {
   auto back = pj->restore(red->save());
   pj->run(2, pj->batches(), *back, {});
   EXPECT_EQ(pj->result(*back).image->mean, whole.image->mean);
+}
+
+}  // namespace
+}  // namespace strata
+
+#include <fstream>
+#include <sstream>
+
+#include "scene/mesh.hpp"
+#include "sphere_mesh.hpp"
+
+namespace strata {
+namespace {
+
+std::string cornell_text(int size, int spp) {
+  std::ifstream in(std::string(STRATA_SOURCE_DIR) + "/configs/cornell.toml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string t = ss.str();
+  auto set = [&](const std::string& from, const std::string& to) {
+    const auto at = t.find(from);
+    if (at != std::string::npos) t.replace(at, from.size(), to);
+  };
+  set("width = 256", "width = " + std::to_string(size));
+  set("height = 256", "height = " + std::to_string(size));
+  set("spp = 256", "spp = " + std::to_string(spp));
+  return t;
+}
+
+// The Cornell box with next-event estimation and MIS, and with BSDF
+// sampling alone: the same image within their errors (the image means
+// within 4 combined standard errors), MIS with the lower variance, and no
+// NaN or Inf path anywhere.
+TEST(Render, CornellBoxAgreesWithAndWithoutNeeWhileMisHasLessVariance) {
+  Job mis = test::job_from_toml(cornell_text(32, 128));
+  mis.sampler = Sampler::Plain;
+  Job bsdf = mis;
+  bsdf.render().nee = false;
+  bsdf.seed = 2;
+  const Result a = render(mis), b = render(bsdf);
+  const double se = std::hypot(a.estimate.standard_error, b.estimate.standard_error);
+  EXPECT_LT(std::abs(a.estimate.estimate - b.estimate.estimate), 4 * se)
+      << a.estimate.estimate << " vs " << b.estimate.estimate << " +- " << se;
+  for (int c = 0; c < 3; ++c) {
+    const double sc = std::hypot(a.image->standard_error_rgb[c], b.image->standard_error_rgb[c]);
+    EXPECT_LT(std::abs(a.image->mean_rgb[c] - b.image->mean_rgb[c]), 4 * sc) << "channel " << c;
+  }
+  // Per pixel: pixels that see the light's edge vary alike in both (their
+  // camera samples decide), so compare the typical pixel, the median ratio.
+  std::vector<double> ratio;
+  for (std::size_t i = 0; i < a.image->variance.size(); ++i)
+    if (b.image->variance[i] > 0) ratio.push_back(a.image->variance[i] / b.image->variance[i]);
+  std::nth_element(ratio.begin(), ratio.begin() + ratio.size() / 2, ratio.end());
+  EXPECT_LT(ratio[ratio.size() / 2], 0.1);
+  EXPECT_EQ(a.image->nonfinite, 0u);
+  EXPECT_EQ(b.image->nonfinite, 0u);
+  for (float v : a.image->mean) EXPECT_TRUE(std::isfinite(v) && v >= 0);
+}
+
+// A sphere of 100k triangles in the furnace: inscribed and convex, so its
+// pixels show exactly rho L as the analytic sphere's do; lit by a small
+// light, its image agrees with the analytic sphere's within their errors
+// and the facets' departure from the sphere (a few parts in 10^4).
+TEST(Render, AHundredThousandTriangleSphereRendersAsTheSphere) {
+  auto mesh = std::make_shared<Mesh>(test::uv_sphere(1.0, 100000));
+  ASSERT_GE(mesh->triangles.size(), 100000u);
+  auto with_mesh = [&](Render r) {
+    r.shapes[0].type = Shape::Type::Mesh;
+    r.shapes[0].mesh = mesh;
+    return r;
+  };
+  const double rho = 0.6, L = 1.5;
+  const Result exact = render(render_job(furnace(rho, L), 4));
+  const Result faceted = render(render_job(with_mesh(furnace(rho, L)), 4));
+  const Image& e = *exact.image;
+  const Image& f = *faceted.image;
+  int same = 0;
+  for (std::size_t p = 0; p < e.spp.size(); ++p)
+    if (std::abs(e.mean[3 * p] - rho * L) < 1e-6 && e.variance[3 * p] == 0) {
+      EXPECT_NEAR(f.mean[3 * p], rho * L, 1e-6) << "pixel " << p;
+      ++same;
+    }
+  EXPECT_GT(same, 0);
+
+  const Result a = render(render_job(lit_scene(), 256, Sampler::Plain, 11));
+  const Result b = render(render_job(with_mesh(lit_scene()), 256, Sampler::Plain, 12));
+  const double se = std::hypot(a.estimate.standard_error, b.estimate.standard_error);
+  EXPECT_LT(std::abs(a.estimate.estimate - b.estimate.estimate),
+            4 * se + 1e-3 * a.estimate.estimate)
+      << a.estimate.estimate << " vs " << b.estimate.estimate << " +- " << se;
 }
 
 }  // namespace
