@@ -21,11 +21,15 @@ std::vector<strata::Sampler> sampler_list(const std::string& text) {
   std::stringstream ss(text);
   std::string name;
   while (std::getline(ss, name, ',')) {
-    auto s = strata::sampler_from_string(name);
+    // "independent" is a render's name for plain sampling; the command line
+    // takes both, as it may name the samplers of integrals and renders alike.
+    auto s = name == "independent" ? std::optional(strata::Sampler::Plain)
+                                   : strata::sampler_from_string(name);
     if (!s) {
       std::string all;
       for (const auto& n : strata::sampler_names()) all += (all.empty() ? "" : ", ") + n;
-      throw CLI::ValidationError("--sampler", "unknown sampler '" + name + "'; expected " + all);
+      throw CLI::ValidationError("--sampler", "unknown sampler '" + name + "'; expected " + all +
+                                                  " (independent: plain, as renders call it)");
     }
     if (std::find(out.begin(), out.end(), *s) == out.end()) out.push_back(*s);
   }
