@@ -8,8 +8,9 @@ namespace strata {
 
 bool stderr_is_tty() { return ::isatty(STDERR_FILENO) == 1; }
 
-ProgressBar::ProgressBar(std::string label, bool enabled)
-    : label_(std::move(label)), enabled_(enabled), start_(std::chrono::steady_clock::now()) {}
+ProgressBar::ProgressBar(std::string label, bool enabled, std::string unit)
+    : label_(std::move(label)), unit_(std::move(unit)), enabled_(enabled),
+      start_(std::chrono::steady_clock::now()) {}
 
 ProgressBar::~ProgressBar() { finish(); }
 
@@ -27,8 +28,8 @@ void ProgressBar::update(std::uint64_t done, std::uint64_t total) {
   char bar[kWidth + 1];
   for (int i = 0; i < kWidth; ++i) bar[i] = i < filled ? '#' : '.';
   bar[kWidth] = '\0';
-  std::fprintf(stderr, "\r%-20.20s [%s] %5.1f%%  %.3g samples/s  ETA %.0fs   ", label_.c_str(), bar,
-               100 * frac, rate, eta);
+  std::fprintf(stderr, "\r%-20.20s [%s] %5.1f%%  %.3g %s/s  ETA %.0fs   ", label_.c_str(), bar,
+               100 * frac, rate, unit_.c_str(), eta);
   std::fflush(stderr);
   drawn_ = true;
 }

@@ -9,13 +9,14 @@ namespace strata {
 
 class ProgressBar {
  public:
-  ProgressBar(std::string label, bool enabled);
+  // unit: what the work is counted in ("samples"; a render's "paths").
+  ProgressBar(std::string label, bool enabled, std::string unit = "samples");
   ~ProgressBar();
   void update(std::uint64_t done, std::uint64_t total);
   void finish();
 
  private:
-  std::string label_;
+  std::string label_, unit_;
   bool enabled_;
   bool drawn_ = false;
   std::chrono::steady_clock::time_point start_, last_;

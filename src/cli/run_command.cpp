@@ -105,7 +105,7 @@ JobReport run_one(PreparedJob& pj, const RunRequest& req, const std::optional<Ch
   if (from && !req.quiet)
     out << job.name << ": resuming from its checkpoint at batch " << from->next_batch << " of "
         << (req.shard ? req.shard->end_batch(pj.batches()) : pj.batches()) << "\n";
-  ProgressBar bar(job.name, req.progress && !req.quiet);
+  ProgressBar bar(job.name, req.progress && !req.quiet, job.is_render() ? "paths" : "samples");
   RunSettings s;
   s.out_dir = req.out_dir;
   s.shard = req.shard;
