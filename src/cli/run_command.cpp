@@ -140,6 +140,9 @@ JobReport run_one(PreparedJob& pj, const RunRequest& req, const std::optional<Ch
 }  // namespace
 
 int run_command(const RunRequest& req, std::ostream& out, std::ostream& err) {
+  // From the start: a signal while the kernels build lets them finish, runs
+  // nothing and exits 128 + signal (a second one ends the process at once).
+  InterruptGuard guard;
   ProgramCache cache = program_cache_for(req);
   Prepared p;
   int status = kExitOk;
@@ -170,7 +173,6 @@ int run_command(const RunRequest& req, std::ostream& out, std::ostream& err) {
     return kExitUsage;
   }
 
-  InterruptGuard guard;
   for (std::size_t i = 0; i < p.jobs.size(); ++i) {
     const Job& job = p.jobs[i]->job();
     if (skip[i]) {

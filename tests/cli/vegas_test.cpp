@@ -51,7 +51,7 @@ TEST_F(VegasCli, InterruptedRunLeavesThePreviousResultAlone) {
 name = "long"
 dims = 3
 integrand = "x[0] * x[1] + sin(x[2])"
-samples = 1e9
+samples = 1e10
 sampler = "vegas"
 )toml");
   // A short run first: its result must survive the interrupted one.
@@ -60,7 +60,9 @@ sampler = "vegas"
   ASSERT_EQ(first.status, 0) << first.err;
   const std::string before = test::read_text(out / "long.json");
   auto c = test::start_strata("run " + cfg.string() + " --out " + out.string(), dir);
-  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  // Late enough to land in the sampling on a loaded machine, long before
+  // 1e10 samples are done.
+  std::this_thread::sleep_for(std::chrono::milliseconds(3000));
   ::kill(c.pid, SIGINT);
   const test::Proc p = test::wait_for(c);
   EXPECT_EQ(p.status, 130) << p.err;
