@@ -81,6 +81,7 @@ add_library(strata_core STATIC
   src/integrate/vegas.cpp
   src/integrate/vegas_integrator.cpp
   src/integrate/vegas_job.cpp
+  src/render/image_figures.cpp
   src/render/image_reduction.cpp
   src/render/render_job.cpp
   src/render/scene_data.cpp

@@ -11,6 +11,7 @@ set(STRATA_UNIT_TESTS
   unit/checkpoint_test.cpp
   unit/config_test.cpp
   unit/domain_test.cpp
+  unit/image_figures_test.cpp
   unit/moments_test.cpp
   unit/obj_test.cpp
   unit/philox_test.cpp
