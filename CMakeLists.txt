@@ -97,6 +97,7 @@ add_library(strata_core STATIC
   src/run/kinds.cpp
   src/run/merge.cpp
   src/run/parts.cpp
+  src/run/render_sweep.cpp
   src/run/result_json.cpp
   src/run/run.cpp
   src/run/sweep.cpp

@@ -49,6 +49,7 @@ set(STRATA_CLI_TESTS
   cli/cli_test.cpp
   cli/golden_test.cpp
   cli/rejection_test.cpp
+  cli/render_sweep_test.cpp
   cli/shard_test.cpp
   cli/sweep_test.cpp
   cli/tabulated_test.cpp

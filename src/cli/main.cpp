@@ -1,6 +1,7 @@
 // strata: the command line. It parses arguments and calls the library.
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <optional>
 
 #include "cli/commands.hpp"
 #include "cli/progress.hpp"
@@ -21,11 +22,15 @@ std::vector<strata::Sampler> sampler_list(const std::string& text) {
   std::stringstream ss(text);
   std::string name;
   while (std::getline(ss, name, ',')) {
-    auto s = strata::sampler_from_string(name);
+    // A render calls the plain sampler "independent"; the config reader
+    // says which samplers a job's kind has.
+    auto s = name == "independent" ? std::optional(strata::Sampler::Plain)
+                                   : strata::sampler_from_string(name);
     if (!s) {
       std::string all;
       for (const auto& n : strata::sampler_names()) all += (all.empty() ? "" : ", ") + n;
-      throw CLI::ValidationError("--sampler", "unknown sampler '" + name + "'; expected " + all);
+      throw CLI::ValidationError("--sampler", "unknown sampler '" + name + "'; expected " + all +
+                                                  " (or independent, a render's plain)");
     }
     if (std::find(out.begin(), out.end(), *s) == out.end()) out.push_back(*s);
   }
@@ -88,12 +93,13 @@ int main(int argc, char** argv) {
   CLI::App* sweep = app.add_subcommand(
       "sweep", "Run jobs at a list of sample counts; write CSV, JSON and an SVG plot");
   add_common(sweep);
-  sweep->add_option("--samples", samples,
+  sweep->add_option("--samples,--spp", samples,
                     "Sample counts: 1e3,1e4,1e5 or a range 1e3:1e8:x10 (default: the job's "
-                    "[job.sweep] samples)");
+                    "[job.sweep] samples); a render job's samples per pixel, e.g. 1:1024:x4");
   sweep->add_option("--sampler", samplers,
-                    "Samplers to compare, e.g. plain,stratified (default: [job.sweep] "
-                    "samplers, else the job's sampler)");
+                    "Samplers to compare, e.g. plain,stratified or, for a render, "
+                    "independent,stratified,sobol (default: [job.sweep] samplers, else the "
+                    "job's sampler)");
   add_running(sweep);
   sweep->add_flag(
       "--keep-going,-k", req.keep_going,

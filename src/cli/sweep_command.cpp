@@ -21,20 +21,21 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Each sampler's fitted slope, and where the files went.
-void print_sweep(std::ostream& out, const Plan& plan, const nlohmann::json& j,
+// Each sampler's fitted slopes, and where the files went.
+void print_sweep(std::ostream& out, const Plan& plan, const WrittenSweep& w,
                  const fs::path& out_dir) {
   const Job& job = plan.base;
-  const nlohmann::json& fits = j["fits"];
   const fs::path base = out_dir / (job.name + ".sweep");
-  for (auto s : plan.samplers) {
-    const auto& f = fits[to_string(s)];
+  for (const SweepSlope& sl : w.slopes) {
     char buf[128];
-    std::snprintf(buf, sizeof buf, "%+.3f ± %.3f",
-                  f["slope"].is_number() ? f["slope"].get<double>() : NAN,
-                  f["slope_stderr"].is_number() ? f["slope_stderr"].get<double>() : NAN);
-    out << job.name << " [" << to_string(s) << "]: stderr slope " << buf << " over "
-        << f["points"].get<std::size_t>() << " points\n";
+    std::snprintf(buf, sizeof buf, "%+.3f ± %.3f", sl.fit.slope, sl.fit.slope_stderr);
+    out << job.name << " [" << sl.sampler << "]: " << sl.figure << " slope " << buf << " over "
+        << sl.fit.points << " points";
+    if (sl.expected) {
+      std::snprintf(buf, sizeof buf, "%+g", *sl.expected);
+      out << " (expected " << buf << ")";
+    }
+    out << "\n";
   }
   out << job.name << ": sweep -> " << base.string() << ".{csv,json,svg}\n";
 }
@@ -53,7 +54,7 @@ int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err)
   std::size_t bad = 0;
   for (const auto& j : lc->jobs) {
     std::string why;
-    if (auto p = plan_for(j, req.samples, req.samplers, &why))
+    if (auto p = plan_for(j, req.samples, req.samplers, &why, req.run.shard))
       plans.push_back(*p);
     else {
       err << "error: " << j.file << ":" << j.line << ": job '" << j.name << "' " << why << "\n";
@@ -75,7 +76,7 @@ int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err)
     for (auto s : plans[i].samplers) {
       const Job j = plans[i].at(s, plans[i].ns.back());
       auto pj = build_job(*device, cache, j, req.run, false, err,
-                          "its " + std::string(to_string(s)) + " sweep: ");
+                          "its " + plans[i].sampler_name(s) + " sweep: ");
       if (!pj) {
         ++bad;
         continue;
@@ -87,7 +88,7 @@ int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err)
         why = pj->refusal(plans[i].at(s, plans[i].ns[k]));
       if (!why.empty()) {
         err << "error: " << j.file << ":" << j.line << ": job '" << j.name << "': its "
-            << to_string(s) << " sweep: " << why << "\n";
+            << plans[i].sampler_name(s) << " sweep: " << why << "\n";
         ++bad;
         continue;
       }
@@ -133,14 +134,14 @@ int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err)
       if (!req.run.shard) {
         std::vector<Point> pts;
         for (std::size_t k = 0; k < plan.samplers.size(); ++k) {
-          ProgressBar bar(plan.base.name + " [" + to_string(plan.samplers[k]) + "]",
+          ProgressBar bar(plan.base.name + " [" + plan.sampler_name(plan.samplers[k]) + "]",
                           req.run.progress && !req.run.quiet);
           run_points(
               *built[i][k], plan, plan.samplers[k],
               [&](std::uint64_t d, std::uint64_t t) { bar.update(d, t); }, pts);
         }
-        const nlohmann::json j = write_sweep(req.run.out_dir, plan, pts, device->info().name);
-        if (!req.run.quiet) print_sweep(out, plan, j, req.run.out_dir);
+        const WrittenSweep w = write_sweep(req.run.out_dir, plan, pts, device->info().name);
+        if (!req.run.quiet) print_sweep(out, plan, w, req.run.out_dir);
         continue;
       }
       nlohmann::json parts = nlohmann::json::array();
@@ -186,9 +187,9 @@ int merge_sweeps(const std::vector<std::pair<std::string, nlohmann::json>>& file
     try {
       Plan plan;
       const std::vector<Point> pts = merge_sweep_parts(parts, plan);
-      const nlohmann::json j =
+      const WrittenSweep w =
           write_sweep(out_dir, plan, pts, parts.front().second.value("device", ""));
-      if (!quiet) print_sweep(out, plan, j, out_dir);
+      if (!quiet) print_sweep(out, plan, w, out_dir);
     } catch (const std::exception& e) {
       err << "error: sweep of job '" << name << "': " << e.what()
           << "; nothing was written for it\n";

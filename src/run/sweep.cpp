@@ -9,6 +9,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "config/render_names.hpp"
 #include "core/atomic_file.hpp"
 #include "core/exact_json.hpp"
 #include "core/fit.hpp"
@@ -17,6 +18,7 @@
 #include "run/batch_loop.hpp"
 #include "run/kinds.hpp"
 #include "run/parts.hpp"
+#include "run/render_sweep.hpp"
 #include "run/result_json.hpp"
 #include "strata/config.hpp"
 #include "strata/error.hpp"
@@ -29,8 +31,18 @@ namespace fs = std::filesystem;
 // Why a job cannot be swept, or its plan.
 std::string Plan::hash() const { return hex64(fnv1a64(describe().dump())); }
 
+std::string Plan::sampler_name(Sampler s) const {
+  const char* render = base.is_render() ? render_sampler_name(s) : nullptr;
+  return render ? render : to_string(s);
+}
+
 std::optional<Plan> plan_for(const Job& job, const std::vector<std::uint64_t>& samples,
-                             const std::vector<Sampler>& samplers, std::string* why) {
+                             const std::vector<Sampler>& samplers, std::string* why,
+                             const std::optional<Shard>& shard) {
+  if (shard && job.is_render()) {
+    *why = "is a render, whose sweeps cannot be sharded yet; run it whole, without --shard";
+    return std::nullopt;
+  }
   if (job.has_target()) {
     *why =
         "has a target error, but a sweep sets its own sample counts; drop "
@@ -41,17 +53,36 @@ std::optional<Plan> plan_for(const Job& job, const std::vector<std::uint64_t>& s
   p.base = job;
   p.ns = samples.empty() ? job.sweep_samples : samples;
   if (p.ns.empty()) {
-    *why =
-        "has no sample counts to sweep over: give --samples (e.g. 1e3:1e7:x10) or a "
-        "[job.sweep] table with samples";
+    *why = job.is_render() ? "has no spp to sweep over: give --spp (e.g. 1:1024:x4)"
+                           : "has no sample counts to sweep over: give --samples (e.g. "
+                             "1e3:1e7:x10) or a [job.sweep] table with samples";
     return std::nullopt;
   }
   p.samplers = !samplers.empty()             ? samplers
                : !job.sweep_samplers.empty() ? job.sweep_samplers
                                              : std::vector<Sampler>{job.sampler};
+  if (job.is_render()) {
+    p.batch = job.batch;
+    if (!check_render_plan(p, why)) return std::nullopt;
+    return p;
+  }
   // The smallest N still gets 16 batches to estimate its error from.
   p.batch = job.batch_given ? job.batch : default_batch(p.ns[0]);
   return p;
+}
+
+nlohmann::json fit_json(const SlopeFit& f) {
+  return {{"slope", num(f.slope)},
+          {"slope_stderr", num(f.slope_stderr)},
+          {"intercept", num(f.intercept)},
+          {"points", f.points}};
+}
+
+std::string csv_number(double v) {
+  if (!std::isfinite(v)) return "";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
 }
 
 namespace {
@@ -67,33 +98,21 @@ SlopeFit fit_of(const std::vector<Point>& pts, Sampler s, const std::optional<do
   return fit_loglog(x, y);
 }
 
-nlohmann::json fit_json(const SlopeFit& f) {
-  return {{"slope", num(f.slope)},
-          {"slope_stderr", num(f.slope_stderr)},
-          {"intercept", num(f.intercept)},
-          {"points", f.points}};
-}
-
-std::string g17(double v) {
-  if (!std::isfinite(v)) return "";
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
 }  // namespace
 
-nlohmann::json write_sweep(const fs::path& out_dir, const Plan& plan, const std::vector<Point>& pts,
-                           const std::string& device) {
+WrittenSweep write_sweep(const fs::path& out_dir, const Plan& plan, const std::vector<Point>& pts,
+                         const std::string& device) {
+  if (plan.base.is_render()) return write_render_sweep(out_dir, plan, pts, device);
   const Job& job = plan.base;
+  WrittenSweep out;
   std::ostringstream csv;
   csv << "sampler,samples,batch,batches,estimate,stderr,error,seconds\n";
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& p : pts) {
     const double error = job.integral().exact ? p.e.estimate - *job.integral().exact : NAN;
     csv << to_string(p.sampler) << "," << p.samples << "," << p.batch << "," << p.e.batches << ","
-        << g17(p.e.estimate) << "," << g17(p.e.standard_error) << "," << g17(error) << ","
-        << g17(p.seconds) << "\n";
+        << csv_number(p.e.estimate) << "," << csv_number(p.e.standard_error) << ","
+        << csv_number(error) << "," << csv_number(p.seconds) << "\n";
     rows.push_back({{"sampler", to_string(p.sampler)},
                     {"samples", p.samples},
                     {"batch", p.batch},
@@ -113,7 +132,9 @@ nlohmann::json write_sweep(const fs::path& out_dir, const Plan& plan, const std:
       job.integral().exact ? "standard error (solid), |error| (dashed)" : "standard error";
   plot.reference_slope = -0.5;
   for (auto s : plan.samplers) {
-    nlohmann::json f = fit_json(fit_of(pts, s, std::nullopt));
+    const SlopeFit se_fit = fit_of(pts, s, std::nullopt);
+    out.slopes.push_back({to_string(s), "stderr", se_fit, std::nullopt});
+    nlohmann::json f = fit_json(se_fit);
     if (job.integral().exact) f["error"] = fit_json(fit_of(pts, s, job.integral().exact));
     fits[to_string(s)] = f;
     PlotSeries se{std::string(to_string(s)) + ": stderr", {}, {}, false, true};
@@ -147,13 +168,15 @@ nlohmann::json write_sweep(const fs::path& out_dir, const Plan& plan, const std:
   write_file_atomic(base.string() + ".csv", csv.str());
   write_file_atomic(base.string() + ".svg", render_loglog_svg(plot));
   write_file_atomic(base.string() + ".json", j.dump(2) + "\n");
-  return j;
+  out.json = std::move(j);
+  return out;
 }
 
 // Runs one sampler's points in one process: each extending the last, or
 // each on its own.
 void run_points(PreparedJob& pj, const Plan& plan, Sampler s, const Progress& progress,
                 std::vector<Point>& pts) {
+  if (plan.base.is_render()) return run_render_points(pj, plan, s, progress, pts);
   auto bar_update = [&](std::uint64_t d, std::uint64_t t) {
     if (progress) progress(d, t);
   };
@@ -165,7 +188,8 @@ void run_points(PreparedJob& pj, const Plan& plan, Sampler s, const Progress& pr
       LoopOptions lo;
       lo.progress = [&](std::uint64_t d, std::uint64_t) { bar_update(done + d, total); };
       const LoopOutcome o = run_batches(*at, lo);
-      pts.push_back({s, at->job().samples, at->job().batch, o.result.estimate, o.result.seconds});
+      pts.push_back(
+          {s, at->job().samples, at->job().batch, o.result.estimate, o.result.seconds, {}});
       done += n;
     }
     return;
@@ -188,7 +212,7 @@ void run_points(PreparedJob& pj, const Plan& plan, Sampler s, const Progress& pr
     reduction = std::move(o.reduction);
     done_full = full;
     seconds += o.result.seconds;
-    Point p{s, m, plan.batch, o.result.estimate, seconds};
+    Point p{s, m, plan.batch, o.result.estimate, seconds, {}};
     if (m % plan.batch) {
       LoopOptions lt;
       lt.first = full;
@@ -262,7 +286,7 @@ std::vector<Point> replay(const Plan& plan, Sampler s, const std::vector<BatchRe
     for (const std::uint64_t full = n / plan.batch; at < full; ++at) reduction->add(records[at]);
     std::unique_ptr<Reduction> r = reduction->clone();
     if (job.samples % plan.batch) r->add(tails.at(n));
-    pts.push_back({s, job.samples, plan.batch, result_of(job, *r).estimate, NAN});
+    pts.push_back({s, job.samples, plan.batch, result_of(job, *r).estimate, NAN, {}});
   }
   return pts;
 }
@@ -317,7 +341,7 @@ std::vector<Point> merge_sweep_parts(
         std::unique_ptr<Reduction> r = start_reduction(job);
         for (const auto& rec : join_parts(parts_of(s, "point", n), 0, job.batches(), true))
           r->add(rec);
-        pts.push_back({s, job.samples, job.batch, result_of(job, *r).estimate, NAN});
+        pts.push_back({s, job.samples, job.batch, result_of(job, *r).estimate, NAN, {}});
       }
       continue;
     }

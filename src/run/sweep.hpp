@@ -6,18 +6,23 @@
 // `strata run --samples N` with that batch gives. The pieces here run
 // points through the batch loop, cut a shard's parts (run/parts.hpp), join
 // them again and write <out>/<name>.sweep.{csv,json,svg}; `strata sweep`
-// (src/cli) puts them together and prints.
+// (src/cli) puts them together and prints. A render's points are its
+// images at each spp, and what they say of their noise (run/render_sweep.hpp).
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "core/fit.hpp"
 #include "core/kind.hpp"
 #include "core/shard.hpp"
+#include "render/image_figures.hpp"
+#include "run/image_output.hpp"
 #include "strata/config.hpp"
 #include "strata/job.hpp"
 
@@ -29,15 +34,29 @@ namespace strata {
 // sampler's point (stratified, latin, sobol) is only as good as its batches,
 // which get finer as they grow, so each of its points is the run
 // `strata run --samples N` would do (batch N/16, up to 2^20), unless the
-// config fixes the batch, in which case those extend too.
+// config fixes the batch, in which case those extend too. A render's
+// independent and sobol samples do not depend on its spp, so their points
+// extend one another whatever the passes; its stratified points, whose
+// strata are cut from spp, are each their own run.
 struct Plan {
   Job base;
   std::vector<std::uint64_t> ns;
   std::vector<Sampler> samplers;
-  std::uint64_t batch = 1;  // of the extending samplers
+  std::uint64_t batch = 1;  // of the extending samplers (a render: its spp_per_pass)
+  // A render's reference image, read and checked by plan_for; null for none.
+  std::shared_ptr<const RgbImage> reference;
 
-  bool extends(Sampler s) const { return batches_extend(s, base.batch_given); }
+  // A sampler's name in this job's words (a render's plain is "independent").
+  std::string sampler_name(Sampler s) const;
+
+  bool extends(Sampler s) const {
+    return base.is_render() ? s != Sampler::Stratified : batches_extend(s, base.batch_given);
+  }
+  // The batch `strata run --samples n` runs with (a render's passes do not
+  // change its bits, so its points take run's spp_per_pass).
   std::uint64_t batch_for(Sampler s, std::uint64_t n) const {
+    if (base.is_render())
+      return base.batch_given ? base.batch : default_spp_per_pass(n, base.render().pixels());
     return extends(s) ? batch : default_batch(n, s);
   }
   Job at(Sampler s, std::uint64_t n) const {
@@ -64,14 +83,29 @@ struct Point {
   std::uint64_t samples = 0;  // run: N, or N rounded down to whole batches
   std::uint64_t batch = 0;
   Estimate e;
-  double seconds = NAN;  // sampling time to reach this N; unknown after a merge
+  double seconds = NAN;               // sampling time to reach this N; unknown after a merge
+  std::optional<ImageFigures> image;  // a render's
+};
+
+// A slope a written sweep fitted, for printing: of one sampler's `figure`
+// ("stderr"; a render's "relative variance", "RMSE") against N.
+struct SweepSlope {
+  std::string sampler, figure;
+  SlopeFit fit;
+  std::optional<double> expected;  // where the theory fixes it
+};
+struct WrittenSweep {
+  nlohmann::json json;  // <name>.sweep.json's
+  std::vector<SweepSlope> slopes;
 };
 
 // Why a job cannot be swept over `samples` with `samplers` (empty: its
-// [job.sweep] table's, else its own sampler), or its plan. (Whether its
-// samplers shard is their kinds' to say, once built.)
+// [job.sweep] table's, else its own sampler), `shard` of it when given, or
+// its plan. (Whether its samplers shard is their kinds' to say, once built;
+// a render's sweep does not shard yet.)
 std::optional<Plan> plan_for(const Job& job, const std::vector<std::uint64_t>& samples,
-                             const std::vector<Sampler>& samplers, std::string* why);
+                             const std::vector<Sampler>& samplers, std::string* why,
+                             const std::optional<Shard>& shard = std::nullopt);
 
 using Progress = std::function<void(std::uint64_t done, std::uint64_t total)>;
 
@@ -91,10 +125,16 @@ void run_shard(PreparedJob& pj, const Plan& plan, Sampler s, const Shard& shard,
 std::vector<Point> merge_sweep_parts(
     const std::vector<std::pair<std::string, nlohmann::json>>& parts, Plan& plan);
 
-// Writes the CSV, JSON and SVG of a finished sweep; returns the JSON.
-nlohmann::json write_sweep(const std::filesystem::path& out_dir, const Plan& plan,
-                           const std::vector<Point>& pts, const std::string& device);
+// Writes the CSV, JSON and SVG of a finished sweep; returns the JSON and
+// its slopes.
+WrittenSweep write_sweep(const std::filesystem::path& out_dir, const Plan& plan,
+                         const std::vector<Point>& pts, const std::string& device);
 
 bool is_sweep_partial(const nlohmann::json& j);
+
+// Shared by the sweep writers: a fit as the JSON has it, and a number as
+// the CSV has it ("" when not finite).
+nlohmann::json fit_json(const SlopeFit& f);
+std::string csv_number(double v);
 
 }  // namespace strata
