@@ -12,6 +12,7 @@ set(STRATA_UNIT_TESTS
   unit/config_test.cpp
   unit/domain_test.cpp
   unit/image_output_test.cpp
+  unit/image_figures_test.cpp
   unit/moments_test.cpp
   unit/obj_test.cpp
   unit/philox_test.cpp
@@ -50,6 +51,7 @@ set(STRATA_CLI_TESTS
   cli/golden_test.cpp
   cli/rejection_test.cpp
   cli/render_test.cpp
+  cli/render_sweep_test.cpp
   cli/shard_test.cpp
   cli/sweep_test.cpp
   cli/tabulated_test.cpp
