@@ -61,7 +61,9 @@ std::string refusal(const PreparedJob& job, const std::optional<Shard>& shard) {
     return "a " + std::string(to_string(job.job().sampler)) +
            " job cannot be sharded: each iteration trains the next; run it whole, or shard a job "
            "with another sampler";
-  if (job.job().has_target())
+  // A job-wide target stops on every batch before; a render's adaptive
+  // target is each pixel's own, which its shard holds whole.
+  if (job.job().has_target() && job.can().target)
     return "a job with a target error cannot be sharded: where it stops depends on every batch "
            "before; run it whole, or drop target_rel_error/target_abs_error";
   return "";

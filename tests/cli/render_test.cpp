@@ -59,7 +59,9 @@ TEST_F(Cli, ARenderWritesItsImagesAndResult) {
   EXPECT_NEAR(red / (24 * 24), r["mean_radiance"][0].get<double>(), 1e-6);
 }
 
-TEST_F(Cli, AnAdaptiveRenderWritesItsSamplesPerPixel) {
+// An adaptive render writes the samples each pixel took; its target is each
+// pixel's own, so it shards over rows like any render, to the same bits.
+TEST_F(Cli, AnAdaptiveRenderWritesItsSamplesPerPixelAndShards) {
   const auto cfg =
       write("cornell.toml", small_cornell(16, 64, "\ntarget_rel_error = 0.2\nmin_spp = 8"));
   Proc p = run_strata("run " + cfg.string() + " --out " + out.string());
@@ -69,6 +71,19 @@ TEST_F(Cli, AnAdaptiveRenderWritesItsSamplesPerPixel) {
   EXPECT_EQ(r["max_spp"], 64);
   EXPECT_LT(r["mean_spp"].get<double>(), 64);
   EXPECT_GE(r["mean_spp"].get<double>(), 8);
+  std::string parts;
+  for (int i = 0; i < 2; ++i) {
+    const fs::path d = dir / ("shard" + std::to_string(i));
+    Proc s = run_strata("run " + cfg.string() + " -q --shard " + std::to_string(i) + "/2 --out " +
+                        d.string());
+    ASSERT_EQ(s.status, 0) << s.err;
+    parts += " " + (d / "cornell.json").string();
+  }
+  Proc m = run_strata("merge" + parts + " --out " + (dir / "merged").string());
+  ASSERT_EQ(m.status, 0) << m.err;
+  EXPECT_EQ(read_rgb_image(dir / "merged" / "cornell.exr").rgb,
+            read_rgb_image(out / "cornell.exr").rgb);
+  EXPECT_EQ(read_json(dir / "merged" / "cornell.json")["mean_spp"], r["mean_spp"]);
 }
 
 // Each bad scene exits 2 naming its file, line and key, and writes nothing.
