@@ -43,7 +43,7 @@ STRATA_INLINE float strata_fresnel(float cos_i, float eta, float* cos_t) {
 STRATA_INLINE float3 strata_trace(const Scene* sc, Camera cam, PathSettings ps, float4 background,
                                   uint pixel, uint px, uint py, uint width, uint height,
                                   uint sample, uint spp, uint stream, uint k0, uint k1) {
-  const float4 uc =
+  const StrataUniforms4 uc =
       strata_render_uniforms(ps.sampler, pixel, sample, spp, STRATA_RENDER_CAMERA_BLOCK, stream, k0, k1);
   const float sx = 2 * ((float)px + uc.x) / (float)width - 1;
   const float sy = 1 - 2 * ((float)py + uc.y) / (float)height;
@@ -80,7 +80,8 @@ STRATA_INLINE float3 strata_trace(const Scene* sc, Camera cam, PathSettings ps, 
     const int type = as_int(sc->materials[2 * m + 1].x);
     const bool two_sided = as_int(sc->materials[2 * m + 1].y) != 0;
     const uint block = STRATA_RENDER_CAMERA_BLOCK + 1 + STRATA_RENDER_BLOCKS_PER_VERTEX * depth;
-    const float4 ub = strata_render_uniforms(ps.sampler, pixel, sample, spp, block, stream, k0, k1);
+    const StrataUniforms4 ub =
+        strata_render_uniforms(ps.sampler, pixel, sample, spp, block, stream, k0, k1);
     float3 wi;
     float3 ns = n;  // the normal on wo's side
     if (type == STRATA_MATERIAL_DIELECTRIC) {
@@ -111,7 +112,7 @@ STRATA_INLINE float3 strata_trace(const Scene* sc, Camera cam, PathSettings ps, 
         // Next-event estimation: one light sample, weighed against the
         // chance that BSDF sampling finds the same point.
         if (ps.nee && sc->nlights > 0) {
-          const float4 ul =
+          const StrataUniforms4 ul =
               strata_render_uniforms(ps.sampler, pixel, sample, spp, block + 1, stream, k0, k1);
           const LightSample ls = strata_sample_light(sc, p, (float4)(ul.x, ul.y, ul.z, 0));
           const float3 to = ls.q - p;
