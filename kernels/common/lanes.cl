@@ -41,10 +41,23 @@ typedef STRATA_V(STRATA_REAL_T) real;
 #if STRATA_WIDTH == 1
 #define STRATA_MASK(c) (-(int)((c) != 0))
 #define STRATA_ANY(c) ((c) != 0)
+#define STRATA_ALL_SET(c) ((c) != 0)
 #define STRATA_IOTA 0u
 #else
 #define STRATA_MASK(c) STRATA_CONVERT(int, c)
+// On masks of -1 / 0 lanes, whether any lane is set. Clang's reduction
+// becomes one mask test on AVX-512 (ktestw), where PoCL's any() tests the
+// lanes one by one.
+#if defined(__has_builtin)
+#if __has_builtin(__builtin_reduce_or)
+#define STRATA_ANY(c) (__builtin_reduce_or(c) != 0)
+#endif
+#endif
+#ifndef STRATA_ANY
 #define STRATA_ANY(c) any(c)
+#endif
+// Whether every lane of a mask is set.
+#define STRATA_ALL_SET(c) (!STRATA_ANY(~(c)))
 #if STRATA_WIDTH == 8
 #define STRATA_IOTA ((uint8)(0, 1, 2, 3, 4, 5, 6, 7))
 #elif STRATA_WIDTH == 16
