@@ -173,7 +173,7 @@ __kernel void strata_render(__global const float4* tris, __global const int* tri
                             float4 cam_forward, float4 cam_right, float4 cam_up, int4 settings,
                             float4 background, uint width, uint height, uint first_pixel,
                             uint pixels, uint first, uint end, uint spp, uint stream, uint k0,
-                            uint k1, float target, uint min_spp, __global double16* state) {
+                            uint k1, float target, uint min_spp, __global double* state) {
   const uint i = get_global_id(0);
   if (i >= pixels) return;
   Scene sc;
@@ -200,7 +200,12 @@ __kernel void strata_render(__global const float4* tris, __global const int* tri
   ps.sampler = settings.w;
   const uint pixel = first_pixel + i;
   const uint px = pixel % width, py = pixel / width;
-  double16 s = state[i];
+  // The pixel's STRATA_PIXEL_WORDS words, in the first of a double16.
+  __global double* st = state + (size_t)i * STRATA_PIXEL_WORDS;
+  double16 s = (double16)(0);
+  s.s01234567 = vload8(0, st);
+  s.s8 = st[8];
+  s.s9 = st[9];
   for (uint k = first; k < end; ++k) {
     if (strata_pixel_done(s, target, min_spp)) break;
     const float3 L = strata_trace(&sc, cam, ps, background, pixel, px, py, width, height, k, spp,
@@ -220,5 +225,7 @@ __kernel void strata_render(__global const float4* tris, __global const int* tri
     s.s1234 = next;
     s.s5678 = s.s5678 + delta * (x - next);
   }
-  state[i] = s;
+  vstore8(s.s01234567, 0, st);
+  st[8] = s.s8;
+  st[9] = s.s9;
 }

@@ -85,7 +85,7 @@ class RenderJob : public PreparedJob {
     // one pass of no samples keeps that out of the sampling time.
     const auto t0 = Clock::now();
     ImageReduction scratch(pixels_, first_pixel_);
-    launch(scratch, 0, 0, /*read_back=*/false);
+    launch(scratch, 0, 0, /*upload=*/true, /*read_back=*/false);
     info_.seconds += since(t0);
   }
   std::unique_ptr<PreparedJob> rebind(const Job& j) const override {
@@ -113,7 +113,9 @@ class RenderJob : public PreparedJob {
     std::uint64_t done = 0;
     const std::uint64_t total = work(first, end);
     for (std::uint64_t b = first; b < end; ++b) {
-      launch(img, pass_first(job_, b), pass_end(job_, b), true);
+      // The device keeps the state between the passes of one call; the
+      // hooks see it read back after each.
+      launch(img, pass_first(job_, b), pass_end(job_, b), /*upload=*/b == first, true);
       img.set_merged(b + 1);
       done += pixels_ * (pass_end(job_, b) - pass_first(job_, b));
       const bool stop = hooks.batch && hooks.batch(b, BatchRecord{}, img);
@@ -138,23 +140,23 @@ class RenderJob : public PreparedJob {
   }
 
  private:
-  // Samples [first, end) of every pixel, merged into img's state.
-  void launch(ImageReduction& img, std::uint64_t first, std::uint64_t end, bool read_back) {
+  // Samples [first, end) of every pixel, merged into img's state: from
+  // img's (upload), or else from the device's, which the last launch left
+  // equal to img's.
+  void launch(ImageReduction& img, std::uint64_t first, std::uint64_t end, bool upload,
+              bool read_back) {
     const Render& rd = job_.render();
     const SceneData& d = scene_->data;
     const std::uint64_t pixels = pixels_;
+    const std::size_t bytes = img.state().size() * sizeof(double);
     try {
       if (state_() == nullptr || state_pixels_ != pixels) {
-        state_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE, pixels * sizeof(cl_double16));
+        state_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE, bytes);
         state_pixels_ = pixels;
+        upload = true;
       }
-      // The host keeps STRATA_PIXEL_WORDS of the kernel's 16 per pixel.
-      std::vector<double> wide(pixels * 16, 0.0);
-      const std::vector<double>& s = img.state();
-      for (std::uint64_t i = 0; i < pixels; ++i)
-        std::copy_n(&s[i * ImageReduction::kWords], ImageReduction::kWords, &wide[i * 16]);
       cl::CommandQueue& q = device_.queue();
-      q.enqueueWriteBuffer(state_, CL_FALSE, 0, wide.size() * sizeof(double), wide.data());
+      if (upload) q.enqueueWriteBuffer(state_, CL_FALSE, 0, bytes, img.state().data());
       cl::Kernel k(program_, "strata_render");
       const std::vector<float> cam = camera_data(rd);
       int a = 0;
@@ -197,10 +199,7 @@ class RenderJob : public PreparedJob {
       q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange((pixels + wg - 1) / wg * wg),
                              cl::NDRange(wg));
       if (read_back) {
-        q.enqueueReadBuffer(state_, CL_TRUE, 0, wide.size() * sizeof(double), wide.data());
-        std::vector<double>& out = img.state();
-        for (std::uint64_t i = 0; i < pixels; ++i)
-          std::copy_n(&wide[i * 16], ImageReduction::kWords, &out[i * ImageReduction::kWords]);
+        q.enqueueReadBuffer(state_, CL_TRUE, 0, bytes, img.state().data());
       } else {
         q.finish();
       }
