@@ -19,6 +19,7 @@ set(STRATA_UNIT_TESTS
   unit/rejection_test.cpp
   unit/render_config_test.cpp
   unit/resolved_test.cpp
+  unit/scene_data_test.cpp
   unit/shard_test.cpp
   unit/sobol_test.cpp
   unit/sphere_mesh_test.cpp
@@ -35,6 +36,7 @@ set(STRATA_DEVICE_TESTS
   device/matrix_test.cpp
   device/philox_test.cpp
   device/program_cache_test.cpp
+  device/render_points_test.cpp
   device/render_test.cpp
   device/rejection_test.cpp
   device/sobol_test.cpp

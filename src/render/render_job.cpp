@@ -14,6 +14,12 @@ namespace strata {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+// Paths a work-item traces at once, one per pixel: the lanes of
+// render/path.cl.
+constexpr int kLanes = 16;
+// Patch tests per ray up to which testing every patch against a
+// work-item's rays beat the BVH on a CPU.
+constexpr std::uint32_t kBruteForceTests = 128;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 // A pass's samples of every pixel: [first, end) of the spp.
@@ -23,10 +29,12 @@ std::uint64_t pass_end(const Job& j, std::uint64_t b) {
 }
 
 cl::Buffer read_only(Device& d, const void* data, std::size_t bytes) {
-  // OpenCL refuses empty buffers: an absent table is one unused word.
-  static const std::uint32_t none = 0;
-  if (bytes == 0) return cl::Buffer(d.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, 4,
-                                    const_cast<std::uint32_t*>(&none));
+  // OpenCL refuses empty buffers: an absent table is one unused entry of
+  // zeros, as wide as the widest (a patch), which lanes that compute
+  // without a hit may read.
+  static const std::uint32_t none[16] = {};
+  if (bytes == 0) return cl::Buffer(d.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                                    sizeof none, const_cast<std::uint32_t*>(none));
   return cl::Buffer(d.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, bytes,
                     const_cast<void*>(data));
 }
@@ -45,15 +53,23 @@ cl_float4 float4_at(const std::vector<float>& v, std::size_t i) {
 struct SceneBuffers {
   SceneData data;
   cl::Buffer tris, tri_shape, nodes, spheres, shapes, materials, light_cdf, light_prim;
+  cl::Buffer planes, patches;  // render/scene_lanes.cl's
 };
+
+// Whether the kernel tests every patch against each ray, or traverses the
+// BVH: by the scene alone, so that its bits are too.
+bool brute_force(const SceneData& d, SurfaceQueries q) {
+  if (q != SurfaceQueries::ByScene) return q == SurfaceQueries::BruteForce;
+  return d.npatches() <= kBruteForceTests;
+}
 
 class RenderJob : public PreparedJob {
  public:
-  RenderJob(Device& device, cl::Program program, std::shared_ptr<const SceneBuffers> scene,
-            const Job& job, std::size_t wg, BuildInfo info, std::uint64_t first_pixel = 0,
-            std::uint64_t pixels = UINT64_MAX)
-      : device_(device), program_(std::move(program)), scene_(std::move(scene)), job_(job),
-        wg_(wg), info_(std::move(info)), first_pixel_(first_pixel),
+  RenderJob(Device& device, cl::Program program, bool brute,
+            std::shared_ptr<const SceneBuffers> scene, const Job& job, std::size_t wg,
+            BuildInfo info, std::uint64_t first_pixel = 0, std::uint64_t pixels = UINT64_MAX)
+      : device_(device), program_(std::move(program)), brute_(brute), scene_(std::move(scene)),
+        job_(job), wg_(wg), info_(std::move(info)), first_pixel_(first_pixel),
         pixels_(std::min(pixels, job.render().pixels())) {}
 
   const Job& job() const override { return job_; }
@@ -70,7 +86,8 @@ class RenderJob : public PreparedJob {
     s << r.width << "x" << r.height << ", " << job_.samples << " spp in " << batches()
       << " passes, " << (job_.sampler == Sampler::Plain ? "independent" : to_string(job_.sampler))
       << ", " << scene_->data.ntris() << " triangles, " << scene_->data.nspheres() << " spheres, "
-      << lights() << " light" << (lights() == 1 ? "" : "s");
+      << lights() << " light" << (lights() == 1 ? "" : "s") << ", "
+      << (brute_ ? "every surface against 16 rays at once" : "a BVH walk per ray");
     return s.str();
   }
   const BuildInfo& build() const override { return info_; }
@@ -89,15 +106,15 @@ class RenderJob : public PreparedJob {
     info_.seconds += since(t0);
   }
   std::unique_ptr<PreparedJob> rebind(const Job& j) const override {
-    return std::make_unique<RenderJob>(device_, program_, scene_, j, wg_, info_);
+    return std::make_unique<RenderJob>(device_, program_, brute_, scene_, j, wg_, info_);
   }
   std::string refusal(const Job&) const override { return ""; }
   std::unique_ptr<PreparedJob> tally_shard(const Shard& s) const override {
     const Render& r = job_.render();
     const auto h = static_cast<std::uint64_t>(r.height), w = static_cast<std::uint64_t>(r.width);
     const std::uint64_t first = s.first_batch(h), end = s.end_batch(h);
-    return std::make_unique<RenderJob>(device_, program_, scene_, job_, wg_, info_, first * w,
-                                       (end - first) * w);
+    return std::make_unique<RenderJob>(device_, program_, brute_, scene_, job_, wg_, info_,
+                                       first * w, (end - first) * w);
   }
   std::unique_ptr<Reduction> start() const override {
     return std::make_unique<ImageReduction>(pixels_, first_pixel_);
@@ -195,8 +212,14 @@ class RenderJob : public PreparedJob {
       k.setArg(a++, static_cast<cl_float>(job_.target_rel.value_or(0.0)));
       k.setArg(a++, static_cast<cl_uint>(rd.min_spp));
       k.setArg(a++, state_);
+      // Brute force tests the patches; the BVH's lane-by-lane queries read
+      // the triangles' planes for their normals and shapes.
+      k.setArg(a++, brute_ ? scene_->patches : scene_->planes);
+      k.setArg(a++, static_cast<cl_uint>(brute_ ? d.npatches() : d.ntris()));
+      k.setArg(a++, static_cast<cl_int>(brute_ ? 1 : 0));
+      const std::uint64_t items = (pixels + kLanes - 1) / kLanes;
       const std::size_t wg = wg_ ? wg_ : (device_.info().type == "cpu" ? 16 : 64);
-      q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange((pixels + wg - 1) / wg * wg),
+      q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange((items + wg - 1) / wg * wg),
                              cl::NDRange(wg));
       if (read_back) {
         q.enqueueReadBuffer(state_, CL_TRUE, 0, bytes, img.state().data());
@@ -210,6 +233,7 @@ class RenderJob : public PreparedJob {
 
   Device& device_;
   cl::Program program_;
+  bool brute_;
   std::shared_ptr<const SceneBuffers> scene_;
   Job job_;
   std::size_t wg_;
@@ -224,15 +248,17 @@ class RenderJob : public PreparedJob {
 std::string render_source() {
   std::ostringstream s;
   s << kernel_text("common/shared.h");
-  s << "#line 1 \"<strata prelude>\"\n#define STRATA_WIDTH 1\n#define STRATA_DOUBLE 0\n";
+  s << "#line 1 \"<strata prelude>\"\n#define STRATA_WIDTH " << kLanes
+    << "\n#define STRATA_DOUBLE 0\n";
   for (const char* f : {"common/lanes.cl", "common/philox.cl", "render/points.cl",
-                        "render/bvh.cl", "render/scene.cl", "render/path.cl"})
+                        "render/bvh.cl", "render/scene.cl", "render/vec3_lanes.cl",
+                        "render/scene_lanes.cl", "render/path.cl"})
     s << kernel_text(f);
   return s.str();
 }
 
 std::unique_ptr<PreparedJob> prepare_render(Device& device, ProgramCache& cache, const Job& job,
-                                            std::size_t work_group_size) {
+                                            std::size_t work_group_size, SurfaceQueries queries) {
   const auto t0 = Clock::now();
   if (!device.info().fp64)
     throw std::runtime_error("device " + device.info().name +
@@ -257,12 +283,15 @@ std::unique_ptr<PreparedJob> prepare_render(Device& device, ProgramCache& cache,
     scene->materials = read_only(device, d.materials);
     scene->light_cdf = read_only(device, d.light_cdf);
     scene->light_prim = read_only(device, d.light_prim);
+    scene->planes = read_only(device, d.planes);
+    scene->patches = read_only(device, d.patches);
   } catch (const cl::Error& e) {
     throw ClError(e.what(), e.err());
   }
   info.seconds = since(t0);
-  info.lanes = 1;
-  return std::make_unique<RenderJob>(device, std::move(program), std::move(scene), job,
+  info.lanes = kLanes;
+  const bool brute = brute_force(scene->data, queries);
+  return std::make_unique<RenderJob>(device, std::move(program), brute, std::move(scene), job,
                                      work_group_size, info);
 }
 

@@ -14,10 +14,16 @@
 
 namespace strata {
 
+// How the kernel meets the scene's surfaces: every patch against each
+// ray, or through the BVH. ByScene picks by the scene's size, and is
+// what every run uses; the others are for tests that compare the two.
+enum class SurfaceQueries { ByScene, BruteForce, Bvh };
+
 // Builds the render kernel (through the cache) and lays the scene out for
 // it; throws BuildError when the kernel does not compile.
 std::unique_ptr<PreparedJob> prepare_render(Device& device, ProgramCache& cache, const Job& job,
-                                            std::size_t work_group_size);
+                                            std::size_t work_group_size,
+                                            SurfaceQueries queries = SurfaceQueries::ByScene);
 
 // Device-free: the reduction a render's passes merge into (every pixel's
 // state), and the result of one.

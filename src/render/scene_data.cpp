@@ -71,6 +71,38 @@ void object_triangles(const Shape& s, int shape, std::vector<Triangle>& out) {
   }
 }
 
+// A triangle (a, b, c) and the next (a, c, d) of the same shape, with
+// b + d = a + c: together the parallelogram a + u (b - a) + v (d - a),
+// u and v in [0, 1].
+bool parallelogram(const Triangle& s, const Triangle& t) {
+  if (s.shape != t.shape || s.v0 != t.v0 || s.v2 != t.v1) return false;
+  const V gap = sub(V{s.v1[0] + t.v2[0], s.v1[1] + t.v2[1], s.v1[2] + t.v2[2]},
+                    V{s.v0[0] + s.v2[0], s.v0[1] + s.v2[1], s.v0[2] + s.v2[2]});
+  const double size = length(sub(s.v1, s.v0)) + length(sub(t.v2, s.v0));
+  return length(gap) <= 1e-12 * size;
+}
+
+// A patch of scene_lanes.cl: the rows of the inverse of (e1, e2, N), N the
+// unit normal (r0 and r1 orthogonal to N and to e2 or e1, scaled to give 1
+// on the other edge), each with its offset at v0, then (the bound on
+// u + v, the shape). A degenerate one's rows are zero.
+void push_patch(std::vector<float>& out, const V& v0, const V& e1, const V& e2, int shape,
+                bool parallelogram) {
+  const V c = cross(e1, e2);
+  const double area2 = length(c);
+  std::array<V, 3> rows{};
+  if (area2 > 0) {
+    const V N = scaled(c, 1 / area2);
+    const V a = cross(e2, N), b = cross(N, e1);
+    rows = {scaled(a, 1 / dot(e1, a)), scaled(b, 1 / dot(e2, b)), N};
+  }
+  for (const V& r : rows) {
+    for (double x : r) out.push_back(static_cast<float>(x));
+    out.push_back(static_cast<float>(-dot(r, v0)));
+  }
+  out.insert(out.end(), {parallelogram ? 2.0f : 1.0f, as_float(shape), 0, 0});
+}
+
 double mean_of(const Vec3& v) { return (v[0] + v[1] + v[2]) / 3; }
 
 }  // namespace
@@ -115,6 +147,19 @@ SceneData scene_data(const Render& r) {
       d.tris.push_back(0.0f);
     }
     d.tri_shape.push_back(t.shape);
+    push_patch(d.planes, t.v0, e1, e2, t.shape, false);
+  }
+  // The patches of brute force: pairs of consecutive triangles of a shape
+  // that make a parallelogram (a rectangle's, a cube face's, a quad's of a
+  // mesh) as one, the rest alone.
+  for (std::size_t i = 0; i < tris.size(); ++i) {
+    const Triangle& t = tris[i];
+    if (i + 1 < tris.size() && parallelogram(t, tris[i + 1])) {
+      push_patch(d.patches, t.v0, sub(t.v1, t.v0), sub(tris[i + 1].v2, t.v0), t.shape, true);
+      ++i;
+    } else {
+      push_patch(d.patches, t.v0, sub(t.v1, t.v0), sub(t.v2, t.v0), t.shape, false);
+    }
   }
 
   // Spheres: the centre and radius in world space (the config allows only

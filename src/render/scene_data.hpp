@@ -14,6 +14,11 @@ namespace strata {
 struct SceneData {
   std::vector<float> tris;      // 12 per triangle: v0, e1, e2 as float4s
   std::vector<std::int32_t> tri_shape;
+  // scene_lanes.cl's patches, 16 floats each: one per triangle in leaf
+  // order (planes), or for brute force (patches) parallelograms of two
+  // triangles and lone triangles.
+  std::vector<float> planes, patches;
+  std::uint32_t npatches() const { return static_cast<std::uint32_t>(patches.size() / 16); }
   std::vector<BvhNode> nodes;
   std::vector<float> spheres;   // 8 per sphere
   std::vector<float> shapes;    // 8 per shape

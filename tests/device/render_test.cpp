@@ -4,8 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "render/image_reduction.hpp"
+#include "scene/mesh.hpp"
+#include "sphere_mesh.hpp"
 #include "render/render_job.hpp"
 #include "strata/result.hpp"
 #include "test_support.hpp"
@@ -45,8 +50,9 @@ Job render_job(Render r, std::uint64_t spp, Sampler sampler = Sampler::Plain,
   return j;
 }
 
-Result render(const Job& job, std::size_t wg = 0) {
-  auto pj = prepare_render(test::device(), test::cache(), job, wg);
+Result render(const Job& job, std::size_t wg = 0,
+              SurfaceQueries queries = SurfaceQueries::ByScene) {
+  auto pj = prepare_render(test::device(), test::cache(), job, wg, queries);
   pj->warm_up();
   auto red = pj->start();
   pj->run(0, pj->batches(), *red, {});
@@ -313,6 +319,128 @@ TEST(Render, ResumingFromASavedStateGivesTheSameBits) {
   auto back = pj->restore(red->save());
   pj->run(2, pj->batches(), *back, {});
   EXPECT_EQ(pj->result(*back).image->mean, whole.image->mean);
+}
+
+}  // namespace
+}  // namespace strata
+
+namespace strata {
+namespace {
+
+// configs/cornell.toml at another size, spp and sampler: rectangles, cubes
+// and an area light.
+Job cornell(int width, int height, std::uint64_t spp, Sampler sampler, std::uint64_t seed,
+            std::uint64_t per_pass) {
+  std::ifstream in(std::filesystem::path(STRATA_SOURCE_DIR) / "configs" / "cornell.toml");
+  std::ostringstream text;
+  text << in.rdbuf();
+  Job j = test::job_from_toml(text.str());
+  j.render().width = width;
+  j.render().height = height;
+  j.samples = spp;
+  j.batch = per_pass;
+  j.sampler = sampler;
+  j.seed = seed;
+  return j;
+}
+
+const SurfaceQueries kBothQueries[] = {SurfaceQueries::BruteForce, SurfaceQueries::Bvh};
+
+// Brute force (the room's rectangles and the cubes' faces as
+// parallelograms) and the BVH over their triangles meet the same surfaces,
+// so with the same uniforms they trace the same paths: the images agree
+// but for the odd pixel where rounding sends a path another way.
+TEST(Render, CornellBoxThroughPatchesMatchesTheBvh) {
+  const Job j = cornell(32, 32, 16, Sampler::Stratified, 3, 4);
+  const Result a = render(j, 0, SurfaceQueries::BruteForce);
+  const Result b = render(j, 0, SurfaceQueries::Bvh);
+  int apart = 0;
+  for (std::size_t i = 0; i < a.image->mean.size(); ++i)
+    if (std::abs(a.image->mean[i] - b.image->mean[i]) > 1e-4f * (1 + b.image->mean[i])) ++apart;
+  EXPECT_LE(apart, 6) << "of " << a.image->mean.size();
+  const double se = std::hypot(a.estimate.standard_error, b.estimate.standard_error);
+  EXPECT_LT(std::abs(a.estimate.estimate - b.estimate.estimate), se);
+  EXPECT_GT(a.estimate.estimate, 0.1);
+}
+
+// The bits of a scene of triangles and boxes do not depend on the passes,
+// the work-group size or the shards either, whichever way the kernel meets
+// the surfaces: 24 x 20 pixels are 30 work-items of 16, none of them cut
+// by a shard's rows at a multiple of 16.
+TEST(Render, CornellBoxSameBitsWhateverThePassesWorkGroupsOrShards) {
+  for (SurfaceQueries q : kBothQueries) {
+    const int how = static_cast<int>(q);
+    for (Sampler s : {Sampler::Plain, Sampler::Stratified}) {
+      const Job j = cornell(24, 20, 8, s, 11, 8);
+      const Result a = render(j, 0, q);
+      Job k = j;
+      k.batch = 3;
+      const Result b = render(k, 4, q);
+      k.batch = 1;
+      const Result c = render(k, 1, q);
+      EXPECT_EQ(a.image->mean, b.image->mean) << to_string(s) << " " << how;
+      EXPECT_EQ(a.image->variance, b.image->variance) << to_string(s) << " " << how;
+      EXPECT_EQ(a.image->mean, c.image->mean) << to_string(s) << " " << how;
+
+      auto pj = prepare_render(test::device(), test::cache(), j, 0, q);
+      std::vector<nlohmann::json> saved;
+      for (std::uint64_t i = 0; i < 3; ++i) {
+        auto part = pj->tally_shard(Shard{i, 3});
+        auto red = part->start();
+        part->run(0, part->batches(), *red, {});
+        saved.push_back(red->save());
+      }
+      const Result joined = render_result(j, *render_join(j, saved));
+      EXPECT_EQ(joined.image->mean, a.image->mean) << to_string(s) << " " << how;
+    }
+  }
+}
+
+// Brute force for a small scene, the BVH for a big mesh: by the scene.
+TEST(Render, SmallScenesGoByBruteForceAndBigMeshesThroughTheBvh) {
+  const Job small = cornell(16, 16, 4, Sampler::Plain, 1, 4);
+  EXPECT_NE(prepare_render(test::device(), test::cache(), small, 0)->describe().find("every surface"),
+            std::string::npos);
+  Job big = small;
+  Shape ball;
+  ball.type = Shape::Type::Mesh;
+  ball.mesh = std::make_shared<Mesh>(test::uv_sphere(0.3, 1000));
+  big.render().shapes.push_back(ball);
+  auto pj = prepare_render(test::device(), test::cache(), big, 0);
+  EXPECT_NE(pj->describe().find("BVH"), std::string::npos) << pj->describe();
+  auto red = pj->start();
+  pj->run(0, pj->batches(), *red, {});
+  const Result r = pj->result(*red);
+  EXPECT_GT(r.estimate.estimate, 0.05);
+  EXPECT_EQ(r.image->nonfinite, 0u);
+}
+
+// A cube is convex, so in the furnace every path that meets it leaves to
+// the background after one bounce: its pixels show exactly rho L, with no
+// variance, through its faces as patches or its triangles.
+TEST(Render, WhiteFurnaceThroughACubeShowsAlbedoTimesBackground) {
+  const double rho = 0.6, L = 1.5;
+  Render r = furnace(rho, L);
+  Shape cube;
+  cube.type = Shape::Type::Cube;
+  cube.material = 0;
+  cube.transform.m = {0.6, 0, 0, 0, 0, 0.5, 0.3, 0, 0, -0.3, 0.5, 0};  // turned about x
+  r.shapes = {cube};
+  for (SurfaceQueries q : kBothQueries) {
+    const Result res = render(render_job(r, 8), 0, q);
+    const Image& img = *res.image;
+    int on_cube = 0;
+    for (std::size_t p = 0; p < img.spp.size(); ++p) {
+      const int x = static_cast<int>(p % img.width), y = static_cast<int>(p / img.width);
+      if (std::abs(x - 7.5) < 2 && std::abs(y - 7.5) < 2) {
+        ++on_cube;
+        EXPECT_NEAR(img.mean[3 * p], rho * L, 1e-6) << static_cast<int>(q);
+        EXPECT_LT(img.variance[3 * p], 1e-12);
+      }
+    }
+    EXPECT_GT(on_cube, 0);
+    EXPECT_EQ(img.nonfinite, 0u);
+  }
 }
 
 }  // namespace
