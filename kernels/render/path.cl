@@ -112,7 +112,8 @@ __kernel void strata_render(
     float4 cam_origin, float4 cam_forward, float4 cam_right, float4 cam_up, int4 settings,
     float4 background, uint width, uint height, uint first_pixel, uint pixels, uint first,
     uint end, uint spp, uint stream, uint k0, uint k1, float target, uint min_spp,
-    __global double* state, __global const float4* planes, uint npatches, int brute) {
+    __global double* state, __global const float4* planes, uint npatches,
+    __global const float4* boxes, uint nboxes, int brute) {
   const uint g = get_global_id(0);
   if (g * STRATA_WIDTH >= pixels) return;
   Scene sc;
@@ -129,6 +130,8 @@ __kernel void strata_render(
   sc.nlights = nlights;
   sc.planes = planes;
   sc.npatches = npatches;
+  sc.boxes = boxes;
+  sc.nboxes = nboxes;
   const int max_depth = settings.x, rr_depth = settings.y, nee = settings.z && nlights > 0;
   const int sampler = settings.w;
 

@@ -18,7 +18,7 @@
 //    materials[2m + 1] = (as_float(type), as_float(two_sided), 0, 0).
 //  - lights: the cumulative probabilities light_cdf[0 .. n) of the emitters
 //    light_prim[0 .. n): a triangle index, or -1 - j for sphere j.
-//  - planes: the patches of render/scene_lanes.cl.
+//  - planes, boxes: the patches and boxes of render/scene_lanes.cl.
 
 typedef struct {
   __global const float4* tris;
@@ -34,6 +34,8 @@ typedef struct {
   uint nlights;
   __global const float4* planes;
   uint npatches;
+  __global const float4* boxes;
+  uint nboxes;
 } Scene;
 
 typedef struct {

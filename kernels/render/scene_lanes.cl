@@ -10,8 +10,10 @@
 //    triangle, 2 for a parallelogram. A degenerate patch's rows are zero,
 //    and no ray meets it.
 // In a small scene (`brute`) the nearest hit and occlusion test every
-// patch against all lanes at once, the patches being parallelograms of two
-// triangles and lone triangles (src/render/scene_data.cpp). Otherwise the patches are the triangles in the BVH's leaf order, and
+// patch, and every cube's box, against all lanes at once: the first
+// npatches patches are parallelograms of two triangles and lone triangles,
+// and the six faces of each box follow them (src/render/scene_data.cpp).
+// Otherwise the patches are the triangles in the BVH's leaf order, and
 // each lane's ray runs the scalar traversal of render/bvh.cl. Either way a
 // lane's answer depends on its own ray alone: surfaces are tested in a
 // fixed order and a hit must be strictly nearer to replace another.
@@ -37,6 +39,60 @@ STRATA_INLINE STRATA_ILANE strata_lanes_patch(__global const float4* planes, uin
          STRATA_MASK(u + v <= bound);
 }
 
+// Each lane's ray against box b, a cube's: boxes[4b .. 4b + 2] are the
+// rows of its map from world to object space, where it is [-1, 1]^3, and
+// boxes[4b + 3].x its first face patch, as_int; its six faces follow in the
+// order +z, -z, +x, -x, +y, -y (src/render/scene_data.cpp). A ray meets it
+// where it enters (the entry face) or, from inside, where it leaves: the
+// lanes that do so within (0, tmax), with the distance and the face's
+// patch, as the two-sided triangles of its faces would give them.
+STRATA_INLINE STRATA_ILANE strata_lanes_box(__global const float4* boxes, uint b, StrataV3 o,
+                                            StrataV3 d, STRATA_FLANE tmax, STRATA_FLANE* t,
+                                            STRATA_ILANE* face, bool any_face) {
+  const float4 m0 = boxes[4 * b], m1 = boxes[4 * b + 1], m2 = boxes[4 * b + 2];
+  const StrataV3 oo = v3(m0.x * o.x + m0.y * o.y + m0.z * o.z + m0.w,
+                         m1.x * o.x + m1.y * o.y + m1.z * o.z + m1.w,
+                         m2.x * o.x + m2.y * o.y + m2.z * o.z + m2.w);
+  const StrataV3 od = v3(m0.x * d.x + m0.y * d.y + m0.z * d.z,
+                         m1.x * d.x + m1.y * d.y + m1.z * d.z,
+                         m2.x * d.x + m2.y * d.y + m2.z * d.z);
+  // As strata_bvh_inverse: no component below 2^-80, so no NaN below.
+  const STRATA_FLANE tiny = (STRATA_FLANE)0x1p-80f;
+  const StrataV3 inv =
+      v3(1.0f / select(od.x, copysign(tiny, od.x), STRATA_MASK(fabs(od.x) < tiny)),
+         1.0f / select(od.y, copysign(tiny, od.y), STRATA_MASK(fabs(od.y) < tiny)),
+         1.0f / select(od.z, copysign(tiny, od.z), STRATA_MASK(fabs(od.z) < tiny)));
+  // Along each axis the ray crosses the face at -1 first where it heads up.
+  const STRATA_ILANE up_x = STRATA_MASK(inv.x > 0), up_y = STRATA_MASK(inv.y > 0),
+                     up_z = STRATA_MASK(inv.z > 0);
+  const STRATA_FLANE lo_x = (-1 - oo.x) * inv.x, hi_x = (1 - oo.x) * inv.x;
+  const STRATA_FLANE lo_y = (-1 - oo.y) * inv.y, hi_y = (1 - oo.y) * inv.y;
+  const STRATA_FLANE lo_z = (-1 - oo.z) * inv.z, hi_z = (1 - oo.z) * inv.z;
+  const STRATA_FLANE near_x = select(hi_x, lo_x, up_x), far_x = select(lo_x, hi_x, up_x);
+  const STRATA_FLANE near_y = select(hi_y, lo_y, up_y), far_y = select(lo_y, hi_y, up_y);
+  const STRATA_FLANE near_z = select(hi_z, lo_z, up_z), far_z = select(lo_z, hi_z, up_z);
+  const STRATA_FLANE tn = fmax(near_x, fmax(near_y, near_z));
+  const STRATA_FLANE tf = fmin(far_x, fmin(far_y, far_z));
+  const STRATA_ILANE span = STRATA_MASK(tn <= tf);
+  const STRATA_ILANE enter = span & STRATA_MASK(tn > 0) & STRATA_MASK(tn < tmax);
+  const STRATA_ILANE leave = span & STRATA_MASK(tf > 0) & STRATA_MASK(tf < tmax);
+  if (any_face) return enter | leave;
+  const STRATA_ILANE from_inside = leave & STRATA_MASK(tn <= 0);
+  *t = select(tn, tf, from_inside);
+  // The face: its axis, where the distance came from, and its side, the
+  // one at -1 where the ray enters heading up or leaves heading down.
+  const STRATA_ILANE on_x =
+      select(STRATA_MASK(near_x == tn), STRATA_MASK(far_x == tf), from_inside);
+  const STRATA_ILANE on_y =
+      ~on_x & select(STRATA_MASK(near_y == tn), STRATA_MASK(far_y == tf), from_inside);
+  const STRATA_ILANE up = select(select(up_z, up_y, on_y), up_x, on_x);
+  const STRATA_ILANE minus = up ^ from_inside;
+  const STRATA_ILANE axis =
+      select(select((STRATA_ILANE)0, (STRATA_ILANE)4, on_y), (STRATA_ILANE)2, on_x);
+  *face = as_int(boxes[4 * b + 3].x) + axis + (minus & 1);
+  return enter | from_inside;
+}
+
 // Each ray's nearest patch with 0 < t < *t: its index in *prim where one
 // is nearer.
 STRATA_INLINE void strata_lanes_patches(const Scene* sc, StrataV3 o, StrataV3 d, STRATA_FLANE* t,
@@ -48,6 +104,13 @@ STRATA_INLINE void strata_lanes_patches(const Scene* sc, StrataV3 o, StrataV3 d,
     const STRATA_ILANE h = strata_lanes_patch(sc->planes, i, o, d, best, &th);
     best = select(best, th, h);
     hit = select(hit, (STRATA_ILANE)(int)i, h);
+  }
+  for (uint b = 0; b < sc->nboxes; ++b) {
+    STRATA_FLANE th;
+    STRATA_ILANE face;
+    const STRATA_ILANE h = strata_lanes_box(sc->boxes, b, o, d, best, &th, &face, false);
+    best = select(best, th, h);
+    hit = select(hit, face, h);
   }
   *t = best;
   *prim = hit;
@@ -62,6 +125,11 @@ STRATA_INLINE STRATA_ILANE strata_lanes_patches_any(const Scene* sc, StrataV3 o,
     STRATA_FLANE th;
     hit |= strata_lanes_patch(sc->planes, i, o, d, tmax, &th);
     if (!STRATA_ANY(want & ~hit)) break;
+  }
+  for (uint b = 0; b < sc->nboxes; ++b) {
+    STRATA_FLANE th;
+    STRATA_ILANE face;
+    hit |= strata_lanes_box(sc->boxes, b, o, d, tmax, &th, &face, true);
   }
   return hit & want;
 }

@@ -17,8 +17,8 @@ using Clock = std::chrono::steady_clock;
 // Paths a work-item traces at once, one per pixel: the lanes of
 // render/path.cl.
 constexpr int kLanes = 16;
-// Patch tests per ray up to which testing every patch against a
-// work-item's rays beat the BVH on a CPU.
+// Surface tests per ray (a box counts as two patches) up to which testing
+// every surface against a work-item's rays beat the BVH on a CPU.
 constexpr std::uint32_t kBruteForceTests = 128;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
@@ -53,14 +53,14 @@ cl_float4 float4_at(const std::vector<float>& v, std::size_t i) {
 struct SceneBuffers {
   SceneData data;
   cl::Buffer tris, tri_shape, nodes, spheres, shapes, materials, light_cdf, light_prim;
-  cl::Buffer planes, patches;  // render/scene_lanes.cl's
+  cl::Buffer planes, patches, boxes;  // render/scene_lanes.cl's
 };
 
-// Whether the kernel tests every patch against each ray, or traverses the
-// BVH: by the scene alone, so that its bits are too.
+// Whether the kernel tests every surface (patches and boxes) against each
+// ray, or traverses the BVH: by the scene alone, so that its bits are too.
 bool brute_force(const SceneData& d, SurfaceQueries q) {
   if (q != SurfaceQueries::ByScene) return q == SurfaceQueries::BruteForce;
-  return d.npatches() <= kBruteForceTests;
+  return d.nplain + 2 * d.nboxes() <= kBruteForceTests;
 }
 
 class RenderJob : public PreparedJob {
@@ -212,10 +212,12 @@ class RenderJob : public PreparedJob {
       k.setArg(a++, static_cast<cl_float>(job_.target_rel.value_or(0.0)));
       k.setArg(a++, static_cast<cl_uint>(rd.min_spp));
       k.setArg(a++, state_);
-      // Brute force tests the patches; the BVH's lane-by-lane queries read
-      // the triangles' planes for their normals and shapes.
+      // Brute force tests the patches and boxes; the BVH's lane-by-lane
+      // queries read the triangles' planes for their normals and shapes.
       k.setArg(a++, brute_ ? scene_->patches : scene_->planes);
-      k.setArg(a++, static_cast<cl_uint>(brute_ ? d.npatches() : d.ntris()));
+      k.setArg(a++, static_cast<cl_uint>(brute_ ? d.nplain : d.ntris()));
+      k.setArg(a++, scene_->boxes);
+      k.setArg(a++, static_cast<cl_uint>(brute_ ? d.nboxes() : 0));
       k.setArg(a++, static_cast<cl_int>(brute_ ? 1 : 0));
       const std::uint64_t items = (pixels + kLanes - 1) / kLanes;
       const std::size_t wg = wg_ ? wg_ : (device_.info().type == "cpu" ? 16 : 64);
@@ -285,6 +287,7 @@ std::unique_ptr<PreparedJob> prepare_render(Device& device, ProgramCache& cache,
     scene->light_prim = read_only(device, d.light_prim);
     scene->planes = read_only(device, d.planes);
     scene->patches = read_only(device, d.patches);
+    scene->boxes = read_only(device, d.boxes);
   } catch (const cl::Error& e) {
     throw ClError(e.what(), e.err());
   }

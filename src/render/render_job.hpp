@@ -14,8 +14,8 @@
 
 namespace strata {
 
-// How the kernel meets the scene's surfaces: every patch against each
-// ray, or through the BVH. ByScene picks by the scene's size, and is
+// How the kernel meets the scene's surfaces: every patch and box against
+// each ray, or through the BVH. ByScene picks by the scene's size, and is
 // what every run uses; the others are for tests that compare the two.
 enum class SurfaceQueries { ByScene, BruteForce, Bvh };
 

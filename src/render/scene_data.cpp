@@ -150,16 +150,50 @@ SceneData scene_data(const Render& r) {
     push_patch(d.planes, t.v0, e1, e2, t.shape, false);
   }
   // The patches of brute force: pairs of consecutive triangles of a shape
-  // that make a parallelogram (a rectangle's, a cube face's, a quad's of a
-  // mesh) as one, the rest alone.
-  for (std::size_t i = 0; i < tris.size(); ++i) {
-    const Triangle& t = tris[i];
-    if (i + 1 < tris.size() && parallelogram(t, tris[i + 1])) {
-      push_patch(d.patches, t.v0, sub(t.v1, t.v0), sub(tris[i + 1].v2, t.v0), t.shape, true);
-      ++i;
-    } else {
-      push_patch(d.patches, t.v0, sub(t.v1, t.v0), sub(t.v2, t.v0), t.shape, false);
+  // that make a parallelogram (a rectangle's, a quad's of a mesh) as one,
+  // the rest alone; a cube's six faces after all of them, tested as its box.
+  std::vector<float> faces;
+  std::vector<std::size_t> boxed;  // the cubes whose faces these are
+  for (std::size_t k = 0, i = 0; k < r.shapes.size(); ++k) {
+    std::vector<float> own;
+    for (; i < tris.size() && tris[i].shape == static_cast<int>(k); ++i) {
+      const Triangle& t = tris[i];
+      if (i + 1 < tris.size() && parallelogram(t, tris[i + 1])) {
+        push_patch(own, t.v0, sub(t.v1, t.v0), sub(tris[i + 1].v2, t.v0), t.shape, true);
+        ++i;
+      } else {
+        push_patch(own, t.v0, sub(t.v1, t.v0), sub(t.v2, t.v0), t.shape, false);
+      }
     }
+    const bool box = r.shapes[k].type == Shape::Type::Cube && own.size() == 6 * 16;
+    std::vector<float>& out = box ? faces : d.patches;
+    out.insert(out.end(), own.begin(), own.end());
+    if (box) boxed.push_back(k);
+  }
+  d.nplain = d.npatches();
+  d.patches.insert(d.patches.end(), faces.begin(), faces.end());
+  std::uint32_t first_face = d.nplain;
+  for (std::size_t k : boxed) {
+    // World to object: the inverse of x -> A x + b, by the adjugate.
+    const std::array<double, 12>& m = r.shapes[k].transform.m;
+    auto a = [&](int i, int j) { return m[4 * i + j]; };
+    const double det = r.shapes[k].transform.determinant();
+    double inv[3][3];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        const int i1 = (j + 1) % 3, i2 = (j + 2) % 3, j1 = (i + 1) % 3, j2 = (i + 2) % 3;
+        inv[i][j] = (a(i1, j1) * a(i2, j2) - a(i1, j2) * a(i2, j1)) / det;
+      }
+    for (int i = 0; i < 3; ++i) {
+      double w = 0;
+      for (int j = 0; j < 3; ++j) {
+        d.boxes.push_back(static_cast<float>(inv[i][j]));
+        w -= inv[i][j] * m[4 * j + 3];
+      }
+      d.boxes.push_back(static_cast<float>(w));
+    }
+    d.boxes.insert(d.boxes.end(), {as_float(static_cast<std::int32_t>(first_face)), 0, 0, 0});
+    first_face += 6;
   }
 
   // Spheres: the centre and radius in world space (the config allows only

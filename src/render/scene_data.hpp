@@ -15,10 +15,13 @@ struct SceneData {
   std::vector<float> tris;      // 12 per triangle: v0, e1, e2 as float4s
   std::vector<std::int32_t> tri_shape;
   // scene_lanes.cl's patches, 16 floats each: one per triangle in leaf
-  // order (planes), or for brute force (patches) parallelograms of two
-  // triangles and lone triangles.
-  std::vector<float> planes, patches;
+  // order (planes), or for brute force (patches) the nplain parallelograms
+  // of two triangles and lone triangles, then the six faces of each cube,
+  // whose boxes (16 floats each) are tested in their place.
+  std::vector<float> planes, patches, boxes;
+  std::uint32_t nplain = 0;
   std::uint32_t npatches() const { return static_cast<std::uint32_t>(patches.size() / 16); }
+  std::uint32_t nboxes() const { return static_cast<std::uint32_t>(boxes.size() / 16); }
   std::vector<BvhNode> nodes;
   std::vector<float> spheres;   // 8 per sphere
   std::vector<float> shapes;    // 8 per shape

@@ -346,11 +346,11 @@ Job cornell(int width, int height, std::uint64_t spp, Sampler sampler, std::uint
 
 const SurfaceQueries kBothQueries[] = {SurfaceQueries::BruteForce, SurfaceQueries::Bvh};
 
-// Brute force (the room's rectangles and the cubes' faces as
-// parallelograms) and the BVH over their triangles meet the same surfaces,
-// so with the same uniforms they trace the same paths: the images agree
-// but for the odd pixel where rounding sends a path another way.
-TEST(Render, CornellBoxThroughPatchesMatchesTheBvh) {
+// Brute force (the rooms's rectangles as parallelograms, the cubes as
+// boxes) and the BVH over their triangles meet the same surfaces, so with
+// the same uniforms they trace the same paths: the images agree but for
+// the odd pixel where rounding sends a path another way.
+TEST(Render, CornellBoxThroughPatchesAndBoxesMatchesTheBvh) {
   const Job j = cornell(32, 32, 16, Sampler::Stratified, 3, 4);
   const Result a = render(j, 0, SurfaceQueries::BruteForce);
   const Result b = render(j, 0, SurfaceQueries::Bvh);
@@ -417,7 +417,7 @@ TEST(Render, SmallScenesGoByBruteForceAndBigMeshesThroughTheBvh) {
 
 // A cube is convex, so in the furnace every path that meets it leaves to
 // the background after one bounce: its pixels show exactly rho L, with no
-// variance, through its faces as patches or its triangles.
+// variance, through its box or its triangles.
 TEST(Render, WhiteFurnaceThroughACubeShowsAlbedoTimesBackground) {
   const double rho = 0.6, L = 1.5;
   Render r = furnace(rho, L);

@@ -1,5 +1,5 @@
 // The render scene's buffers on the host (src/render/scene_data.cpp): the
-// patches that brute force tests.
+// patches that brute force tests, and the boxes of cubes.
 #include "render/scene_data.hpp"
 
 #include <gtest/gtest.h>
@@ -58,12 +58,36 @@ TEST(SceneData, TrianglePlanesGiveTheirVerticesTheirCoordinates) {
   }
 }
 
-// The Cornell box's five walls, its light and its cubes' twelve faces are
-// parallelograms.
-TEST(SceneData, CornellBoxIsEighteenParallelograms) {
+// The Cornell box's five walls and light are parallelograms, and its two
+// cubes boxes whose maps send their triangles' vertices to the surface of
+// [-1, 1]^3.
+TEST(SceneData, CornellBoxIsSixParallelogramsAndTwoBoxes) {
   const SceneData d = scene_data(cornell());
-  EXPECT_EQ(d.npatches(), 18u);
-  for (std::uint32_t i = 0; i < d.npatches(); ++i) EXPECT_EQ(d.patches[16 * i + 12], 2.0f);
+  EXPECT_EQ(d.nplain, 6u);
+  EXPECT_EQ(d.nboxes(), 2u);
+  EXPECT_EQ(d.npatches(), 6u + 12);
+  for (std::uint32_t i = 0; i < d.nplain; ++i) EXPECT_EQ(d.patches[16 * i + 12], 2.0f);
+  for (std::uint32_t b = 0; b < d.nboxes(); ++b) {
+    const float* m = &d.boxes[16 * b];
+    std::int32_t first;
+    std::memcpy(&first, &m[12], 4);
+    EXPECT_EQ(first, static_cast<std::int32_t>(d.nplain + 6 * b));
+    std::int32_t shape;
+    std::memcpy(&shape, &d.patches[16 * first + 13], 4);
+    int seen = 0;
+    for (std::uint32_t i = 0; i < d.ntris(); ++i) {
+      if (d.tri_shape[i] != shape) continue;
+      ++seen;
+      for (int k = 0; k < 3; ++k) {
+        float v[3];
+        for (int a = 0; a < 3; ++a)
+          v[a] = d.tris[12 * i + a] + (k ? d.tris[12 * i + 4 * k + a] : 0);
+        const float x = dot4(m, v), y = dot4(m + 4, v), z = dot4(m + 8, v);
+        EXPECT_NEAR(std::max({std::abs(x), std::abs(y), std::abs(z)}), 1, 1e-5);
+      }
+    }
+    EXPECT_EQ(seen, 12);
+  }
 }
 
 }  // namespace
