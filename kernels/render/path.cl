@@ -43,56 +43,6 @@ STRATA_INLINE STRATA_ILANE strata_lanes_pixel_done(const StrataMoments* m, float
   return STRATA_CONVERT(int, done);
 }
 
-// The seed words of the first STRATA_SEED_BLOCKS blocks of the lanes'
-// pixels (render/points.cl), which every sample of a pixel shares: drawn
-// once per launch rather than at every vertex.
-#define STRATA_SEED_BLOCKS 16
-typedef struct {
-  uint words[4][STRATA_SEED_BLOCKS][STRATA_WIDTH];
-  uint blocks;  // how many are drawn: none for independent points
-} StrataSeedCache;
-
-STRATA_INLINE void strata_lanes_fill_seeds(StrataSeedCache* c, uint blocks, STRATA_ULANE pixel,
-                                           uint stream, uint k0, uint k1) {
-  c->blocks = blocks;
-  for (uint b = 0; b < blocks; ++b) {
-    const StrataWords4 w = strata_render_seeds(pixel, (STRATA_ULANE)b, stream, k0, k1);
-    STRATA_STORE(w.x, c->words[0][b]);
-    STRATA_STORE(w.y, c->words[1][b]);
-    STRATA_STORE(w.z, c->words[2][b]);
-    STRATA_STORE(w.w, c->words[3][b]);
-  }
-}
-
-// strata_render_uniforms, with the seeds from the cache where it has them.
-STRATA_INLINE StrataUniforms4 strata_lanes_uniforms(int sampler, const StrataSeedCache* c,
-                                                    STRATA_ULANE pixel, STRATA_ULANE sample,
-                                                    uint spp, STRATA_ULANE block, uint stream,
-                                                    uint k0, uint k1) {
-  const StrataWords4 w = strata_render_block(pixel, sample, block, stream, k0, k1);
-  StrataWords4 seed = w;
-  if (sampler != STRATA_SAMPLER_PLAIN) {
-    const STRATA_ILANE cached = STRATA_MASK(block < c->blocks);
-    if (c->blocks > 0) {
-      const STRATA_ILANE at =
-          STRATA_AS(int, min(block, c->blocks - 1)) * STRATA_WIDTH + STRATA_AS(int, STRATA_IOTA);
-      seed.x = STRATA_GATHER_AS(STRATA_ULANE, &c->words[0][0][0], at);
-      seed.y = STRATA_GATHER_AS(STRATA_ULANE, &c->words[1][0][0], at);
-      seed.z = STRATA_GATHER_AS(STRATA_ULANE, &c->words[2][0][0], at);
-      seed.w = STRATA_GATHER_AS(STRATA_ULANE, &c->words[3][0][0], at);
-    }
-    if (!STRATA_ALL_SET(cached)) {
-      const StrataWords4 fresh = strata_render_seeds(pixel, block, stream, k0, k1);
-      const STRATA_ULANE keep = STRATA_AS(uint, cached);
-      seed.x = select(fresh.x, seed.x, keep);
-      seed.y = select(fresh.y, seed.y, keep);
-      seed.z = select(fresh.z, seed.z, keep);
-      seed.w = select(fresh.w, seed.w, keep);
-    }
-  }
-  return strata_render_points(sampler, w, seed, sample, spp);
-}
-
 // One path in progress per lane.
 typedef struct {
   StrataV3 o, d;            // the ray of the next segment
@@ -161,7 +111,7 @@ __kernel void strata_render(
 
   // Blocks 0 .. 2 max_depth - 2 are the most a path draws.
   StrataSeedCache seeds;
-  strata_lanes_fill_seeds(
+  strata_render_fill_seeds(
       &seeds,
       sampler == STRATA_SAMPLER_PLAIN ? 0
       : max_depth >= 0 ? min((uint)STRATA_SEED_BLOCKS, (uint)max(1, 2 * max_depth - 1))
@@ -181,8 +131,8 @@ __kernel void strata_render(
     // Lanes in `start` begin sample k of their pixel at the camera.
     if (STRATA_ANY(start)) {
       const StrataUniforms4 uc =
-          strata_lanes_uniforms(sampler, &seeds, pixel, min(k, spp - 1), spp,
-                                (STRATA_ULANE)STRATA_RENDER_CAMERA_BLOCK, stream, k0, k1);
+          strata_render_cached_uniforms(sampler, &seeds, pixel, min(k, spp - 1), spp,
+                                        (STRATA_ULANE)STRATA_RENDER_CAMERA_BLOCK, stream, k0, k1);
       const STRATA_FLANE sx = 2 * (fx + uc.x) / (float)width - 1;
       const STRATA_FLANE sy = 1 - 2 * (fy + uc.y) / (float)height;
       const StrataV3 d = v3_normalize(v3_madd(v3_madd(v3_splat(cam_forward.xyz), sx,
@@ -237,7 +187,7 @@ __kernel void strata_render(
                                STRATA_RENDER_BLOCKS_PER_VERTEX * STRATA_AS(uint, P.depth);
     const STRATA_ULANE ks = min(k, spp - 1);
     const StrataUniforms4 ub =
-        strata_lanes_uniforms(sampler, &seeds, pixel, ks, spp, block, stream, k0, k1);
+        strata_render_cached_uniforms(sampler, &seeds, pixel, ks, spp, block, stream, k0, k1);
 
     const STRATA_ILANE front = STRATA_MASK(cos_o > 0);
     const STRATA_ILANE glass = STRATA_MASK(type == STRATA_MATERIAL_DIELECTRIC);
@@ -273,7 +223,8 @@ __kernel void strata_render(
       // chance that BSDF sampling finds the same point.
       if (nee) {
         const StrataUniforms4 ul =
-            strata_lanes_uniforms(sampler, &seeds, pixel, ks, spp, block + 1, stream, k0, k1);
+            strata_render_cached_uniforms(sampler, &seeds, pixel, ks, spp, block + 1, stream, k0,
+                                          k1);
         const StrataLightSamples ls = strata_lanes_sample_light(&sc, p, ul.x, ul.y, ul.z);
         const StrataV3 to = v3_sub(ls.q, p);
         const STRATA_FLANE dist = v3_length(to);

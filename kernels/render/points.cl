@@ -195,3 +195,55 @@ STRATA_INLINE StrataUniforms4 strata_render_uniforms(int sampler, STRATA_ULANE p
       sampler == STRATA_SAMPLER_PLAIN ? w : strata_render_seeds(pixel, block, stream, k0, k1);
   return strata_render_points(sampler, w, seed, sample, spp);
 }
+
+// The seed words of the first blocks (up to STRATA_SEED_BLOCKS) of each
+// lane's pixel, which all of the pixel's samples share: drawn once for a
+// run of samples rather than at every vertex of every path.
+#define STRATA_SEED_BLOCKS 16
+typedef struct {
+  uint words[4][STRATA_SEED_BLOCKS][STRATA_WIDTH];
+  uint blocks;  // how many are drawn: none for independent points
+} StrataSeedCache;
+
+STRATA_INLINE void strata_render_fill_seeds(StrataSeedCache* c, uint blocks, STRATA_ULANE pixel,
+                                            uint stream, uint k0, uint k1) {
+  c->blocks = blocks;
+  for (uint b = 0; b < blocks; ++b) {
+    const StrataWords4 w = strata_render_seeds(pixel, (STRATA_ULANE)b, stream, k0, k1);
+    STRATA_STORE(w.x, c->words[0][b]);
+    STRATA_STORE(w.y, c->words[1][b]);
+    STRATA_STORE(w.z, c->words[2][b]);
+    STRATA_STORE(w.w, c->words[3][b]);
+  }
+}
+
+// strata_render_uniforms, with the seeds from the cache where it has them:
+// the same words.
+STRATA_INLINE StrataUniforms4 strata_render_cached_uniforms(int sampler, const StrataSeedCache* c,
+                                                            STRATA_ULANE pixel,
+                                                            STRATA_ULANE sample, uint spp,
+                                                            STRATA_ULANE block, uint stream,
+                                                            uint k0, uint k1) {
+  const StrataWords4 w = strata_render_block(pixel, sample, block, stream, k0, k1);
+  StrataWords4 seed = w;
+  if (sampler != STRATA_SAMPLER_PLAIN) {
+    const STRATA_ILANE cached = STRATA_MASK(block < c->blocks);
+    if (c->blocks > 0) {
+      const STRATA_ILANE at =
+          STRATA_AS(int, min(block, c->blocks - 1)) * STRATA_WIDTH + STRATA_AS(int, STRATA_IOTA);
+      seed.x = STRATA_GATHER_AS(STRATA_ULANE, &c->words[0][0][0], at);
+      seed.y = STRATA_GATHER_AS(STRATA_ULANE, &c->words[1][0][0], at);
+      seed.z = STRATA_GATHER_AS(STRATA_ULANE, &c->words[2][0][0], at);
+      seed.w = STRATA_GATHER_AS(STRATA_ULANE, &c->words[3][0][0], at);
+    }
+    if (!STRATA_ALL_SET(cached)) {
+      const StrataWords4 fresh = strata_render_seeds(pixel, block, stream, k0, k1);
+      const STRATA_ULANE keep = STRATA_AS(uint, cached);
+      seed.x = select(fresh.x, seed.x, keep);
+      seed.y = select(fresh.y, seed.y, keep);
+      seed.z = select(fresh.z, seed.z, keep);
+      seed.w = select(fresh.w, seed.w, keep);
+    }
+  }
+  return strata_render_points(sampler, w, seed, sample, spp);
+}

@@ -1,6 +1,7 @@
 // The uniforms of a render sample (kernels/render/points.cl) on the device:
 // a lane of the vector build draws what the scalar build draws for the same
-// (pixel, sample, block), and stratified points cover their strata.
+// (pixel, sample, block), with or without a cache of its pixel's seeds, and
+// stratified points cover their strata.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -39,8 +40,9 @@ Counters counters(cl_uint spp) {
 }
 
 // The four uniforms of each counter, component-major, from a build of
-// `width` lanes.
-std::vector<float> draw(int width, const Counters& c, int sampler, cl_uint spp) {
+// `width` lanes, the seeds of the first `cached` blocks from a cache.
+std::vector<float> draw(int width, const Counters& c, int sampler, cl_uint spp,
+                        cl_uint cached = 0) {
   auto& dev = test::device();
   std::ostringstream src;
   src << kernel_text("common/shared.h") << "#define STRATA_WIDTH " << width
@@ -73,6 +75,7 @@ std::vector<float> draw(int width, const Counters& c, int sampler, cl_uint spp) 
   k.setArg(a++, static_cast<cl_uint>(0x5EED));
   k.setArg(a++, static_cast<cl_uint>(7));
   k.setArg(a++, static_cast<cl_uint>(0));
+  k.setArg(a++, cached);
   k.setArg(a++, bo);
   dev.queue().enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(n / width));
   std::vector<float> out(4 * n);
@@ -94,6 +97,11 @@ TEST_P(RenderPoints, VectorLanesDrawTheScalarBuildsUniforms) {
   const std::vector<float> lanes = draw(16, ctr, c.sampler, c.spp);
   ASSERT_EQ(one.size(), lanes.size());
   EXPECT_EQ(std::memcmp(one.data(), lanes.data(), one.size() * sizeof(float)), 0);
+  // Blocks 0 .. 2 from the cache, 3 and 4 drawn afresh.
+  for (int width : {1, 16}) {
+    const std::vector<float> cached = draw(width, ctr, c.sampler, c.spp, 3);
+    EXPECT_EQ(std::memcmp(one.data(), cached.data(), one.size() * sizeof(float)), 0) << width;
+  }
   for (float u : lanes) {
     EXPECT_GT(u, 0.0f);
     EXPECT_LT(u, 1.0f);
