@@ -443,5 +443,30 @@ TEST(Render, WhiteFurnaceThroughACubeShowsAlbedoTimesBackground) {
   }
 }
 
+// The same through a cube: a mirror cube shows the background on every
+// sample, and a glass one in the mean, its paths meeting the box from
+// inside after each refraction in.
+TEST(Render, MirrorAndGlassCubesInTheFurnaceConserveEnergy) {
+  const double L = 2.0;
+  Shape cube;
+  cube.type = Shape::Type::Cube;
+  cube.transform.m = {0.5, 0, 0.3, 0, 0, 0.6, 0, 0, -0.3, 0, 0.5, 0};  // turned about y
+  for (SurfaceQueries q : kBothQueries) {
+    Render mirror = furnace(1, L, 8);
+    mirror.materials = {of_type("mirror", Material::Type::Mirror, 1.0)};
+    mirror.shapes = {cube};
+    const Result m = render(render_job(mirror, 8), 0, q);
+    for (float v : m.image->mean) EXPECT_NEAR(v, L, 1e-5) << static_cast<int>(q);
+
+    Render glass = furnace(1, L, 8);
+    glass.materials = {of_type("glass", Material::Type::Dielectric, 1, 1.5)};
+    glass.shapes = {cube};
+    const Result g = render(render_job(glass, 512), 0, q);
+    const double z = (g.estimate.estimate - L) / g.estimate.standard_error;
+    EXPECT_LT(std::abs(z), 4) << g.estimate.estimate << " +- " << g.estimate.standard_error;
+    EXPECT_GT(g.estimate.standard_error, 0);
+  }
+}
+
 }  // namespace
 }  // namespace strata
