@@ -247,7 +247,7 @@ __kernel void strata_render(
       // The cosine lobe: f cos / pdf is the reflectance.
       const STRATA_FLANE r = sqrt(ub.x);
       STRATA_FLANE cphi;
-      const STRATA_FLANE sphi = sincos(2 * M_PI_F * ub.y, &cphi);
+      const STRATA_FLANE sphi = strata_sincos_turn(ub.y, &cphi);
       StrataV3 t, b;
       strata_lanes_frame(ns, &t, &b);
       const STRATA_FLANE cz = sqrt(fmax(0.0f, 1 - ub.x));

@@ -342,7 +342,7 @@ STRATA_INLINE StrataLightSamples strata_lanes_sample_light(const Scene* sc, Stra
     STRATA_FLANE cos_max;
     const STRATA_FLANE width = strata_lanes_cone_width(c, r, p, &cos_max);
     STRATA_FLANE cphi;
-    const STRATA_FLANE sphi = sincos(2 * M_PI_F * uy, &cphi);
+    const STRATA_FLANE sphi = strata_sincos_turn(uy, &cphi);
     // Inside: uniform by area.
     const STRATA_FLANE z = 1 - 2 * ux, rz = sqrt(fmax(0.0f, 1 - z * z));
     const StrataV3 on_area = v3_add(c, v3_scale(v3(rz * cphi, rz * sphi, z), r));

@@ -61,3 +61,21 @@ STRATA_INLINE STRATA_FLANE strata_gather_w(__global const float4* p, STRATA_ILAN
   const STRATA_ILANE j = 4 * i + c;
   return STRATA_GATHER_AS(STRATA_FLANE, f, j);
 }
+
+// sin and cos of 2 pi u for u in [0, 1], without a call: u less its
+// nearest quarter (exact in float) is an angle within pi / 4, where Taylor
+// polynomials of degrees 9 and 8 are within float's rounding, and the
+// quarter turns the pair.
+STRATA_INLINE STRATA_FLANE strata_sincos_turn(STRATA_FLANE u, STRATA_FLANE* c) {
+  const STRATA_FLANE q = rint(4 * u);
+  const STRATA_FLANE a = (u - 0.25f * q) * (2 * M_PI_F), a2 = a * a;
+  const STRATA_FLANE s0 =
+      a * (1 + a2 * (-1.0f / 6 + a2 * (1.0f / 120 + a2 * (-1.0f / 5040 + a2 * (1.0f / 362880)))));
+  const STRATA_FLANE c0 =
+      1 + a2 * (-0.5f + a2 * (1.0f / 24 + a2 * (-1.0f / 720 + a2 * (1.0f / 40320))));
+  const STRATA_ILANE k = STRATA_CONVERT(int, q) & 3;
+  const STRATA_ILANE odd = STRATA_MASK((k & 1) != 0);
+  const STRATA_FLANE s1 = select(s0, c0, odd), c1 = select(c0, s0, odd);
+  *c = select(c1, -c1, STRATA_MASK(k == 1) | STRATA_MASK(k == 2));
+  return select(s1, -s1, STRATA_MASK(k >= 2));
+}
