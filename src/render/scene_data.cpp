@@ -71,6 +71,38 @@ void object_triangles(const Shape& s, int shape, std::vector<Triangle>& out) {
   }
 }
 
+// A triangle (a, b, c) and the next (a, c, d) of the same shape, with
+// b + d = a + c: together the parallelogram a + u (b - a) + v (d - a),
+// u and v in [0, 1].
+bool parallelogram(const Triangle& s, const Triangle& t) {
+  if (s.shape != t.shape || s.v0 != t.v0 || s.v2 != t.v1) return false;
+  const V gap = sub(V{s.v1[0] + t.v2[0], s.v1[1] + t.v2[1], s.v1[2] + t.v2[2]},
+                    V{s.v0[0] + s.v2[0], s.v0[1] + s.v2[1], s.v0[2] + s.v2[2]});
+  const double size = length(sub(s.v1, s.v0)) + length(sub(t.v2, s.v0));
+  return length(gap) <= 1e-12 * size;
+}
+
+// A patch of scene_lanes.cl: the rows of the inverse of (e1, e2, N), N the
+// unit normal (r0 and r1 orthogonal to N and to e2 or e1, scaled to give 1
+// on the other edge), each with its offset at v0, then (the bound on
+// u + v, the shape). A degenerate one's rows are zero.
+void push_patch(std::vector<float>& out, const V& v0, const V& e1, const V& e2, int shape,
+                bool parallelogram) {
+  const V c = cross(e1, e2);
+  const double area2 = length(c);
+  std::array<V, 3> rows{};
+  if (area2 > 0) {
+    const V N = scaled(c, 1 / area2);
+    const V a = cross(e2, N), b = cross(N, e1);
+    rows = {scaled(a, 1 / dot(e1, a)), scaled(b, 1 / dot(e2, b)), N};
+  }
+  for (const V& r : rows) {
+    for (double x : r) out.push_back(static_cast<float>(x));
+    out.push_back(static_cast<float>(-dot(r, v0)));
+  }
+  out.insert(out.end(), {parallelogram ? 2.0f : 1.0f, as_float(shape), 0, 0});
+}
+
 double mean_of(const Vec3& v) { return (v[0] + v[1] + v[2]) / 3; }
 
 }  // namespace
@@ -115,6 +147,53 @@ SceneData scene_data(const Render& r) {
       d.tris.push_back(0.0f);
     }
     d.tri_shape.push_back(t.shape);
+    push_patch(d.planes, t.v0, e1, e2, t.shape, false);
+  }
+  // The patches of brute force: pairs of consecutive triangles of a shape
+  // that make a parallelogram (a rectangle's, a quad's of a mesh) as one,
+  // the rest alone; a cube's six faces after all of them, tested as its box.
+  std::vector<float> faces;
+  std::vector<std::size_t> boxed;  // the cubes whose faces these are
+  for (std::size_t k = 0, i = 0; k < r.shapes.size(); ++k) {
+    std::vector<float> own;
+    for (; i < tris.size() && tris[i].shape == static_cast<int>(k); ++i) {
+      const Triangle& t = tris[i];
+      if (i + 1 < tris.size() && parallelogram(t, tris[i + 1])) {
+        push_patch(own, t.v0, sub(t.v1, t.v0), sub(tris[i + 1].v2, t.v0), t.shape, true);
+        ++i;
+      } else {
+        push_patch(own, t.v0, sub(t.v1, t.v0), sub(t.v2, t.v0), t.shape, false);
+      }
+    }
+    const bool box = r.shapes[k].type == Shape::Type::Cube && own.size() == 6 * 16;
+    std::vector<float>& out = box ? faces : d.patches;
+    out.insert(out.end(), own.begin(), own.end());
+    if (box) boxed.push_back(k);
+  }
+  d.nplain = d.npatches();
+  d.patches.insert(d.patches.end(), faces.begin(), faces.end());
+  std::uint32_t first_face = d.nplain;
+  for (std::size_t k : boxed) {
+    // World to object: the inverse of x -> A x + b, by the adjugate.
+    const std::array<double, 12>& m = r.shapes[k].transform.m;
+    auto a = [&](int i, int j) { return m[4 * i + j]; };
+    const double det = r.shapes[k].transform.determinant();
+    double inv[3][3];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        const int i1 = (j + 1) % 3, i2 = (j + 2) % 3, j1 = (i + 1) % 3, j2 = (i + 2) % 3;
+        inv[i][j] = (a(i1, j1) * a(i2, j2) - a(i1, j2) * a(i2, j1)) / det;
+      }
+    for (int i = 0; i < 3; ++i) {
+      double w = 0;
+      for (int j = 0; j < 3; ++j) {
+        d.boxes.push_back(static_cast<float>(inv[i][j]));
+        w -= inv[i][j] * m[4 * j + 3];
+      }
+      d.boxes.push_back(static_cast<float>(w));
+    }
+    d.boxes.insert(d.boxes.end(), {as_float(static_cast<std::int32_t>(first_face)), 0, 0, 0});
+    first_face += 6;
   }
 
   // Spheres: the centre and radius in world space (the config allows only
