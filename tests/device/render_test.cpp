@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -384,7 +385,11 @@ TEST(Render, CornellBoxAgreesWithAndWithoutNeeWhileMisHasLessVariance) {
 // light, its image agrees with the analytic sphere's within their errors
 // and the facets' departure from the sphere (a few parts in 10^4).
 TEST(Render, AHundredThousandTriangleSphereRendersAsTheSphere) {
-  auto mesh = std::make_shared<Mesh>(test::uv_sphere(1.0, 100000));
+  // Through an OBJ file, as a config's mesh comes.
+  const std::string obj = ::testing::TempDir() + "/strata_sphere_100k.obj";
+  test::write_obj(test::uv_sphere(1.0, 100000), obj);
+  auto mesh = std::make_shared<Mesh>(read_obj(obj));
+  std::remove(obj.c_str());
   ASSERT_GE(mesh->triangles.size(), 100000u);
   auto with_mesh = [&](Render r) {
     r.shapes[0].type = Shape::Type::Mesh;
