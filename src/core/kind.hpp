@@ -1,5 +1,5 @@
 #pragma once
-// The kind interface: what every kind of job (integrate today; render, grids
+// The kind interface: what every kind of job (integrate, render; grids
 // of integrals later) gives the engine once it is prepared, so that one batch
 // loop (run/batch_loop.hpp) runs, checkpoints, shards, stops and reports any
 // of them. A kind plugs in with a class deriving from PreparedJob and a line

@@ -1,6 +1,6 @@
 #pragma once
 // What one batch of a job contributed to each of its tallies (one for an
-// integral; one per pixel and channel for an image): the records that
+// integral; a render's passes carry none, its shards split pixels): the records that
 // partial (sharded) results carry, so that replaying them in batch order is
 // exactly the reduction an unsharded run does.
 #include <cstdint>

@@ -1,7 +1,8 @@
 #pragma once
 // The reduction of kinds whose batches add moments to tallies (an
-// integral's one; an image's per pixel and channel): one Reducer per tally,
-// each merging the batches' records in batch order.
+// integral's one): one Reducer per tally, each merging the batches' records
+// in batch order. (A render merges each pixel's samples one by one on the
+// device instead: render/image_reduction.hpp.)
 #include <vector>
 
 #include "core/kind.hpp"
