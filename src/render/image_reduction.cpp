@@ -1,39 +1,26 @@
 #include "render/image_reduction.hpp"
 
-#include <cstring>
 #include <stdexcept>
+
+#include "core/exact_json.hpp"
 
 namespace strata {
 
 namespace {
 
-// Doubles as the hex digits of their bytes, so that a checkpoint reads
-// back to the same bits; 16 digits a double.
+// Doubles as the hex digits of their bits (core/exact_json's), one after
+// another, so that a checkpoint reads back to the same bits.
 std::string to_hex(const std::vector<double>& v) {
-  static const char* digits = "0123456789abcdef";
   std::string out;
   out.reserve(v.size() * 16);
-  for (double d : v) {
-    std::uint64_t u;
-    std::memcpy(&u, &d, sizeof u);
-    for (int s = 60; s >= 0; s -= 4) out.push_back(digits[(u >> s) & 0xF]);
-  }
+  for (double d : v) out += double_bits(d);
   return out;
 }
 
 std::vector<double> from_hex(const std::string& s) {
   if (s.size() % 16) throw std::runtime_error("pixel state is not whole doubles");
   std::vector<double> v(s.size() / 16);
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    std::uint64_t u = 0;
-    for (std::size_t k = 0; k < 16; ++k) {
-      const char c = s[16 * i + k];
-      const int d = c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1;
-      if (d < 0) throw std::runtime_error("pixel state holds a character that is not hex");
-      u = u << 4 | static_cast<std::uint64_t>(d);
-    }
-    std::memcpy(&v[i], &u, sizeof u);
-  }
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = double_from_bits(s.substr(16 * i, 16));
   return v;
 }
 
