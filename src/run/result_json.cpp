@@ -21,6 +21,20 @@ nlohmann::json warnings_json(const Result& res) {
   return warnings;
 }
 
+// Where a result came from, for every kind: its kernel, device, resumes,
+// seed, version and config.
+nlohmann::json provenance(const Result& res) {
+  return {{"kernel_build_seconds", res.build_seconds},
+          {"kernel_lanes", res.lanes},
+          {"kernel_cache", res.cache},
+          {"device", res.device},
+          {"resumes", res.resumes},
+          {"seed", res.job.seed},
+          {"strata_version", kVersion},
+          {"config", res.job.file},
+          {"config_hash", res.job.hash()}};
+}
+
 // A render's fields: what it drew, how fast, and the image's mean radiance
 // with its standard error, per channel and averaged.
 nlohmann::json render_json(const Result& res) {
@@ -51,15 +65,8 @@ nlohmann::json render_json(const Result& res) {
       {"estimate", num(e.estimate)},
       {"stderr", num(e.standard_error)},
       {"outputs", outputs},
-      {"kernel_build_seconds", res.build_seconds},
-      {"kernel_cache", res.cache},
-      {"device", res.device},
-      {"resumes", res.resumes},
-      {"seed", job.seed},
-      {"strata_version", kVersion},
-      {"config", job.file},
-      {"config_hash", job.hash()},
   };
+  r.update(provenance(res));
   if (job.target_rel) {
     r["max_spp"] = job.samples;
     r["mean_spp"] = num(static_cast<double>(img.paths) / static_cast<double>(img.spp.size()));
@@ -104,16 +111,8 @@ nlohmann::json result_json(const Result& res) {
                          ? num(1 / (e.standard_error * e.standard_error * res.seconds))
                          : nlohmann::json()},
       {"sampler_params", res.sampler_params},
-      {"kernel_build_seconds", res.build_seconds},
-      {"kernel_lanes", res.lanes},
-      {"kernel_cache", res.cache},
-      {"device", res.device},
-      {"resumes", res.resumes},
-      {"seed", job.seed},
-      {"strata_version", kVersion},
-      {"config", job.file},
-      {"config_hash", job.hash()},
   };
+  r.update(provenance(res));
   if (job.has_target()) {
     // samples is what ran; max_samples the ceiling it had.
     r["samples"] = e.used + e.nonfinite;
