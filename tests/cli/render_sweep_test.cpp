@@ -69,21 +69,6 @@ radius = 0.4
 transform = [ { translate = [0.3, -0.6, 0] } ]
 )toml";
 
-std::vector<std::vector<std::string>> csv_rows(const fs::path& p) {
-  std::vector<std::vector<std::string>> rows;
-  std::stringstream in(read_text(p));
-  std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream ls(line);
-    std::string c;
-    while (std::getline(ls, c, ',')) cells.push_back(c);
-    if (!line.empty() && line.back() == ',') cells.push_back("");
-    rows.push_back(cells);
-  }
-  return rows;
-}
-
 // The points of one sampler, by field.
 std::vector<double> column(const nlohmann::json& sweep, const std::string& sampler,
                            const char* key) {

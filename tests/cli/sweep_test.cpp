@@ -22,21 +22,6 @@ integrand = "exp(x[0])"
 exact = 1.718281828459045
 )toml";
 
-std::vector<std::vector<std::string>> csv_rows(const fs::path& p) {
-  std::vector<std::vector<std::string>> rows;
-  std::stringstream in(read_text(p));
-  std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream ls(line);
-    std::string c;
-    while (std::getline(ls, c, ',')) cells.push_back(c);
-    if (!line.empty() && line.back() == ',') cells.push_back("");
-    rows.push_back(cells);
-  }
-  return rows;
-}
-
 TEST_F(Cli, SweepWritesCsvJsonAndSvgWithHonestSlopes) {
   auto cfg = write("smooth.toml", kSmooth);
   Proc r = run_strata("sweep " + cfg.string() +

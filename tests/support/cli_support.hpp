@@ -41,6 +41,8 @@ std::vector<fs::path> shipped_integrate_configs();
 
 nlohmann::json read_json(const fs::path& p);
 std::string read_text(const fs::path& p);
+// A CSV file's rows, split at commas (a trailing comma makes an empty cell).
+std::vector<std::vector<std::string>> csv_rows(const fs::path& p);
 
 // The fields that carry the numbers of a result, for bit-for-bit comparisons
 // (timings and provenance left out).

@@ -47,10 +47,10 @@ TreeStats check_tree(const Bvh& bvh, const std::vector<Bounds>& prims, int max_l
     std::uint32_t node;
     int depth;
   };
-  std::vector<Visit> todo{{0, 0}};
-  while (!todo.empty()) {
-    const Visit v = todo.back();
-    todo.pop_back();
+  std::vector<Visit> pending{{0, 0}};
+  while (!pending.empty()) {
+    const Visit v = pending.back();
+    pending.pop_back();
     if (v.node >= bvh.nodes.size()) {
       ADD_FAILURE() << "node index " << v.node << " past the end";
       continue;
@@ -68,8 +68,8 @@ TreeStats check_tree(const Bvh& bvh, const std::vector<Bounds>& prims, int max_l
       }
       grow(u, bvh.nodes[c0].lo, bvh.nodes[c0].hi);
       grow(u, bvh.nodes[c1].lo, bvh.nodes[c1].hi);
-      todo.push_back({c0, v.depth + 1});
-      todo.push_back({c1, v.depth + 1});
+      pending.push_back({c0, v.depth + 1});
+      pending.push_back({c1, v.depth + 1});
     } else {
       ++stats.leaves;
       EXPECT_LE(n.count, static_cast<std::uint32_t>(max_leaf)) << "leaf " << v.node;
