@@ -1,5 +1,6 @@
 #include "core/checkpoint.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -32,8 +33,7 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
                          {"records", records_json(c.records)},
                          {"seconds", double_bits(c.seconds)},
                          {"resumes", c.resumes}};
-  const std::string text = body.dump();
-  nlohmann::json file = {{"checkpoint", body}, {"checksum", hex64(fnv1a64(text))}};
+  nlohmann::json file = {{"checkpoint", body}, {"checksum", json_checksum(body)}};
   write_file_atomic(path, file.dump(1) + "\n");
 }
 
@@ -45,9 +45,7 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   try {
     const auto file = nlohmann::json::parse(ss.str());
     const auto& body = file.at("checkpoint");
-    // dump() is canonical (sorted keys, fixed format), so the checksum holds
-    // across a parse and re-dump of the same content.
-    if (hex64(fnv1a64(body.dump())) != file.at("checksum").get<std::string>())
+    if (json_checksum(body) != file.at("checksum").get<std::string>())
       throw std::runtime_error("its checksum does not match its content (damaged or edited)");
     if (body.at("format").get<int>() != kFormat)
       throw std::runtime_error("it has format " + body.at("format").dump() +
@@ -61,6 +59,9 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
     c.records = records_from_json(body.at("records"));
     c.seconds = double_from_bits(body.at("seconds").get<std::string>());
     c.resumes = body.at("resumes").get<std::uint64_t>();
+    if (!(std::isfinite(c.seconds) && c.seconds >= 0))
+      throw std::runtime_error("its seconds, " + std::to_string(c.seconds) +
+                               ", are not a time (edited?)");
     return c;
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(std::string("it is not a strata checkpoint (") + e.what() + ")");

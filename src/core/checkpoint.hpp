@@ -5,7 +5,9 @@
 // the same job into the same out dir goes on from it and ends on exactly the
 // bits of an uninterrupted run. The file carries the job's config hash (a
 // checkpoint of another config is refused) and a checksum of its own content
-// (a damaged or edited one is refused).
+// (a damaged or edited one is refused); what it holds is checked against
+// the job before a run goes on from it (run/integrity.hpp), so that an edit
+// with a recomputed checksum cannot carry impossible numbers into a result.
 #include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -35,7 +37,7 @@ std::filesystem::path checkpoint_path(const std::filesystem::path& out_dir,
 void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c);
 
 // Throws std::runtime_error saying what is wrong (unreadable, not a strata
-// checkpoint, checksum mismatch).
+// checkpoint, checksum mismatch, seconds that are no time).
 Checkpoint read_checkpoint(const std::filesystem::path& path);
 
 }  // namespace strata

@@ -18,4 +18,25 @@ std::string hex64(std::uint64_t v) {
   return buf;
 }
 
+std::string json_checksum(const nlohmann::json& content) { return hex64(fnv1a64(content.dump())); }
+
+namespace {
+constexpr const char* kChecksumKey = "checksum";
+}  // namespace
+
+void seal_json(nlohmann::json& object) {
+  object.erase(kChecksumKey);
+  object[kChecksumKey] = json_checksum(object);
+}
+
+Seal seal_of(const nlohmann::json& object) {
+  if (!object.is_object() || !object.contains(kChecksumKey) ||
+      !object[kChecksumKey].is_string())
+    return Seal::Missing;
+  nlohmann::json content = object;
+  content.erase(kChecksumKey);
+  return json_checksum(content) == object[kChecksumKey].get<std::string>() ? Seal::Intact
+                                                                           : Seal::Broken;
+}
+
 }  // namespace strata
