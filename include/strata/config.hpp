@@ -55,6 +55,12 @@ constexpr std::uint64_t default_spp_per_pass(std::uint64_t spp, std::uint64_t pi
 // of freedom (docs/SAMPLERS.md has the figures).
 constexpr int default_vegas_iterations(int dims) { return dims <= 2 ? 2 : 5; }
 
+// Why `name` cannot be a job's name, or "" when it can: a job's name names
+// its files inside an out dir (<name>.json and what is written beside it),
+// so it is a plain file name, never a path. Configs and `strata merge` (for
+// the jobs that partial results carry) hold names to this one rule.
+std::string job_name_problem(const std::string& name);
+
 // Parses one config's text; appends problems to `issues` and returns the jobs
 // that were valid.
 std::vector<Job> parse_config(std::string_view text, const std::string& file,

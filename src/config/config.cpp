@@ -36,6 +36,20 @@ void read_seed(const JobInput& in, Job& job) {
 
 }  // namespace cfg
 
+std::string job_name_problem(const std::string& s) {
+  static const std::regex re("[A-Za-z0-9_.-]+");
+  if (s.size() > 200) return "is longer than 200 characters";
+  if (s.ends_with(".checkpoint") || s.ends_with(".sweep"))
+    return "'" + s +
+           "' ends like a file strata writes beside results (.checkpoint, .sweep); "
+           "choose another name";
+  if (!std::regex_match(s, re) || s == "." || s == "..")
+    return "'" + s +
+           "' is not a valid job name: use letters, digits, '_', '.' and '-' only "
+           "(it names the result file inside the out dir)";
+  return "";
+}
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -64,19 +78,8 @@ void read_name(const JobInput& in, Job& job) {
   }
   auto s = in.get_string("name");
   if (!s) return;
-  static const std::regex re("[A-Za-z0-9_.-]+");
-  if (s->size() > 200)
-    c.error(line_of(*n), in.key("name"), "is longer than 200 characters");
-  else if (s->ends_with(".checkpoint") || s->ends_with(".sweep"))
-    c.error(line_of(*n), in.key("name"),
-            "'" + *s +
-                "' ends like a file strata writes beside results (.checkpoint, .sweep); "
-                "choose another name");
-  else if (!std::regex_match(*s, re) || *s == "." || *s == "..")
-    c.error(line_of(*n), in.key("name"),
-            "'" + *s +
-                "' is not a valid job name: use letters, digits, '_', '.' and '-' only "
-                "(it names the result file inside the out dir)");
+  if (const std::string why = job_name_problem(*s); !why.empty())
+    c.error(line_of(*n), in.key("name"), why);
   else
     job.name = *s;
 }
