@@ -94,6 +94,7 @@ add_library(strata_core STATIC
   src/run/batch_loop.cpp
   src/run/engine.cpp
   src/run/image_output.cpp
+  src/run/integrity.cpp
   src/run/kinds.cpp
   src/run/merge.cpp
   src/run/parts.cpp

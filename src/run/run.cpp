@@ -6,6 +6,7 @@
 #include "core/exact_json.hpp"
 #include "run/batch_loop.hpp"
 #include "run/image_output.hpp"
+#include "run/integrity.hpp"
 #include "run/parts.hpp"
 #include "run/result_json.hpp"
 
@@ -25,7 +26,11 @@ std::optional<Checkpoint> find_checkpoint(const fs::path& out_dir, const Job& jo
   } catch (const std::exception& e) {
     throw std::runtime_error("checkpoint " + path.string() + " is refused: " + e.what() + fix);
   }
-  if (c.name != job.name || c.config_hash != job.hash())
+  // Each message says what differs, with both values.
+  if (c.name != job.name)
+    throw std::runtime_error("checkpoint " + path.string() + " was written for job '" + c.name +
+                             "', not for job '" + job.name + "'" + fix);
+  if (c.config_hash != job.hash())
     throw std::runtime_error("checkpoint " + path.string() + " was written for config hash " +
                              c.config_hash + ", but job '" + job.name + "' now has hash " +
                              job.hash() + " (its config, seed or samples changed)" + fix);
@@ -34,6 +39,10 @@ std::optional<Checkpoint> find_checkpoint(const fs::path& out_dir, const Job& jo
         "checkpoint " + path.string() + " belongs to " +
         (c.shard.empty() ? std::string("an unsharded run") : "shard " + c.shard) + ", not to " +
         (shard.empty() ? "an unsharded run" : "shard " + shard) + fix);
+  // A checksum recomputed after an edit passes; what it holds must still
+  // be a point of this job's run.
+  if (const std::string why = checkpoint_problem(job, c); !why.empty())
+    throw std::runtime_error("checkpoint " + path.string() + " is refused: " + why + fix);
   return c;
 }
 

@@ -1,0 +1,212 @@
+#include "run/integrity.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "core/exact_json.hpp"
+#include "core/tallies.hpp"
+#include "render/image_reduction.hpp"
+
+namespace strata {
+namespace {
+
+std::string str(std::uint64_t v) { return std::to_string(v); }
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+bool is_count(double n) { return std::isfinite(n) && n >= 0 && n == std::floor(n); }
+
+// What is wrong with moments, as "has ...", or "".
+std::string moments_problem(const Moments& m) {
+  if (!is_count(m.n)) return "has a sample count of " + num(m.n);
+  if (!std::isfinite(m.mean)) return "has a mean of " + num(m.mean);
+  if (!(std::isfinite(m.m2) && m.m2 >= 0)) return "has a sum of squared deviations of " + num(m.m2);
+  return "";
+}
+
+bool rejection(const Job& job) {
+  return !job.is_render() && job.integral().importance.method == Importance::Method::Rejection;
+}
+
+// Candidates drawn against samples kept, as "counts ...", or "": only
+// rejection draws more than it keeps.
+std::string attempts_problem(const Job& job, std::uint64_t attempts, std::uint64_t kept) {
+  if (rejection(job) && attempts < kept)
+    return "it counts " + str(attempts) + " candidates for " + str(kept) + " samples kept";
+  if (!rejection(job) && attempts != 0)
+    return "it counts " + str(attempts) + " rejection candidates, but the job does not reject";
+  return "";
+}
+
+std::string tallies_problem(const Job& job, const nlohmann::json& saved, std::uint64_t first,
+                            std::uint64_t next) {
+  if (job.sampler == Sampler::Vegas) return "a vegas job's iterations are never saved";
+  ReducerState s;
+  try {
+    if (!saved.is_array() || saved.size() != 1)
+      throw std::runtime_error("it does not hold the one tally of an integral");
+    s = reducer_state_from_json(saved[0]);
+  } catch (const std::exception& e) {
+    return std::string("its reduction is not an integral's (") + e.what() + ")";
+  }
+  if (s.count != next - first)
+    return "its reduction holds " + str(s.count) + " batches, but batches [" + str(first) + ", " +
+           str(next) + ") are " + str(next - first);
+  if (s.nonempty > s.count)
+    return "its reduction has " + str(s.nonempty) + " batches with samples of " + str(s.count);
+  if (auto why = moments_problem(s.samples); !why.empty()) return "its reduction " + why;
+  if (auto why = moments_problem(s.batches); !why.empty())
+    return "its reduction's batch means " + why;
+  if (s.batches.n != s.samples.n)
+    return "its reduction's batches weigh " + num(s.batches.n) + " samples, its samples are " +
+           num(s.samples.n);
+  const std::uint64_t drawn = samples_before(job, next) - samples_before(job, first);
+  const auto used = static_cast<std::uint64_t>(s.samples.n);
+  if (used + s.nonfinite != drawn)
+    return "its reduction counts " + str(used) + " samples used and " + str(s.nonfinite) +
+           " NaN or Inf, but batches [" + str(first) + ", " + str(next) + ") drew " + str(drawn);
+  if (auto why = attempts_problem(job, s.attempts, drawn); !why.empty())
+    return "its reduction " + why;
+  return "";
+}
+
+// A render's saved reduction: its shard's rows of pixels, each with the
+// samples of the passes before `next` (at most, for an adaptive render,
+// whose pixels stop at their target).
+std::string image_problem(const Job& job, const std::optional<Shard>& shard,
+                          const nlohmann::json& saved, std::uint64_t next) {
+  const Render& r = job.render();
+  const auto h = static_cast<std::uint64_t>(r.height), w = static_cast<std::uint64_t>(r.width);
+  // render/render_job.cpp's tally_shard: a shard's rows are Shard's split of the height.
+  const std::uint64_t first_row = shard ? shard->first_batch(h) : 0;
+  const std::uint64_t end_row = shard ? shard->end_batch(h) : h;
+  ImageReduction img;
+  try {
+    img = ImageReduction::restore(saved, (end_row - first_row) * w, first_row * w);
+  } catch (const std::exception& e) {
+    return std::string("its reduction is not this render's (") + e.what() + ")";
+  }
+  if (img.merged() != next)
+    return "its image holds " + str(img.merged()) + " passes, not " + str(next);
+  const auto spp = static_cast<double>(samples_before(job, next));
+  const bool adaptive = job.target_rel.has_value();
+  for (std::uint64_t i = 0; i < img.pixels(); ++i) {
+    const double* p = img.pixel(i);
+    const std::string at = "pixel " + str(img.first_pixel() + i) + " ";
+    const double n = p[STRATA_PIXEL_N], bad = p[STRATA_PIXEL_NONFINITE];
+    if (!is_count(n) || !is_count(bad))
+      return at + "counts " + num(n) + " samples and " + num(bad) + " NaN or Inf";
+    if (adaptive ? n + bad > spp : n + bad != spp)
+      return at + "holds " + num(n + bad) + " samples, but " + str(next) + " passes drew " +
+             num(spp) + (adaptive ? " at most" : "");
+    for (int c = 0; c < 4; ++c) {
+      const Moments m{n, p[STRATA_PIXEL_MEAN + c], p[STRATA_PIXEL_M2 + c]};
+      if (auto why = moments_problem(m); !why.empty()) return at + why;
+    }
+  }
+  return "";
+}
+
+}  // namespace
+
+std::uint64_t samples_before(const Job& job, std::uint64_t b) {
+  if (b >= job.batches()) return job.samples;
+  return std::min(b * job.batch, job.samples);
+}
+
+BatchRange batch_range(const Job& job, const std::optional<Shard>& shard) {
+  const std::uint64_t batches = job.batches();
+  // A render shards over its pixels: every shard runs every pass.
+  if (!shard || job.is_render()) return {0, batches};
+  return {shard->first_batch(batches), shard->end_batch(batches)};
+}
+
+std::string records_problem(const Job& job, std::uint64_t first,
+                            const std::vector<BatchRecord>& records) {
+  if (job.is_render()) return records.empty() ? "" : "a render's passes carry no batch records";
+  if (first + records.size() > job.batches())
+    return "it holds records up to batch " + str(first + records.size()) + " of a job of " +
+           str(job.batches());
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    const std::uint64_t b = first + i;
+    const std::string at = "the record of batch " + str(b) + " ";
+    if (records[i].tallies.size() != 1)
+      return at + "holds " + str(records[i].tallies.size()) + " tallies, an integral's one";
+    const TallyRecord& t = records[i].tallies[0];
+    if (auto why = moments_problem(t.moments); !why.empty()) return at + why;
+    const std::uint64_t drawn = samples_before(job, b + 1) - samples_before(job, b);
+    const auto used = static_cast<std::uint64_t>(t.moments.n);
+    if (used + t.nonfinite != drawn)
+      return at + "counts " + str(used) + " samples used and " + str(t.nonfinite) +
+             " NaN or Inf, but the batch drew " + str(drawn);
+    if (auto why = attempts_problem(job, t.attempts, drawn); !why.empty()) return at + why;
+  }
+  return "";
+}
+
+std::string reduction_problem(const Job& job, const std::optional<Shard>& shard,
+                              const nlohmann::json& saved, std::uint64_t first,
+                              std::uint64_t next) {
+  if (job.is_render()) return image_problem(job, shard, saved, next);
+  return tallies_problem(job, saved, first, next);
+}
+
+std::string checkpoint_problem(const Job& job, const Checkpoint& c) {
+  std::optional<Shard> shard;
+  if (!c.shard.empty()) {
+    std::string why;
+    shard = parse_shard(c.shard, &why);
+    if (!shard) return "its shard: " + why;
+  }
+  const BatchRange range = batch_range(job, shard);
+  if (c.next_batch < range.first || c.next_batch > range.end)
+    return "it stands at batch " + str(c.next_batch) + ", outside batches [" + str(range.first) +
+           ", " + str(range.end) + ") that " +
+           (shard ? "shard " + shard->str() + " runs" : std::string("the job has"));
+  if (auto why = reduction_problem(job, shard, c.reduction, range.first, c.next_batch);
+      !why.empty())
+    return why;
+  // Only a shard of an integral keeps its batches' records (its partial
+  // result carries them); they must replay to the reduction beside them.
+  if (!shard || job.is_render())
+    return c.records.empty() ? "" : "it holds batch records, which only a shard's run keeps";
+  if (c.records.size() != c.next_batch - range.first)
+    return "it holds " + str(c.records.size()) + " batch records for batches [" +
+           str(range.first) + ", " + str(c.next_batch) + ")";
+  if (auto why = records_problem(job, range.first, c.records); !why.empty()) return why;
+  Tallies replay(1);
+  for (const auto& r : c.records) replay.add(r);
+  if (replay.save() != c.reduction) return "its batch records do not add up to its reduction";
+  return "";
+}
+
+std::string part_problem(const Job& job, const Part& part) {
+  const Shard shard{part.index, part.count};
+  const BatchRange range = batch_range(job, shard);
+  if (part.first != range.first || part.end != range.end)
+    return "it covers batches [" + str(part.first) + ", " + str(part.end) + "), but shard " +
+           shard.str() + " of the job runs [" + str(range.first) + ", " + str(range.end) + ")";
+  if (part.requested_samples != 0 && part.requested_samples <= job.samples)
+    return "it says " + str(part.requested_samples) +
+           " samples were asked for, which do not round down to the job's " + str(job.samples);
+  std::vector<BatchRecord> records;
+  try {
+    records = records_from_json(part.records);
+  } catch (const std::exception& e) {
+    return std::string("its batch records do not read (") + e.what() + ")";
+  }
+  if (job.is_render()) {
+    if (!records.empty()) return "a render's passes carry no batch records";
+    return reduction_problem(job, shard, part.reduction, 0, range.end);
+  }
+  if (!part.reduction.is_null()) return "an integral's shard carries records, not a reduction";
+  if (records.size() != range.end - range.first)
+    return "it holds " + str(records.size()) + " batch records for batches [" + str(range.first) +
+           ", " + str(range.end) + ")";
+  return records_problem(job, range.first, records);
+}
+
+}  // namespace strata
