@@ -22,10 +22,28 @@ int merge_command(const MergeRequest& req, std::ostream& out, std::ostream& err)
     err << "error: no partial results among the parts given; nothing was merged\n";
     return kExitUsage;
   }
-  int status = kExitOk;
+  // Every job's merge first: a refusal of any writes nothing, as a bad
+  // part does.
+  std::vector<std::pair<std::string, MergedRun>> merged;
+  std::size_t refused = 0;
   for (const auto& [name, job_parts] : parts.runs) {
     try {
-      const MergedRun m = merge_run(job_parts, parts);
+      merged.emplace_back(name, merge_run(job_parts, parts));
+    } catch (const std::exception& e) {
+      err << "error: job '" << name << "': " << e.what() << "\n";
+      ++refused;
+    }
+  }
+  if (refused) {
+    err << refused << " job" << (refused == 1 ? "" : "s")
+        << " could not be merged; nothing was merged\n";
+    return kExitUsage;
+  }
+  int status = kExitOk;
+  for (const auto& [name, m] : merged) {
+    // `name` is the job's own, checked as a config's job name is
+    // (read_partials), so the files stay inside the out dir.
+    try {
       const nlohmann::json& r = m.json;
       if (m.result.image) write_image_outputs(req.out_dir, m.result.job, *m.result.image);
       const auto path = write_result(req.out_dir, name, r);
@@ -33,12 +51,12 @@ int merge_command(const MergeRequest& req, std::ostream& out, std::ostream& err)
         auto value = [&](const char* k) { return r[k].is_number() ? r[k].get<double>() : NAN; };
         char buf[96];
         std::snprintf(buf, sizeof buf, "%.10g ± %.3g", value("estimate"), value("stderr"));
-        out << name << ": " << buf << " from " << job_parts.size() << " shards -> " << path.string()
-            << "\n";
+        out << name << ": " << buf << " from " << parts.runs.at(name).size() << " shards -> "
+            << path.string() << "\n";
       }
     } catch (const std::exception& e) {
-      err << "error: job '" << name << "': " << e.what() << "; nothing was written for it\n";
-      status = kExitUsage;
+      err << "error: job '" << name << "': " << e.what() << "\n";
+      status = kExitJobFailed;
     }
   }
   if (!parts.sweeps.empty()) {

@@ -9,9 +9,12 @@
 
 #include "core/exact_json.hpp"
 #include "core/files.hpp"
+#include "core/hash.hpp"
 #include "core/reducer.hpp"
+#include "run/integrity.hpp"
 #include "run/kinds.hpp"
 #include "run/result_json.hpp"
+#include "strata/config.hpp"
 #include "strata/job.hpp"
 
 namespace strata {
@@ -46,6 +49,53 @@ std::vector<std::string> expand(const std::vector<std::string>& parts, bool* any
   return files;
 }
 
+// "shard I/N" as the file says, for the fix in a message (its fields may
+// be what is damaged).
+std::string which_shard(const nlohmann::json& r) {
+  try {
+    const auto& s = r.at("shard");
+    return "shard " + std::to_string(s.at("index").get<std::uint64_t>()) + "/" +
+           std::to_string(s.at("count").get<std::uint64_t>());
+  } catch (const nlohmann::json::exception&) {
+    return "its shard";
+  }
+}
+
+// A partial run result's part, once its checksum, its job and what its
+// records hold have been checked: it is then what the shard ran, and its
+// job's name is safe to name a file in the out dir. Throws
+// std::runtime_error saying what is wrong, and the fix.
+Part verified_part(const nlohmann::json& r, const std::string& file) {
+  const std::string rerun = ": rerun " + which_shard(r);
+  switch (seal_of(r)) {
+    case Seal::Intact:
+      break;
+    case Seal::Missing:
+      throw std::runtime_error("it carries no checksum (written by an older strata, or edited)" +
+                               rerun);
+    case Seal::Broken:
+      throw std::runtime_error("edited or damaged (its checksum does not match its content)" +
+                               rerun);
+  }
+  Part p = part_from_json(r, file);
+  Job job;
+  try {
+    job = job_from_resolved(p.job);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string("its job does not read (") + e.what() + ")" + rerun);
+  }
+  if (job.hash() != p.hash)
+    throw std::runtime_error("its job description does not match its config hash" + rerun);
+  if (const std::string why = job_name_problem(job.name); !why.empty())
+    throw std::runtime_error("its job's name " + why);
+  if (!r.contains("name") || r["name"] != job.name)
+    throw std::runtime_error("it is named " + (r.contains("name") ? r["name"].dump() : "nothing") +
+                             " but holds job '" + job.name + "'" + rerun);
+  if (const std::string why = part_problem(job, p); !why.empty())
+    throw std::runtime_error(why + rerun);
+  return p;
+}
+
 }  // namespace
 
 Partials read_partials(const std::vector<std::string>& paths) {
@@ -62,8 +112,9 @@ Partials read_partials(const std::vector<std::string>& paths) {
         if (any_dir) continue;  // a directory may hold finished results too
         throw std::runtime_error("it is not a partial result (run shards with --shard I/N)");
       }
-      Part p = part_from_json(r, f);
-      out.runs[r.at("name").get<std::string>()].push_back(std::move(p));
+      Part p = verified_part(r, f);
+      const std::string name = p.job.at("name").get<std::string>();
+      out.runs[name].push_back(std::move(p));
       out.run_results[f] = std::move(r);
     } catch (const std::exception& e) {
       out.errors.emplace_back(f, e.what());
@@ -75,6 +126,7 @@ Partials read_partials(const std::vector<std::string>& paths) {
 MergedRun merge_run(const std::vector<Part>& given, const Partials& from) {
   const Part& p0 = given.front();
   Job job = job_from_resolved(p0.job);
+  job.requested_samples = p0.requested_samples;
   std::unique_ptr<Reduction> reduction;
   if (!p0.reduction.is_null()) {
     // Shards of the tallies: each holds its share's reduction, whole.

@@ -20,6 +20,7 @@ nlohmann::json part_json(const Job& job, const Shard& shard, std::uint64_t first
                          const std::vector<BatchRecord>& records) {
   return {{"job", job.resolved()},
           {"config_hash", job.hash()},
+          {"requested_samples", job.requested_samples},
           {"shard",
            {{"index", shard.index},
             {"count", shard.count},
@@ -33,6 +34,7 @@ Part part_from_json(const nlohmann::json& j, const std::string& file) {
   p.file = file;
   p.job = j.at("job");
   p.hash = j.at("config_hash").get<std::string>();
+  p.requested_samples = j.value("requested_samples", std::uint64_t{0});
   const auto& s = j.at("shard");
   p.index = s.at("index").get<std::uint64_t>();
   p.count = s.at("count").get<std::uint64_t>();

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "core/atomic_file.hpp"
+#include "core/hash.hpp"
 #include "run/image_output.hpp"
 #include "strata/version.hpp"
 
@@ -161,6 +162,14 @@ nlohmann::json result_json(const Result& res) {
 std::filesystem::path write_result(const std::filesystem::path& out_dir, const std::string& name,
                                    const nlohmann::json& result) {
   const auto path = out_dir / (name + ".json");
+  if (result.value("partial", false)) {
+    // What merge replays is sealed: a partial whose content changed after
+    // this is refused there.
+    nlohmann::json sealed = result;
+    seal_json(sealed);
+    write_file_atomic(path, sealed.dump(2) + "\n");
+    return path;
+  }
   write_file_atomic(path, result.dump(2) + "\n");
   return path;
 }

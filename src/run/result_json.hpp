@@ -14,7 +14,9 @@ nlohmann::json num(double v);
 // The fields of <name>.json for a result.
 nlohmann::json result_json(const Result& result);
 
-// Writes <out>/<name>.json via a temporary file and a rename; returns the path.
+// Writes <out>/<name>.json via a temporary file and a rename; returns the
+// path. A partial result ("partial": true) gets a "checksum" of the rest of
+// its content (core/hash.hpp: seal_json), which `strata merge` checks.
 std::filesystem::path write_result(const std::filesystem::path& out_dir, const std::string& name,
                                    const nlohmann::json& result);
 
