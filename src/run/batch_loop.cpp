@@ -29,6 +29,9 @@ LoopOutcome run_batches(PreparedJob& job, const LoopOptions& o, const Reduction*
     ++ck.resumes;
     out.reduction = job.restore(ck.reduction);
     out.records = ck.records;
+    // The resume is on disk before the first batch: a run killed before its
+    // next save still counts in `resumes`.
+    if (checkpoints) write_checkpoint(o.checkpoint, ck);
   } else {
     out.reduction = from ? from->clone() : job.start();
   }
