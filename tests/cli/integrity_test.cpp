@@ -11,6 +11,7 @@
 #include <chrono>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <regex>
 #include <string>
 #include <thread>
@@ -67,18 +68,27 @@ class MergeIntegrity : public test::Cli {
       ASSERT_EQ(r.status, 0) << r.err;
     }
     part0 = read_json(dir / "s0" / "strat.json");
+    part1 = read_json(dir / "s1" / "strat.json");
   }
   // Merges `edited` (in place of shard 0's partial, sealed again unless
-  // `reseal` is false) with shard 1's; expects a refusal naming the file
-  // and `why`, and nothing written anywhere under the scratch dir.
-  void expect_refused(nlohmann::json edited, const std::string& why, bool reseal = true) {
+  // `reseal` is false) with shard 1's (or with `edited1` in its place);
+  // expects a refusal naming the file and `why`, and nothing written
+  // anywhere under the scratch dir.
+  void expect_refused(nlohmann::json edited, const std::string& why, bool reseal = true,
+                      std::optional<nlohmann::json> edited1 = std::nullopt) {
     if (reseal) seal_json(edited);
     const fs::path bad = dir / "bad" / "strat.json";
     write_json(bad, edited);
+    fs::path other = dir / "s1";
+    if (edited1) {
+      if (reseal) seal_json(*edited1);
+      other = dir / "bad1" / "strat.json";
+      write_json(other, *edited1);
+    }
     const auto before = tree(dir);
     // Deep enough that "../../x" would still land inside the scratch dir.
     const fs::path merged = dir / "deep" / "er" / "out";
-    Proc m = run_strata("merge " + bad.string() + " " + (dir / "s1").string() + " --out " +
+    Proc m = run_strata("merge " + bad.string() + " " + other.string() + " --out " +
                         merged.string());
     EXPECT_EQ(m.status, 2) << m.err;
     EXPECT_NE(m.err.find(bad.string() + ": "), std::string::npos) << m.err;
@@ -86,9 +96,10 @@ class MergeIntegrity : public test::Cli {
     EXPECT_NE(m.err.find("nothing was merged"), std::string::npos) << m.err;
     EXPECT_EQ(tree(dir), before) << "a refused merge wrote something";
     fs::remove_all(dir / "bad");
+    fs::remove_all(dir / "bad1");
   }
   fs::path cfg;
-  nlohmann::json part0;
+  nlohmann::json part0, part1;
 };
 
 TEST_F(MergeIntegrity, APartialIsSealedAndItsCopyMerges) {
@@ -106,21 +117,24 @@ TEST_F(MergeIntegrity, APartialNamedOtherThanItsJobIsRefusedAndWritesNothing) {
   for (const std::string name : {std::string("../../x"), (dir / "abs").string(), std::string(""),
                                  std::string("other")}) {
     SCOPED_TRACE("name " + name);
-    nlohmann::json j = part0;
-    j["name"] = name;
-    expect_refused(j, "is named \"" + name + "\" but holds job 'strat'");
+    // Both shards renamed alike, as they would merge if the name were taken
+    // on trust.
+    nlohmann::json j = part0, k = part1;
+    j["name"] = k["name"] = name;
+    expect_refused(j, "is named \"" + name + "\" but holds job 'strat'", true, k);
     // Not sealed again: the checksum says so first.
     expect_refused(j, "edited or damaged (its checksum does not match its content): rerun shard 0/2",
-                   false);
+                   false, k);
   }
 }
 
 TEST_F(MergeIntegrity, AJobNamedLikeAPathIsRefusedEvenWithItsHashesRecomputed) {
-  nlohmann::json j = part0;
-  j["job"]["name"] = "../../x";
-  j["name"] = "../../x";
-  j["config_hash"] = job_from_resolved(j["job"]).hash();
-  expect_refused(j, "'../../x' is not a valid job name");
+  nlohmann::json j = part0, k = part1;
+  for (nlohmann::json* p : {&j, &k}) {
+    (*p)["job"]["name"] = (*p)["name"] = "../../x";
+    (*p)["config_hash"] = job_from_resolved((*p)["job"]).hash();
+  }
+  expect_refused(j, "'../../x' is not a valid job name", true, k);
 }
 
 TEST_F(MergeIntegrity, AnEditedRecordIsRefusedWithOrWithoutItsChecksumRecomputed) {
