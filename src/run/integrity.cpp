@@ -75,9 +75,11 @@ std::string tallies_problem(const Job& job, const nlohmann::json& saved, std::ui
 
 // A render's saved reduction: its shard's rows of pixels, each with the
 // samples of the passes before `next` (at most, for an adaptive render,
-// whose pixels stop at their target).
+// whose pixels stop at their target). Without `next`, of all its passes:
+// a partial's job is its resolved description, which leaves the pass size
+// out (it changes no bits), so only the samples per pixel are known.
 std::string image_problem(const Job& job, const std::optional<Shard>& shard,
-                          const nlohmann::json& saved, std::uint64_t next) {
+                          const nlohmann::json& saved, std::optional<std::uint64_t> next) {
   const Render& r = job.render();
   const auto h = static_cast<std::uint64_t>(r.height), w = static_cast<std::uint64_t>(r.width);
   // render/render_job.cpp's tally_shard: a shard's rows are Shard's split of the height.
@@ -89,9 +91,9 @@ std::string image_problem(const Job& job, const std::optional<Shard>& shard,
   } catch (const std::exception& e) {
     return std::string("its reduction is not this render's (") + e.what() + ")";
   }
-  if (img.merged() != next)
-    return "its image holds " + str(img.merged()) + " passes, not " + str(next);
-  const auto spp = static_cast<double>(samples_before(job, next));
+  if (next && img.merged() != *next)
+    return "its image holds " + str(img.merged()) + " passes, not " + str(*next);
+  const auto spp = static_cast<double>(next ? samples_before(job, *next) : job.samples);
   const bool adaptive = job.target_rel.has_value();
   for (std::uint64_t i = 0; i < img.pixels(); ++i) {
     const double* p = img.pixel(i);
@@ -100,8 +102,9 @@ std::string image_problem(const Job& job, const std::optional<Shard>& shard,
     if (!is_count(n) || !is_count(bad))
       return at + "counts " + num(n) + " samples and " + num(bad) + " NaN or Inf";
     if (adaptive ? n + bad > spp : n + bad != spp)
-      return at + "holds " + num(n + bad) + " samples, but " + str(next) + " passes drew " +
-             num(spp) + (adaptive ? " at most" : "");
+      return at + "holds " + num(n + bad) + " samples, but " + str(img.merged()) +
+             (img.merged() == 1 ? " pass" : " passes") + " drew " + num(spp) +
+             (adaptive ? " at most" : "");
     for (int c = 0; c < 4; ++c) {
       const Moments m{n, p[STRATA_PIXEL_MEAN + c], p[STRATA_PIXEL_M2 + c]};
       if (auto why = moments_problem(m); !why.empty()) return at + why;
@@ -185,6 +188,16 @@ std::string checkpoint_problem(const Job& job, const Checkpoint& c) {
 
 std::string part_problem(const Job& job, const Part& part) {
   const Shard shard{part.index, part.count};
+  if (job.is_render()) {
+    // Every pass over its rows (how many, the job leaves out).
+    if (!part.records.is_array() || !part.records.empty())
+      return "a render's passes carry no batch records";
+    if (part.first != 0 || !part.reduction.is_object() ||
+        part.reduction.value("passes", std::uint64_t{0}) != part.end)
+      return "it covers passes [" + str(part.first) + ", " + str(part.end) +
+             "), not every pass its image holds";
+    return image_problem(job, shard, part.reduction, std::nullopt);
+  }
   const BatchRange range = batch_range(job, shard);
   if (part.first != range.first || part.end != range.end)
     return "it covers batches [" + str(part.first) + ", " + str(part.end) + "), but shard " +
@@ -197,10 +210,6 @@ std::string part_problem(const Job& job, const Part& part) {
     records = records_from_json(part.records);
   } catch (const std::exception& e) {
     return std::string("its batch records do not read (") + e.what() + ")";
-  }
-  if (job.is_render()) {
-    if (!records.empty()) return "a render's passes carry no batch records";
-    return reduction_problem(job, shard, part.reduction, 0, range.end);
   }
   if (!part.reduction.is_null()) return "an integral's shard carries records, not a reduction";
   if (records.size() != range.end - range.first)

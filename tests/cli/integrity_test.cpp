@@ -21,6 +21,7 @@
 #include "core/exact_json.hpp"
 #include "core/hash.hpp"
 #include "core/tallies.hpp"
+#include "kernels/common/shared.h"
 #include "strata/config.hpp"
 
 namespace strata {
@@ -334,6 +335,89 @@ TEST_F(CheckpointIntegrity, EveryResumeIsCountedEvenOfRunsKilledBeforeTheirNextS
   Proc r = run_strata("run " + long_cfg.string() + " -q --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(read_json(out / "long.json")["resumes"], kKilled + 1);
+}
+
+// configs/cornell.toml at 8 x 8 pixels, 4 samples per pixel in passes of 2.
+std::string tiny_cornell() {
+  std::string t = test::read_text(fs::path(STRATA_SOURCE_DIR) / "configs" / "cornell.toml");
+  t = std::regex_replace(t, std::regex("width = 256"), "width = 8");
+  t = std::regex_replace(t, std::regex("height = 256"), "height = 8");
+  return std::regex_replace(t, std::regex("spp = 256"), "spp = 4\nspp_per_pass = 2");
+}
+
+// A render's partial holds its rows' saved pixels, not records: their
+// counts and moments are checked (every pixel of a finished shard has drawn
+// all its samples), and so are a render checkpoint's.
+TEST_F(MergeIntegrity, ARendersPixelsAreCheckedInPartialsAndCheckpoints) {
+  const fs::path render = write("cornell.toml", tiny_cornell());
+  for (int i = 0; i < 2; ++i)
+    ASSERT_EQ(run_strata("run " + render.string() + " -q --shard " + std::to_string(i) +
+                         "/2 --out " + (dir / ("r" + std::to_string(i))).string())
+                  .status,
+              0);
+  const auto r0 = read_json(dir / "r0" / "cornell.json");
+  const auto r1 = read_json(dir / "r1" / "cornell.json");
+  const std::string state = r0["reduction"]["state"];
+  auto with_word = [&](std::uint64_t pixel, int word, double v) {
+    nlohmann::json j = r0;
+    std::string s = state;
+    s.replace((pixel * STRATA_PIXEL_WORDS + word) * 16, 16, double_bits(v));
+    j["reduction"]["state"] = s;
+    return j;
+  };
+  auto word = [&](std::uint64_t pixel, int w) {
+    return double_from_bits(state.substr((pixel * STRATA_PIXEL_WORDS + w) * 16, 16));
+  };
+  auto refused = [&](const nlohmann::json& edited, const std::string& why) {
+    nlohmann::json j = edited;
+    seal_json(j);
+    write_json(dir / "bad" / "cornell.json", j);
+    const auto before = tree(dir);
+    Proc m = run_strata("merge " + (dir / "bad").string() + " " + (dir / "r1").string() +
+                        " --out " + (dir / "m").string());
+    EXPECT_EQ(m.status, 2) << m.err;
+    EXPECT_NE(m.err.find(why), std::string::npos) << m.err;
+    EXPECT_EQ(tree(dir), before) << "a refused merge wrote something";
+  };
+  ASSERT_EQ(word(3, STRATA_PIXEL_N) + word(3, STRATA_PIXEL_NONFINITE), 4.0);
+  refused(with_word(3, STRATA_PIXEL_N, word(3, STRATA_PIXEL_N) + 1),
+          "pixel 3 holds 5 samples, but 2 passes drew 4");
+  refused(with_word(5, STRATA_PIXEL_MEAN + 1, NAN), "pixel 5 has a mean of nan");
+  refused(with_word(6, STRATA_PIXEL_M2, -2.0), "pixel 6 has a sum of squared deviations of -2");
+  // Shard 1's rows in shard 0's file.
+  nlohmann::json moved = r0;
+  moved["reduction"] = r1["reduction"];
+  refused(moved, "its reduction is not this render's");
+  // Intact, the shards merge.
+  Proc m = run_strata("merge " + (dir / "r0").string() + " " + (dir / "r1").string() +
+                      " -q --out " + (dir / "m").string());
+  EXPECT_EQ(m.status, 0) << m.err;
+
+  // A checkpoint of shard 0 after its first pass of 2: its pixels hold 2
+  // samples each, not 3.
+  const Job job = load_configs({render.string()}, {}).at(0);
+  Checkpoint c;
+  c.name = job.name;
+  c.config_hash = job.hash();
+  c.shard = "0/2";
+  c.next_batch = 1;
+  nlohmann::json saved = r0["reduction"];
+  saved["passes"] = 1;
+  std::string half = state;
+  for (std::uint64_t p = 0; p < 32; ++p) {
+    half.replace((p * STRATA_PIXEL_WORDS + STRATA_PIXEL_N) * 16, 16, double_bits(2));
+    half.replace((p * STRATA_PIXEL_WORDS + STRATA_PIXEL_NONFINITE) * 16, 16, double_bits(0));
+  }
+  half.replace((7 * STRATA_PIXEL_WORDS + STRATA_PIXEL_N) * 16, 16, double_bits(3));
+  saved["state"] = half;
+  c.reduction = saved;
+  const fs::path ck = checkpoint_path(dir / "rc", job.name);
+  write_checkpoint(ck, c);
+  Proc r = run_strata("run " + render.string() + " --shard 0/2 --out " + (dir / "rc").string());
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("pixel 7 holds 3 samples, but 1 pass drew 2"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir / "rc" / "cornell.json"));
 }
 
 }  // namespace
