@@ -35,9 +35,9 @@ bool rejection(const Job& job) {
 // rejection draws more than it keeps.
 std::string attempts_problem(const Job& job, std::uint64_t attempts, std::uint64_t kept) {
   if (rejection(job) && attempts < kept)
-    return "it counts " + str(attempts) + " candidates for " + str(kept) + " samples kept";
+    return "counts " + str(attempts) + " candidates for " + str(kept) + " samples kept";
   if (!rejection(job) && attempts != 0)
-    return "it counts " + str(attempts) + " rejection candidates, but the job does not reject";
+    return "counts " + str(attempts) + " rejection candidates, but the job does not reject";
   return "";
 }
 

@@ -135,6 +135,31 @@ TEST(BatchLoop, AStoppedRunCheckpointsAndResumesToTheSameBits) {
   EXPECT_FALSE(std::filesystem::exists(o.checkpoint)) << "a kind that does not resume was saved";
 }
 
+// A resumed run that never gets to its next save (killed, or failed) still
+// went on from the checkpoint: the resume is on disk before its first batch.
+TEST(BatchLoop, AResumeIsSavedBeforeTheFirstBatchSoEveryResumeCounts) {
+  const auto dir = std::filesystem::path(::testing::TempDir()) / "strata_batch_loop_resumes";
+  std::filesystem::create_directories(dir);
+  Counting job(20);
+  LoopOptions o;
+  o.checkpoint = dir / "counting.checkpoint.json";
+  int launches = 0;
+  o.stop = [&] { return ++launches == 1; };
+  ASSERT_TRUE(run_batches(job, o).checkpointed);
+  constexpr std::uint64_t kFailed = 4;
+  for (std::uint64_t i = 1; i <= kFailed; ++i) {
+    LoopOptions again = o;
+    again.resume = read_checkpoint(o.checkpoint);
+    again.checkpoint_interval = 1e9;  // no save on a cadence
+    again.stop = [] () -> bool { throw std::runtime_error("the device went away"); };
+    EXPECT_THROW(run_batches(job, again), std::runtime_error);
+    EXPECT_EQ(read_checkpoint(o.checkpoint).resumes, i);
+  }
+  LoopOptions last;
+  last.resume = read_checkpoint(o.checkpoint);
+  EXPECT_EQ(run_batches(job, last).result.resumes, kFailed + 1);
+}
+
 TEST(BatchLoop, StopsAtTheBatchThatMeetsTheTargetWhateverTheLaunches) {
   Counting t(20, true, 8);
   const LoopOutcome o = run_batches(t, {});
