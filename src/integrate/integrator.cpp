@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "cl/kernel_source.hpp"
+#include "core/launch_pacer.hpp"
 #include "integrate/integrate_source.hpp"
 #include "integrate/vegas_integrator.hpp"
 #include "rng/grid.hpp"
@@ -20,9 +21,14 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// Samples per launch: big enough that launch overhead vanishes, small enough
-// for a lively progress bar and two launches in flight.
+// The most samples a launch holds: past that, launch overhead is long gone,
+// and a lively progress bar and two launches in flight stay cheap in memory.
+// Launches are sized in seconds (core/launch_pacer.hpp) up to this.
 constexpr std::uint64_t kLaunchSamples = std::uint64_t{1} << 25;
+// The first launch of a run: a few work-items' worth of samples, so that
+// however slow the integrand, the run measures its rate before it commits
+// to a long launch.
+constexpr std::uint64_t kFirstLaunchSamples = std::uint64_t{1} << 16;
 
 struct LayoutBuffers {
   cl::Buffer ints, inv;
@@ -113,8 +119,11 @@ struct KernelArgs {
 };
 
 // Sets the arguments and enqueues one work-item per per_item chunks, padded to whole
-// work-groups of `wg` (0: the driver's choice of group).
-void enqueue_integrate(cl::CommandQueue& q, cl::Kernel& k, const KernelArgs& a, std::size_t wg) {
+// work-groups of `wg` (0: the driver's choice of group). With an `offset`
+// (per_item 1 only), the work-items are chunks [offset, a.chunks) of the
+// launch's batches, each written at its own index as in a launch from 0.
+void enqueue_integrate(cl::CommandQueue& q, cl::Kernel& k, const KernelArgs& a, std::size_t wg,
+                       std::uint64_t offset = 0) {
   k.setArg(0, a.first_sample);
   k.setArg(1, a.batch_size);
   k.setArg(2, a.chunks_per_batch);
@@ -133,12 +142,13 @@ void enqueue_integrate(cl::CommandQueue& q, cl::Kernel& k, const KernelArgs& a, 
   k.setArg(15, *a.counts);
   k.setArg(16, *a.tries);
   k.setArg(17, *a.table);
-  const std::uint64_t items = std::max<std::uint64_t>((a.chunks + a.per_item - 1) / a.per_item, 1);
+  const std::uint64_t items =
+      std::max<std::uint64_t>((a.chunks - offset + a.per_item - 1) / a.per_item, 1);
+  const cl::NDRange from = offset ? cl::NDRange(offset) : cl::NullRange;
   if (wg > 0)
-    q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange((items + wg - 1) / wg * wg),
-                           cl::NDRange(wg));
+    q.enqueueNDRangeKernel(k, from, cl::NDRange((items + wg - 1) / wg * wg), cl::NDRange(wg));
   else
-    q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(items), cl::NullRange);
+    q.enqueueNDRangeKernel(k, from, cl::NDRange(items), cl::NullRange);
 }
 
 // Waits for the queue when it goes out of scope, so that no read is still
@@ -153,9 +163,14 @@ struct DrainOnExit {
   }
 };
 
+// A launch: `units` consecutive units of the range, from unit `first_unit`
+// of batch `first_batch` on. A unit is a chunk, or a whole batch when
+// batches are no bigger than a chunk; so a launch may start or end inside a
+// batch, and the host merges a batch once its last unit is in.
 struct Launch {
   std::uint64_t first_batch = 0;
-  std::uint64_t batches = 0;
+  std::uint64_t first_unit = 0;  // of first_batch
+  std::uint64_t units = 0;
   std::uint64_t batch_size = 0;
   bool tail = false;
 };
@@ -257,9 +272,16 @@ std::uint64_t sobol_words(const Job& job, std::uint64_t n) {
   return static_cast<std::uint64_t>(job.point_dims()) * (sobol_index_bits(n) + 1);
 }
 
+// Units of a batch of n samples: its chunks, or 1 when it is no bigger
+// than a chunk.
+std::uint64_t units_of(std::uint64_t n) { return chunks_of(n); }
+
 // The launches of a range of batches, made one at a time as they are
-// needed: whole batches, up to per_launch of them at a time, then the short
-// last batch (batch `full`) if the range holds it.
+// needed, each of the size asked for (in units) where the range has that
+// many left: through the whole batches, then the short last batch (batch
+// `full`) if the range holds it. A launch holds at most cap() units counted
+// from the start of its first batch, so the buffers of one launch hold any
+// launch; one of a batch or more ends at a batch's end.
 class LaunchPlan {
  public:
   LaunchPlan(const Job& job, std::uint64_t first, std::uint64_t end) : job_(job) {
@@ -280,31 +302,44 @@ class LaunchPlan {
                                               : 1;
   }
   std::uint64_t tail() const { return tail_; }
-  // The next launch, or nullopt after the last.
-  std::optional<Launch> next() {
+  // Units in a launch at most.
+  std::uint64_t cap() const { return max_chunks; }
+  // Units in the first launch: about kFirstLaunchSamples.
+  std::uint64_t first_size() const {
+    return std::max<std::uint64_t>(1, kFirstLaunchSamples / std::min<std::uint64_t>(job_.batch, kChunk));
+  }
+  // The next launch, of up to `want` units, or nullopt after the last.
+  std::optional<Launch> next(std::uint64_t want) {
+    want = std::max<std::uint64_t>(want, 1);
     const std::uint64_t whole_end = std::min(end_, full_);
-    if (next_ < whole_end) {
-      const Launch l{next_, std::min(per_launch, whole_end - next_), job_.batch, false};
-      next_ += l.batches;
-      return l;
-    }
-    if (run_tail && !tail_done_) {
-      tail_done_ = true;
-      return Launch{full_, 1, tail_, true};
-    }
+    if (next_ < whole_end) return take(want, units_of(job_.batch), whole_end, job_.batch, false);
+    if (run_tail && next_ == full_ && full_ < end_) return take(want, units_of(tail_), full_ + 1, tail_, true);
     return std::nullopt;
   }
 
-  std::uint64_t per_launch = 1;
+  std::uint64_t per_launch = 1;  // batches
   bool run_tail = false;
   std::uint64_t samples = 0;     // in the range
   std::uint64_t max_chunks = 0;  // of one launch
   std::uint64_t max_sobol = 1;   // scrambling words of one launch
 
  private:
+  // Up to `want` units from (next_, unit_) on, of batches of `upb` units
+  // that end at batch `stop`.
+  Launch take(std::uint64_t want, std::uint64_t upb, std::uint64_t stop, std::uint64_t size,
+              bool tail) {
+    const std::uint64_t left = (stop - next_) * upb - unit_;
+    std::uint64_t end = unit_ + std::min({want, left, max_chunks - unit_});
+    if (end > upb) end = end / upb * upb;  // a batch or more: end at a batch's end
+    const Launch l{next_, unit_, end - unit_, size, tail};
+    next_ += end / upb;
+    unit_ = end % upb;
+    return l;
+  }
+
   const Job& job_;
   std::uint64_t full_ = 0, tail_ = 0, end_ = 0, next_ = 0;
-  bool tail_done_ = false;
+  std::uint64_t unit_ = 0;  // of batch next_: where the next launch starts
 };
 
 // One launch in flight: its output buffers and their host copies.
@@ -316,6 +351,7 @@ struct Slot {
   std::vector<std::uint32_t> host_sobol;
   cl::Event done;
   std::optional<Launch> launch;
+  Clock::time_point enqueued;
 };
 
 // Everything the kernel reads and writes over a run: the job's values, a
@@ -362,18 +398,22 @@ LaunchBuffers make_buffers(Device& device, const IntegrateBuild& pj, const Launc
 
 // Sets the kernel's arguments for launch l (a Sobol' job's scrambles made
 // here, while the device works on the launch before), enqueues it and the
-// reads of its results into slot s.
+// reads of its results into slot s, each unit at its index in the launch.
 void enqueue(Device& device, cl::Kernel& kernel, const Job& job, LaunchBuffers& b, Slot& s,
              const Launch& l, std::size_t wg) {
   auto& q = device.queue();
   const LayoutBuffers& lay = l.tail ? b.tail_layout : b.main_layout;
+  const std::uint64_t upb = chunks_of(l.batch_size);
+  const std::uint64_t first = l.first_unit, end = l.first_unit + l.units;
+  const std::uint64_t batches = (end + upb - 1) / upb;  // that the launch touches
   KernelArgs a;
   a.first_sample = l.first_batch * job.batch;
   a.batch_size = static_cast<cl_uint>(l.batch_size);
-  a.chunks_per_batch = static_cast<cl_uint>(chunks_of(l.batch_size));
-  a.chunks = static_cast<cl_uint>(a.chunks_per_batch * l.batches);
+  a.chunks_per_batch = static_cast<cl_uint>(upb);
+  a.chunks = static_cast<cl_uint>(end);
   // Batches smaller than a chunk: several to a work-item, so that each
-  // still draws about a chunk's worth of samples.
+  // still draws about a chunk's worth of samples. (Such a batch is one unit,
+  // so a launch of them starts at unit 0.)
   a.per_item = static_cast<cl_uint>(std::max<std::uint64_t>(1, kChunk / l.batch_size));
   a.key0 = static_cast<cl_uint>(job.seed);
   a.key1 = static_cast<cl_uint>(job.seed >> 32);
@@ -386,7 +426,7 @@ void enqueue(Device& device, cl::Kernel& kernel, const Job& job, LaunchBuffers& 
   if (job.sampler == Sampler::Sobol) {
     a.sobol_bits = static_cast<cl_uint>(sobol_index_bits(l.batch_size));
     s.host_sobol.clear();
-    for (std::uint64_t k = 0; k < l.batches; ++k)
+    for (std::uint64_t k = 0; k < batches; ++k)
       sobol_scramble(job.seed, job.stream(), l.first_batch + k, job.point_dims(),
                      static_cast<int>(a.sobol_bits), &s.host_sobol);
     q.enqueueWriteBuffer(s.sobol, CL_FALSE, 0, s.host_sobol.size() * sizeof(cl_uint),
@@ -396,30 +436,28 @@ void enqueue(Device& device, cl::Kernel& kernel, const Job& job, LaunchBuffers& 
   a.counts = &s.counts;
   a.tries = &s.tries;
   a.table = &b.table;
-  enqueue_integrate(q, kernel, a, wg);
-  const std::uint64_t chunks = a.chunks;
-  q.enqueueReadBuffer(s.moments, CL_FALSE, 0, chunks * 2 * sizeof(double), s.host_moments.data());
+  s.enqueued = Clock::now();
+  enqueue_integrate(q, kernel, a, wg, first);
+  const std::uint64_t n = l.units;
+  q.enqueueReadBuffer(s.moments, CL_FALSE, first * 2 * sizeof(double), n * 2 * sizeof(double),
+                      s.host_moments.data() + first * 2);
   if (job.integral().importance.method == Importance::Method::Rejection)
-    q.enqueueReadBuffer(s.tries, CL_FALSE, 0, chunks * sizeof(cl_ulong), s.host_tries.data());
-  q.enqueueReadBuffer(s.counts, CL_FALSE, 0, chunks * 2 * sizeof(cl_uint), s.host_counts.data(),
-                      nullptr, &s.done);
+    q.enqueueReadBuffer(s.tries, CL_FALSE, first * sizeof(cl_ulong), n * sizeof(cl_ulong),
+                        s.host_tries.data() + first);
+  q.enqueueReadBuffer(s.counts, CL_FALSE, first * 2 * sizeof(cl_uint), n * 2 * sizeof(cl_uint),
+                      s.host_counts.data() + first * 2, nullptr, &s.done);
   q.flush();
   s.launch = l;
 }
 
-// What one batch of a finished launch contributed: its chunks merged in
-// order.
-TallyRecord batch_record(const Slot& s, std::uint64_t b, std::uint64_t chunks_per_batch,
-                         bool rejection) {
-  TallyRecord r;
-  for (std::uint64_t c = 0; c < chunks_per_batch; ++c) {
-    const std::size_t i = b * chunks_per_batch + c;
-    r.moments.merge(Moments{static_cast<double>(s.host_counts[2 * i]), s.host_moments[2 * i],
-                            s.host_moments[2 * i + 1]});
-    r.nonfinite += s.host_counts[2 * i + 1];
-    if (rejection) r.attempts += s.host_tries[i];
-  }
-  return r;
+// Merges unit u of a finished launch (its index in the launch) into r, after
+// the units of its batch before it: so a batch's record is its chunks merged
+// in order, however launches split them.
+void merge_unit(const Slot& s, std::uint64_t u, bool rejection, TallyRecord& r) {
+  r.moments.merge(Moments{static_cast<double>(s.host_counts[2 * u]), s.host_moments[2 * u],
+                          s.host_moments[2 * u + 1]});
+  r.nonfinite += s.host_counts[2 * u + 1];
+  if (rejection) r.attempts += s.host_tries[u];
 }
 
 }  // namespace
@@ -440,24 +478,40 @@ IntegrateOutcome run_integrate(Device& device, const IntegrateBuild& pj, const R
     out.next_batch = std::min(opts.first_batch, end);
     std::uint64_t done_samples = 0;
     bool go_on = true;
-    // Merges a finished launch's batches in order. After a stop, launches
-    // still in flight are waited for but not merged.
+    // The batch whose first units are in and its last still to come.
+    TallyRecord pending;
+    LaunchPacer pacer(plan.first_size(), plan.cap());
+    Clock::time_point last_done = t0;
+    // Merges a finished launch's units in order, and each batch whose last
+    // unit it holds. After a stop, launches still in flight are merged too;
+    // a batch they leave unfinished is not.
     auto collect = [&](Slot& s) {
       s.done.wait();
+      const auto now = Clock::now();
+      // The device's time for it: from its start, or from the end of the
+      // launch it queued behind.
+      pacer.measured(s.launch->units,
+                     std::chrono::duration<double>(now - std::max(s.enqueued, last_done)).count());
+      last_done = now;
       const Launch l = *s.launch;
       s.launch.reset();
-      const std::uint64_t cpb = chunks_of(l.batch_size);
-      for (std::uint64_t b = 0; b < l.batches && !out.stopped; ++b) {
-        const TallyRecord r = batch_record(s, b, cpb, rejection);
-        reducer.add_batch(r.moments, r.nonfinite, r.attempts);
-        if (opts.on_batch) opts.on_batch(l.first_batch + b, r);
-        out.next_batch = l.first_batch + b + 1;
+      const std::uint64_t upb = chunks_of(l.batch_size);
+      for (std::uint64_t u = l.first_unit; u < l.first_unit + l.units; ++u)
+        done_samples += upb == 1 ? l.batch_size
+                                 : std::min<std::uint64_t>(kChunk, l.batch_size - u % upb * kChunk);
+      for (std::uint64_t u = l.first_unit; u < l.first_unit + l.units && !out.stopped; ++u) {
+        merge_unit(s, u, rejection, pending);
+        if ((u + 1) % upb != 0) continue;
+        reducer.add_batch(pending.moments, pending.nonfinite, pending.attempts);
+        const std::uint64_t b = l.first_batch + u / upb;
+        if (opts.on_batch) opts.on_batch(b, pending);
+        pending = TallyRecord{};
+        out.next_batch = b + 1;
         if (opts.stop_after_batch && opts.stop_after_batch(reducer)) {
           out.stopped = true;
           go_on = false;
         }
       }
-      done_samples += l.batches * l.batch_size;
       if (opts.progress) opts.progress(done_samples, plan.samples);
       if (!out.stopped && opts.after_launch && !opts.after_launch(out.next_batch, reducer))
         go_on = false;
@@ -465,7 +519,7 @@ IntegrateOutcome run_integrate(Device& device, const IntegrateBuild& pj, const R
 
     const std::size_t wg = work_group_size(device, opts.work_group_size);
     std::size_t launched = 0;
-    for (std::optional<Launch> l; go_on && (l = plan.next()); ++launched) {
+    for (std::optional<Launch> l; go_on && (l = plan.next(pacer.size())); ++launched) {
       Slot& s = buffers.slots[launched % 2];
       if (s.launch) {
         collect(s);

@@ -42,7 +42,9 @@ LoopOutcome run_batches(PreparedJob& job, const LoopOptions& o, const Reduction*
 
   const auto t0 = Clock::now();
   auto last_save = t0;
+  std::uint64_t saved = next;  // the batch the last checkpoint (or the start) is at
   auto save = [&] {
+    saved = next;
     ck.next_batch = next;
     ck.reduction = out.reduction->save();
     ck.records = out.records;
@@ -62,7 +64,9 @@ LoopOutcome run_batches(PreparedJob& job, const LoopOptions& o, const Reduction*
   hooks.launch = [&](std::uint64_t done, std::uint64_t) {
     if (o.progress) o.progress(base + done, total);
     if (o.stop && o.stop()) return false;
-    if (checkpoints && o.checkpoint_interval > 0 &&
+    // Launches may end inside a batch: a checkpoint waits for one more
+    // batch than the last holds, since only whole batches are saved.
+    if (checkpoints && o.checkpoint_interval > 0 && next > saved &&
         std::chrono::duration<double>(Clock::now() - last_save).count() >= o.checkpoint_interval)
       save();
     return true;
