@@ -25,10 +25,6 @@ double since(Clock::time_point t0) {
 // and a lively progress bar and two launches in flight stay cheap in memory.
 // Launches are sized in seconds (core/launch_pacer.hpp) up to this.
 constexpr std::uint64_t kLaunchSamples = std::uint64_t{1} << 25;
-// The first launch of a run: a few work-items' worth of samples, so that
-// however slow the integrand, the run measures its rate before it commits
-// to a long launch.
-constexpr std::uint64_t kFirstLaunchSamples = std::uint64_t{1} << 16;
 
 struct LayoutBuffers {
   cl::Buffer ints, inv;
@@ -87,6 +83,19 @@ std::size_t default_work_group_size(const Device& d) { return d.info().type == "
 std::size_t work_group_size(const Device& d, std::size_t requested) {
   return requested ? requested : default_work_group_size(d);
 }
+
+namespace {
+
+// The work-group size of a launch of `items` work-items in a run of groups of
+// `wg`: on a CPU device, where each group runs on one core, a launch too
+// small to give every core a group runs in groups of one, so that a short
+// launch of a slow integrand still spreads over the cores.
+std::size_t launch_group_size(const Device& d, std::size_t wg, std::uint64_t items) {
+  if (d.info().type != "cpu" || wg <= 1) return wg;
+  return items < std::max<std::size_t>(d.info().compute_units, 1) * wg ? 1 : wg;
+}
+
+}  // namespace
 
 std::size_t vegas_work_group_size(const Device& d, std::size_t requested) {
   // A vegas iteration has few work-items (one per part of kVegasPart
@@ -229,7 +238,11 @@ void warm_up(Device& device, IntegrateBuild& p, std::size_t requested_wg) {
     KernelArgs a;  // no chunks: every work-item returns at once
     a.layout = a.inv = a.reals = a.ints = a.sobol = a.moments = a.counts = a.tries = a.table =
         &dummy;
-    enqueue_integrate(device.queue(), kernel, a, work_group_size(device, requested_wg));
+    // Both group sizes a run may launch with (launch_group_size).
+    const std::size_t wg = work_group_size(device, requested_wg);
+    enqueue_integrate(device.queue(), kernel, a, wg);
+    if (launch_group_size(device, wg, 0) != wg)
+      enqueue_integrate(device.queue(), kernel, a, launch_group_size(device, wg, 0));
     device.queue().finish();
   } catch (const cl::Error& e) {
     throw ClError(e.what(), e.err());
@@ -304,9 +317,9 @@ class LaunchPlan {
   std::uint64_t tail() const { return tail_; }
   // Units in a launch at most.
   std::uint64_t cap() const { return max_chunks; }
-  // Units in the first launch: about kFirstLaunchSamples.
-  std::uint64_t first_size() const {
-    return std::max<std::uint64_t>(1, kFirstLaunchSamples / std::min<std::uint64_t>(job_.batch, kChunk));
+  // Units in a work-item.
+  std::uint64_t per_item() const {
+    return std::max<std::uint64_t>(1, kChunk / std::min<std::uint64_t>(job_.batch, kChunk));
   }
   // The next launch, of up to `want` units, or nullopt after the last.
   std::optional<Launch> next(std::uint64_t want) {
@@ -437,7 +450,8 @@ void enqueue(Device& device, cl::Kernel& kernel, const Job& job, LaunchBuffers& 
   a.tries = &s.tries;
   a.table = &b.table;
   s.enqueued = Clock::now();
-  enqueue_integrate(q, kernel, a, wg, first);
+  const std::uint64_t items = (l.units + a.per_item - 1) / a.per_item;
+  enqueue_integrate(q, kernel, a, launch_group_size(device, wg, items), first);
   const std::uint64_t n = l.units;
   q.enqueueReadBuffer(s.moments, CL_FALSE, first * 2 * sizeof(double), n * 2 * sizeof(double),
                       s.host_moments.data() + first * 2);
@@ -480,7 +494,12 @@ IntegrateOutcome run_integrate(Device& device, const IntegrateBuild& pj, const R
     bool go_on = true;
     // The batch whose first units are in and its last still to come.
     TallyRecord pending;
-    LaunchPacer pacer(plan.first_size(), plan.cap());
+    // From a work-item per compute unit: however slow the integrand, the
+    // run measures its rate before it commits to a long launch, and no
+    // launch leaves a unit idle.
+    const std::uint64_t narrowest =
+        std::max<std::uint64_t>(device.info().compute_units, 1) * plan.per_item();
+    LaunchPacer pacer(narrowest, narrowest, plan.cap());
     Clock::time_point last_done = t0;
     // Merges a finished launch's units in order, and each batch whose last
     // unit it holds. After a stop, launches still in flight are merged too;
