@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "core/launch_pacer.hpp"
 #include "kernels/common/shared.h"
 #include "strata/error.hpp"
 
@@ -24,6 +25,7 @@ struct IterationOut {
   VegasIteration r;           // over the unit cube
   std::vector<double> train;  // dims rows of bins: the map's training data
   std::vector<double> sigma;  // per hypercube, when asked for
+  bool stopped = false;       // by go_on, before the iteration's end: the rest is not set
 };
 
 // Runs iterations of kernels/integrate/vegas.cl, with buffers for iterations of up to
@@ -41,11 +43,14 @@ class Iterator {
         data_(upload_job_data(device, pj.job)),
         U_(pj.job.point_dims()),
         B_(bins),
-        wg_(vegas_work_group_size(device, requested_wg)) {
-    // Parts per launch: their histograms under 32 MiB.
-    const std::uint64_t per_launch = std::max<std::uint64_t>(
-        1, (std::uint64_t{1} << 22) / (static_cast<std::uint64_t>(U_) * B_));
-    hist_parts_ = std::min(per_launch, max_n / kVegasPart + 1);
+        wg_(vegas_work_group_size(device, requested_wg)),
+        // Parts per launch at most: their histograms under 32 MiB.
+        hist_parts_(std::min(std::max<std::uint64_t>(
+                                 1, (std::uint64_t{1} << 22) / (static_cast<std::uint64_t>(U_) * B_)),
+                             max_n / kVegasPart + 1)),
+        // From a part per compute unit, sized in seconds after that.
+        pacer_(std::max<std::size_t>(device.info().compute_units, 1),
+               std::max<std::size_t>(device.info().compute_units, 1), hist_parts_) {
     const auto wo = CL_MEM_WRITE_ONLY;
     const auto ro = CL_MEM_READ_ONLY;
     // The sigmas and the layout's tables only once an iteration needs them:
@@ -63,6 +68,12 @@ class Iterator {
     host_parts_.resize(hist_parts_ * 2);
     host_part_counts_.resize(hist_parts_ * 2);
   }
+
+  // Polled after each launch but an iteration's last, with the fraction of
+  // the iteration done: false stops the iteration there (run() then returns
+  // it with `stopped`). A stop waits for no more than a launch, which the
+  // pacer keeps near kLaunchSeconds.
+  std::function<bool(double done)> go_on;
 
   // n samples from first_sample on, over `strata`, on `map`, allocated by
   // sigma (empty: evenly), training the map as `train` says (Abs: on |f J|
@@ -152,6 +163,7 @@ class Iterator {
       n_parts = layout_.part_first.size() - 1;
     }
     launch(first_sample, n_parts, o, sum, var);
+    if (o.stopped) return o;
     o.r.samples = n;
     if (want_sigma) {
       o.sigma.resize(H);
@@ -165,15 +177,21 @@ class Iterator {
 
  private:
   // Runs the kernel (its arguments from 3 on set) over n_parts parts, as
-  // many per launch as the histogram buffer holds, and adds up their
-  // outputs in part order: into sum that of their hypercube means, into var
-  // that of var_h / n_h, the nonfinite counts and the training data into o.
+  // many per launch as the pacer says (and the histogram buffer holds), and
+  // adds up their outputs in part order: into sum that of their hypercube
+  // means, into var that of var_h / n_h, the nonfinite counts and the
+  // training data into o. So the sums do not depend on the launches.
   void launch(std::uint64_t first_sample, std::uint64_t n_parts, IterationOut& o, double& sum,
               double& var) {
     o.train.assign(static_cast<std::size_t>(U_) * B_, 0.0);
     auto& q = device_.queue();
-    for (std::uint64_t p0 = 0; p0 < n_parts; p0 += hist_parts_) {
-      const std::uint64_t np = std::min(hist_parts_, n_parts - p0);
+    for (std::uint64_t p0 = 0, np = 0; p0 < n_parts; p0 += np) {
+      if (p0 > 0 && go_on && !go_on(static_cast<double>(p0) / static_cast<double>(n_parts))) {
+        o.stopped = true;
+        return;
+      }
+      np = std::min(pacer_.size(), n_parts - p0);
+      const auto t0 = Clock::now();
       kernel_.setArg(0, static_cast<cl_ulong>(first_sample));
       kernel_.setArg(1, static_cast<cl_uint>(p0));
       kernel_.setArg(2, static_cast<cl_uint>(np));
@@ -186,6 +204,7 @@ class Iterator {
       q.enqueueReadBuffer(parts_counts_, CL_FALSE, 0, np * 2 * sizeof(cl_uint),
                           host_part_counts_.data());
       q.enqueueReadBuffer(hist_buf_, CL_TRUE, 0, np * U_ * B_ * sizeof(double), host_hist_.data());
+      pacer_.measured(np, std::chrono::duration<double>(Clock::now() - t0).count());
       for (std::uint64_t p = 0; p < np; ++p) {
         sum += host_parts_[2 * p];
         var += host_parts_[2 * p + 1];
@@ -204,6 +223,7 @@ class Iterator {
   int U_, B_;
   std::size_t wg_;
   std::uint64_t hist_parts_ = 1;
+  LaunchPacer pacer_;
   cl::Buffer sigma_buf_, hist_buf_, parts_out_, parts_counts_;
   // The packed map, and the adaptive layout's tables (order, start, count,
   // groups, part_first), with the host's copies they are written from.
@@ -283,8 +303,19 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
     VegasMap map(U, B);
     std::vector<double> sigma;  // per hypercube, from the iteration before
     std::uint64_t first_sample = 0;
+    int it = 0;
+    // Inside an iteration: progress, and a stop (the iteration is then
+    // dropped, as a vegas job does not resume).
+    if (opts.after_launch)
+      iterate.go_on = [&](double done) {
+        if (opts.progress)
+          opts.progress(first_sample + static_cast<std::uint64_t>(
+                                           done * static_cast<double>(job.vegas_iteration_samples(it))),
+                        job.samples);
+        return opts.after_launch(static_cast<std::uint64_t>(it), Reducer{});
+      };
     std::vector<VegasIteration> averaged;
-    for (int it = 0; it < T; ++it) {
+    for (; it < T; ++it) {
       const std::uint64_t n = job.vegas_iteration_samples(it);
       const VegasHypercubes& strata = it < job.integral().vegas.warmup ? warm : main;
       const std::uint64_t H = strata.hypercubes;
@@ -300,6 +331,10 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
       // The map is refined after every iteration but the last.
       IterationOut o = iterate.run(map, strata, n, first_sample, sigma, next_adapts,
                                    it + 1 < T ? Training::Vegas : Training::None);
+      if (o.stopped) {
+        out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+        return out;
+      }
       sigma = std::move(o.sigma);
       VegasIteration r = o.r;
       if (it >= job.integral().vegas.warmup) averaged.push_back(r);
