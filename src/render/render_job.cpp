@@ -2,9 +2,11 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "cl/kernel_source.hpp"
+#include "core/launch_pacer.hpp"
 #include "render/image_reduction.hpp"
 #include "render/scene_data.hpp"
 #include "strata/error.hpp"
@@ -123,21 +125,64 @@ class RenderJob : public PreparedJob {
     return std::make_unique<ImageReduction>(
         ImageReduction::restore(saved, pixels_, first_pixel_));
   }
+  // A pass runs in launches of a few samples per pixel each, sized from the
+  // measured rate (core/launch_pacer.hpp), two in flight; each pixel merges
+  // its samples in order whatever the launches, so they do not change the
+  // bits. The hooks see the state after each pass, and a stop after any
+  // launch: a pass it cuts short is not merged (img keeps the passes
+  // before it, and the next call uploads that).
   std::uint64_t run(std::uint64_t first, std::uint64_t end, Reduction& r,
                     const BatchHooks& hooks) override {
     ImageReduction& img = dynamic_cast<ImageReduction&>(r);
     end = std::min(end, batches());
     std::uint64_t done = 0;
     const std::uint64_t total = work(first, end);
-    for (std::uint64_t b = first; b < end; ++b) {
-      // The device keeps the state between the passes of one call; the
-      // hooks see it read back after each.
-      launch(img, pass_first(job_, b), pass_end(job_, b), /*upload=*/b == first, true);
-      img.set_merged(b + 1);
-      done += pixels_ * (pass_end(job_, b) - pass_first(job_, b));
-      const bool stop = hooks.batch && hooks.batch(b, BatchRecord{}, img);
-      const bool go_on = !hooks.launch || hooks.launch(done, total);
-      if (stop || !go_on) return b + 1;
+    LaunchPacer pacer(1, 1, std::max<std::uint64_t>(job_.batch, 1));
+    struct InFlight {
+      cl::Event done;
+      std::uint64_t spp = 0;
+      Clock::time_point enqueued;
+    };
+    std::optional<InFlight> flying;
+    auto last_done = Clock::now();
+    auto finish = [&] {
+      flying->done.wait();
+      const auto now = Clock::now();
+      pacer.measured(flying->spp,
+                     std::chrono::duration<double>(now - std::max(flying->enqueued, last_done)).count());
+      last_done = now;
+      done += pixels_ * flying->spp;
+      flying.reset();
+    };
+    try {
+      for (std::uint64_t b = first; b < end; ++b) {
+        const std::uint64_t pe = pass_end(job_, b);
+        bool stopping = false;
+        for (std::uint64_t x = pass_first(job_, b), k = 0; x < pe; x += k) {
+          k = std::min(pacer.size(), pe - x);
+          InFlight next{{}, k, Clock::now()};
+          // The device keeps the state between the launches of one call.
+          launch(img, x, x + k, /*upload=*/b == first && x == pass_first(job_, b),
+                 /*read_back=*/x + k == pe, &next.done);
+          if (flying) {
+            finish();
+            stopping = hooks.launch && !hooks.launch(done, total);
+          }
+          flying = std::move(next);
+          if (stopping && x + k < pe) {
+            finish();
+            return b;
+          }
+          if (stopping) break;  // the pass's last launch is in flight: it ends the pass
+        }
+        finish();  // and the read-back of the pass, which the last launch's event follows
+        img.set_merged(b + 1);
+        const bool stop = hooks.batch && hooks.batch(b, BatchRecord{}, img);
+        const bool go_on = !stopping && (!hooks.launch || hooks.launch(done, total));
+        if (stop || !go_on) return b + 1;
+      }
+    } catch (const cl::Error& e) {
+      throw ClError(e.what(), e.err());
     }
     return end;
   }
@@ -157,11 +202,12 @@ class RenderJob : public PreparedJob {
   }
 
  private:
-  // Samples [first, end) of every pixel, merged into img's state: from
-  // img's (upload), or else from the device's, which the last launch left
-  // equal to img's.
+  // Samples [first, end) of every pixel, merged into the device's state:
+  // img's (upload), or else the one the launch before left. With read_back,
+  // img's state then holds it (a non-blocking read, which `done` follows);
+  // without `done` the call waits for the launch.
   void launch(ImageReduction& img, std::uint64_t first, std::uint64_t end, bool upload,
-              bool read_back) {
+              bool read_back, cl::Event* done = nullptr) {
     const Render& rd = job_.render();
     const SceneData& d = scene_->data;
     const std::uint64_t pixels = pixels_;
@@ -222,12 +268,13 @@ class RenderJob : public PreparedJob {
       const std::uint64_t items = (pixels + kLanes - 1) / kLanes;
       const std::size_t wg = wg_ ? wg_ : (device_.info().type == "cpu" ? 16 : 64);
       q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange((items + wg - 1) / wg * wg),
-                             cl::NDRange(wg));
-      if (read_back) {
-        q.enqueueReadBuffer(state_, CL_TRUE, 0, bytes, img.state().data());
-      } else {
+                             cl::NDRange(wg), nullptr, read_back ? nullptr : done);
+      if (read_back)
+        q.enqueueReadBuffer(state_, CL_FALSE, 0, bytes, img.state().data(), nullptr, done);
+      if (done)
+        q.flush();
+      else
         q.finish();
-      }
     } catch (const cl::Error& e) {
       throw ClError(e.what(), e.err());
     }
