@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 
 #include <chrono>
 #include <fstream>
@@ -136,6 +138,88 @@ TEST_F(Interrupt, ADamagedCheckpointIsRefused) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("checksum"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(out / "long.json"));
+}
+
+// A slow integrand: ten thousand steps of a recurrence per sample, so that
+// its 16 batches of 62500 samples take seconds, and the whole job would fit
+// in one launch of the 2^25-sample cap.
+constexpr const char* kSlowJob = R"toml([[job]]
+name = "slow"
+dims = 2
+integrand = """
+  real t = x[0];
+  for (int i = 0; i < 10000; ++i) t = t * 0.999 + 0.001 * x[1];
+  return t;
+"""
+samples = 1_000_000
+sampler = "stratified"
+)toml";
+
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// Launches are sized in seconds, so a job of one launch's worth of a slow
+// integrand checkpoints on its cadence and stops at once when asked, and
+// still resumes to the bits of a run never interrupted. (Margins are wide:
+// the machine running the tests may be loaded.)
+TEST_F(Interrupt, ASlowIntegrandCheckpointsOnItsCadenceAndStopsWithinASecond) {
+  const auto cfg = write("slow.toml", kSlowJob);
+  const auto ck = checkpoint_path(out, "slow");
+  const auto t0 = std::chrono::steady_clock::now();
+  auto c = strata::test::start_strata(
+      "run " + cfg.string() + " --checkpoint-every 1 -q --out " + out.string(), dir);
+  while (!std::filesystem::exists(ck) && seconds_since(t0) < 3.5)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  const double appeared = seconds_since(t0);
+  if (!std::filesystem::exists(ck)) {
+    ::kill(c.pid, SIGKILL);
+    strata::test::wait_for(c);
+    FAIL() << "no checkpoint in 3.5 s of a run with --checkpoint-every 1";
+  }
+  EXPECT_FALSE(std::filesystem::exists(out / "slow.json")) << "finished before it could be stopped";
+  const auto t1 = std::chrono::steady_clock::now();
+  ::kill(c.pid, SIGINT);
+  Proc p = strata::test::wait_for(c);
+  const double stopping = seconds_since(t1);
+  EXPECT_EQ(p.status, 130) << p.err;
+  EXPECT_LT(stopping, 1.5) << "SIGINT took " << stopping << " s to stop the run (checkpoint at "
+                           << appeared << " s)";
+  const Checkpoint saved = read_checkpoint(ck);
+  EXPECT_GT(saved.next_batch, 0u);
+  EXPECT_LT(saved.next_batch, 16u);
+
+  Proc r = strata::test::run_strata("run " + cfg.string() + " -q --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(read_json(out / "slow.json")["resumes"], 1);
+  Proc whole =
+      strata::test::run_strata("run " + cfg.string() + " -q --out " + (dir / "ref").string());
+  ASSERT_EQ(whole.status, 0) << whole.err;
+  EXPECT_EQ(numbers_of(read_json(out / "slow.json")), numbers_of(read_json(dir / "ref" / "slow.json")));
+}
+
+// Launches are made as they are needed, so memory does not grow with the
+// samples: a job of 2^62 samples that meets its target in a few batches
+// finishes, and small.
+TEST_F(Cli, AJobOfTwoToTheSixtyTwoSamplesStopsAtItsTargetInLittleMemory) {
+  const auto cfg = write("huge.toml", R"toml([[job]]
+name = "huge"
+dims = 2
+integrand = "x[0] + x[1]"
+samples = 4_611_686_018_427_387_904
+target_rel_error = 1e-3
+)toml");
+  auto c = strata::test::start_strata("run " + cfg.string() + " -q --out " + out.string(), dir);
+  int rc = 0;
+  struct rusage usage {};
+  ASSERT_EQ(::wait4(c.pid, &rc, 0, &usage), c.pid);
+  ASSERT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << read_text(c.err);
+  const auto result = read_json(out / "huge.json");
+  EXPECT_EQ(result["converged"], true);
+  EXPECT_LT(result["batches"].get<std::uint64_t>(), 1000u);
+  // ru_maxrss is in KiB: a run of any size holds the device's runtime, the
+  // compiler and two launches' buffers, a few hundred MiB.
+  EXPECT_LT(usage.ru_maxrss, 1024 * 1024) << "peak resident KiB";
 }
 
 }  // namespace
