@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "core/exact_json.hpp"
+#include "core/launch_pacer.hpp"
 #include "core/tallies.hpp"
 
 namespace strata {
@@ -196,6 +197,38 @@ TEST(BatchLoop, KeepsTheRecordsOfItsRange) {
   Tallies replay(1);
   for (const auto& rec : r.records) replay.add(rec);
   EXPECT_EQ(replay.save(), r.reduction->save());
+}
+
+// The size of the next launch from the seconds the last took: toward the
+// target, at most kLaunchGrowth times bigger at a step, within [least, cap].
+TEST(LaunchPacer, SizesLaunchesInSecondsWithinTheirBounds) {
+  // A launch of 100 units in 0.1 s: 250 would take the target 0.25 s.
+  EXPECT_EQ(next_launch_size(100, 100, 0.1, 1, 1u << 20), 250u);
+  // Far too fast: grows by kLaunchGrowth at most, and to the cap at most.
+  EXPECT_EQ(next_launch_size(100, 100, 1e-6, 1, 1u << 20), 400u);
+  EXPECT_EQ(next_launch_size(100, 100, 1e-6, 1, 300), 300u);
+  EXPECT_EQ(next_launch_size(100, 100, 0, 1, 1u << 20), 400u);
+  // Too slow: shrinks at once, but not below least.
+  EXPECT_EQ(next_launch_size(100, 100, 2.5, 1, 1u << 20), 10u);
+  EXPECT_EQ(next_launch_size(100, 100, 2.5, 16, 1u << 20), 16u);
+  EXPECT_EQ(next_launch_size(100, 100, 1e9, 1, 1u << 20), 1u);
+  // A piece far smaller than the size (the end of a range) says nothing of
+  // the rate.
+  EXPECT_EQ(next_launch_size(100, 3, 1.0, 1, 1u << 20), 100u);
+
+  LaunchPacer p(2, 2, 1000);
+  EXPECT_EQ(p.size(), 2u);
+  // A device that does 4000 units/s: from 2 to 8, 32, 128, then 1000 (the
+  // target's) and it stays there.
+  std::vector<std::uint64_t> sizes;
+  for (int i = 0; i < 6; ++i) {
+    p.measured(p.size(), static_cast<double>(p.size()) / 4000);
+    sizes.push_back(p.size());
+  }
+  EXPECT_EQ(sizes, (std::vector<std::uint64_t>{8, 32, 128, 512, 1000, 1000}));
+  // Then 10 units/s (a slow stretch of the integrand): back to the least at once.
+  p.measured(1000, 100);
+  EXPECT_EQ(p.size(), 2u);
 }
 
 }  // namespace
