@@ -323,6 +323,34 @@ TEST(Render, ResumingFromASavedStateGivesTheSameBits) {
   EXPECT_EQ(pj->result(*back).image->mean, whole.image->mean);
 }
 
+// A pass runs in launches of a few samples per pixel; a stop after one of
+// them leaves the pass unmerged (the reduction as it was), and running the
+// pass again from there ends on the bits of an unbroken run.
+TEST(Render, AStopInsideAPassLeavesItUnmergedAndARerunGivesTheSameBits) {
+  const Job j = render_job(lit_scene(8), 24, Sampler::Stratified, 2, 12);
+  const Result whole = render(j);
+  auto pj = prepare_render(test::device(), test::cache(), j, 0);
+  auto red = pj->start();
+  pj->run(0, 1, *red, {});
+  const nlohmann::json after_first = red->save();
+  int launches = 0;
+  std::uint64_t seen = 0;
+  BatchHooks stop_at_once;
+  stop_at_once.launch = [&](std::uint64_t done, std::uint64_t) {
+    seen = done;
+    return ++launches > 1;
+  };
+  EXPECT_EQ(pj->run(1, pj->batches(), *red, stop_at_once), 1u);
+  EXPECT_EQ(launches, 1) << "the hooks saw no launch inside the pass";
+  EXPECT_GT(seen, 0u);
+  EXPECT_LT(seen, 8u * 8 * 12) << "the first launch was the whole pass";
+  EXPECT_EQ(red->merged(), 1u);
+  EXPECT_EQ(red->save(), after_first);
+  EXPECT_EQ(pj->run(1, pj->batches(), *red, {}), 2u);
+  EXPECT_EQ(pj->result(*red).image->mean, whole.image->mean);
+  EXPECT_EQ(pj->result(*red).image->variance, whole.image->variance);
+}
+
 }  // namespace
 }  // namespace strata
 
