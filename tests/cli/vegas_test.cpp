@@ -70,6 +70,27 @@ sampler = "vegas"
   EXPECT_EQ(test::read_text(out / "long.json"), before);
 }
 
+// Launches inside an iteration are sized in seconds and a stop is polled
+// after each, so SIGINT stops a vegas job of long iterations promptly.
+TEST_F(VegasCli, SigintStopsWithinALaunchInsideALongIteration) {
+  const auto cfg = write("long.toml", R"toml([[job]]
+name = "long"
+dims = 3
+integrand = "x[0] * x[1] + sin(x[2])"
+samples = 1e10
+sampler = "vegas"
+)toml");
+  auto c = test::start_strata("run " + cfg.string() + " --out " + out.string(), dir);
+  std::this_thread::sleep_for(std::chrono::milliseconds(3000));
+  const auto t0 = std::chrono::steady_clock::now();
+  ::kill(c.pid, SIGINT);
+  const test::Proc p = test::wait_for(c);
+  const double took =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(p.status, 130) << p.err;
+  EXPECT_LT(took, 1.5) << "SIGINT took " << took << " s to stop a vegas run";
+}
+
 TEST_F(VegasCli, SweepsRunEachPointWhole) {
   const auto cfg = write("s.toml", std::string(kHead) + "exact = 0.5\n");
   test::Proc r = test::run_strata("sweep " + cfg.string() +
