@@ -43,7 +43,11 @@ class Reduction {
 // reduction (with what it contributed); true ends the run there, so where it
 // stops depends on the batches alone. launch: after each launch, with the
 // work done so far in the range (samples); false stops the run after the
-// launches in flight (which are then not merged).
+// launches in flight: the batches they finish may merge, a batch they leave
+// unfinished does not. Launches are sized in seconds (core/launch_pacer.hpp)
+// and may end inside a batch, so `launch` may come with no batch merged
+// since the last call; the loop's stops and checkpoints come no later than
+// a launch after they are due.
 struct BatchHooks {
   std::function<bool(std::uint64_t b, const BatchRecord& record, const Reduction& r)> batch;
   std::function<bool(std::uint64_t done, std::uint64_t total)> launch;

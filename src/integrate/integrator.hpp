@@ -52,8 +52,10 @@ struct RunOptions {
   // Called after each launch with samples done so far out of the range's.
   std::function<void(std::uint64_t done, std::uint64_t total)> progress;
   // Called after each launch is merged, with the next batch to run and the
-  // reducer so far. Returning false stops the run there: launches already in
-  // flight are merged, and the outcome says where it stopped.
+  // reducer so far (a launch sized in seconds may end inside a batch, so
+  // the next batch may not have moved). Returning false stops the run
+  // there: the batches that launches already in flight finish are merged,
+  // one they leave unfinished is not, and the outcome says where it stopped.
   std::function<bool(std::uint64_t next_batch, const Reducer& reducer)> after_launch;
   // Called for every batch, in order, with what it contributed.
   std::function<void(std::uint64_t batch, const TallyRecord&)> on_batch;

@@ -54,8 +54,9 @@ struct VegasOutcome {
 };
 
 // Uses opts.work_group_size, progress (samples done), and after_launch
-// (called after each iteration with the next one's index; false stops the
-// run, which is then not complete). The batch range and stop_after_batch
+// (called after each iteration with the next one's index, and after each
+// launch inside an iteration with its own; false stops the run, which is
+// then not complete). The batch range and stop_after_batch
 // do not apply: iterations depend on each other.
 VegasOutcome run_vegas(Device& device, const IntegrateBuild& job, const RunOptions& opts);
 
