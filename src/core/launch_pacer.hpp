@@ -22,10 +22,10 @@ constexpr double kLaunchGrowth = 4;
 
 // The size after `current`, given that a launch of `units` just took
 // `seconds`: units / seconds * target, at most kLaunchGrowth * current and
-// within [least, cap] (least: what keeps the device busy). A launch much smaller than `current` (the piece that
-// finishes a range) says little of the rate beside its overhead, and leaves
-// the size as it is; so does a launch that took no measurable time, which
-// only grows it.
+// within [least, cap] (least: what keeps the device busy). A launch much
+// smaller than `current` (the piece that finishes a range) says little of
+// the rate beside its overhead, and leaves the size as it is; a launch that
+// took no measurable time grows it by kLaunchGrowth.
 inline std::uint64_t next_launch_size(std::uint64_t current, std::uint64_t units, double seconds,
                                       std::uint64_t least, std::uint64_t cap,
                                       double target = kLaunchSeconds) {

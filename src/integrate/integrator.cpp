@@ -285,10 +285,6 @@ std::uint64_t sobol_words(const Job& job, std::uint64_t n) {
   return static_cast<std::uint64_t>(job.point_dims()) * (sobol_index_bits(n) + 1);
 }
 
-// Units of a batch of n samples: its chunks, or 1 when it is no bigger
-// than a chunk.
-std::uint64_t units_of(std::uint64_t n) { return chunks_of(n); }
-
 // The launches of a range of batches, made one at a time as they are
 // needed, each of the size asked for (in units) where the range has that
 // many left: through the whole batches, then the short last batch (batch
@@ -325,8 +321,10 @@ class LaunchPlan {
   std::optional<Launch> next(std::uint64_t want) {
     want = std::max<std::uint64_t>(want, 1);
     const std::uint64_t whole_end = std::min(end_, full_);
-    if (next_ < whole_end) return take(want, units_of(job_.batch), whole_end, job_.batch, false);
-    if (run_tail && next_ == full_ && full_ < end_) return take(want, units_of(tail_), full_ + 1, tail_, true);
+    // A batch's units are its chunks (one when it is no bigger than a chunk).
+    if (next_ < whole_end) return take(want, chunks_of(job_.batch), whole_end, job_.batch, false);
+    if (run_tail && next_ == full_ && full_ < end_)
+      return take(want, chunks_of(tail_), full_ + 1, tail_, true);
     return std::nullopt;
   }
 

@@ -45,8 +45,8 @@ class Iterator {
         B_(bins),
         wg_(vegas_work_group_size(device, requested_wg)),
         // Parts per launch at most: their histograms under 32 MiB.
-        hist_parts_(std::min(std::max<std::uint64_t>(
-                                 1, (std::uint64_t{1} << 22) / (static_cast<std::uint64_t>(U_) * B_)),
+        hist_parts_(std::min(std::max<std::uint64_t>(1, (std::uint64_t{1} << 22) /
+                                                            (static_cast<std::uint64_t>(U_) * B_)),
                              max_n / kVegasPart + 1)),
         // From a part per compute unit, sized in seconds after that.
         pacer_(std::max<std::size_t>(device.info().compute_units, 1),
@@ -309,9 +309,10 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
     if (opts.after_launch)
       iterate.go_on = [&](double done) {
         if (opts.progress)
-          opts.progress(first_sample + static_cast<std::uint64_t>(
-                                           done * static_cast<double>(job.vegas_iteration_samples(it))),
-                        job.samples);
+          opts.progress(
+              first_sample + static_cast<std::uint64_t>(
+                                 done * static_cast<double>(job.vegas_iteration_samples(it))),
+              job.samples);
         return opts.after_launch(static_cast<std::uint64_t>(it), Reducer{});
       };
     std::vector<VegasIteration> averaged;

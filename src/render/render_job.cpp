@@ -148,8 +148,9 @@ class RenderJob : public PreparedJob {
     auto finish = [&] {
       flying->done.wait();
       const auto now = Clock::now();
-      pacer.measured(flying->spp,
-                     std::chrono::duration<double>(now - std::max(flying->enqueued, last_done)).count());
+      pacer.measured(
+          flying->spp,
+          std::chrono::duration<double>(now - std::max(flying->enqueued, last_done)).count());
       last_done = now;
       done += pixels_ * flying->spp;
       flying.reset();

@@ -195,7 +195,8 @@ TEST_F(Interrupt, ASlowIntegrandCheckpointsOnItsCadenceAndStopsWithinASecond) {
   Proc whole =
       strata::test::run_strata("run " + cfg.string() + " -q --out " + (dir / "ref").string());
   ASSERT_EQ(whole.status, 0) << whole.err;
-  EXPECT_EQ(numbers_of(read_json(out / "slow.json")), numbers_of(read_json(dir / "ref" / "slow.json")));
+  EXPECT_EQ(numbers_of(read_json(out / "slow.json")),
+            numbers_of(read_json(dir / "ref" / "slow.json")));
 }
 
 // Launches are made as they are needed, so memory does not grow with the

@@ -85,8 +85,7 @@ sampler = "vegas"
   const auto t0 = std::chrono::steady_clock::now();
   ::kill(c.pid, SIGINT);
   const test::Proc p = test::wait_for(c);
-  const double took =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(p.status, 130) << p.err;
   EXPECT_LT(took, 1.5) << "SIGINT took " << took << " s to stop a vegas run";
 }

@@ -44,7 +44,8 @@ TEST_P(Resume, SplitRangesGiveTheBitsOfOneRun) {
 }
 
 // Stopping from after_launch leaves a reducer and a position that resume
-// (152 or 153 batches of 2^20, in launches of 32).
+// (152 or 153 batches of 2^20, in launches sized in seconds, which may end
+// inside a batch: the stop comes after the launch that completes batch 3).
 TEST_P(Resume, StoppingAfterALaunchResumes) {
   Job job = test::job_from_toml(std::string("[[job]]\nname = \"stop\"\ndims = 2\n") +
                                 "integrand = \"x[0] * x[1]\"\nsamples = 1.6e8\n"
@@ -52,9 +53,8 @@ TEST_P(Resume, StoppingAfterALaunchResumes) {
                                 GetParam() + "\"\n");
   IntegrateBuild pj = prepare(test::device(), test::cache(), job);
   const IntegrateOutcome whole = run_integrate(test::device(), pj, {});
-  int launches = 0;
   RunOptions stop;
-  stop.after_launch = [&](std::uint64_t, const Reducer&) { return ++launches < 3; };
+  stop.after_launch = [&](std::uint64_t next, const Reducer&) { return next < 3; };
   const IntegrateOutcome part = run_integrate(test::device(), pj, stop);
   ASSERT_FALSE(part.complete);
   EXPECT_GT(part.next_batch, 0u);
