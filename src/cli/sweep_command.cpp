@@ -10,6 +10,7 @@
 #include "cli/preamble.hpp"
 #include "cli/progress.hpp"
 #include "core/atomic_file.hpp"
+#include "core/hash.hpp"
 #include "run/kinds.hpp"
 #include "run/run.hpp"
 #include "run/sweep.hpp"
@@ -159,6 +160,7 @@ int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err)
       j["seconds"] = seconds;
       j["device"] = device->info().name;
       j["strata_version"] = kVersion;
+      seal_json(j);  // strata merge refuses a partial sweep whose content has changed
       const fs::path path = req.run.out_dir / (plan.base.name + ".sweep.json");
       write_file_atomic(path, j.dump(1) + "\n");
       if (!req.run.quiet)

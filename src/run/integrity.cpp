@@ -186,7 +186,8 @@ std::string checkpoint_problem(const Job& job, const Checkpoint& c) {
   return "";
 }
 
-std::string part_problem(const Job& job, const Part& part) {
+std::string part_problem(const Job& job, const Part& part,
+                         const std::optional<BatchRange>& covers) {
   const Shard shard{part.index, part.count};
   if (job.is_render()) {
     // Every pass over its rows (how many, the job leaves out).
@@ -198,7 +199,7 @@ std::string part_problem(const Job& job, const Part& part) {
              "), not every pass its image holds";
     return image_problem(job, shard, part.reduction, std::nullopt);
   }
-  const BatchRange range = batch_range(job, shard);
+  const BatchRange range = covers ? *covers : batch_range(job, shard);
   if (part.first != range.first || part.end != range.end)
     return "it covers batches [" + str(part.first) + ", " + str(part.end) + "), but shard " +
            shard.str() + " of the job runs [" + str(range.first) + ", " + str(range.end) + ")";

@@ -50,8 +50,12 @@ std::string reduction_problem(const Job& job, const std::optional<Shard>& shard,
 // before, and a shard's records their replay.
 std::string checkpoint_problem(const Job& job, const Checkpoint& c);
 
-// A part read from a partial run result, against its embedded job: the
+// A part read from a partial result, against its embedded job: the
 // shard's range and what its records (or a render's saved reduction) hold.
-std::string part_problem(const Job& job, const Part& part);
+// An integral's part covers `range` when given (a sweep's remainder batch,
+// which no shard's split of the job's batches is), else its shard's
+// batch_range.
+std::string part_problem(const Job& job, const Part& part,
+                         const std::optional<BatchRange>& range = std::nullopt);
 
 }  // namespace strata

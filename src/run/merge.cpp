@@ -14,6 +14,7 @@
 #include "run/integrity.hpp"
 #include "run/kinds.hpp"
 #include "run/result_json.hpp"
+#include "run/sweep.hpp"
 #include "strata/config.hpp"
 #include "strata/job.hpp"
 
@@ -61,15 +62,11 @@ std::string which_shard(const nlohmann::json& r) {
   }
 }
 
-// A partial run result's part, once its checksum, its job and what its
-// records hold have been checked: it is then what the shard ran, and its
-// job's name is safe to name a file in the out dir. Throws
-// std::runtime_error saying what is wrong, and the fix.
-Part verified_part(const nlohmann::json& r, const std::string& file) {
-  const std::string rerun = ": rerun " + which_shard(r);
+// Throws unless the file's checksum matches its content.
+void check_seal(const nlohmann::json& r, const std::string& rerun) {
   switch (seal_of(r)) {
     case Seal::Intact:
-      break;
+      return;
     case Seal::Missing:
       throw std::runtime_error("it carries no checksum (written by an older strata, or edited)" +
                                rerun);
@@ -77,6 +74,25 @@ Part verified_part(const nlohmann::json& r, const std::string& file) {
       throw std::runtime_error("edited or damaged (its checksum does not match its content)" +
                                rerun);
   }
+}
+
+// Throws unless the job's name is a valid job name and the file's top-level
+// name is that name: the files a merge writes are named after it.
+void check_name(const nlohmann::json& r, const std::string& job_name, const std::string& rerun) {
+  if (const std::string why = job_name_problem(job_name); !why.empty())
+    throw std::runtime_error("its job's name " + why);
+  if (!r.contains("name") || r["name"] != job_name)
+    throw std::runtime_error("it is named " + (r.contains("name") ? r["name"].dump() : "nothing") +
+                             " but holds job '" + job_name + "'" + rerun);
+}
+
+// A partial run result's part, once its checksum, its job and what its
+// records hold have been checked: it is then what the shard ran, and its
+// job's name is safe to name a file in the out dir. Throws
+// std::runtime_error saying what is wrong, and the fix.
+Part verified_part(const nlohmann::json& r, const std::string& file) {
+  const std::string rerun = ": rerun " + which_shard(r);
+  check_seal(r, rerun);
   Part p = part_from_json(r, file);
   Job job;
   try {
@@ -86,14 +102,34 @@ Part verified_part(const nlohmann::json& r, const std::string& file) {
   }
   if (job.hash() != p.hash)
     throw std::runtime_error("its job description does not match its config hash" + rerun);
-  if (const std::string why = job_name_problem(job.name); !why.empty())
-    throw std::runtime_error("its job's name " + why);
-  if (!r.contains("name") || r["name"] != job.name)
-    throw std::runtime_error("it is named " + (r.contains("name") ? r["name"].dump() : "nothing") +
-                             " but holds job '" + job.name + "'" + rerun);
+  check_name(r, job.name, rerun);
   if (const std::string why = part_problem(job, p); !why.empty())
     throw std::runtime_error(why + rerun);
   return p;
+}
+
+// A partial sweep, checked as a run's part is: its checksum, its plan
+// against its sweep hash, its name, and each of its parts against the plan
+// (run/sweep.hpp's sweep_part_problem). Its job's name is then safe to
+// name the sweep's files in the out dir. Throws std::runtime_error saying
+// what is wrong, and the fix.
+void verify_sweep(const nlohmann::json& r) {
+  const std::string rerun = ": rerun " + which_shard(r) + " of its sweep";
+  check_seal(r, rerun);
+  Plan plan;
+  try {
+    plan = plan_of_partial(r);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(e.what() + rerun);
+  }
+  check_name(r, plan.base.name, rerun);
+  const Shard sh{r.at("shard").at("index").get<std::uint64_t>(),
+                 r.at("shard").at("count").get<std::uint64_t>()};
+  if (sh.count == 0 || sh.index >= sh.count)
+    throw std::runtime_error("its shard fields are out of range" + rerun);
+  for (const auto& part : r.at("parts"))
+    if (const std::string why = sweep_part_problem(plan, sh, part); !why.empty())
+      throw std::runtime_error(why + rerun);
 }
 
 }  // namespace
@@ -104,7 +140,8 @@ Partials read_partials(const std::vector<std::string>& paths) {
   for (const auto& f : expand(paths, &any_dir)) {
     try {
       nlohmann::json r = read_json(f);
-      if (r.is_object() && r.value("kind", "") == "sweep" && r.value("partial", false)) {
+      if (is_sweep_partial(r)) {
+        verify_sweep(r);
         out.sweeps.emplace_back(f, std::move(r));
         continue;
       }

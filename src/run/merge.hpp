@@ -18,9 +18,12 @@ namespace strata {
 // are refused (file, why, with the fix). A part of a run is kept only when
 // its checksum holds, its top-level name is its job's and a valid job name,
 // its job matches its config hash, and its content is what its shard could
-// have written (run/integrity.hpp); so the job names here are safe to name
-// files in an out dir. A directory's files that are not partial results
-// are left out; a named file that is not one is an error.
+// have written (run/integrity.hpp); a partial sweep only when its checksum
+// holds, its plan matches its sweep hash, its name is its job's and a valid
+// job name, and each of its parts is what its shard of the plan runs
+// (run/sweep.hpp). So the job names here are safe to name files in an out
+// dir. A directory's files that are not partial results are left out; a
+// named file that is not one is an error.
 struct Partials {
   std::map<std::string, std::vector<Part>> runs;
   std::map<std::string, nlohmann::json> run_results;  // by file: the fields beside the part

@@ -16,6 +16,7 @@
 #include "core/hash.hpp"
 #include "core/plot.hpp"
 #include "run/batch_loop.hpp"
+#include "run/integrity.hpp"
 #include "run/kinds.hpp"
 #include "run/parts.hpp"
 #include "run/render_sweep.hpp"
@@ -246,6 +247,12 @@ nlohmann::json part_of(PreparedJob& job, const Shard& shard, std::uint64_t first
 
 }  // namespace
 
+bool runs_tail(const Plan& plan, const Shard& sh, std::uint64_t idx) {
+  const std::uint64_t full_max = plan.ns.back() / plan.batch;
+  return (idx >= sh.first_batch(full_max) && idx < sh.end_batch(full_max)) ||
+         (idx >= full_max && sh.index + 1 == sh.count);
+}
+
 // A shard's parts of one sampler's sweep: its share of each point's
 // batches, or, where points extend one another, its share of the full
 // batches of the largest N and the remainder batches that fall in it.
@@ -265,9 +272,8 @@ void run_shard(PreparedJob& pj, const Plan& plan, Sampler s, const Shard& sh, nl
   parts.push_back(part_of(*series, sh, first, end, s, "series", plan.ns.back(), seconds));
   for (const std::uint64_t n : plan.ns) {
     const std::uint64_t idx = n / plan.batch;
-    const bool mine = (idx >= first && idx < end) || (idx >= full_max && sh.index + 1 == sh.count);
     const Job job = plan.at(s, n);
-    if (job.samples % plan.batch == 0 || !mine) continue;
+    if (job.samples % plan.batch == 0 || !runs_tail(plan, sh, idx)) continue;
     auto at = pj.rebind(job);
     parts.push_back(part_of(*at, sh, idx, idx + 1, s, "tail", n, seconds));
   }
@@ -297,24 +303,90 @@ bool is_sweep_partial(const nlohmann::json& j) {
   return j.is_object() && j.value("kind", "") == "sweep" && j.value("partial", false);
 }
 
-std::vector<Point> merge_sweep_parts(
-    const std::vector<std::pair<std::string, nlohmann::json>>& parts, Plan& plan) {
-  const auto& j0 = parts.front().second;
-  const std::string hash = j0.at("sweep_hash").get<std::string>();
-  plan.base = job_from_resolved(j0.at("job"));
-  plan.base.file = j0.value("config", "");
-  plan.ns = j0.at("samples").get<std::vector<std::uint64_t>>();
-  plan.batch = j0.at("batch").get<std::uint64_t>();
-  plan.base.batch_given = j0.at("batch_given").get<bool>();
-  for (const auto& s : j0.at("samplers")) {
+Plan plan_of_partial(const nlohmann::json& j) {
+  Plan plan;
+  try {
+    plan.base = job_from_resolved(j.at("job"));
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string("its job does not read (") + e.what() + ")");
+  }
+  plan.base.file = j.value("config", "");
+  plan.ns = j.at("samples").get<std::vector<std::uint64_t>>();
+  plan.batch = j.at("batch").get<std::uint64_t>();
+  plan.base.batch_given = j.at("batch_given").get<bool>();
+  for (const auto& s : j.at("samplers")) {
     auto sm = sampler_from_string(s.get<std::string>());
     if (!sm) throw std::runtime_error("unknown sampler " + s.dump());
     plan.samplers.push_back(*sm);
   }
-  if (plan.hash() != hash)
-    throw std::runtime_error(parts.front().first +
-                             ": its sweep description does not match "
-                             "its hash");
+  if (plan.hash() != j.at("sweep_hash").get<std::string>())
+    throw std::runtime_error("its sweep description does not match its hash");
+  if (plan.base.is_render()) throw std::runtime_error("it is a render's, whose sweeps never shard");
+  // What the hash cannot vouch for, since it may be recomputed: the points
+  // are replayed in order, and the batch divides them.
+  if (plan.ns.empty() || plan.samplers.empty())
+    throw std::runtime_error("its sweep has no sample counts or no samplers");
+  for (std::size_t i = 0; i < plan.ns.size(); ++i)
+    if (plan.ns[i] == 0 || (i && plan.ns[i] <= plan.ns[i - 1]))
+      throw std::runtime_error("its sample counts are not ascending from 1");
+  if (plan.batch == 0) throw std::runtime_error("its batch is 0");
+  return plan;
+}
+
+std::string sweep_part_problem(const Plan& plan, const Shard& sh, const nlohmann::json& j) {
+  std::string sampler, role;
+  std::uint64_t n = 0;
+  Part p;
+  try {
+    sampler = j.at("sampler").get<std::string>();
+    role = j.at("role").get<std::string>();
+    n = j.at("samples").get<std::uint64_t>();
+    p = part_from_json(j, "");
+  } catch (const std::exception& e) {
+    return std::string("a part does not read (") + e.what() + ")";
+  }
+  const std::string its = "its " + sampler + " " + role + " at N = " + std::to_string(n);
+  const std::optional<Sampler> s = sampler_from_string(sampler);
+  bool planned = s && std::find(plan.samplers.begin(), plan.samplers.end(), *s) !=
+                          plan.samplers.end() &&
+                 std::find(plan.ns.begin(), plan.ns.end(), n) != plan.ns.end();
+  if (planned) {
+    if (!plan.extends(*s))
+      planned = role == "point";
+    else if (role == "series")
+      planned = n == plan.ns.back();
+    else
+      planned = role == "tail" && plan.at(*s, n).samples % plan.batch != 0;
+  }
+  if (!planned) return its + " is no part of the sweep";
+  if (p.index != sh.index || p.count != sh.count)
+    return its + " is of shard " + Shard{p.index, p.count}.str() + ", not of the file's " +
+           sh.str();
+  // As run_shard cuts them: the series runs the full batches of the
+  // largest N (a job of at least one batch), a tail the last batch of its
+  // point, a point its shard's share of its own batches.
+  const std::uint64_t full_max = plan.ns.back() / plan.batch;
+  const Job job =
+      plan.at(*s, role == "series" ? std::max<std::uint64_t>(full_max, 1) * plan.batch : n);
+  if (p.hash != job.hash() || p.job != job.resolved())
+    return its + " holds a job other than the sweep's";
+  std::optional<BatchRange> covers;
+  if (role == "tail") {
+    const std::uint64_t idx = n / plan.batch;
+    if (!runs_tail(plan, sh, idx)) return its + " is not shard " + sh.str() + "'s to run";
+    covers = BatchRange{idx, idx + 1};
+  } else if (role == "series") {
+    covers = BatchRange{sh.first_batch(full_max), sh.end_batch(full_max)};
+  }
+  if (auto why = part_problem(job, p, covers); !why.empty()) return "in " + its + ", " + why;
+  return "";
+}
+
+std::vector<Point> merge_sweep_parts(
+    const std::vector<std::pair<std::string, nlohmann::json>>& parts, Plan& plan) {
+  const auto& j0 = parts.front().second;
+  const std::string hash = j0.at("sweep_hash").get<std::string>();
+  plan = plan_of_partial(j0);
   // Every part of every shard, by what it is: (sampler, role, samples).
   std::map<std::tuple<std::string, std::string, std::uint64_t>, std::vector<Part>> by_role;
   for (const auto& [f, j] : parts) {

@@ -119,9 +119,25 @@ void run_points(PreparedJob& pj, const Plan& plan, Sampler s, const Progress& pr
 void run_shard(PreparedJob& pj, const Plan& plan, Sampler s, const Shard& shard,
                nlohmann::json& parts, double* seconds);
 
+// The plan a partial sweep describes, once it reads and matches its
+// sweep_hash, with sample counts ascending from 1 and a batch of at least
+// 1; throws std::runtime_error saying what is wrong.
+Plan plan_of_partial(const nlohmann::json& j);
+
+// Whether shard `sh` of an extending sampler's sweep runs the remainder
+// batch `idx` of a point: the shard whose share of the series' full batches
+// holds it, or the last shard for one past them all.
+bool runs_tail(const Plan& plan, const Shard& sh, std::uint64_t idx);
+
+// Why `part`, from the partial sweep of shard `sh` of `plan`, is not what
+// run_shard wrote, or "": a sampler, role and N the plan has, the file's
+// shard, the job the plan runs there (config hash and all), and the batches
+// and records that shard of it holds (run/integrity.hpp's part_problem).
+std::string sweep_part_problem(const Plan& plan, const Shard& sh, const nlohmann::json& part);
+
 // The plan and points of one sweep from the partial sweeps of its shards
-// (file, content); throws std::runtime_error naming what is missing,
-// repeated or foreign.
+// (file, content), each already checked (run/merge.hpp's read_partials);
+// throws std::runtime_error naming what is missing, repeated or foreign.
 std::vector<Point> merge_sweep_parts(
     const std::vector<std::pair<std::string, nlohmann::json>>& parts, Plan& plan);
 
