@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cli/request.hpp"
+#include "run/sweep.hpp"
 #include "strata/job.hpp"
 
 namespace strata {
@@ -27,11 +28,23 @@ struct SweepRequest {
 // `strata sweep`: each job at a list of sample counts; writes
 // <out>/<name>.sweep.{csv,json,svg}, or with --shard a partial sweep.
 int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err);
-// Joins partial sweeps (file, content) into whole sweep outputs; exit status
-// as merge_command.
-int merge_sweeps(const std::vector<std::pair<std::string, nlohmann::json>>& files,
-                 const std::filesystem::path& out_dir, bool quiet, std::ostream& out,
-                 std::ostream& err);
+// A sweep joined from its shards' partial sweeps, to be written once every
+// job of a merge has been joined.
+struct JoinedSweep {
+  Plan plan;
+  std::vector<Point> points;
+  std::string device;
+};
+// Joins partial sweeps (file, content), checked by read_partials, by job;
+// a sweep that cannot be joined is reported on err, left out and counted in
+// *refused.
+std::vector<JoinedSweep> join_sweeps(
+    const std::vector<std::pair<std::string, nlohmann::json>>& files, std::ostream& err,
+    std::size_t* refused);
+// Writes a joined sweep's CSV, JSON and SVG and says where; throws when
+// they cannot be written.
+void write_joined_sweep(const JoinedSweep& s, const std::filesystem::path& out_dir, bool quiet,
+                        std::ostream& out);
 
 struct MergeRequest {
   std::vector<std::string> parts;  // partial result files, or directories of them

@@ -22,8 +22,8 @@ int merge_command(const MergeRequest& req, std::ostream& out, std::ostream& err)
     err << "error: no partial results among the parts given; nothing was merged\n";
     return kExitUsage;
   }
-  // Every job's merge first: a refusal of any writes nothing, as a bad
-  // part does.
+  // Every job's merge first, runs and sweeps: a refusal of any writes
+  // nothing, as a bad part does.
   std::vector<std::pair<std::string, MergedRun>> merged;
   std::size_t refused = 0;
   for (const auto& [name, job_parts] : parts.runs) {
@@ -34,6 +34,7 @@ int merge_command(const MergeRequest& req, std::ostream& out, std::ostream& err)
       ++refused;
     }
   }
+  const std::vector<JoinedSweep> sweeps = join_sweeps(parts.sweeps, err, &refused);
   if (refused) {
     err << refused << " job" << (refused == 1 ? "" : "s")
         << " could not be merged; nothing was merged\n";
@@ -59,9 +60,13 @@ int merge_command(const MergeRequest& req, std::ostream& out, std::ostream& err)
       status = kExitJobFailed;
     }
   }
-  if (!parts.sweeps.empty()) {
-    const int s = merge_sweeps(parts.sweeps, req.out_dir, req.quiet, out, err);
-    if (s != kExitOk) status = s;
+  for (const JoinedSweep& s : sweeps) {
+    try {
+      write_joined_sweep(s, req.out_dir, req.quiet, out);
+    } catch (const std::exception& e) {
+      err << "error: sweep of job '" << s.plan.base.name << "': " << e.what() << "\n";
+      status = kExitJobFailed;
+    }
   }
   return status;
 }

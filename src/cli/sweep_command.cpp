@@ -174,31 +174,31 @@ int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err)
   return status;
 }
 
-int merge_sweeps(const std::vector<std::pair<std::string, nlohmann::json>>& files,
-                 const fs::path& out_dir, bool quiet, std::ostream& out, std::ostream& err) {
+std::vector<JoinedSweep> join_sweeps(
+    const std::vector<std::pair<std::string, nlohmann::json>>& files, std::ostream& err,
+    std::size_t* refused) {
+  // read_partials has checked each name to be its job's, a valid one.
   std::map<std::string, std::vector<std::pair<std::string, nlohmann::json>>> byname;
-  for (const auto& [f, j] : files) {
-    if (!j.contains("name") || !j["name"].is_string()) {
-      err << "error: " << f << ": not a partial sweep (it has no name); nothing was merged\n";
-      return kExitUsage;
-    }
-    byname[j["name"].get<std::string>()].emplace_back(f, j);
-  }
-  int status = kExitOk;
+  for (const auto& [f, j] : files) byname[j.at("name").get<std::string>()].emplace_back(f, j);
+  std::vector<JoinedSweep> joined;
   for (auto& [name, parts] : byname) {
     try {
-      Plan plan;
-      const std::vector<Point> pts = merge_sweep_parts(parts, plan);
-      const WrittenSweep w =
-          write_sweep(out_dir, plan, pts, parts.front().second.value("device", ""));
-      if (!quiet) print_sweep(out, plan, w, out_dir);
+      JoinedSweep js;
+      js.points = merge_sweep_parts(parts, js.plan);
+      js.device = parts.front().second.value("device", "");
+      joined.push_back(std::move(js));
     } catch (const std::exception& e) {
-      err << "error: sweep of job '" << name << "': " << e.what()
-          << "; nothing was written for it\n";
-      status = kExitUsage;
+      err << "error: sweep of job '" << name << "': " << e.what() << "\n";
+      ++*refused;
     }
   }
-  return status;
+  return joined;
+}
+
+void write_joined_sweep(const JoinedSweep& s, const fs::path& out_dir, bool quiet,
+                        std::ostream& out) {
+  const WrittenSweep w = write_sweep(out_dir, s.plan, s.points, s.device);
+  if (!quiet) print_sweep(out, s.plan, w, out_dir);
 }
 
 }  // namespace strata
