@@ -22,6 +22,7 @@
 #include "core/hash.hpp"
 #include "core/tallies.hpp"
 #include "kernels/common/shared.h"
+#include "run/sweep.hpp"
 #include "strata/config.hpp"
 
 namespace strata {
@@ -335,6 +336,209 @@ TEST_F(CheckpointIntegrity, EveryResumeIsCountedEvenOfRunsKilledBeforeTheirNextS
   Proc r = run_strata("run " + long_cfg.string() + " -q --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(read_json(out / "long.json")["resumes"], kKilled + 1);
+}
+
+// A sharded sweep over plain (its shared series, and the remainder batches
+// of 1000 and 3000, which are not whole batches of 62) and stratified (a
+// point of its own at each N).
+const char* kSweepJob = R"toml([[job]]
+name = "sw"
+dims = 1
+integrand = "exp(x[0])"
+exact = 1.718281828459045
+)toml";
+const char* kSweepArgs = " --samples 1000,3000,10001 --sampler plain,stratified -q";
+
+// The sweep_hash of a partial sweep's description, as strata computes it,
+// for edits that recompute it.
+std::string sweep_hash_of(const nlohmann::json& r) {
+  Plan p;
+  p.base = job_from_resolved(r["job"]);
+  p.base.batch_given = r["batch_given"].get<bool>();
+  p.ns = r["samples"].get<std::vector<std::uint64_t>>();
+  p.batch = r["batch"].get<std::uint64_t>();
+  for (const auto& s : r["samplers"]) p.samplers.push_back(*sampler_from_string(s.get<std::string>()));
+  return p.hash();
+}
+
+// The index in r["parts"] of a sampler's part in a role at N.
+std::size_t part_at(const nlohmann::json& r, const std::string& sampler, const std::string& role,
+                    std::uint64_t n) {
+  for (std::size_t i = 0; i < r["parts"].size(); ++i) {
+    const auto& p = r["parts"][i];
+    if (p["sampler"] == sampler && p["role"] == role && p["samples"] == n) return i;
+  }
+  ADD_FAILURE() << "no " << sampler << " " << role << " at " << n;
+  return 0;
+}
+
+class SweepMergeIntegrity : public test::Cli {
+ protected:
+  void SetUp() override {
+    Cli::SetUp();
+    cfg = write("sw.toml", kSweepJob);
+    for (int i = 0; i < 2; ++i) {
+      Proc r = run_strata("sweep " + cfg.string() + kSweepArgs + " --shard " +
+                          std::to_string(i) + "/2 --out " +
+                          (dir / ("s" + std::to_string(i))).string());
+      ASSERT_EQ(r.status, 0) << r.err;
+    }
+    part0 = read_json(dir / "s0" / "sw.sweep.json");
+    part1 = read_json(dir / "s1" / "sw.sweep.json");
+  }
+  // As MergeIntegrity's: `edited` in place of shard 0's partial sweep
+  // (sealed again unless `reseal` is false), with shard 1's or `edited1`;
+  // a refusal naming the file and `why`, and nothing written anywhere.
+  void expect_refused(nlohmann::json edited, const std::string& why, bool reseal = true,
+                      std::optional<nlohmann::json> edited1 = std::nullopt) {
+    if (reseal) seal_json(edited);
+    const fs::path bad = dir / "bad" / "sw.sweep.json";
+    write_json(bad, edited);
+    fs::path other = dir / "s1";
+    if (edited1) {
+      if (reseal) seal_json(*edited1);
+      other = dir / "bad1" / "sw.sweep.json";
+      write_json(other, *edited1);
+    }
+    const auto before = tree(dir);
+    const fs::path merged = dir / "deep" / "er" / "out";
+    Proc m = run_strata("merge " + bad.string() + " " + other.string() + " --out " +
+                        merged.string());
+    EXPECT_EQ(m.status, 2) << m.err;
+    EXPECT_NE(m.err.find(bad.string() + ": "), std::string::npos) << m.err;
+    EXPECT_NE(m.err.find(why), std::string::npos) << m.err;
+    EXPECT_NE(m.err.find("nothing was merged"), std::string::npos) << m.err;
+    EXPECT_EQ(tree(dir), before) << "a refused merge wrote something";
+    fs::remove_all(dir / "bad");
+    fs::remove_all(dir / "bad1");
+  }
+  fs::path cfg;
+  nlohmann::json part0, part1;
+};
+
+TEST_F(SweepMergeIntegrity, APartialSweepIsSealedAndAnIntactPairMergesAsBefore) {
+  ASSERT_TRUE(part0.contains("checksum"));
+  EXPECT_EQ(seal_of(part0), Seal::Intact);
+  EXPECT_EQ(seal_of(part1), Seal::Intact);
+  ASSERT_EQ(run_strata("sweep " + cfg.string() + kSweepArgs + " --out " + (dir / "whole").string())
+                .status,
+            0);
+  // Read and written again with the same content: still intact.
+  write_json(dir / "copy" / "sw.sweep.json", part0);
+  Proc m = run_strata("merge " + (dir / "copy").string() + " " + (dir / "s1").string() +
+                      " -q --out " + (dir / "m").string());
+  ASSERT_EQ(m.status, 0) << m.err;
+  const auto whole = read_json(dir / "whole" / "sw.sweep.json");
+  const auto merged = read_json(dir / "m" / "sw.sweep.json");
+  ASSERT_EQ(merged["points"].size(), 6u);
+  for (std::size_t i = 0; i < whole["points"].size(); ++i)
+    for (const char* k : {"sampler", "samples", "batch", "batches", "estimate", "stderr"})
+      EXPECT_EQ(whole["points"][i][k], merged["points"][i][k]) << i << " " << k;
+  EXPECT_TRUE(fs::exists(dir / "m" / "sw.sweep.csv"));
+  EXPECT_TRUE(fs::exists(dir / "m" / "sw.sweep.svg"));
+}
+
+TEST_F(SweepMergeIntegrity, APartialSweepNamedOtherThanItsJobIsRefusedAndWritesNothing) {
+  for (const std::string name : {std::string("../../x"), (dir / "abs").string(), std::string(""),
+                                 std::string("other")}) {
+    SCOPED_TRACE("name " + name);
+    // Both shards renamed alike, as they would merge if the name were taken
+    // on trust.
+    nlohmann::json j = part0, k = part1;
+    j["name"] = k["name"] = name;
+    expect_refused(j, "is named \"" + name + "\" but holds job 'sw'", true, k);
+    expect_refused(j, "edited or damaged (its checksum does not match its content): rerun shard 0/2",
+                   false, k);
+  }
+}
+
+TEST_F(SweepMergeIntegrity, ASweepsJobNamedLikeAPathIsRefusedEvenWithItsHashesRecomputed) {
+  nlohmann::json j = part0, k = part1;
+  for (nlohmann::json* r : {&j, &k}) {
+    (*r)["job"]["name"] = (*r)["name"] = "../../x";
+    (*r)["sweep_hash"] = sweep_hash_of(*r);
+    for (auto& p : (*r)["parts"]) {
+      p["job"]["name"] = "../../x";
+      p["config_hash"] = job_from_resolved(p["job"]).hash();
+    }
+  }
+  expect_refused(j, "'../../x' is not a valid job name", true, k);
+}
+
+TEST_F(SweepMergeIntegrity, AnEditedOrMisplacedPartIsRefusedWithOrWithoutItsChecksumRecomputed) {
+  const std::size_t series = part_at(part0, "plain", "series", 10001);
+  const std::size_t tail = part_at(part0, "plain", "tail", 3000);
+  const std::size_t point = part_at(part0, "stratified", "point", 1000);
+  nlohmann::json j = part0;
+  ASSERT_EQ(j["parts"][series]["records"][3][0], 62);
+  j["parts"][series]["records"][3][0] = 63;  // one digit of its count
+  expect_refused(j, "edited or damaged (its checksum does not match its content): rerun shard 0/2",
+                 false);
+  expect_refused(j, "the record of batch 3 counts 63 samples used and 0 NaN or Inf, but the batch "
+                    "drew 62");
+
+  // The remainder batch of 3000 draws 3000 - 48 * 62 = 24 samples.
+  j = part0;
+  ASSERT_EQ(j["parts"][tail]["records"][0][0], 24);
+  j["parts"][tail]["records"][0][0] = 62;
+  expect_refused(j, "the record of batch 48 counts 62 samples used and 0 NaN or Inf, but the batch "
+                    "drew 24");
+
+  j = part0;
+  j["parts"][point]["records"][5][1] = double_bits(NAN);
+  expect_refused(j, "the record of batch 5 has a mean of nan");
+
+  // Batches shard 0 does not run, with a record to match.
+  j = part0;
+  auto& pt = j["parts"][point];
+  pt["shard"]["end_batch"] = 9;
+  pt["records"].push_back(pt["records"][7]);
+  expect_refused(j, "it covers batches [0, 9), but shard 0/2 of the job runs [0, 8)");
+
+  // The remainder batch of 10001 is shard 1's to run.
+  j = part0;
+  nlohmann::json moved = part1["parts"][part_at(part1, "plain", "tail", 10001)];
+  moved["shard"]["index"] = 0;
+  moved["config_hash"] = job_from_resolved(moved["job"]).hash();
+  j["parts"].push_back(moved);
+  expect_refused(j, "its plain tail at N = 10001 is not shard 0/2's to run");
+
+  // The point of 1000 holding the job of the point of 3000, hash and all.
+  j = part0;
+  j["parts"][point]["job"] = part0["parts"][part_at(part0, "stratified", "point", 3000)]["job"];
+  j["parts"][point]["config_hash"] = job_from_resolved(j["parts"][point]["job"]).hash();
+  expect_refused(j, "its stratified point at N = 1000 holds a job other than the sweep's");
+
+  // A part of shard 1 in shard 0's file.
+  j = part0;
+  j["parts"][point] = part1["parts"][part_at(part1, "stratified", "point", 1000)];
+  expect_refused(j, "its stratified point at N = 1000 is of shard 1/2, not of the file's 0/2");
+
+  j = part0;
+  j["parts"][point]["role"] = "series";
+  expect_refused(j, "its stratified series at N = 1000 is no part of the sweep");
+
+  j = part0;
+  j.erase("checksum");
+  expect_refused(j, "it carries no checksum", false);
+}
+
+// A sweep that cannot be joined (a shard missing) writes nothing, for it or
+// for the run merged beside it, as a refused run does.
+TEST_F(SweepMergeIntegrity, ASweepThatCannotBeJoinedWritesNothingForAnyJob) {
+  const fs::path run_cfg = write("jobs.toml", kJob);
+  for (int i = 0; i < 2; ++i)
+    ASSERT_EQ(run_strata("run " + run_cfg.string() + " -q --shard " + std::to_string(i) +
+                         "/2 --out " + (dir / ("r" + std::to_string(i))).string())
+                  .status,
+              0);
+  const auto before = tree(dir);
+  Proc m = run_strata("merge " + (dir / "r0").string() + " " + (dir / "r1").string() + " " +
+                      (dir / "s0").string() + " --out " + (dir / "m").string());
+  EXPECT_EQ(m.status, 2) << m.err;
+  EXPECT_NE(m.err.find("sweep of job 'sw': missing shard 1 of 2"), std::string::npos) << m.err;
+  EXPECT_NE(m.err.find("nothing was merged"), std::string::npos) << m.err;
+  EXPECT_EQ(tree(dir), before) << "a refused merge wrote something";
 }
 
 // configs/cornell.toml at 8 x 8 pixels, 4 samples per pixel in passes of 2.
