@@ -60,6 +60,7 @@ set(STRATA_CLI_TESTS
   cli/sweep_test.cpp
   cli/tabulated_test.cpp
   cli/target_test.cpp
+  cli/validate_test.cpp
   cli/vegas_test.cpp)
 
 # Host helpers any test binary may use (configs from TOML text, config

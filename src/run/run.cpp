@@ -1,6 +1,8 @@
 #include "run/run.hpp"
 
+#include <cmath>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include "core/exact_json.hpp"
@@ -78,6 +80,32 @@ std::string refusal(const PreparedJob& job, const std::optional<Shard>& shard) {
   return "";
 }
 
+namespace {
+
+// Why the estimate or its error is not a finite number, or "" when both
+// are. The samples themselves were finite (the others are left out), so
+// what overflowed is their sum or the sum of their squares.
+std::string nonfinite_result(const Result& r) {
+  const Estimate& e = r.estimate;
+  if (std::isfinite(e.estimate) && std::isfinite(e.standard_error)) return "";
+  std::ostringstream os;
+  os.precision(2);
+  if (std::isfinite(e.estimate)) {
+    // The mean is finite: it says how large the values are.
+    const double scale = r.job.estimate_scale();
+    const double mean = scale != 0 ? std::abs(e.estimate / scale) : std::abs(e.estimate);
+    os << "the standard error is not a finite number: the integrand's values reach ~" << mean
+       << ", whose squares overflow double (above ~1.3e154); scale the integrand down and the "
+          "result up";
+  } else {
+    os << "the estimate is not a finite number: the sum of the integrand's values (times the "
+          "domain's volume) overflows double (above ~1.8e308); scale the integrand down";
+  }
+  return os.str();
+}
+
+}  // namespace
+
 JobRun run_job(PreparedJob& whole, const RunSettings& s, const std::optional<Checkpoint>& from) {
   const Job& j = whole.job();
   // A shard of a kind that shards over its tallies runs all of its batches
@@ -109,6 +137,8 @@ JobRun run_job(PreparedJob& whole, const RunSettings& s, const std::optional<Che
   }
   if (run.result.estimate.used == 0 && o.end > o.first)
     throw std::runtime_error("every sample was NaN or Inf; no estimate");
+  if (const std::string why = nonfinite_result(run.result); !why.empty())
+    throw std::runtime_error(why);
   // The images first: a result file says its images are there.
   if (run.result.image && !s.shard) write_image_outputs(s.out_dir, j, *run.result.image);
   nlohmann::json r = result_json(run.result);
