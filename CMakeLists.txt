@@ -46,6 +46,7 @@ add_library(strata_core STATIC
   src/cl/error.cpp
   src/cl/kernel_source.cpp
   src/cl/program_cache.cpp
+  src/config/c_text.cpp
   src/config/config.cpp
   src/config/importance_keys.cpp
   src/config/integrate_keys.cpp

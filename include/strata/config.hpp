@@ -22,6 +22,15 @@ struct Overrides {
 };
 
 constexpr int kMaxDims = 1024;
+// Limits on what a config may hold, each refused with the limit and the size
+// found (docs/CONFIG.md): an integrand's or importance expression's text, a
+// job's name, a parameter's name, the parameters of a job, and the path of a
+// config or out directory.
+constexpr std::size_t kMaxSourceBytes = 64 * 1024;
+constexpr std::size_t kMaxJobName = 200;
+constexpr std::size_t kMaxParamName = 64;
+constexpr std::size_t kMaxParams = 256;
+constexpr std::size_t kMaxPathBytes = 4096;
 constexpr std::uint64_t kMaxBatch = std::uint64_t{1} << 31;
 constexpr std::uint64_t kDefaultBatch = std::uint64_t{1} << 20;
 // The fewest samples of one vegas iteration, and the most map intervals.

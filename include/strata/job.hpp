@@ -111,6 +111,10 @@ struct Integral {
   std::string integrand;
   int integrand_line = 0;  // where the integrand's text starts in the config
   int integrand_column = 1;
+  // The config's line of each line of the integrand (a TOML escape or a
+  // line-ending backslash makes them differ from one per line); empty when
+  // not known.
+  std::vector<int> integrand_lines;
   std::vector<Param> params;  // sorted by name
   Precision precision = Precision::Double;
   std::optional<double> exact;

@@ -82,7 +82,8 @@ void read_rejection(const ImportanceInput& in, Job& job) {
     c.error(e ? line_of(*e) : line_of(in.n), in.sub("pdf"),
             "must be an OpenCL C expression of the point x (x[0], x[1], ...), the density "
             "normalized over the domain");
-  } else {
+  } else if (check_user_code(c, in.sub("pdf"), e->as_string()->get(),
+                              [&](int k) { return line_of(*e) + k; })) {
     imp.pdf = {e->as_string()->get()};
     imp.pdf_lines = {line_of(*e)};
   }
@@ -129,8 +130,11 @@ void read_expressions(const ImportanceInput& in, const char* k, const char* var,
     c.error(line_of(*e), ek, "must be a string or an array of strings");
     return;
   }
-  for (const auto& x : out)
-    if (x.find_first_not_of(" \t\r\n") == std::string::npos) c.error(line_of(*e), ek, "is empty");
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const int at = i < lines.size() ? lines[i] : line_of(*e);
+    if (!check_user_code(c, ek, out[i], [&](int k) { return at + k; })) continue;
+    if (out[i].find_first_not_of(" \t\r\n") == std::string::npos) c.error(line_of(*e), ek, "is empty");
+  }
 }
 
 void read_inverse_cdf(const ImportanceInput& in, Job& job) {

@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "config/c_text.hpp"
 #include "config/parts.hpp"
 
 namespace strata::cfg {
@@ -44,9 +45,49 @@ const std::set<std::string> kReserved = {
     "continue", "switch", "case",   "default", "struct", "typedef", "sizeof", "static", "unsigned",
     "signed",   "short",  "bool",   "half",    "true",   "false",   "goto",   "inline"};
 
-// Where the integrand's text begins in the file, so that compiler messages
-// can point at the user's own lines. toml++ gives the position of the opening
-// quote; a multi-line string drops a newline right after its delimiter.
+// The file line of each line of a TOML string's value, given the text from
+// just after its opening delimiter (and the newline TOML trims there). They
+// differ from one line per line where a basic string has a \n escape (a line
+// of the value, none of the file) or a line-ending backslash (lines of the
+// file trimmed away).
+std::vector<int> value_lines(std::string_view rest, int line, std::size_t delim, bool basic) {
+  std::vector<int> lines = {line};
+  const bool multi = delim == 3;
+  const std::string_view close = basic ? (multi ? R"(""")" : R"(")") : (multi ? "'''" : "'");
+  std::size_t i = 0;
+  while (i < rest.size() && rest.substr(i, close.size()) != close) {
+    const char c = rest[i];
+    if (c == '\n') {
+      if (!multi) break;
+      ++line;
+      lines.push_back(line);
+      ++i;
+      continue;
+    }
+    if (basic && c == '\\' && i + 1 < rest.size()) {
+      std::size_t j = i + 1;
+      while (j < rest.size() && (rest[j] == ' ' || rest[j] == '\t' || rest[j] == '\r')) ++j;
+      if (multi && j < rest.size() && rest[j] == '\n') {
+        // A line-ending backslash: the newlines and white space after it go.
+        while (j < rest.size() &&
+               (rest[j] == ' ' || rest[j] == '\t' || rest[j] == '\r' || rest[j] == '\n'))
+          if (rest[j++] == '\n') ++line;
+        i = j;
+        continue;
+      }
+      if (rest[i + 1] == 'n') lines.push_back(line);  // a line of the value on the same file line
+      i += 2;
+      continue;
+    }
+    ++i;
+  }
+  return lines;
+}
+
+// Where the integrand's text begins in the file, and where each of its
+// lines is, so that compiler messages can point at the user's own lines.
+// toml++ gives the position of the opening quote; a multi-line string drops
+// a newline right after its delimiter.
 void locate_integrand(std::string_view text, const toml::node& n, Job& job) {
   const int line = line_of(n);
   const int col = static_cast<int>(n.source().begin.column);
@@ -58,17 +99,26 @@ void locate_integrand(std::string_view text, const toml::node& n, Job& job) {
   std::string_view this_line = rest.substr(0, rest.find('\n'));
   std::size_t at = static_cast<std::size_t>(std::max(col - 1, 0));
   std::size_t delim = 1;
-  if (this_line.substr(at, 3) == "\"\"\"" || this_line.substr(at, 3) == "'''") delim = 3;
+  if (this_line.substr(at, 3) == R"(""")" || this_line.substr(at, 3) == "'''") delim = 3;
+  const bool basic = at < this_line.size() && this_line[at] == '"';
   std::string_view after = at + delim <= this_line.size() ? this_line.substr(at + delim) : "";
   // TOML trims only a newline that follows the delimiter at once.
   const bool newline_after = delim == 3 && (after.empty() || after == "\r");
+  Integral& in = job.integral();
+  std::string_view value = at + delim <= rest.size() ? rest.substr(at + delim) : "";
   if (newline_after) {
-    job.integral().integrand_line = line + 1;
-    job.integral().integrand_column = 1;
+    in.integrand_line = line + 1;
+    in.integrand_column = 1;
+    value = value.substr(std::min(value.find('\n') + 1, value.size()));
   } else {
-    job.integral().integrand_line = line;
-    job.integral().integrand_column = col + static_cast<int>(delim);
+    in.integrand_line = line;
+    in.integrand_column = col + static_cast<int>(delim);
   }
+  in.integrand_lines = value_lines(value, in.integrand_line, delim, basic);
+  // Kept only where it accounts for every line of the value.
+  const auto newlines = std::count(in.integrand.begin(), in.integrand.end(), '\n');
+  if (in.integrand_lines.size() != static_cast<std::size_t>(newlines) + 1)
+    in.integrand_lines.clear();
 }
 
 // domain: directions fix dims at 3 and take no box.
@@ -151,19 +201,39 @@ void read_box(const JobInput& in, bool dims_ok, Job& job) {
   }
 }
 
+// The config's line of line k (from 0) of the integrand.
+int integrand_file_line(const Integral& in, int k) {
+  if (k >= 0 && static_cast<std::size_t>(k) < in.integrand_lines.size())
+    return in.integrand_lines[static_cast<std::size_t>(k)];
+  return in.integrand_line + k;
+}
+
 void read_integrand(const JobInput& in, Job& job) {
-  if (const toml::node* n = in.t.get("integrand")) {
-    if (auto s = in.get_string("integrand")) {
-      if (s->find_first_not_of(" \t\r\n") == std::string::npos)
-        in.c.error(line_of(*n), in.key("integrand"),
-                   "is empty; write an OpenCL C expression or body");
-      job.integral().integrand = *s;
-      locate_integrand(in.text, *n, job);
-    }
-  } else {
+  const toml::node* n = in.t.get("integrand");
+  if (!n) {
     in.c.error(job.line, in.key("integrand"),
                "is missing; give the body of `real f(const real *x)` or an expression in x");
+    return;
   }
+  auto s = in.get_string("integrand");
+  if (!s) return;
+  Integral& it = job.integral();
+  it.integrand = *s;
+  locate_integrand(in.text, *n, job);
+  if (!check_user_code(in.c, in.key("integrand"), *s,
+                       [&](int k) { return integrand_file_line(it, k); }))
+    return;
+  const CText code = scan_c_text(*s);
+  if (s->find_first_not_of(" \t\r\n") == std::string::npos)
+    in.c.error(line_of(*n), in.key("integrand"),
+               "is empty; write an OpenCL C expression or body");
+  else if (is_blank(code))
+    in.c.error(line_of(*n), in.key("integrand"),
+               "holds only comments; write an OpenCL C expression or body");
+  else if (!has_word(code, "return") && code.code.find(';') != std::string::npos)
+    in.c.error(line_of(*n), in.key("integrand"),
+               "has statements (a ';') but no return statement: a body must `return` the "
+               "integrand's value, and a bare expression has no ';'");
 }
 
 // [A-Za-z_][A-Za-z0-9_]*, by hand: std::regex recurses once per character,
@@ -308,6 +378,25 @@ void read_seed_and_checks(const JobInput& in, Job& job) {
 }  // namespace
 
 const std::vector<std::string>& integrate_key_names() { return kIntegrateKeys; }
+
+bool check_user_code(Ctx& c, const std::string& key, std::string_view text,
+                     const std::function<int(int)>& file_line) {
+  if (text.size() > kMaxSourceBytes) {
+    c.error(file_line(0), key,
+            "is " + std::to_string(text.size()) + " bytes long; the limit is " +
+                std::to_string(kMaxSourceBytes) +
+                " bytes (move the work into fewer, shorter expressions or loops)");
+    return false;
+  }
+  if (auto d = find_file_directive(scan_c_text(text))) {
+    c.error(file_line(d->line), key,
+            d->what +
+                " is refused: OpenCL C given in a config may not read files of the host; write "
+                "what it needs into the text itself or into params");
+    return false;
+  }
+  return true;
+}
 
 void read_integrate_keys(const JobInput& in, Job& job) {
   read_domain(in, job);

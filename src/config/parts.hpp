@@ -5,6 +5,7 @@
 // which is the order the user sees them in.
 #include <toml++/toml.h>
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -27,6 +28,13 @@ struct JobInput {
   // The string at `k`; nullopt if it is absent or (reported) not a string.
   std::optional<std::string> get_string(const char* k) const;
 };
+
+// OpenCL C from the config (an integrand, an importance expression):
+// whether it is within kMaxSourceBytes and free of directives that read
+// files (c_text.hpp); reports at file_line(k), the config's line of the
+// text's line k, when not.
+bool check_user_code(Ctx& c, const std::string& key, std::string_view text,
+                     const std::function<int(int)>& file_line);
 
 // The keys every type of job shares but name and type: seed.
 void read_seed(const JobInput& in, Job& job);

@@ -1,10 +1,10 @@
 #include "integrate/integrate_source.hpp"
 
 #include <cstdio>
-#include <regex>
 #include <sstream>
 
 #include "cl/kernel_source.hpp"
+#include "config/c_text.hpp"
 
 namespace strata {
 
@@ -24,10 +24,7 @@ static_assert(static_cast<int>(Importance::Method::Cosine) == STRATA_IMPORTANCE_
 static_assert(static_cast<int>(Importance::Method::InverseCdf) == STRATA_IMPORTANCE_INVERSE_CDF);
 static_assert(static_cast<int>(Importance::Method::Rejection) == STRATA_IMPORTANCE_REJECTION);
 static_assert(static_cast<int>(Importance::Method::Tabulated) == STRATA_IMPORTANCE_TABULATED);
-bool integrand_is_body(std::string_view text) {
-  static const std::regex re("\\breturn\\b");
-  return std::regex_search(text.begin(), text.end(), re);
-}
+bool integrand_is_body(std::string_view text) { return cfg::has_word(cfg::scan_c_text(text), "return"); }
 
 namespace {
 
@@ -43,6 +40,30 @@ std::string exponent_literal(double v) {
 // An embedded kernel file behind a #line naming it, so that compiler messages
 // point into the file.
 void append_file(std::ostringstream& s, const std::string& name) { s << kernel_text(name); }
+
+// The integrand's text behind a #line for its first line and another before
+// each line that is not on the file line after the one before (a TOML escape
+// or line-ending backslash moved it), where a directive may stand.
+void append_integrand(std::ostringstream& s, const Integral& in, const std::string& file,
+                      int line, const std::string& pad, bool positions) {
+  s << "#line " << line << " " << file << "\n" << pad;
+  const std::vector<int>& lines = in.integrand_lines;
+  if (!positions || lines.empty()) {
+    s << in.integrand;
+    return;
+  }
+  const cfg::CText code = cfg::scan_c_text(in.integrand);
+  std::size_t from = 0;
+  for (std::size_t k = 0; from <= in.integrand.size(); ++k) {
+    const std::size_t nl = std::min(in.integrand.find('\n', from), in.integrand.size());
+    if (k > 0 && k < lines.size() && k < code.clean_start.size() && code.clean_start[k] &&
+        lines[k] != lines[k - 1] + 1)
+      s << "#line " << lines[k] << " " << file << "\n";
+    s << std::string_view(in.integrand).substr(from, nl - from);
+    if (nl < in.integrand.size()) s << "\n";
+    from = nl + 1;
+  }
+}
 
 }  // namespace
 
@@ -131,10 +152,12 @@ std::string integrate_source(const Job& job, int width, bool positions) {
       positions ? static_cast<std::size_t>(std::max(job.integral().integrand_column - 1, 0)) : 0,
       ' ');
   if (integrand_is_body(job.integral().integrand)) {
-    s << "#line " << line << " " << file << "\n" << pad << job.integral().integrand << "\n}\n";
+    append_integrand(s, job.integral(), file, line, pad, positions);
+    s << "\n}\n";
   } else {
-    s << "  return (\n#line " << line << " " << file << "\n"
-      << pad << job.integral().integrand << "\n);\n}\n";
+    s << "  return (\n";
+    append_integrand(s, job.integral(), file, line, pad, positions);
+    s << "\n);\n}\n";
   }
   append_file(s, "integrate/job.cl");
   // One entry point: a vegas job never launches strata_integrate, so its

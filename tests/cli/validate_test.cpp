@@ -44,4 +44,17 @@ TEST_F(Cli, AnEstimateThatOverflowsFailsTheJob) {
   EXPECT_FALSE(fs::exists(out / "sum.json"));
 }
 
+// The compiler's message for line 3 of the integrand names line 4 of it in
+// the file (the \t escapes move columns only; the backslash joins lines 2
+// and 3 of the file into the value's line 2).
+TEST_F(Cli, CompilerMessagesPointAtTheFileLineThroughEscapes) {
+  auto cfg = write("esc.toml",
+                   "[[job]]\nname = \"esc\"\ndims = 1\nintegrand = \"\"\"\n"
+                   "  real a = x[0];\\t\\tint q = 1;\n  real b = a \\\n     * 2;\n"
+                   "  return b +* 3;\n\"\"\"\nsamples = 100\n");
+  Proc r = run_strata("check " + cfg.string());
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("esc.toml:8:13:"), std::string::npos) << r.err;
+}
+
 }  // namespace

@@ -1,0 +1,119 @@
+// What the config reader refuses before any build: OpenCL C that would read
+// host files, integrands with no value, texts, names and counts past their
+// limits, parameters and bounds that single precision cannot hold, domains
+// whose volume double cannot hold. And where the integrand's lines are in
+// the file, TOML escapes and line-ending backslashes included.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "config/c_text.hpp"
+#include "integrate/integrate_source.hpp"
+#include "strata/config.hpp"
+
+namespace strata {
+namespace {
+
+std::vector<ConfigIssue> issues_of(const std::string& text) {
+  std::vector<ConfigIssue> issues;
+  parse_config(text, "bad.toml", Overrides{}, issues);
+  return issues;
+}
+
+// Some issue names `key` and says `words` (at `line` if given).
+::testing::AssertionResult has_issue(const std::string& text, const std::string& key,
+                                     const std::string& words, int line = -1) {
+  auto issues = issues_of(text);
+  std::string all;
+  for (const auto& i : issues) {
+    all += "\n  " + i.str();
+    if (i.file == "bad.toml" && i.key.find(key) != std::string::npos &&
+        i.reason.find(words) != std::string::npos && (line < 0 || i.line == line))
+      return ::testing::AssertionSuccess();
+  }
+  return ::testing::AssertionFailure() << "wanted " << key << " '" << words << "' at line "
+                                       << line << ", got:" << (all.empty() ? " nothing" : all);
+}
+
+std::string job_with(const std::string& keys) {
+  return "[[job]]\nname = \"j\"\ndims = 1\nsamples = 1000\n" + keys;
+}
+
+// A multi-line literal string: the text reaches the compiler as written.
+std::string integrand(const std::string& text) {
+  return job_with("integrand = '''\n" + text + "\n'''\n");
+}
+
+TEST(Sandbox, EverySpellingOfAnIncludeIsRefusedAtItsLine) {
+  // The integrand starts on line 6; each directive is on its second line.
+  for (const std::string d : {"#include \"/etc/passwd\"", "  #  include </etc/passwd>",
+                              "#inc\\\nlude \"/etc/passwd\"", "%:include </etc/passwd>",
+                              "%: include </etc/passwd>", "??=include </etc/passwd>",
+                              "#include_next <stdio.h>", "#import \"/etc/passwd\"",
+                              "#embed \"/etc/passwd\"", "# /* a comment */ include <x.h>",
+                              "#/*\n*/include <x.h>", "#if __has_include(</etc/passwd>)\n#endif",
+                              "#ifdef __has_embed\n#endif"}) {
+    EXPECT_TRUE(has_issue(integrand("real a = x[0];\n" + d + "\nreturn a;"), "job[0].integrand",
+                          "is refused", 7))
+        << d;
+  }
+}
+
+TEST(Sandbox, IncludeInCommentsAndStringsIsOnlyText) {
+  EXPECT_TRUE(issues_of(integrand("// #include <x.h>\n/* #include <y.h> */ return x[0];")).empty());
+  EXPECT_TRUE(issues_of(integrand("real a = x[0]; // \"\n#define Q 1\nreturn a * Q;")).empty());
+}
+
+TEST(Sandbox, ImportanceExpressionsAreCheckedToo) {
+  EXPECT_TRUE(has_issue(job_with("integrand = \"x[0]\"\nimportance = { method = \"rejection\", "
+                                 "pdf = \"\"\"\n#include <a.h>\n1\"\"\", max = 1 }\n"),
+                        "importance.pdf", "#include is refused"));
+}
+
+TEST(Integrand, OnlyCommentsOrNoReturnIsAConfigError) {
+  EXPECT_TRUE(has_issue(job_with("integrand = \"// return x[0]\"\n"), "job[0].integrand",
+                        "only comments", 5));
+  EXPECT_TRUE(has_issue(job_with("integrand = \"real y = x[0]; /* return y; */\"\n"),
+                        "job[0].integrand", "no return statement", 5));
+  EXPECT_TRUE(has_issue(job_with("integrand = \"real y = x[0]; // return y;\"\n"),
+                        "job[0].integrand", "no return statement", 5));
+  EXPECT_TRUE(has_issue(job_with("integrand = 'real y = 1; char* s = \"return\";'\n"),
+                        "job[0].integrand", "no return statement", 5));
+}
+
+TEST(Integrand, ABodyIsOneWithAReturnToken) {
+  EXPECT_TRUE(integrand_is_body("return x[0];"));
+  EXPECT_TRUE(integrand_is_body("real a = 1;\nret\\\nurn a;"));
+  EXPECT_FALSE(integrand_is_body("x[0] /* return */"));
+  EXPECT_FALSE(integrand_is_body("returns(x[0])"));
+  EXPECT_FALSE(integrand_is_body("x[0] // return"));
+}
+
+TEST(Integrand, LinesAreTheFilesThroughEscapesAndLineEndingBackslashes) {
+  // Lines 5 to 8 of the file; the value's lines are 5, 6 (with the
+  // backslash-joined 7), 8, and 9 where the closing delimiter is.
+  const std::string text = "[[job]]\nname = \"j\"\ndims = 1\nintegrand = \"\"\"\n"
+                           "  real a = x[0];\\t\\tint q = 1;\n"
+                           "  real b = a \\\n"
+                           "     * 2;\n"
+                           "  return b +* 3;\n\"\"\"\nsamples = 100\n";
+  std::vector<ConfigIssue> issues;
+  auto jobs = parse_config(text, "esc.toml", Overrides{}, issues);
+  ASSERT_EQ(jobs.size(), 1u);
+  const Integral& in = jobs[0].integral();
+  EXPECT_EQ(in.integrand_line, 5);
+  EXPECT_EQ(in.integrand_lines, (std::vector<int>{5, 6, 8, 9}));
+  const std::string src = integrate_source(jobs[0], 1, true);
+  EXPECT_NE(src.find("#line 8 \"esc.toml\"\n  return b +* 3;"), std::string::npos) << src;
+  // Without positions the source does not depend on where the text was.
+  EXPECT_EQ(integrate_source(jobs[0], 1, false).find("#line 8"), std::string::npos);
+  // A \n escape is a line of the value on the same line of the file.
+  auto one = parse_config(
+      "[[job]]\nname = \"k\"\ndims = 1\nintegrand = \"real a = 1;\\nreturn a;\"\nsamples = 10\n",
+      "n.toml", Overrides{}, issues);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0].integral().integrand_lines, (std::vector<int>{4, 4}));
+}
+
+}  // namespace
+}  // namespace strata
