@@ -46,6 +46,7 @@ add_library(strata_core STATIC
   src/cl/error.cpp
   src/cl/kernel_source.cpp
   src/cl/program_cache.cpp
+  src/config/c_names.cpp
   src/config/c_text.cpp
   src/config/config.cpp
   src/config/importance_keys.cpp
@@ -76,6 +77,7 @@ add_library(strata_core STATIC
   src/core/reducer.cpp
   src/core/shard.cpp
   src/core/tallies.cpp
+  src/core/text.cpp
   src/integrate/integrate_job.cpp
   src/integrate/integrate_source.cpp
   src/integrate/integrator.cpp

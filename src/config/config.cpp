@@ -3,14 +3,15 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <sstream>
 
 #include "config/parts.hpp"
 #include "core/files.hpp"
+#include "core/text.hpp"
 
 namespace strata {
 
@@ -37,14 +38,19 @@ void read_seed(const JobInput& in, Job& job) {
 }  // namespace cfg
 
 std::string job_name_problem(const std::string& s) {
-  static const std::regex re("[A-Za-z0-9_.-]+");
-  if (s.size() > 200) return "is longer than 200 characters";
+  // [A-Za-z0-9_.-]+ by hand: std::regex recurses once per character.
+  const bool chars_ok = !s.empty() && std::all_of(s.begin(), s.end(), [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '.' || ch == '-';
+  });
+  if (s.size() > kMaxJobName)
+    return "is " + std::to_string(s.size()) + " characters long; the limit is " +
+           std::to_string(kMaxJobName) + " (it names the result file)";
   if (s.ends_with(".checkpoint") || s.ends_with(".sweep"))
-    return "'" + s +
+    return "'" + printable(s) +
            "' ends like a file strata writes beside results (.checkpoint, .sweep); "
            "choose another name";
-  if (!std::regex_match(s, re) || s == "." || s == "..")
-    return "'" + s +
+  if (!chars_ok || s == "." || s == "..")
+    return "'" + printable(s) +
            "' is not a valid job name: use letters, digits, '_', '.' and '-' only "
            "(it names the result file inside the out dir)";
   return "";
@@ -102,7 +108,7 @@ void check_type(const JobInput& in) {
   for (const JobType& type : kTypes) names.push_back(type.name);
   if (std::find(names.begin(), names.end(), *s) == names.end())
     in.c.error(line_of(*in.t.get("type")), in.key("type"),
-               "unknown job type '" + *s + "'; expected " + quoted_list(names));
+               "unknown job type '" + printable(*s) + "'; expected " + quoted_list(names));
 }
 
 // The keys that are not the type's own, with the closest of its keys as a
@@ -131,7 +137,7 @@ void check_keys(const JobInput& in, const JobType& type) {
         it != kSameCount.end() && std::find(known.begin(), known.end(), it->second) != known.end())
       hint = it->second;
     if (!hint.empty()) reason += "; did you mean '" + hint + "'?";
-    in.c.error(static_cast<int>(k.source().begin.line), in.key(k.str()), reason);
+    in.c.error(static_cast<int>(k.source().begin.line), in.key(printable(k.str())), reason);
   }
 }
 
@@ -174,7 +180,7 @@ std::vector<Job> parse_config(std::string_view text, const std::string& file,
   for (auto&& [k, v] : root) {
     if (k.str() != "job") {
       std::string hint = closest_key(k.str(), {"job"});
-      c.error(static_cast<int>(k.source().begin.line), std::string(k.str()),
+      c.error(static_cast<int>(k.source().begin.line), printable(k.str()),
               "unknown top-level key; a config holds [[job]] tables" +
                   (hint.empty() ? std::string("") : " (did you mean '[[job]]'?)"));
     }
@@ -203,6 +209,12 @@ LoadedConfigs read_configs(const std::vector<std::string>& paths, const Override
   std::vector<Job> jobs;
   std::vector<std::string> files;
   for (const auto& p : paths) {
+    if (p.size() > kMaxPathBytes) {
+      issues.push_back({printable(p), 0, "",
+                        "the path is " + std::to_string(p.size()) + " bytes long; the limit is " +
+                            std::to_string(kMaxPathBytes)});
+      continue;
+    }
     std::error_code ec;
     if (fs::is_directory(p, ec)) {
       const std::vector<std::string> found = files_in(p, ".toml");

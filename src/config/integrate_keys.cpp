@@ -6,8 +6,10 @@
 #include <set>
 #include <sstream>
 
+#include "config/c_names.hpp"
 #include "config/c_text.hpp"
 #include "config/parts.hpp"
+#include "core/text.hpp"
 
 namespace strata::cfg {
 namespace {
@@ -36,14 +38,6 @@ const std::vector<std::string> kIntegrateKeys = {"name",
                                                  "warmup_fraction",
                                                  "alpha",
                                                  "beta"};
-
-// Names the integrand may not take for a parameter: the ones strata defines
-// itself around the integrand, and C keywords.
-const std::set<std::string> kReserved = {
-    "DIMS",     "x",      "real",   "int",     "float",  "double",  "uint",   "long",   "char",
-    "void",     "const",  "return", "if",      "else",   "for",     "while",  "do",     "break",
-    "continue", "switch", "case",   "default", "struct", "typedef", "sizeof", "static", "unsigned",
-    "signed",   "short",  "bool",   "half",    "true",   "false",   "goto",   "inline"};
 
 // The file line of each line of a TOML string's value, given the text from
 // just after its opening delimiter (and the newline TOML trims there). They
@@ -128,7 +122,7 @@ void read_domain(const JobInput& in, Job& job) {
       job.integral().domain = *d;
     else
       in.c.error(line_of(*in.t.get("domain")), in.key("domain"),
-                 "unknown domain '" + *s +
+                 "unknown domain '" + printable(*s) +
                      "'; expected \"box\", \"hemisphere\", \"sphere\" or \"simplex\"");
   }
   if (job.integral().domain != Domain::Box)
@@ -246,9 +240,21 @@ bool is_identifier(const std::string& s) {
                      [&](char ch) { return letter(ch) || digit(ch) || ch == '_'; });
 }
 
-bool usable_param_name(const std::string& name) {
-  return is_identifier(name) && !kReserved.count(name) && name.rfind("strata_", 0) != 0 &&
-         name.rfind("STRATA_", 0) != 0;
+// Why `name` cannot name a parameter, or "" when it can: it becomes a C
+// name in the kernel.
+std::string param_name_problem(const std::string& name) {
+  if (name.size() > kMaxParamName)
+    return "is " + std::to_string(name.size()) + " characters long; the limit is " +
+           std::to_string(kMaxParamName);
+  if (!is_identifier(name))
+    return "'" + printable(name) +
+           "' cannot name a parameter: use a C identifier (letters, digits and '_', not "
+           "starting with a digit)";
+  if (const char* what = taken_name(name))
+    return "'" + name + "' is " + what +
+           "; a parameter of that name would hide or break it in the kernel: choose another "
+           "name";
+  return "";
 }
 
 // One parameter's value: an integer, a finite float or a boolean (as 0 or 1).
@@ -286,14 +292,17 @@ void read_params(const JobInput& in, Job& job) {
                "must be a table of named numbers, e.g. params = { A = 5.0 }");
     return;
   }
+  if (pt->size() > kMaxParams) {
+    in.c.error(line_of(*n), in.key("params"),
+               "holds " + std::to_string(pt->size()) + " parameters; the limit is " +
+                   std::to_string(kMaxParams));
+    return;
+  }
   for (auto&& [pk, pv] : *pt) {
     const std::string name(pk.str());
-    const std::string pkey = in.key("params") + "." + name;
-    if (!usable_param_name(name)) {
-      in.c.error(static_cast<int>(pk.source().begin.line), pkey,
-                 "'" + name +
-                     "' cannot name a parameter: use a C identifier that is not a keyword, "
-                     "DIMS, x, real, or starts with strata_");
+    const std::string pkey = in.key("params") + "." + printable(name, kMaxParamName);
+    if (const std::string why = param_name_problem(name); !why.empty()) {
+      in.c.error(static_cast<int>(pk.source().begin.line), pkey, why);
       continue;
     }
     if (auto p = read_param(in.c, name, pv, pkey)) job.integral().params.push_back(*p);
@@ -336,7 +345,7 @@ void read_sampler(const JobInput& in, Job& job) {
     } else {
       std::string hint = closest_key(*s, sampler_names());
       in.c.error(line_of(*in.t.get("sampler")), in.key("sampler"),
-                 "unknown sampler '" + *s + "'; expected one of " + quoted_list(sampler_names()) +
+                 "unknown sampler '" + printable(*s) + "'; expected one of " + quoted_list(sampler_names()) +
                      (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
     }
   }
@@ -351,7 +360,7 @@ void read_precision(const JobInput& in, Job& job) {
       job.integral().precision = Precision::Double;
     else
       in.c.error(line_of(*in.t.get("precision")), in.key("precision"),
-                 "unknown precision '" + *s + "'; expected \"single\" or \"double\"");
+                 "unknown precision '" + printable(*s) + "'; expected \"single\" or \"double\"");
   }
 }
 

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "core/counts.hpp"
+#include "core/text.hpp"
 #include "strata/config.hpp"
 
 namespace strata {
@@ -77,11 +79,23 @@ std::optional<std::uint64_t> as_count(Ctx& c, const toml::node& n, const std::st
       c.error(line_of(n), key, "must be at least 1, got " + std::to_string(i->get()));
       return std::nullopt;
     }
+    if (static_cast<std::uint64_t>(i->get()) > kMaxCount) {
+      c.error(line_of(n), key,
+              "must be at most " + std::to_string(kMaxCount) + " (9e18), got " +
+                  std::to_string(i->get()));
+      return std::nullopt;
+    }
     return static_cast<std::uint64_t>(i->get());
   }
   if (auto f = n.as_floating_point()) {
     double v = f->get();
-    if (!(v >= 1) || v > 9.0e18 || std::floor(v) != v) {
+    if (v > static_cast<double>(kMaxCount)) {
+      std::ostringstream os;
+      os << "must be at most " << kMaxCount << " (9e18), got " << v;
+      c.error(line_of(n), key, os.str());
+      return std::nullopt;
+    }
+    if (!(v >= 1) || std::floor(v) != v) {
       std::ostringstream os;
       os << "must be a whole number of at least 1, got " << v;
       c.error(line_of(n), key, os.str());
@@ -98,7 +112,7 @@ void unknown_keys(Ctx& c, const toml::table& t, const std::vector<std::string>& 
   for (auto&& [k, v] : t) {
     if (std::find(known.begin(), known.end(), k.str()) != known.end()) continue;
     const std::string hint = closest_key(k.str(), known);
-    c.error(static_cast<int>(k.source().begin.line), prefix + "." + std::string(k.str()),
+    c.error(static_cast<int>(k.source().begin.line), prefix + "." + printable(k.str()),
             "unknown key" + (hint.empty() ? std::string("") : "; did you mean '" + hint + "'?"));
   }
 }

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+
+#include "core/text.hpp"
 
 namespace strata {
 
@@ -9,23 +12,43 @@ std::optional<std::uint64_t> parse_count(const std::string& text, std::string* w
   std::string s;
   for (char c : text)
     if (c != '_') s += c;
-  if (!s.empty() && s.find_first_not_of("0123456789") == std::string::npos && s.size() < 19) {
-    const std::uint64_t n = std::stoull(s);
+  const std::string too_many = "'" + printable(text) + "' is more samples than strata takes: at most " +
+                               std::to_string(kMaxCount) + " (9e18)";
+  if (!s.empty() && s.find_first_not_of("0123456789") == std::string::npos) {
+    // Digits, read with a check for overflow rather than stoull's exception.
+    std::uint64_t n = 0;
+    for (char c : s) {
+      const auto d = static_cast<std::uint64_t>(c - '0');
+      if (n > (kMaxCount - d) / 10) {
+        *why = too_many;
+        return std::nullopt;
+      }
+      n = n * 10 + d;
+    }
     if (n >= 1) return n;
   } else {
     std::size_t used = 0;
     double v = 0;
     try {
       v = std::stod(s, &used);
+    } catch (const std::out_of_range&) {
+      used = s.size();  // past double's range: too large or too small
+      v = s.find_first_of("-") == std::string::npos && s.find("e-") == std::string::npos &&
+                  s.find("E-") == std::string::npos
+              ? HUGE_VAL
+              : 0;
     } catch (const std::exception&) {
       used = 0;
     }
     // stod also reads hex and "inf"; only decimal forms are counts.
-    if (used != 0 && used == s.size() && s.find_first_of("xXnN") == std::string::npos && v >= 1 &&
-        v <= 9.0e18 && std::floor(v) == v)
-      return static_cast<std::uint64_t>(v);
+    const bool decimal = used != 0 && used == s.size() && s.find_first_of("xXnN") == std::string::npos;
+    if (decimal && v > static_cast<double>(kMaxCount)) {
+      *why = too_many;
+      return std::nullopt;
+    }
+    if (decimal && v >= 1 && std::floor(v) == v) return static_cast<std::uint64_t>(v);
   }
-  *why = "'" + text + "' is not a whole number of at least 1";
+  *why = "'" + printable(text) + "' is not a whole number of at least 1";
   return std::nullopt;
 }
 

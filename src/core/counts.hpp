@@ -10,7 +10,12 @@
 
 namespace strata {
 
-// nullopt (and *why) unless `text` is a whole number of at least 1.
+// The most samples (or samples per pixel) a job may take: 9e18, below 2^63
+// so that sums of counts stay in range.
+constexpr std::uint64_t kMaxCount = 9'000'000'000'000'000'000ULL;
+
+// nullopt (and *why, which gives the maximum when it is exceeded) unless
+// `text` is a whole number from 1 to kMaxCount.
 std::optional<std::uint64_t> parse_count(const std::string& text, std::string* why);
 
 // Ascending, without repeats; nullopt (and *why) on a malformed list.

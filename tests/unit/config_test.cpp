@@ -154,15 +154,20 @@ TEST(Config, StratifiedNeedsTwoBatches) {
 // A parameter name is checked character by character: a pattern matcher
 // that recursed on each one would overflow the stack on a key this long.
 TEST(Config, LongParameterNames) {
-  const std::string name(300000, 'q');
+  const std::string longest(kMaxParamName, 'q');
   std::vector<ConfigIssue> issues;
-  auto jobs = parse_config(std::string(kGood) + "params = { " + name + " = 1 }\n", "long.toml",
-                           Overrides{}, issues);
+  auto jobs = parse_config(std::string(kGood) + "params = { " + longest + " = 1 }\n",
+                           "long.toml", Overrides{}, issues);
   ASSERT_TRUE(issues.empty()) << issues[0].str();
   ASSERT_EQ(jobs.size(), 1u);
   ASSERT_EQ(jobs[0].integral().params.size(), 1u);
-  EXPECT_EQ(jobs[0].integral().params[0].name, name);
+  EXPECT_EQ(jobs[0].integral().params[0].name, longest);
+  const std::string name(300000, 'q');
+  expect_issue(std::string(kGood) + "params = { " + name + " = 1 }\n", "job[0].params.q",
+               "is 300000 characters long; the limit is 64", 6);
   expect_issue(std::string(kGood) + "params = { \"" + name + "-\" = 1 }\n", "job[0].params.q",
+               "is 300001 characters long", 6);
+  expect_issue(std::string(kGood) + "params = { \"q-\" = 1 }\n", "job[0].params.q-",
                "cannot name a parameter", 6);
 }
 

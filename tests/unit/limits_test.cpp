@@ -117,3 +117,58 @@ TEST(Integrand, LinesAreTheFilesThroughEscapesAndLineEndingBackslashes) {
 
 }  // namespace
 }  // namespace strata
+
+namespace strata {
+namespace {
+
+TEST(Limits, NamesAndCountsPastTheirLimitsAreRefusedWithTheSize) {
+  EXPECT_TRUE(has_issue("[[job]]\nname = \"" + std::string(30000, 'n') +
+                            "\"\ndims = 1\nintegrand = \"1\"\nsamples = 10\n",
+                        "job[0].name", "is 30000 characters long; the limit is 200", 2));
+  std::string params = "params = { ";
+  for (std::size_t i = 0; i <= kMaxParams; ++i) params += (i ? ", p" : "p") + std::to_string(i) + " = 1";
+  EXPECT_TRUE(has_issue(job_with("integrand = \"1\"\n" + params + " }\n"), "job[0].params",
+                        "holds 257 parameters; the limit is 256"));
+  const std::string big = "return x[0]" + std::string(kMaxSourceBytes, ' ') + ";";
+  EXPECT_TRUE(has_issue(job_with("integrand = '''" + big + "'''\n"), "job[0].integrand",
+                        "bytes long; the limit is 65536"));
+  EXPECT_TRUE(has_issue(job_with("integrand = \"1\"\nimportance = { method = \"rejection\", "
+                                 "pdf = '''" + big + "''', max = 1 }\n"),
+                        "importance.pdf", "the limit is 65536"));
+}
+
+TEST(Limits, AConfigPathPastTheLimitIsAnIssue) {
+  auto c = read_configs({std::string(kMaxPathBytes + 1, 'p')}, Overrides{});
+  ASSERT_EQ(c.issues.size(), 1u);
+  EXPECT_NE(c.issues[0].reason.find("the limit is 4096"), std::string::npos) << c.issues[0].str();
+}
+
+TEST(Names, ParametersNamedLikeOpenClBuiltInsAreRefused) {
+  for (const char* name : {"exp", "M_PI", "M_PI_F", "float4", "double16", "get_global_id",
+                           "convert_int_sat", "as_float", "native_sin", "half_cos", "INFINITY",
+                           "FLT_MAX", "CLK_LOCAL_MEM_FENCE", "kernel", "global", "restrict",
+                           "__x", "_Q", "DIMS", "x", "real", "strata_a", "vload4", "atomic_add",
+                           "size_t", "select", "mad", "clamp"})
+    EXPECT_TRUE(has_issue(job_with("integrand = \"1\"\nparams = { " + std::string(name) + " = 1 }\n"),
+                          std::string("job[0].params.") + name, "choose another name", 6))
+        << name;
+  // Names that only begin like a built-in are free.
+  for (const char* name : {"half_width", "getter", "intensity", "float_", "exponent", "M_0",
+                           "native", "xs", "_a", "cosine", "A"})
+    EXPECT_TRUE(issues_of(job_with("integrand = \"1\"\nparams = { " + std::string(name) +
+                                   " = 1 }\n"))
+                    .empty())
+        << name;
+}
+
+TEST(Names, ControlCharactersAreEscapedInMessages) {
+  auto issues = issues_of(std::string("[[job]]\nname = \"a\\u0000b\\u001b[2J\"\ndims = 1\n") +
+                          "integrand = \"1\"\nsamples = 10\n");
+  ASSERT_FALSE(issues.empty());
+  EXPECT_NE(issues[0].reason.find("'a\\0b\\x1b[2J'"), std::string::npos) << issues[0].reason;
+  EXPECT_EQ(issues[0].reason.find('\0'), std::string::npos);
+  EXPECT_EQ(issues[0].reason.find('\x1b'), std::string::npos);
+}
+
+}  // namespace
+}  // namespace strata
