@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cctype>
-#include <regex>
 #include <stdexcept>
 
+#include "core/text.hpp"
 #include "strata/error.hpp"
 
 namespace strata {
@@ -19,6 +19,19 @@ std::string trim(std::string s) {
   while (!s.empty() && (s.back() == '\0' || std::isspace(static_cast<unsigned char>(s.back()))))
     s.pop_back();
   return s;
+}
+
+// The longest --device value: longer than any device's name.
+constexpr std::size_t kMaxDeviceSpec = 256;
+
+// P:D, two runs of digits: scanned, since std::regex recurses per character.
+bool is_device_id(const std::string& s) {
+  const std::size_t colon = s.find(':');
+  auto digits = [](std::string_view d) {
+    return !d.empty() && d.find_first_not_of("0123456789") == std::string_view::npos;
+  };
+  return colon != std::string::npos && digits(std::string_view(s).substr(0, colon)) &&
+         digits(std::string_view(s).substr(colon + 1));
 }
 
 struct Found {
@@ -92,6 +105,11 @@ Device Device::open(const std::string& spec) {
     throw std::runtime_error(
         "no OpenCL device found: install an OpenCL driver (on Debian: apt-get install "
         "pocl-opencl-icd, or run scripts/install-deps.sh) and check with `strata devices`");
+  if (spec.size() > kMaxDeviceSpec)
+    throw std::runtime_error("--device '" + printable(spec) + "' is " +
+                             std::to_string(spec.size()) + " characters long; the limit is " +
+                             std::to_string(kMaxDeviceSpec) +
+                             "; give an id P:D, cpu, gpu or part of a name");
   const Found* pick = nullptr;
   const std::string s = lower(spec);
   if (s.empty()) {
@@ -107,7 +125,7 @@ Device Device::open(const std::string& spec) {
         pick = &f;
         break;
       }
-  } else if (std::regex_match(s, std::regex("[0-9]+:[0-9]+"))) {
+  } else if (is_device_id(s)) {
     for (const auto& f : all)
       if (f.info.id() == s) pick = &f;
   } else {
@@ -119,7 +137,7 @@ Device Device::open(const std::string& spec) {
   }
   if (!pick)
     throw std::runtime_error(
-        "no OpenCL device matches --device '" + spec +
+        "no OpenCL device matches --device '" + printable(spec) +
         "'; give an id P:D, cpu, gpu or part of a name. Devices here:" + describe(all));
   Device d;
   d.info_ = pick->info;

@@ -1,11 +1,16 @@
 // strata: the command line. It parses arguments and calls the library.
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <iostream>
 #include <optional>
 
 #include "cli/commands.hpp"
 #include "cli/progress.hpp"
 #include "core/counts.hpp"
+#include "core/text.hpp"
+#include "strata/config.hpp"
 #include "strata/version.hpp"
 
 namespace {
@@ -29,13 +34,75 @@ std::vector<strata::Sampler> sampler_list(const std::string& text) {
     if (!s) {
       std::string all;
       for (const auto& n : strata::sampler_names()) all += (all.empty() ? "" : ", ") + n;
-      throw CLI::ValidationError("--sampler", "unknown sampler '" + name + "'; expected " + all +
+      throw CLI::ValidationError("--sampler", "unknown sampler '" + strata::printable(name) +
+                                                  "'; expected " + all +
                                                   " (independent: plain, as renders call it)");
     }
     if (std::find(out.begin(), out.end(), *s) == out.end()) out.push_back(*s);
   }
   if (out.empty()) throw CLI::ValidationError("--sampler", "name at least one sampler");
   return out;
+}
+
+// 0 to 2^64 - 1, every seed there is; digits only, so that "-5" is not
+// read as 2^64 - 5 nor 2^64 saturated to the largest.
+std::uint64_t seed_arg(const std::string& text) {
+  const std::string why = "'" + strata::printable(text) +
+                          "' is not a seed: give a whole number from 0 to 18446744073709551615";
+  if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos)
+    throw CLI::ValidationError("--seed", why);
+  std::uint64_t v = 0;
+  for (char c : text) {
+    const auto d = static_cast<std::uint64_t>(c - '0');
+    if (v > (UINT64_MAX - d) / 10) throw CLI::ValidationError("--seed", why);
+    v = v * 10 + d;
+  }
+  return v;
+}
+
+// A work-group size: a whole number from 1 to kMaxWorkGroup (no device has
+// larger groups).
+constexpr std::size_t kMaxWorkGroup = 4096;
+std::size_t work_group_arg(const std::string& text) {
+  std::size_t v = 0;
+  const bool digits = !text.empty() && text.size() <= 5 &&
+                      text.find_first_not_of("0123456789") == std::string::npos;
+  if (digits) v = std::stoul(text);
+  if (!digits || v < 1 || v > kMaxWorkGroup)
+    throw CLI::ValidationError("--work-group-size",
+                               "'" + strata::printable(text) +
+                                   "' is not a work-group size: give a whole number from 1 to " +
+                                   std::to_string(kMaxWorkGroup));
+  return v;
+}
+
+// Seconds between checkpoints: finite and at least 0.
+std::string checkpoint_every_problem(const std::string& text) {
+  std::size_t used = 0;
+  double v = -1;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(v) || v < 0)
+    return "'" + strata::printable(text) +
+           "' is not a number of seconds: give a finite number of at least 0 (0: only on "
+           "SIGINT/SIGTERM)";
+  return "";
+}
+
+// The subcommands, and a hint when argv names none of them: CLI11 alone
+// says only that one is required.
+const std::vector<std::string> kCommands = {"run", "sweep", "merge", "check", "devices"};
+std::string unknown_command(int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-') return "";
+  const std::string given = argv[1];
+  if (std::find(kCommands.begin(), kCommands.end(), given) != kCommands.end()) return "";
+  const std::string hint = strata::closest_key(given, kCommands);
+  return "unknown command '" + strata::printable(given) + "'" +
+         (hint.empty() ? "" : " (did you mean '" + hint + "'?)") +
+         "; the commands are run, sweep, merge, check and devices (strata --help)";
 }
 
 strata::Shard shard_arg(const std::string& text) {
@@ -54,8 +121,7 @@ int main(int argc, char** argv) {
 
   strata::RunRequest req;
   strata::MergeRequest merge_req;
-  std::string samples, samplers, shard, out_dir = "results";
-  std::uint64_t seed = 0;
+  std::string samples, samplers, shard, seed, work_group, out_dir = "results";
 
   auto add_common = [&](CLI::App* c) {
     c->add_option("CONFIG", req.configs, "TOML config files or directories of them")->required();
@@ -66,7 +132,7 @@ int main(int argc, char** argv) {
   auto add_running = [&](CLI::App* c) {
     c->add_option("--out", out_dir, "Directory for result files")->capture_default_str();
     c->add_flag("--quiet,-q", req.quiet, "Print nothing but errors");
-    c->add_option("--work-group-size", req.work_group_size,
+    c->add_option("--work-group-size", work_group,
                   "OpenCL work-group size (default: strata's choice); results do not depend on it");
     c->add_option("--shard", shard,
                   "Run only shard I of N (I from 0) and write a partial result; join the "
@@ -87,7 +153,7 @@ int main(int argc, char** argv) {
                 "Start jobs afresh, ignoring and replacing their checkpoints");
   run->add_option("--checkpoint-every", req.checkpoint_interval,
                   "Seconds between checkpoints of a running job (0: only on SIGINT/SIGTERM)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(checkpoint_every_problem)
       ->capture_default_str();
 
   CLI::App* sweep = app.add_subcommand(
@@ -123,6 +189,10 @@ int main(int argc, char** argv) {
   app.add_subcommand("devices", "List OpenCL platforms and devices");
 
   strata::SweepRequest sweep_req;
+  if (const std::string why = unknown_command(argc, argv); !why.empty()) {
+    std::cerr << "error: " << why << "\n";
+    return strata::kExitUsage;
+  }
   try {
     app.parse(argc, argv);
     if (!samples.empty()) {
@@ -135,7 +205,9 @@ int main(int argc, char** argv) {
         req.overrides.samples = count_arg(samples);
       }
     }
-    if (!samplers.empty()) {
+    const bool samplers_given =
+        run->count("--sampler") || sweep->count("--sampler");
+    if (samplers_given) {
       sweep_req.samplers = sampler_list(samplers);
       if (!app.got_subcommand("sweep")) {
         if (sweep_req.samplers.size() != 1)
@@ -144,12 +216,21 @@ int main(int argc, char** argv) {
       }
     }
     if (!shard.empty()) req.shard = shard_arg(shard);
+    for (CLI::App* c : {run, check, sweep})
+      if (c->count("--seed")) req.overrides.seed = seed_arg(seed);
+    for (CLI::App* c : {run, sweep})
+      if (c->count("--work-group-size")) req.work_group_size = work_group_arg(work_group);
+    for (CLI::App* c : {run, sweep})
+      if (c->count("--shard") && shard.empty()) req.shard = shard_arg(shard);
+    for (const std::string& p : {out_dir, merge_req.out_dir.string()})
+      if (p.size() > strata::kMaxPathBytes)
+        throw CLI::ValidationError("--out", "the path is " + std::to_string(p.size()) +
+                                                " bytes long; the limit is " +
+                                                std::to_string(strata::kMaxPathBytes));
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : strata::kExitUsage;
   }
-  if (run->count("--seed") || check->count("--seed") || sweep->count("--seed"))
-    req.overrides.seed = seed;
   req.out_dir = out_dir;
   req.progress = strata::stderr_is_tty();
 

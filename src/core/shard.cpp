@@ -1,6 +1,8 @@
 #include "core/shard.hpp"
 
-#include <regex>
+#include <string_view>
+
+#include "core/text.hpp"
 
 namespace strata {
 
@@ -15,19 +17,43 @@ std::uint64_t Shard::end_batch(std::uint64_t batches) const {
   return static_cast<std::uint64_t>(static_cast<unsigned __int128>(index + 1) * batches / count);
 }
 
+namespace {
+
+// A whole number of at most 9 digits, or nullopt.
+std::optional<std::uint64_t> small_number(std::string_view s) {
+  if (s.empty() || s.size() > 9 || s.find_first_not_of("0123456789") != std::string_view::npos)
+    return std::nullopt;
+  std::uint64_t v = 0;
+  for (char c : s) v = v * 10 + static_cast<std::uint64_t>(c - '0');
+  return v;
+}
+
+}  // namespace
+
 std::optional<Shard> parse_shard(const std::string& text, std::string* why) {
-  static const std::regex re("([0-9]{1,9})/([0-9]{1,9})");
-  std::smatch m;
-  if (!std::regex_match(text, m, re)) {
-    *why = "'" + text + "' is not I/N (shard I of N, counted from 0, e.g. 0/4)";
+  const std::string shown = "'" + printable(text) + "'";
+  const std::size_t slash = text.find('/');
+  if (slash == std::string::npos || text.find('/', slash + 1) != std::string::npos) {
+    *why = shown + " is not I/N (shard I of N, counted from 0, e.g. 0/4)";
     return std::nullopt;
   }
-  Shard s{std::stoull(m[1]), std::stoull(m[2])};
-  if (s.count < 1 || s.index >= s.count) {
-    *why = "shard " + text + " is out of range: I counts from 0 to N-1 (e.g. 0/4 ... 3/4)";
+  const std::string_view i(text.data(), slash), n(text.data() + slash + 1, text.size() - slash - 1);
+  const auto index = small_number(i), count = small_number(n);
+  if (!count || *count > kMaxShards) {
+    *why = shown + ": the count N must be a whole number from 1 to " + std::to_string(kMaxShards) +
+           ", got '" + printable(n) + "'";
     return std::nullopt;
   }
-  return s;
+  if (*count < 1) {
+    *why = shown + ": the count N must be at least 1";
+    return std::nullopt;
+  }
+  if (!index || *index >= *count) {
+    *why = shown + ": the index I must be a whole number from 0 to N-1 = " +
+           std::to_string(*count - 1) + ", got '" + printable(i) + "'";
+    return std::nullopt;
+  }
+  return Shard{*index, *count};
 }
 
 }  // namespace strata

@@ -19,7 +19,11 @@ struct Shard {
   std::uint64_t end_batch(std::uint64_t batches) const;
 };
 
-// Parses "I/N" with 0 <= I < N; nullopt and *why on anything else.
+// The most shards a job may be split into.
+constexpr std::uint64_t kMaxShards = 1'000'000;
+
+// Parses "I/N" with 0 <= I < N <= kMaxShards; nullopt and *why, which says
+// what is wrong, on anything else.
 std::optional<Shard> parse_shard(const std::string& text, std::string* why);
 
 }  // namespace strata

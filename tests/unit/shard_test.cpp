@@ -38,3 +38,27 @@ TEST(Shard, ParsesIOfN) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Shard, MessagesSayWhatIsWrong) {
+  std::string why;
+  EXPECT_FALSE(strata::parse_shard("0/1000000000", &why));
+  EXPECT_NE(why.find("the count N must be a whole number from 1 to 1000000"), std::string::npos)
+      << why;
+  EXPECT_TRUE(strata::parse_shard("999999/1000000", &why));
+  EXPECT_FALSE(strata::parse_shard("1000000/1000001", &why));
+  EXPECT_NE(why.find("from 1 to 1000000"), std::string::npos) << why;
+  EXPECT_FALSE(strata::parse_shard("4/4", &why));
+  EXPECT_NE(why.find("the index I must be a whole number from 0 to N-1 = 3, got '4'"),
+            std::string::npos)
+      << why;
+  EXPECT_FALSE(strata::parse_shard("1/0", &why));
+  EXPECT_NE(why.find("at least 1"), std::string::npos) << why;
+  EXPECT_FALSE(strata::parse_shard("3", &why));
+  EXPECT_NE(why.find("is not I/N"), std::string::npos) << why;
+  EXPECT_FALSE(strata::parse_shard(std::string(30000, '1') + "/2", &why));
+  EXPECT_LT(why.size(), 300u) << "a long value is cut short in the message";
+}
+
+}  // namespace
