@@ -3,6 +3,7 @@
 // exact, targets). The importance and sweep tables have readers of their own.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -384,6 +385,84 @@ void read_seed_and_checks(const JobInput& in, Job& job) {
     }
 }
 
+// The sizes double (and, in single precision, float) must hold: each
+// axis's width and the volume the estimate is scaled by, and in single
+// precision every bound, width and real parameter as the kernel's float.
+void check_scales(const JobInput& in, bool dims_ok, const Job& job) {
+  const Integral& it = job.integral();
+  if (!dims_ok || it.lower.size() != it.upper.size() ||
+      it.lower.size() != static_cast<std::size_t>(it.dims))
+    return;
+  auto line = [&](const char* k) {
+    const toml::node* n = in.t.get(k);
+    return n ? line_of(*n) : job.line;
+  };
+  auto num = [](double v) {
+    std::ostringstream os;
+    os << v;
+    return os.str();
+  };
+  for (std::size_t i = 0; i < it.lower.size(); ++i)
+    if (!std::isfinite(it.upper[i] - it.lower[i])) {
+      in.c.error(line("upper"), in.key("upper"),
+                 "the width upper - lower on axis " + std::to_string(i) + " (" +
+                     num(it.upper[i]) + " - " + num(it.lower[i]) +
+                     ") overflows double (at most ~1.8e308); narrow the box or change variables");
+      return;
+    }
+  if (it.importance.method == Importance::Method::None) {
+    const double v = job.measure();
+    const bool simplex = it.domain == Domain::Simplex;
+    const char* k = simplex ? "dims" : "upper";
+    if (!std::isfinite(v))
+      in.c.error(line(k), in.key(k),
+                 "the box's volume (the product of its widths) overflows double (at most "
+                 "~1.8e308); narrow the box or change variables");
+    else if (!std::isnormal(v))
+      in.c.error(line(k), in.key(k),
+                 simplex ? "the simplex's volume 1/dims! underflows double beyond dims = 170 "
+                           "(1/171! is below ~2.2e-308); use at most 170 dims"
+                         : "the box's volume (the product of its widths) is " + num(v) +
+                               ", below double's smallest normal number ~2.2e-308; widen the "
+                               "box or change variables");
+  }
+  if (it.precision != Precision::Single) return;
+  const std::string range = "single precision holds magnitudes from ~1.18e-38 to ~3.40e38 and 0";
+  auto problem = [&](double v) -> std::string {
+    const double a = std::abs(v);
+    if (a > std::numeric_limits<float>::max()) return "overflows float";
+    if (a != 0 && a < std::numeric_limits<float>::min()) return "underflows float (to a denormal or 0)";
+    return "";
+  };
+  for (const char* k : {"lower", "upper"}) {
+    const std::vector<double>& b = std::string(k) == "lower" ? it.lower : it.upper;
+    for (std::size_t i = 0; i < b.size(); ++i)
+      if (const std::string why = problem(b[i]); !why.empty()) {
+        in.c.error(line(k), in.key(k),
+                   num(b[i]) + " on axis " + std::to_string(i) + " " + why + "; " + range +
+                       " (use precision = \"double\")");
+        return;
+      }
+  }
+  for (std::size_t i = 0; i < it.lower.size(); ++i)
+    if (const std::string why = problem(it.upper[i] - it.lower[i]); !why.empty()) {
+      in.c.error(line("upper"), in.key("upper"),
+                 "the width upper - lower = " + num(it.upper[i] - it.lower[i]) + " on axis " +
+                     std::to_string(i) + " " + why + "; " + range +
+                     " (use precision = \"double\")");
+      return;
+    }
+  const toml::table* pt = in.t.get("params") ? in.t.get("params")->as_table() : nullptr;
+  for (const Param& p : it.params) {
+    if (p.is_integer) continue;
+    if (const std::string why = problem(p.real); !why.empty()) {
+      const toml::node* n = pt ? pt->get(p.name) : nullptr;
+      in.c.error(n ? line_of(*n) : line("params"), in.key("params") + "." + p.name,
+                 num(p.real) + " " + why + "; " + range + " (use precision = \"double\")");
+    }
+  }
+}
+
 }  // namespace
 
 const std::vector<std::string>& integrate_key_names() { return kIntegrateKeys; }
@@ -419,6 +498,7 @@ void read_integrate_keys(const JobInput& in, Job& job) {
   read_sampler(in, job);
   read_precision(in, job);
   read_seed_and_checks(in, job);
+  check_scales(in, dims_ok, job);
 }
 
 }  // namespace strata::cfg

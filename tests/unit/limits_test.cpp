@@ -172,3 +172,49 @@ TEST(Names, ControlCharactersAreEscapedInMessages) {
 
 }  // namespace
 }  // namespace strata
+
+namespace strata {
+namespace {
+
+TEST(Scales, SinglePrecisionParametersAndBoundsMustFitAFloat) {
+  const std::string single = "precision = \"single\"\nintegrand = \"A * x[0]\"\n";
+  EXPECT_TRUE(has_issue(job_with(single + "params = { A = 1e-50 }\n"), "job[0].params.A",
+                        "1e-50 underflows float (to a denormal or 0); single precision holds "
+                        "magnitudes from ~1.18e-38 to ~3.40e38",
+                        7));
+  EXPECT_TRUE(has_issue(job_with(single + "params = { A = 1e-39 }\n"), "job[0].params.A",
+                        "underflows float"));
+  EXPECT_TRUE(has_issue(job_with(single + "params = { A = 1e300 }\n"), "job[0].params.A",
+                        "1e+300 overflows float"));
+  EXPECT_TRUE(has_issue(job_with(single + "params = { A = 1 }\nupper = 1e39\n"), "job[0].upper",
+                        "1e+39 on axis 0 overflows float"));
+  EXPECT_TRUE(has_issue(job_with(single + "params = { A = 1 }\nlower = -3e38\nupper = 3e38\n"),
+                        "job[0].upper", "the width upper - lower = 6e+38 on axis 0 overflows"));
+  // The same values are fine in double, and 0 and integers in single.
+  EXPECT_TRUE(issues_of(job_with("integrand = \"A * x[0]\"\nparams = { A = 1e-50 }\n")).empty());
+  EXPECT_TRUE(issues_of(job_with(single + "params = { A = 0.0, B = 1e-30, N = 10000000000 }\n"))
+                  .empty());
+}
+
+TEST(Scales, AVolumeDoubleCannotHoldIsAConfigError) {
+  EXPECT_TRUE(has_issue(job_with("integrand = \"1\"\nlower = -1e308\nupper = 1e308\n"),
+                        "job[0].upper", "overflows double", 7));
+  EXPECT_TRUE(has_issue("[[job]]\nname = \"j\"\ndims = 2\nsamples = 100\nintegrand = \"1\"\n"
+                        "upper = 1e200\n",
+                        "job[0].upper", "volume (the product of its widths) overflows double"));
+  EXPECT_TRUE(has_issue("[[job]]\nname = \"j\"\ndims = 2\nsamples = 100\nintegrand = \"1\"\n"
+                        "upper = 1e-160\n",
+                        "job[0].upper", "below double's smallest normal number"));
+  EXPECT_TRUE(has_issue("[[job]]\nname = \"j\"\ndims = 171\ndomain = \"simplex\"\nsamples = 100\n"
+                        "integrand = \"1\"\n",
+                        "job[0].dims", "1/dims! underflows double beyond dims = 170", 3));
+  std::vector<ConfigIssue> issues;
+  auto jobs = parse_config("[[job]]\nname = \"j\"\ndims = 170\ndomain = \"simplex\"\n"
+                           "samples = 100\nintegrand = \"1\"\n",
+                           "ok.toml", Overrides{}, issues);
+  ASSERT_TRUE(issues.empty()) << issues[0].str();
+  EXPECT_GT(jobs[0].measure(), 1e-307);  // 1/170! = 1.38e-307
+}
+
+}  // namespace
+}  // namespace strata
