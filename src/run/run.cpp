@@ -80,11 +80,8 @@ std::string refusal(const PreparedJob& job, const std::optional<Shard>& shard) {
   return "";
 }
 
-namespace {
-
-// Why the estimate or its error is not a finite number, or "" when both
-// are. The samples themselves were finite (the others are left out), so
-// what overflowed is their sum or the sum of their squares.
+// The samples themselves were finite (the others are left out), so what
+// overflowed is their sum or the sum of their squares.
 std::string nonfinite_result(const Result& r) {
   const Estimate& e = r.estimate;
   if (std::isfinite(e.estimate) && std::isfinite(e.standard_error)) return "";
@@ -103,8 +100,6 @@ std::string nonfinite_result(const Result& r) {
   }
   return os.str();
 }
-
-}  // namespace
 
 JobRun run_job(PreparedJob& whole, const RunSettings& s, const std::optional<Checkpoint>& from) {
   const Job& j = whole.job();

@@ -51,6 +51,11 @@ void check_partial_target(const std::filesystem::path& out_dir, const Job& job,
 // or "" when it can.
 std::string refusal(const PreparedJob& job, const std::optional<Shard>& shard);
 
+// Why a complete result's estimate or standard error is not a finite
+// number (the cause, for the user), or "" when both are: run_job fails the
+// job with it rather than write such a result.
+std::string nonfinite_result(const Result& r);
+
 JobRun run_job(PreparedJob& job, const RunSettings& settings,
                const std::optional<Checkpoint>& from);
 
