@@ -8,6 +8,7 @@
 #include <string>
 
 #include "config/c_text.hpp"
+#include "core/counts.hpp"
 #include "integrate/integrate_source.hpp"
 #include "strata/config.hpp"
 
@@ -214,6 +215,31 @@ TEST(Scales, AVolumeDoubleCannotHoldIsAConfigError) {
                            "ok.toml", Overrides{}, issues);
   ASSERT_TRUE(issues.empty()) << issues[0].str();
   EXPECT_GT(jobs[0].measure(), 1e-307);  // 1/170! = 1.38e-307
+}
+
+}  // namespace
+}  // namespace strata
+
+namespace strata {
+namespace {
+
+TEST(Limits, SampleCountsPastTheMaximumSaySo) {
+  EXPECT_TRUE(has_issue("[[job]]\nname = \"j\"\ndims = 1\nintegrand = \"1\"\nsamples = 9.3e18\n",
+                        "job[0].samples", "must be at most 9000000000000000000 (9e18)", 5));
+  EXPECT_TRUE(has_issue(
+      "[[job]]\nname = \"j\"\ndims = 1\nintegrand = \"1\"\nsamples = 9223372036854775807\n",
+      "job[0].samples", "must be at most 9000000000000000000"));
+  std::string why;
+  EXPECT_FALSE(parse_count("9.3e18", &why));
+  EXPECT_NE(why.find("at most 9000000000000000000"), std::string::npos) << why;
+  EXPECT_FALSE(parse_count("18446744073709551616", &why));
+  EXPECT_NE(why.find("at most"), std::string::npos) << why;
+  EXPECT_FALSE(parse_count("1e400", &why));
+  EXPECT_NE(why.find("at most"), std::string::npos) << why;
+  EXPECT_EQ(parse_count("9000000000000000000", &why), kMaxCount);
+  EXPECT_EQ(parse_count("9e18", &why), kMaxCount);
+  EXPECT_FALSE(parse_count("0.5", &why));
+  EXPECT_NE(why.find("not a whole number"), std::string::npos) << why;
 }
 
 }  // namespace
