@@ -205,8 +205,7 @@ int main(int argc, char** argv) {
         req.overrides.samples = count_arg(samples);
       }
     }
-    const bool samplers_given =
-        run->count("--sampler") || sweep->count("--sampler");
+    const bool samplers_given = run->count("--sampler") || sweep->count("--sampler");
     if (samplers_given) {
       sweep_req.samplers = sampler_list(samplers);
       if (!app.got_subcommand("sweep")) {

@@ -13,8 +13,8 @@
 namespace strata::cfg {
 
 struct CText {
-  std::string code;        // as described above; '\n' ends each logical line
-  std::vector<int> line;   // per character of code, its 0-based line in the text
+  std::string code;       // as described above; '\n' ends each logical line
+  std::vector<int> line;  // per character of code, its 0-based line in the text
   // Per line of the text: whether a directive may be put before it, that
   // is, it starts outside any comment and the line before does not end in a
   // splice.

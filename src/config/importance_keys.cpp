@@ -83,7 +83,7 @@ void read_rejection(const ImportanceInput& in, Job& job) {
             "must be an OpenCL C expression of the point x (x[0], x[1], ...), the density "
             "normalized over the domain");
   } else if (check_user_code(c, in.sub("pdf"), e->as_string()->get(),
-                              [&](int k) { return line_of(*e) + k; })) {
+                             [&](int k) { return line_of(*e) + k; })) {
     imp.pdf = {e->as_string()->get()};
     imp.pdf_lines = {line_of(*e)};
   }
@@ -133,7 +133,8 @@ void read_expressions(const ImportanceInput& in, const char* k, const char* var,
   for (std::size_t i = 0; i < out.size(); ++i) {
     const int at = i < lines.size() ? lines[i] : line_of(*e);
     if (!check_user_code(c, ek, out[i], [&](int k) { return at + k; })) continue;
-    if (out[i].find_first_not_of(" \t\r\n") == std::string::npos) c.error(line_of(*e), ek, "is empty");
+    if (out[i].find_first_not_of(" \t\r\n") == std::string::npos)
+      c.error(line_of(*e), ek, "is empty");
   }
 }
 

@@ -220,8 +220,7 @@ void read_integrand(const JobInput& in, Job& job) {
     return;
   const CText code = scan_c_text(*s);
   if (s->find_first_not_of(" \t\r\n") == std::string::npos)
-    in.c.error(line_of(*n), in.key("integrand"),
-               "is empty; write an OpenCL C expression or body");
+    in.c.error(line_of(*n), in.key("integrand"), "is empty; write an OpenCL C expression or body");
   else if (is_blank(code))
     in.c.error(line_of(*n), in.key("integrand"),
                "holds only comments; write an OpenCL C expression or body");
@@ -346,7 +345,8 @@ void read_sampler(const JobInput& in, Job& job) {
     } else {
       std::string hint = closest_key(*s, sampler_names());
       in.c.error(line_of(*in.t.get("sampler")), in.key("sampler"),
-                 "unknown sampler '" + printable(*s) + "'; expected one of " + quoted_list(sampler_names()) +
+                 "unknown sampler '" + printable(*s) + "'; expected one of " +
+                     quoted_list(sampler_names()) +
                      (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
     }
   }
@@ -405,8 +405,8 @@ void check_scales(const JobInput& in, bool dims_ok, const Job& job) {
   for (std::size_t i = 0; i < it.lower.size(); ++i)
     if (!std::isfinite(it.upper[i] - it.lower[i])) {
       in.c.error(line("upper"), in.key("upper"),
-                 "the width upper - lower on axis " + std::to_string(i) + " (" +
-                     num(it.upper[i]) + " - " + num(it.lower[i]) +
+                 "the width upper - lower on axis " + std::to_string(i) + " (" + num(it.upper[i]) +
+                     " - " + num(it.lower[i]) +
                      ") overflows double (at most ~1.8e308); narrow the box or change variables");
       return;
     }
@@ -431,7 +431,8 @@ void check_scales(const JobInput& in, bool dims_ok, const Job& job) {
   auto problem = [&](double v) -> std::string {
     const double a = std::abs(v);
     if (a > std::numeric_limits<float>::max()) return "overflows float";
-    if (a != 0 && a < std::numeric_limits<float>::min()) return "underflows float (to a denormal or 0)";
+    if (a != 0 && a < std::numeric_limits<float>::min())
+      return "underflows float (to a denormal or 0)";
     return "";
   };
   for (const char* k : {"lower", "upper"}) {

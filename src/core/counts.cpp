@@ -12,7 +12,8 @@ std::optional<std::uint64_t> parse_count(const std::string& text, std::string* w
   std::string s;
   for (char c : text)
     if (c != '_') s += c;
-  const std::string too_many = "'" + printable(text) + "' is more samples than strata takes: at most " +
+  const std::string too_many = "'" + printable(text) +
+                               "' is more samples than strata takes: at most " +
                                std::to_string(kMaxCount) + " (9e18)";
   if (!s.empty() && s.find_first_not_of("0123456789") == std::string::npos) {
     // Digits, read with a check for overflow rather than stoull's exception.
@@ -41,7 +42,8 @@ std::optional<std::uint64_t> parse_count(const std::string& text, std::string* w
       used = 0;
     }
     // stod also reads hex and "inf"; only decimal forms are counts.
-    const bool decimal = used != 0 && used == s.size() && s.find_first_of("xXnN") == std::string::npos;
+    const bool decimal =
+        used != 0 && used == s.size() && s.find_first_of("xXnN") == std::string::npos;
     if (decimal && v > static_cast<double>(kMaxCount)) {
       *why = too_many;
       return std::nullopt;

@@ -49,8 +49,9 @@ std::optional<Shard> parse_shard(const std::string& text, std::string* why) {
     return std::nullopt;
   }
   if (!index || *index >= *count) {
-    *why = shown + ": the index I must be a whole number from 0 to N-1 = " +
-           std::to_string(*count - 1) + ", got '" + printable(i) + "'";
+    *why = shown +
+           ": the index I must be a whole number from 0 to N-1 = " + std::to_string(*count - 1) +
+           ", got '" + printable(i) + "'";
     return std::nullopt;
   }
   return Shard{*index, *count};

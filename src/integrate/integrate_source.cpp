@@ -24,7 +24,9 @@ static_assert(static_cast<int>(Importance::Method::Cosine) == STRATA_IMPORTANCE_
 static_assert(static_cast<int>(Importance::Method::InverseCdf) == STRATA_IMPORTANCE_INVERSE_CDF);
 static_assert(static_cast<int>(Importance::Method::Rejection) == STRATA_IMPORTANCE_REJECTION);
 static_assert(static_cast<int>(Importance::Method::Tabulated) == STRATA_IMPORTANCE_TABULATED);
-bool integrand_is_body(std::string_view text) { return cfg::has_word(cfg::scan_c_text(text), "return"); }
+bool integrand_is_body(std::string_view text) {
+  return cfg::has_word(cfg::scan_c_text(text), "return");
+}
 
 namespace {
 
@@ -44,8 +46,8 @@ void append_file(std::ostringstream& s, const std::string& name) { s << kernel_t
 // The integrand's text behind a #line for its first line and another before
 // each line that is not on the file line after the one before (a TOML escape
 // or line-ending backslash moved it), where a directive may stand.
-void append_integrand(std::ostringstream& s, const Integral& in, const std::string& file,
-                      int line, const std::string& pad, bool positions) {
+void append_integrand(std::ostringstream& s, const Integral& in, const std::string& file, int line,
+                      const std::string& pad, bool positions) {
   s << "#line " << line << " " << file << "\n" << pad;
   const std::vector<int>& lines = in.integrand_lines;
   if (!positions || lines.empty()) {

@@ -77,8 +77,9 @@ TEST_P(BadArgs, ExitTwoSayingWhatIsWrong) {
 INSTANTIATE_TEST_SUITE_P(
     Cases, BadArgs,
     ::testing::Values(
-        BadArg{"seed_negative", "--seed -5", "'-5' is not a seed: give a whole number from 0 to "
-                                             "18446744073709551615"},
+        BadArg{"seed_negative", "--seed -5",
+               "'-5' is not a seed: give a whole number from 0 to "
+               "18446744073709551615"},
         BadArg{"seed_overflow", "--seed 18446744073709551616", "is not a seed"},
         BadArg{"work_group_negative", "--work-group-size -3",
                "'-3' is not a work-group size: give a whole number from 1 to 4096"},
@@ -88,7 +89,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadArg{"sampler_empty", "--sampler ''", "name at least one sampler"},
         BadArg{"shard_count", "--shard 0/1000000000",
                "the count N must be a whole number from 1 to 1000000"},
-        BadArg{"shard_index", "--shard 4/4", "the index I must be a whole number from 0 to N-1 = 3"},
+        BadArg{"shard_index", "--shard 4/4",
+               "the index I must be a whole number from 0 to N-1 = 3"},
         BadArg{"shard_empty", "--shard ''", "is not I/N"},
         BadArg{"samples_too_many", "--samples 9.3e18",
                "is more samples than strata takes: at most 9000000000000000000"},
@@ -105,8 +107,8 @@ TEST_F(Cli, AnOutPathPastTheLimitIsRefused) {
 
 TEST_F(Cli, TheLargestSeedIsASeed) {
   auto cfg = write("a.toml", kSmall);
-  Proc r = run_strata("run " + cfg.string() + " -q --seed 18446744073709551615 --out " +
-                      out.string());
+  Proc r =
+      run_strata("run " + cfg.string() + " -q --seed 18446744073709551615 --out " + out.string());
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(read_json(out / "small.json")["seed"].get<std::uint64_t>(), UINT64_MAX);
 }
@@ -114,16 +116,16 @@ TEST_F(Cli, TheLargestSeedIsASeed) {
 TEST_F(Cli, AnUnknownCommandSuggestsTheClosest) {
   Proc r = run_strata("runn");
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find("unknown command 'runn' (did you mean 'run'?)"), std::string::npos)
-      << r.err;
+  EXPECT_NE(r.err.find("unknown command 'runn' (did you mean 'run'?)"), std::string::npos) << r.err;
   Proc c = run_strata("chek x.toml");
   EXPECT_EQ(c.status, 2);
   EXPECT_NE(c.err.find("did you mean 'check'?"), std::string::npos) << c.err;
 }
 
 TEST_F(Cli, ControlCharactersInNamesAreEscaped) {
-  auto cfg = write("a.toml", "[[job]]\nname = \"a\\u0000b\\u001b[2J\"\ndims = 1\n"
-                             "integrand = \"x[0]\"\nsamples = 100\n");
+  auto cfg = write("a.toml",
+                   "[[job]]\nname = \"a\\u0000b\\u001b[2J\"\ndims = 1\n"
+                   "integrand = \"x[0]\"\nsamples = 100\n");
   Proc r = run_strata("check " + cfg.string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("'a\\0b\\x1b[2J'"), std::string::npos) << r.err;

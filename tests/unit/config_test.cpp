@@ -156,8 +156,8 @@ TEST(Config, StratifiedNeedsTwoBatches) {
 TEST(Config, LongParameterNames) {
   const std::string longest(kMaxParamName, 'q');
   std::vector<ConfigIssue> issues;
-  auto jobs = parse_config(std::string(kGood) + "params = { " + longest + " = 1 }\n",
-                           "long.toml", Overrides{}, issues);
+  auto jobs = parse_config(std::string(kGood) + "params = { " + longest + " = 1 }\n", "long.toml",
+                           Overrides{}, issues);
   ASSERT_TRUE(issues.empty()) << issues[0].str();
   ASSERT_EQ(jobs.size(), 1u);
   ASSERT_EQ(jobs[0].integral().params.size(), 1u);

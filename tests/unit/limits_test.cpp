@@ -32,8 +32,8 @@ std::vector<ConfigIssue> issues_of(const std::string& text) {
         i.reason.find(words) != std::string::npos && (line < 0 || i.line == line))
       return ::testing::AssertionSuccess();
   }
-  return ::testing::AssertionFailure() << "wanted " << key << " '" << words << "' at line "
-                                       << line << ", got:" << (all.empty() ? " nothing" : all);
+  return ::testing::AssertionFailure() << "wanted " << key << " '" << words << "' at line " << line
+                                       << ", got:" << (all.empty() ? " nothing" : all);
 }
 
 std::string job_with(const std::string& keys) {
@@ -47,13 +47,12 @@ std::string integrand(const std::string& text) {
 
 TEST(Sandbox, EverySpellingOfAnIncludeIsRefusedAtItsLine) {
   // The integrand starts on line 6; each directive is on its second line.
-  for (const std::string d : {"#include \"/etc/passwd\"", "  #  include </etc/passwd>",
-                              "#inc\\\nlude \"/etc/passwd\"", "%:include </etc/passwd>",
-                              "%: include </etc/passwd>", "??=include </etc/passwd>",
-                              "#include_next <stdio.h>", "#import \"/etc/passwd\"",
-                              "#embed \"/etc/passwd\"", "# /* a comment */ include <x.h>",
-                              "#/*\n*/include <x.h>", "#if __has_include(</etc/passwd>)\n#endif",
-                              "#ifdef __has_embed\n#endif"}) {
+  for (const std::string d :
+       {"#include \"/etc/passwd\"", "  #  include </etc/passwd>", "#inc\\\nlude \"/etc/passwd\"",
+        "%:include </etc/passwd>", "%: include </etc/passwd>", "??=include </etc/passwd>",
+        "#include_next <stdio.h>", "#import \"/etc/passwd\"", "#embed \"/etc/passwd\"",
+        "# /* a comment */ include <x.h>", "#/*\n*/include <x.h>",
+        "#if __has_include(</etc/passwd>)\n#endif", "#ifdef __has_embed\n#endif"}) {
     EXPECT_TRUE(has_issue(integrand("real a = x[0];\n" + d + "\nreturn a;"), "job[0].integrand",
                           "is refused", 7))
         << d;
@@ -93,11 +92,12 @@ TEST(Integrand, ABodyIsOneWithAReturnToken) {
 TEST(Integrand, LinesAreTheFilesThroughEscapesAndLineEndingBackslashes) {
   // Lines 5 to 8 of the file; the value's lines are 5, 6 (with the
   // backslash-joined 7), 8, and 9 where the closing delimiter is.
-  const std::string text = "[[job]]\nname = \"j\"\ndims = 1\nintegrand = \"\"\"\n"
-                           "  real a = x[0];\\t\\tint q = 1;\n"
-                           "  real b = a \\\n"
-                           "     * 2;\n"
-                           "  return b +* 3;\n\"\"\"\nsamples = 100\n";
+  const std::string text =
+      "[[job]]\nname = \"j\"\ndims = 1\nintegrand = \"\"\"\n"
+      "  real a = x[0];\\t\\tint q = 1;\n"
+      "  real b = a \\\n"
+      "     * 2;\n"
+      "  return b +* 3;\n\"\"\"\nsamples = 100\n";
   std::vector<ConfigIssue> issues;
   auto jobs = parse_config(text, "esc.toml", Overrides{}, issues);
   ASSERT_EQ(jobs.size(), 1u);
@@ -127,14 +127,16 @@ TEST(Limits, NamesAndCountsPastTheirLimitsAreRefusedWithTheSize) {
                             "\"\ndims = 1\nintegrand = \"1\"\nsamples = 10\n",
                         "job[0].name", "is 30000 characters long; the limit is 200", 2));
   std::string params = "params = { ";
-  for (std::size_t i = 0; i <= kMaxParams; ++i) params += (i ? ", p" : "p") + std::to_string(i) + " = 1";
+  for (std::size_t i = 0; i <= kMaxParams; ++i)
+    params += (i ? ", p" : "p") + std::to_string(i) + " = 1";
   EXPECT_TRUE(has_issue(job_with("integrand = \"1\"\n" + params + " }\n"), "job[0].params",
                         "holds 257 parameters; the limit is 256"));
   const std::string big = "return x[0]" + std::string(kMaxSourceBytes, ' ') + ";";
   EXPECT_TRUE(has_issue(job_with("integrand = '''" + big + "'''\n"), "job[0].integrand",
                         "bytes long; the limit is 65536"));
   EXPECT_TRUE(has_issue(job_with("integrand = \"1\"\nimportance = { method = \"rejection\", "
-                                 "pdf = '''" + big + "''', max = 1 }\n"),
+                                 "pdf = '''" +
+                                 big + "''', max = 1 }\n"),
                         "importance.pdf", "the limit is 65536"));
 }
 
@@ -145,20 +147,44 @@ TEST(Limits, AConfigPathPastTheLimitIsAnIssue) {
 }
 
 TEST(Names, ParametersNamedLikeOpenClBuiltInsAreRefused) {
-  for (const char* name : {"exp", "M_PI", "M_PI_F", "float4", "double16", "get_global_id",
-                           "convert_int_sat", "as_float", "native_sin", "half_cos", "INFINITY",
-                           "FLT_MAX", "CLK_LOCAL_MEM_FENCE", "kernel", "global", "restrict",
-                           "__x", "_Q", "DIMS", "x", "real", "strata_a", "vload4", "atomic_add",
-                           "size_t", "select", "mad", "clamp"})
-    EXPECT_TRUE(has_issue(job_with("integrand = \"1\"\nparams = { " + std::string(name) + " = 1 }\n"),
-                          std::string("job[0].params.") + name, "choose another name", 6))
+  for (const char* name : {"exp",
+                           "M_PI",
+                           "M_PI_F",
+                           "float4",
+                           "double16",
+                           "get_global_id",
+                           "convert_int_sat",
+                           "as_float",
+                           "native_sin",
+                           "half_cos",
+                           "INFINITY",
+                           "FLT_MAX",
+                           "CLK_LOCAL_MEM_FENCE",
+                           "kernel",
+                           "global",
+                           "restrict",
+                           "__x",
+                           "_Q",
+                           "DIMS",
+                           "x",
+                           "real",
+                           "strata_a",
+                           "vload4",
+                           "atomic_add",
+                           "size_t",
+                           "select",
+                           "mad",
+                           "clamp"})
+    EXPECT_TRUE(
+        has_issue(job_with("integrand = \"1\"\nparams = { " + std::string(name) + " = 1 }\n"),
+                  std::string("job[0].params.") + name, "choose another name", 6))
         << name;
   // Names that only begin like a built-in are free.
   for (const char* name : {"half_width", "getter", "intensity", "float_", "exponent", "M_0",
                            "native", "xs", "_a", "cosine", "A"})
-    EXPECT_TRUE(issues_of(job_with("integrand = \"1\"\nparams = { " + std::string(name) +
-                                   " = 1 }\n"))
-                    .empty())
+    EXPECT_TRUE(
+        issues_of(job_with("integrand = \"1\"\nparams = { " + std::string(name) + " = 1 }\n"))
+            .empty())
         << name;
 }
 
@@ -193,26 +219,30 @@ TEST(Scales, SinglePrecisionParametersAndBoundsMustFitAFloat) {
                         "job[0].upper", "the width upper - lower = 6e+38 on axis 0 overflows"));
   // The same values are fine in double, and 0 and integers in single.
   EXPECT_TRUE(issues_of(job_with("integrand = \"A * x[0]\"\nparams = { A = 1e-50 }\n")).empty());
-  EXPECT_TRUE(issues_of(job_with(single + "params = { A = 0.0, B = 1e-30, N = 10000000000 }\n"))
-                  .empty());
+  EXPECT_TRUE(
+      issues_of(job_with(single + "params = { A = 0.0, B = 1e-30, N = 10000000000 }\n")).empty());
 }
 
 TEST(Scales, AVolumeDoubleCannotHoldIsAConfigError) {
   EXPECT_TRUE(has_issue(job_with("integrand = \"1\"\nlower = -1e308\nupper = 1e308\n"),
                         "job[0].upper", "overflows double", 7));
-  EXPECT_TRUE(has_issue("[[job]]\nname = \"j\"\ndims = 2\nsamples = 100\nintegrand = \"1\"\n"
-                        "upper = 1e200\n",
-                        "job[0].upper", "volume (the product of its widths) overflows double"));
-  EXPECT_TRUE(has_issue("[[job]]\nname = \"j\"\ndims = 2\nsamples = 100\nintegrand = \"1\"\n"
-                        "upper = 1e-160\n",
-                        "job[0].upper", "below double's smallest normal number"));
-  EXPECT_TRUE(has_issue("[[job]]\nname = \"j\"\ndims = 171\ndomain = \"simplex\"\nsamples = 100\n"
-                        "integrand = \"1\"\n",
-                        "job[0].dims", "1/dims! underflows double beyond dims = 170", 3));
+  EXPECT_TRUE(
+      has_issue("[[job]]\nname = \"j\"\ndims = 2\nsamples = 100\nintegrand = \"1\"\n"
+                "upper = 1e200\n",
+                "job[0].upper", "volume (the product of its widths) overflows double"));
+  EXPECT_TRUE(
+      has_issue("[[job]]\nname = \"j\"\ndims = 2\nsamples = 100\nintegrand = \"1\"\n"
+                "upper = 1e-160\n",
+                "job[0].upper", "below double's smallest normal number"));
+  EXPECT_TRUE(
+      has_issue("[[job]]\nname = \"j\"\ndims = 171\ndomain = \"simplex\"\nsamples = 100\n"
+                "integrand = \"1\"\n",
+                "job[0].dims", "1/dims! underflows double beyond dims = 170", 3));
   std::vector<ConfigIssue> issues;
-  auto jobs = parse_config("[[job]]\nname = \"j\"\ndims = 170\ndomain = \"simplex\"\n"
-                           "samples = 100\nintegrand = \"1\"\n",
-                           "ok.toml", Overrides{}, issues);
+  auto jobs = parse_config(
+      "[[job]]\nname = \"j\"\ndims = 170\ndomain = \"simplex\"\n"
+      "samples = 100\nintegrand = \"1\"\n",
+      "ok.toml", Overrides{}, issues);
   ASSERT_TRUE(issues.empty()) << issues[0].str();
   EXPECT_GT(jobs[0].measure(), 1e-307);  // 1/170! = 1.38e-307
 }
