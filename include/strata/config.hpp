@@ -23,10 +23,13 @@ struct Overrides {
 
 constexpr int kMaxDims = 1024;
 // Limits on what a config may hold, each refused with the limit and the size
-// found (docs/CONFIG.md): an integrand's or importance expression's text, a
+// found (docs/CONFIG.md; the build times near them are in PERFORMANCE.md):
+// an integrand's or importance expression's text, a
 // job's name, a parameter's name, the parameters of a job, and the path of a
 // config or out directory.
-constexpr std::size_t kMaxSourceBytes = 64 * 1024;
+constexpr std::size_t kMaxSourceBytes = 16 * 1024;
+// Prefix operators and casts in a row (!!!x, (real)(real)x) in that text.
+constexpr int kMaxPrefixRun = 256;
 constexpr std::size_t kMaxJobName = 200;
 constexpr std::size_t kMaxParamName = 64;
 constexpr std::size_t kMaxParams = 256;

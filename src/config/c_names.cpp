@@ -230,6 +230,11 @@ bool is_math_constant(std::string_view name) {
 
 }  // namespace
 
+bool is_c_type(std::string_view name) {
+  return is_type_name(name) || name == "real" || name == "unsigned" || name == "signed" ||
+         name == "const" || name == "volatile" || name == "void";
+}
+
 const char* taken_name(std::string_view name) {
   if (in(kStrataNames, name) || name.substr(0, 7) == "strata_" || name.substr(0, 7) == "STRATA_")
     return "a name strata defines around the integrand";

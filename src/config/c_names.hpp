@@ -15,4 +15,8 @@ namespace strata::cfg {
 // when it is free for a parameter.
 const char* taken_name(std::string_view name);
 
+// Whether `name` is a type's name or part of one as a cast spells it
+// (float4, real, unsigned, const).
+bool is_c_type(std::string_view name);
+
 }  // namespace strata::cfg

@@ -1,5 +1,8 @@
 #include "config/c_text.hpp"
 
+#include "config/c_names.hpp"
+
+#include <algorithm>
 #include <array>
 #include <cctype>
 
@@ -168,6 +171,64 @@ std::optional<FileDirective> find_file_directive(const CText& t) {
         return FileDirective{t.line[at], std::string(op)};
   }
   return std::nullopt;
+}
+
+int longest_prefix_run(const CText& t) {
+  const std::string& s = t.code;
+  auto space = [](char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; };
+  auto skip = [&](std::size_t k) {
+    while (k < s.size() && space(s[k])) ++k;
+    return k;
+  };
+  // (T) or (T T ...) where each word is part of a type's name: a cast.
+  auto cast_end = [&](std::size_t open) -> std::size_t {
+    std::size_t k = skip(open + 1);
+    bool any = false;
+    while (k < s.size() && ident_char(s[k])) {
+      std::size_t e = k;
+      while (e < s.size() && ident_char(s[e])) ++e;
+      if (!is_c_type(std::string_view(s).substr(k, e - k))) return 0;
+      any = true;
+      k = skip(e);
+    }
+    while (k < s.size() && s[k] == '*') k = skip(k + 1);  // (real *)
+    return any && k < s.size() && s[k] == ')' ? k + 1 : 0;
+  };
+  int run = 0, longest = 0;
+  bool prefix = true;  // the next token begins an operand
+  for (std::size_t i = 0; i < s.size();) {
+    const char c = s[i];
+    if (space(c)) {
+      ++i;
+      continue;
+    }
+    if (ident_char(c) || c == '.') {
+      // An operand: a name or a number (with the sign of an exponent).
+      const bool number = std::isdigit(static_cast<unsigned char>(c)) || c == '.';
+      auto exponent_sign = [&](std::size_t k) {
+        return number && (s[k] == '+' || s[k] == '-') &&
+               (s[k - 1] == 'e' || s[k - 1] == 'E' || s[k - 1] == 'p' || s[k - 1] == 'P');
+      };
+      ++i;
+      while (i < s.size() && (ident_char(s[i]) || s[i] == '.' || exponent_sign(i))) ++i;
+      run = 0;
+      prefix = false;
+      continue;
+    }
+    if (prefix && c == '(') {
+      if (const std::size_t e = cast_end(i)) {
+        longest = std::max(longest, ++run);
+        i = e;
+        continue;
+      }
+    }
+    if (prefix && (c == '!' || c == '~' || c == '-' || c == '+' || c == '*' || c == '&'))
+      longest = std::max(longest, ++run);
+    prefix = !(c == ')' || c == ']' || c == '"' || c == '\'');
+    if (!prefix) run = 0;
+    ++i;
+  }
+  return longest;
 }
 
 bool is_blank(const CText& t) {

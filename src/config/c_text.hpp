@@ -36,6 +36,11 @@ struct FileDirective {
 };
 std::optional<FileDirective> find_file_directive(const CText& t);
 
+// The longest run of prefix operators (! ~ - + * & and casts such as
+// (real)) before one operand. The OpenCL compiler's parser recurses once per
+// prefix operator and overflows its stack on a few thousand of them in a row.
+int longest_prefix_run(const CText& t);
+
 // Whether the code is empty but for white space.
 bool is_blank(const CText& t);
 

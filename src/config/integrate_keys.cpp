@@ -477,7 +477,16 @@ bool check_user_code(Ctx& c, const std::string& key, std::string_view text,
                 " bytes (move the work into fewer, shorter expressions or loops)");
     return false;
   }
-  if (auto d = find_file_directive(scan_c_text(text))) {
+  const CText code = scan_c_text(text);
+  if (const int run = longest_prefix_run(code); run > kMaxPrefixRun) {
+    c.error(file_line(0), key,
+            "has " + std::to_string(run) +
+                " prefix operators or casts in a row before one operand; the limit is " +
+                std::to_string(kMaxPrefixRun) +
+                " (the OpenCL compiler recurses on each and crashes on a few thousand)");
+    return false;
+  }
+  if (auto d = find_file_directive(code)) {
     c.error(file_line(d->line), key,
             d->what +
                 " is refused: OpenCL C given in a config may not read files of the host; write "

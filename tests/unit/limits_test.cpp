@@ -133,11 +133,11 @@ TEST(Limits, NamesAndCountsPastTheirLimitsAreRefusedWithTheSize) {
                         "holds 257 parameters; the limit is 256"));
   const std::string big = "return x[0]" + std::string(kMaxSourceBytes, ' ') + ";";
   EXPECT_TRUE(has_issue(job_with("integrand = '''" + big + "'''\n"), "job[0].integrand",
-                        "bytes long; the limit is 65536"));
+                        "bytes long; the limit is 16384"));
   EXPECT_TRUE(has_issue(job_with("integrand = \"1\"\nimportance = { method = \"rejection\", "
                                  "pdf = '''" +
                                  big + "''', max = 1 }\n"),
-                        "importance.pdf", "the limit is 65536"));
+                        "importance.pdf", "the limit is 16384"));
 }
 
 TEST(Limits, AConfigPathPastTheLimitIsAnIssue) {
@@ -270,6 +270,30 @@ TEST(Limits, SampleCountsPastTheMaximumSaySo) {
   EXPECT_EQ(parse_count("9e18", &why), kMaxCount);
   EXPECT_FALSE(parse_count("0.5", &why));
   EXPECT_NE(why.find("not a whole number"), std::string::npos) << why;
+}
+
+}  // namespace
+}  // namespace strata
+
+namespace strata {
+namespace {
+
+TEST(Limits, LongRunsOfPrefixOperatorsAreRefused) {
+  using cfg::longest_prefix_run;
+  using cfg::scan_c_text;
+  EXPECT_EQ(longest_prefix_run(scan_c_text("!!!x[0]")), 3);
+  EXPECT_EQ(longest_prefix_run(scan_c_text("-(real)(float)- x[0] * -2")), 4);
+  EXPECT_EQ(longest_prefix_run(scan_c_text("a - b - c - 1e-5 + 2.5E+3")), 0);
+  EXPECT_EQ(longest_prefix_run(scan_c_text("f(x[0]) * (a + b) - -c")), 1);
+  EXPECT_EQ(longest_prefix_run(scan_c_text("!(!(!(x[0])))")), 3);
+  // Past a few thousand in a row the compiler crashes; the limit is well below.
+  EXPECT_TRUE(has_issue(job_with("integrand = \"" + std::string(3000, '!') + "x[0]\"\n"),
+                        "job[0].integrand", "has 3000 prefix operators or casts in a row", 5));
+  std::string casts;
+  for (int i = 0; i < 300; ++i) casts += "(real)";
+  EXPECT_TRUE(has_issue(job_with("integrand = \"" + casts + "x[0]\"\n"), "job[0].integrand",
+                        "the limit is 256"));
+  EXPECT_TRUE(issues_of(job_with("integrand = \"" + std::string(256, '-') + "x[0]\"\n")).empty());
 }
 
 }  // namespace
