@@ -5,6 +5,7 @@
 #include <map>
 
 #include "config/parts.hpp"
+#include "core/text.hpp"
 
 namespace strata::cfg {
 namespace {
@@ -192,7 +193,8 @@ void read_importance_keys(Ctx& c, const toml::node* n, const std::string& key, J
   }
   const auto method = kMethodsByName.find(name->get());
   if (method == kMethodsByName.end()) {
-    c.error(line_of(*m), key + ".method", "unknown method '" + name->get() + "'; " + kMethods);
+    c.error(line_of(*m), key + ".method",
+            "unknown method '" + printable(name->get()) + "'; " + kMethods);
     return;
   }
   const ImportanceInput in{c, *n, *t, *m, key};

@@ -12,6 +12,7 @@
 #include "config/parts.hpp"
 #include "config/render_names.hpp"
 #include "config/scene_input.hpp"
+#include "core/text.hpp"
 
 namespace strata::cfg {
 namespace {
@@ -129,7 +130,7 @@ void read_sampler(const JobInput& in, Job& job) {
     if (auto sm = render_sampler_from_string(*s)) {
       job.sampler = *sm;
     } else {
-      std::string why = "unknown sampler '" + *s + "' for a render job; expected " +
+      std::string why = "unknown sampler '" + printable(*s) + "' for a render job; expected " +
                         quoted_list(render_sampler_names());
       if (*s == "plain")
         why += " (a render calls the plain sampler \"independent\")";

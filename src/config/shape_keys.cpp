@@ -11,6 +11,7 @@
 #include "config/render_names.hpp"
 #include "config/scene_input.hpp"
 #include "core/hash.hpp"
+#include "core/text.hpp"
 #include "scene/mesh.hpp"
 
 namespace strata::cfg {
@@ -65,7 +66,8 @@ void read_type(Ctx& c, const toml::table& t, const std::string& key, int line, S
   }
   const std::string hint = closest_key(name, shape_type_names());
   c.error(line_of(*n), key + ".type",
-          "unknown shape type '" + name + "'; expected " + quoted_list(shape_type_names()) +
+          "unknown shape type '" + printable(name) + "'; expected " +
+              quoted_list(shape_type_names()) +
               (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
 }
 
@@ -93,7 +95,7 @@ void read_material_name(Ctx& c, const toml::table& t, const std::string& key, in
     }
   const std::string hint = closest_key(name, names);
   c.error(line_of(*n), key + ".material",
-          "names the material '" + name + "', which is not defined; " + defined +
+          "names the material '" + printable(name) + "', which is not defined; " + defined +
               (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
 }
 
