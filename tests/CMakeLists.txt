@@ -44,6 +44,7 @@ set(STRATA_DEVICE_TESTS
   device/render_test.cpp
   device/rejection_test.cpp
   device/sobol_test.cpp
+  device/stratified_test.cpp
   device/tabulated_test.cpp
   device/target_test.cpp
   device/vegas_test.cpp

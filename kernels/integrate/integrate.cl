@@ -106,9 +106,10 @@ STRATA_INLINE real strata_rejection(real* u, STRATA_WLANE index, STRATA_ILANE va
 
 // The integrand at the STRATA_WIDTH samples jb .. jb+W-1 of a batch whose
 // sample 0 has global index g - jb. *s_base is jb's stratum (j mod S),
-// advanced here for the next step.
+// advanced here for the next step. A stratified sample's cell weight goes to
+// *weight (other samplers leave it alone).
 STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, const strata_batch* bt,
-                               uint* s_base, STRATA_ULANE* tries) {
+                               uint* s_base, STRATA_ULANE* tries, STRATA_DLANE* weight) {
   const STRATA_ULANE iota = STRATA_IOTA;
   real u[STRATA_UDIMS];
 #if STRATA_SAMPLER == STRATA_SAMPLER_SOBOL
@@ -150,13 +151,16 @@ STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, const st
   const uint axes = strata_layout[0];
   if (axes > 0) {
     const uint n_strata = strata_layout[1];
-    const uint n_stratified = strata_layout[2];
+    const uint n_extra = strata_layout[2];
     // Sample j sits in stratum j mod S; its digits in the mixed radix
     // (radix[0], radix[1], ...) are its cell on each stratified axis, and
     // the uniform already in u[a] is the jitter inside the cell.
     STRATA_ULANE s = *s_base + iota;
     while (STRATA_ANY(s >= n_strata)) s = select(s, s - n_strata, s >= n_strata);
-    const STRATA_ILANE inside = STRATA_MASK(jb + iota < n_stratified);
+    // Strata below n_extra hold one sample more than the others, so their
+    // samples weigh less: the batch mean stays the mean over cells.
+    *weight = STRATA_DSELECT((STRATA_DLANE)strata_inv[axes + 1], (STRATA_DLANE)strata_inv[axes],
+                             STRATA_MASK(s < n_extra));
 #if STRATA_UDIMS <= 64
 #pragma unroll
 #endif
@@ -172,7 +176,7 @@ STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, const st
         const STRATA_ULANE digit = s - q * m;
         const real cell = fmin((STRATA_CONVERT(STRATA_REAL_T, digit) + u[a]) * (strata_scalar)inv,
                                (real)STRATA_ONE_BELOW);
-        u[a] = STRATA_RSELECT(u[a], cell, inside);
+        u[a] = cell;
         s = q;
       }
     }
@@ -189,13 +193,22 @@ STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, const st
 #endif
 }
 
+// A sample's value in double, as the batch mean takes it: a stratified
+// sample's scaled by its cell's weight (exactly 1 when the grid divides the
+// batch), any other's as it is.
+#if STRATA_SAMPLER == STRATA_SAMPLER_STRATIFIED
+#define STRATA_WEIGH(v, w) (STRATA_CONVERT(double, v) * (w))
+#else
+#define STRATA_WEIGH(v, w) STRATA_CONVERT(double, v)
+#endif
+
 // Lane-wise accumulation of one step. Shifted sums: accumulating v - K with K
 // the lane's first value keeps M2 = S2 - S1^2/n free of cancellation when the
 // mean dwarfs the spread.
-#define STRATA_ACCUMULATE(v, jb, first)                                          \
+#define STRATA_ACCUMULATE(v, w, jb, first)                                       \
   do {                                                                           \
     const STRATA_ILANE valid_ = STRATA_MASK((jb) + iota < batch_size);           \
-    const STRATA_DLANE dv_ = STRATA_CONVERT(double, v);                          \
+    const STRATA_DLANE dv_ = STRATA_WEIGH(v, w);                                 \
     const STRATA_ILANE finite_ = STRATA_MASK(isfinite(v)) & valid_;              \
     nonfinite -= valid_ & ~finite_;                                              \
     count -= finite_;                                                            \
@@ -205,16 +218,20 @@ STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, const st
     s2 = fma(d_, d_, s2);                                                        \
   } while (0)
 
-// Steps `it` and `it + 1` of the chunk: their indices ja, jb and values va, vb.
+// Steps `it` and `it + 1` of the chunk: their indices ja, jb, values va, vb
+// and weights wa, wb.
 #define STRATA_TWO_STEPS(it)                                                                \
   const uint ja = j0 + (it)*STRATA_WIDTH, jb = ja + STRATA_WIDTH;                           \
   const ulong ga = g0 + (it)*STRATA_WIDTH;                                                  \
-  const real va = strata_eval(ja, ga, job, &bt, &s_base, &tries);                           \
-  const real vb = strata_eval(jb, ga + STRATA_WIDTH, job, &bt, &s_base, &tries)
+  STRATA_DLANE wa = (STRATA_DLANE)1.0, wb = (STRATA_DLANE)1.0;                              \
+  const real va = strata_eval(ja, ga, job, &bt, &s_base, &tries, &wa);                      \
+  const real vb = strata_eval(jb, ga + STRATA_WIDTH, job, &bt, &s_base, &tries, &wb)
 
-// strata_layout: [0] stratified axes k, [1] strata S = prod radix, [2] samples
-// that fall in a stratum (n*S; the rest of the batch is drawn uniformly),
-// [3 .. 3+k) radix per axis. strata_inv[a] = 1 / radix[a].
+// strata_layout: [0] stratified axes k, [1] strata S = prod radix, [2] strata
+// r that hold n + 1 samples (n = floor(batch / S); the others hold n),
+// [3 .. 3+k) radix per axis. strata_inv: [a] = 1 / radix[a] for a < k, then
+// the weights of a sample in a stratum below r and in one from r on
+// (src/rng/grid.hpp's cell_weight).
 STRATA_INLINE void strata_chunk(uint gid, ulong first_sample, uint batch_size,
                                 uint chunks_per_batch, const strata_job* job,
                                 __global double* out_moments, __global uint* out_counts,
@@ -250,7 +267,7 @@ STRATA_INLINE void strata_chunk(uint gid, ulong first_sample, uint batch_size,
     // the compiler can interleave them; the sums still run in sample order.
     for (uint it = 0; it < STRATA_ITERS; it += 2) {
       STRATA_TWO_STEPS(it);
-      const STRATA_DLANE da = STRATA_CONVERT(double, va), db = STRATA_CONVERT(double, vb);
+      const STRATA_DLANE da = STRATA_WEIGH(va, wa), db = STRATA_WEIGH(vb, wb);
       if (it == 0) shift = da;
       const STRATA_DLANE ea = da - shift, eb = db - shift;
       s1 += ea;
@@ -276,8 +293,8 @@ STRATA_INLINE void strata_chunk(uint gid, ulong first_sample, uint batch_size,
     const uint steps = (left + 2 * STRATA_WIDTH - 1) / (2 * STRATA_WIDTH) * 2;
     for (uint it = 0; it < steps; it += 2) {
       STRATA_TWO_STEPS(it);
-      STRATA_ACCUMULATE(va, ja, it == 0);
-      STRATA_ACCUMULATE(vb, jb, 0);
+      STRATA_ACCUMULATE(va, wa, ja, it == 0);
+      STRATA_ACCUMULATE(vb, wb, jb, 0);
     }
   }
 

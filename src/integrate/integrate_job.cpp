@@ -129,7 +129,7 @@ nlohmann::json sampler_params(const Job& job) {
       return {{"cells", L.cells},
               {"cells_per_axis", L.radix},
               {"per_cell", L.per_cell},
-              {"unstratified_per_batch", job.batch - L.stratified}};
+              {"cells_with_extra_sample", L.extra}};
     }
     case Sampler::Latin:
       return {{"slices_per_axis", job.batch}};

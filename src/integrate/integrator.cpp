@@ -33,13 +33,16 @@ struct LayoutBuffers {
 LayoutBuffers upload_layout(Device& d, std::uint64_t batch, int dims) {
   const GridLayout L = plan_grid(batch, dims);
   std::vector<cl_uint> ints = {static_cast<cl_uint>(L.radix.size()), static_cast<cl_uint>(L.cells),
-                               static_cast<cl_uint>(L.stratified)};
+                               static_cast<cl_uint>(L.extra)};
   std::vector<cl_double> inv;
   for (auto m : L.radix) {
     ints.push_back(m);
     inv.push_back(1.0 / m);
   }
-  inv.push_back(1.0);  // never empty
+  // The weights of a sample in a cell of n + 1 samples and of n, after the
+  // reciprocals (kernels/integrate/integrate.cl's layout).
+  inv.push_back(cell_weight(L, batch, L.per_cell + 1));
+  inv.push_back(cell_weight(L, batch, L.per_cell));
   LayoutBuffers b;
   b.ints = cl::Buffer(d.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                       ints.size() * sizeof(cl_uint), ints.data());

@@ -8,8 +8,7 @@ GridLayout plan_grid(std::uint64_t batch, int dims) {
   GridLayout L;
   const std::uint64_t cap = std::min(batch, kMaxGridCells);
   if (cap < 2 || dims < 1) {
-    L.per_cell = batch;
-    L.stratified = batch;  // one cell: the whole domain
+    L.per_cell = batch;  // one cell: the whole domain
     return L;
   }
   // Axes: as many as can each have two cells.
@@ -38,8 +37,14 @@ GridLayout plan_grid(std::uint64_t batch, int dims) {
   }
   L.cells = prod;
   L.per_cell = batch / prod;
-  L.stratified = L.per_cell * prod;
+  L.extra = batch - L.per_cell * prod;
   return L;
+}
+
+double cell_weight(const GridLayout& L, std::uint64_t batch, std::uint64_t in_cell) {
+  if (L.extra == 0) return 1.0;  // exactly: the grid divides the batch
+  return static_cast<double>(batch) /
+         (static_cast<double>(L.cells) * static_cast<double>(in_cell));
 }
 
 }  // namespace strata
