@@ -11,6 +11,28 @@ endif()
 option(STRATA_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(STRATA_BUILD_BENCH "Build the native reference benchmarks in bench/" ON)
 option(STRATA_BUILD_EXAMPLES "Build the library examples in examples/" ON)
+# Guards (scripts/sanitize.sh, scripts/fuzz.sh). STRATA_SANITIZE instruments
+# strata's own host code (library, executable, tests, examples, benchmarks)
+# with a -fsanitize= list such as address,undefined; the kernels run in the
+# OpenCL driver and are not instrumented. Undefined behaviour stops the
+# program rather than printing and going on, so a test that hits it fails.
+set(STRATA_SANITIZE "" CACHE STRING "Sanitizers for the host code, e.g. address,undefined")
+# STRATA_FUZZ adds the libFuzzer target of config reading (tests/fuzz/),
+# with the library instrumented for its coverage; it needs clang.
+option(STRATA_FUZZ "Build the libFuzzer target of config reading (clang only)" OFF)
+if(STRATA_SANITIZE)
+  add_compile_options(-fsanitize=${STRATA_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${STRATA_SANITIZE})
+  if(STRATA_SANITIZE MATCHES "undefined")
+    add_compile_options(-fno-sanitize-recover=undefined)
+  endif()
+  # Bounds checks in the standard containers' operator[] and the like: what
+  # ASan misses inside a vector's capacity. They leave the ABI unchanged.
+  add_compile_definitions(_GLIBCXX_ASSERTIONS)
+endif()
+if(STRATA_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "STRATA_FUZZ needs clang (libFuzzer), e.g. -DCMAKE_CXX_COMPILER=clang++-15")
+endif()
 
 find_package(OpenCL REQUIRED)
 find_package(tomlplusplus REQUIRED)
@@ -119,6 +141,9 @@ target_link_libraries(strata_core PUBLIC OpenCL::OpenCL nlohmann_json::nlohmann_
   PRIVATE tomlplusplus::tomlplusplus tinyobjloader::tinyobjloader Threads::Threads
           PkgConfig::OIIO)
 target_compile_options(strata_core PRIVATE -Wall -Wextra)
+if(STRATA_FUZZ)
+  target_compile_options(strata_core PRIVATE -fsanitize=fuzzer-no-link)
+endif()
 
 add_executable(strata
   src/cli/main.cpp
