@@ -106,3 +106,6 @@ strata_test_binary(strata_device_tests device support/test_support.cpp ${STRATA_
 strata_test_binary(strata_cli_tests cli support/cli_support.cpp ${STRATA_CLI_TESTS})
 target_compile_definitions(strata_cli_tests PRIVATE STRATA_BINARY="$<TARGET_FILE:strata>")
 add_dependencies(strata_cli_tests strata)
+
+# The config fuzz target and the replay of its regressions (fuzz/).
+add_subdirectory(fuzz)
