@@ -10,6 +10,7 @@ set(STRATA_UNIT_TESTS
   unit/bvh_test.cpp
   unit/checkpoint_test.cpp
   unit/config_test.cpp
+  unit/deep_key_test.cpp
   unit/domain_test.cpp
   unit/image_output_test.cpp
   unit/image_figures_test.cpp

@@ -170,6 +170,10 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
 std::vector<Job> parse_config(std::string_view text, const std::string& file,
                               const Overrides& overrides, std::vector<ConfigIssue>& issues) {
   Ctx c{file, issues};
+  if (const int line = line_of_deep_key(text)) {
+    c.error(line, "", too_deep_key_reason());
+    return {};
+  }
   toml::table root;
   try {
     root = toml::parse(text, file);

@@ -223,10 +223,14 @@ void read_scene_file(const JobInput& in, const toml::node& sn, Render& r) {
   }
   Ctx sc{path, c.issues};
   toml::table root;
-  try {
-    root = toml::parse(*text, path);
-  } catch (const toml::parse_error& e) {
-    sc.error(static_cast<int>(e.source().begin.line), "", std::string(e.description()));
+  if (const int line = line_of_deep_key(*text)) {
+    sc.error(line, "", too_deep_key_reason());
+  } else {
+    try {
+      root = toml::parse(*text, path);
+    } catch (const toml::parse_error& e) {
+      sc.error(static_cast<int>(e.source().begin.line), "", std::string(e.description()));
+    }
   }
   if (sc.ok) {
     for (auto&& [k, v] : root) {

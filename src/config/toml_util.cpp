@@ -41,6 +41,73 @@ namespace cfg {
 
 int line_of(const toml::node& n) { return static_cast<int>(n.source().begin.line); }
 
+int line_of_deep_key(std::string_view text) {
+  // Counts the dots between two of the characters that end a key (or start
+  // a value) outside strings and comments. A value has at most one dot (a
+  // float, a time), so only a key or a header can pass kMaxKeyParts.
+  enum class In { Code, Comment, Basic, Literal, MultiBasic, MultiLiteral } in = In::Code;
+  int line = 1;
+  int dots = 0;
+  const auto at = [&](std::size_t i, std::string_view s) { return text.substr(i, s.size()) == s; };
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char ch = text[i];
+    if (ch == '\n') ++line;
+    switch (in) {
+      case In::Code:
+        if (ch == '.') {
+          if (++dots >= kMaxKeyParts) return line;
+        } else if (ch == '=' || ch == ',' || ch == '{' || ch == '}' || ch == '[' || ch == ']' ||
+                   ch == '\n') {
+          dots = 0;
+        } else if (ch == '#') {
+          in = In::Comment;
+        } else if (at(i, "\"\"\"")) {
+          in = In::MultiBasic;
+          i += 2;
+        } else if (at(i, "'''")) {
+          in = In::MultiLiteral;
+          i += 2;
+        } else if (ch == '"') {
+          in = In::Basic;
+        } else if (ch == '\'') {
+          in = In::Literal;
+        }
+        break;
+      case In::Comment:
+        if (ch == '\n') in = In::Code, dots = 0;
+        break;
+      case In::Basic:
+        if (ch == '\\' && i + 1 < text.size() && text[i + 1] != '\n') ++i;
+        else if (ch == '"' || ch == '\n') in = In::Code;
+        if (ch == '\n') dots = 0;
+        break;
+      case In::Literal:
+        if (ch == '\'' || ch == '\n') in = In::Code;
+        if (ch == '\n') dots = 0;
+        break;
+      case In::MultiBasic:
+      case In::MultiLiteral: {
+        const char q = in == In::MultiBasic ? '"' : '\'';
+        if (in == In::MultiBasic && ch == '\\' && i + 1 < text.size() && text[i + 1] != '\n') {
+          ++i;
+        } else if (ch == q && at(i, std::string(3, q))) {
+          // A string may end in quotes of its own: the closing run is up to five.
+          i += 2;
+          for (int extra = 0; extra < 2 && i + 1 < text.size() && text[i + 1] == q; ++extra) ++i;
+          in = In::Code;
+        }
+        break;
+      }
+    }
+  }
+  return 0;
+}
+
+std::string too_deep_key_reason() {
+  return "a key or table header of more than " + std::to_string(kMaxKeyParts) +
+         " dotted parts; a config nests a few levels at most";
+}
+
 std::string type_name(const toml::node& n) {
   switch (n.type()) {
     case toml::node_type::string:

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "strata/error.hpp"
@@ -25,6 +26,18 @@ struct Ctx {
 };
 
 int line_of(const toml::node& n);
+
+// toml++ 3.3 (Debian 12's) reads a dotted key by recursing once per part, so
+// that a key or table header of some ten thousand parts overflows the stack
+// inside toml::parse. No config nests more than a few levels, so a text
+// with a key of more than kMaxKeyParts parts is refused before it is parsed.
+constexpr int kMaxKeyParts = 64;
+// The line (from 1) of the first key or table header in the TOML `text`
+// with more than kMaxKeyParts dotted parts, or 0 when there is none. Dots
+// inside strings and comments are not counted.
+int line_of_deep_key(std::string_view text);
+// What the issue at that line says.
+std::string too_deep_key_reason();
 
 // "a string", "an integer", ... for messages.
 std::string type_name(const toml::node& n);
