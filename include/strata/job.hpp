@@ -155,6 +155,10 @@ struct Job {
   // none. Like batch_given, not part of resolved().
   std::vector<std::uint64_t> sweep_samples;
   std::vector<Sampler> sweep_samplers;
+  // Seconds a run of the job may take before it is stopped (its checkpoint
+  // kept); none when unset. Run policy, not part of resolved(): changing it
+  // keeps the job's hash and so its checkpoints.
+  std::optional<double> time_limit;
 
   std::uint64_t batches() const { return (samples + batch - 1) / batch; }
   // A vegas job: batch becomes the samples of each averaged iteration and

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -33,6 +34,24 @@ void read_seed(const JobInput& in, Job& job) {
       in.c.error(line_of(*n), in.key("seed"), "must be a non-negative integer");
   }
   if (in.ov.seed) job.seed = *in.ov.seed;
+}
+
+// time_limit: run policy of any type of job, kept out of its hash.
+void read_time_limit(const JobInput& in, Job& job) {
+  const toml::node* n = in.t.get("time_limit");
+  if (!n) return;
+  const std::optional<double> v = as_number(*n);
+  if (v && *v > 0 && std::isfinite(*v)) {
+    job.time_limit = *v;
+    return;
+  }
+  std::ostringstream got;
+  if (v)
+    got << *v;
+  else
+    got << type_name(*n);
+  in.c.error(line_of(*n), in.key("time_limit"),
+             "must be a finite number of seconds above 0, got " + got.str());
 }
 
 }  // namespace cfg
@@ -157,6 +176,7 @@ std::optional<Job> parse_job(std::string_view text, Ctx& c, const toml::table& t
   read_name(in, job);
   check_type(in);
   type.read(in, job);
+  read_time_limit(in, job);
   type.resolve(in, job);
 
   const bool ok = c.ok;

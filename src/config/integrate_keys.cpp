@@ -38,7 +38,8 @@ const std::vector<std::string> kIntegrateKeys = {"name",
                                                  "bins",
                                                  "warmup_fraction",
                                                  "alpha",
-                                                 "beta"};
+                                                 "beta",
+                                                 "time_limit"};
 
 // The file line of each line of a TOML string's value, given the text from
 // just after its opening delimiter (and the newline TOML trims there). They

@@ -28,7 +28,7 @@ const std::vector<std::string> kRenderKeys = {
     "name",      "type",      "width",     "height",   "spp",    "spp_per_pass",
     "sampler",   "seed",      "max_depth", "rr_depth", "nee",    "target_rel_error",
     "min_spp",   "reference", "exposure",  "scene",    "camera", "background",
-    "materials", "shapes"};
+    "materials", "shapes",    "time_limit"};
 
 // A path in the config, from the config's folder.
 fs::path from_config(const Ctx& c, const std::string& p) {
