@@ -94,6 +94,7 @@ add_library(strata_core STATIC
   src/core/fit.cpp
   src/core/hash.cpp
   src/core/interrupt.cpp
+  src/core/job_lock.cpp
   src/core/moments.cpp
   src/core/plot.cpp
   src/core/reducer.cpp
@@ -146,12 +147,14 @@ if(STRATA_FUZZ)
 endif()
 
 add_executable(strata
+  src/cli/executor.cpp
   src/cli/main.cpp
   src/cli/merge_command.cpp
   src/cli/preamble.cpp
   src/cli/progress.cpp
   src/cli/request.cpp
   src/cli/run_command.cpp
+  src/cli/supervisor.cpp
   src/cli/sweep_command.cpp
   src/cli/summary.cpp
 )

@@ -56,6 +56,7 @@ set(STRATA_CLI_TESTS
   cli/cli_test.cpp
   cli/golden_test.cpp
   cli/integrity_test.cpp
+  cli/isolation_test.cpp
   cli/rejection_test.cpp
   cli/render_test.cpp
   cli/render_sweep_test.cpp

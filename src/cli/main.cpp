@@ -122,6 +122,7 @@ int main(int argc, char** argv) {
   strata::RunRequest req;
   strata::MergeRequest merge_req;
   std::string samples, samplers, shard, seed, work_group, out_dir = "results";
+  double time_limit = 0;
 
   auto add_common = [&](CLI::App* c) {
     c->add_option("CONFIG", req.configs, "TOML config files or directories of them")->required();
@@ -151,6 +152,10 @@ int main(int argc, char** argv) {
                 "Run the valid jobs when some configs or kernels are bad (exit status 1)");
   run->add_flag("--restart", req.restart,
                 "Start jobs afresh, ignoring and replacing their checkpoints");
+  run->add_option("--time-limit", time_limit,
+                  "Seconds any job may run before it is stopped, its checkpoint kept (replaces "
+                  "the configs' time_limit)")
+      ->check(CLI::PositiveNumber);
   run->add_option("--checkpoint-every", req.checkpoint_interval,
                   "Seconds between checkpoints of a running job (0: only on SIGINT/SIGTERM)")
       ->check(checkpoint_every_problem)
@@ -177,6 +182,12 @@ int main(int argc, char** argv) {
   check->add_option("--samples,--spp", samples,
                     "Samples for every job; a render job's samples per pixel (replaces the "
                     "configs')");
+
+  for (CLI::App* c : {run, check})
+    c->add_flag_callback(
+        "--no-isolation", [&] { req.isolate = false; },
+        "Build and run in this process, not in a worker process (for debugging: a crashing "
+        "kernel then ends the whole run)");
 
   CLI::App* merge = app.add_subcommand(
       "merge", "Merge the partial results of shards into the results of the whole jobs");
@@ -229,6 +240,13 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : strata::kExitUsage;
+  }
+  if (run->count("--time-limit")) {
+    if (!std::isfinite(time_limit)) {
+      std::cerr << "--time-limit: must be a finite number of seconds above 0\n";
+      return strata::kExitUsage;
+    }
+    req.time_limit = time_limit;
   }
   req.out_dir = out_dir;
   req.progress = strata::stderr_is_tty();

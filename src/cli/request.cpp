@@ -1,7 +1,10 @@
 #include "cli/request.hpp"
 
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ostream>
 
@@ -17,11 +20,11 @@ ProgramCache program_cache_for(const RunRequest& req) {
 bool ensure_out_dir(const fs::path& dir, std::ostream& err) {
   try {
     fs::create_directories(dir);
-    const auto probe = dir / ".strata-write-test";
-    std::FILE* f = std::fopen(probe.c_str(), "w");
-    if (!f) throw std::runtime_error(std::strerror(errno));
-    std::fclose(f);
-    fs::remove(probe);
+    std::string probe = (dir / ".strata-write-test-XXXXXX").string();
+    const int fd = ::mkstemp(probe.data());
+    if (fd < 0) throw std::runtime_error(std::strerror(errno));
+    ::close(fd);
+    ::unlink(probe.c_str());
     return true;
   } catch (const std::exception& e) {
     err << "error: cannot write results to " << dir.string() << ": " << e.what()

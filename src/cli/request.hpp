@@ -36,11 +36,18 @@ struct RunRequest {
   // Seconds between checkpoints of a running job; 0: only when interrupted.
   double checkpoint_interval = 5;
   std::optional<Shard> shard;
+  // Seconds any job may run (replaces the configs' time_limit).
+  std::optional<double> time_limit;
+  // Build and run the jobs in a worker process, so that a kernel that
+  // crashes or hangs takes down only its own job (--no-isolation: in this
+  // process, for debugging).
+  bool isolate = true;
 };
 
 // The program cache a request names (its cache_dir, or the user's default).
 ProgramCache program_cache_for(const RunRequest& req);
-// Creates `dir` and checks a file can be written there; false (and why, on
+// Creates `dir` and checks a file can be written there (through a file of a
+// name of its own, so no file of the user's is touched); false (and why, on
 // err) if not.
 bool ensure_out_dir(const std::filesystem::path& dir, std::ostream& err);
 

@@ -1,60 +1,71 @@
-#include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
 
-#include "cl/device.hpp"
 #include "cli/commands.hpp"
+#include "cli/executor.hpp"
 #include "cli/preamble.hpp"
-#include "cli/progress.hpp"
 #include "cli/summary.hpp"
+#include "cli/supervisor.hpp"
+#include "cl/device.hpp"
 #include "core/interrupt.hpp"
-#include "run/kinds.hpp"
+#include "core/job_lock.hpp"
 #include "run/run.hpp"
-#include "strata/error.hpp"
 
 namespace strata {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
-
 // What run and check share: configs read, device open, kernels built.
 struct Prepared {
-  std::optional<Device> device;
-  std::vector<std::unique_ptr<PreparedJob>> jobs;
-  std::vector<JobReport> refused;  // jobs that will not run (build errors)
+  LoadedConfigs configs;
+  std::unique_ptr<Executor> exec;
+  std::vector<std::size_t> built;        // jobs (indices into configs.jobs) whose kernels built
+  std::vector<std::string> refusal;      // per job: why it cannot run as asked, or ""
+  std::vector<std::string> describe;     // per job
+  std::vector<JobReport> refused;        // jobs that will not run (build errors)
   std::size_t config_errors = 0;
 };
 
 // False (with *status set and the reason printed) when nothing may run.
 // With keep_going, bad configs and kernels are reported and left out.
-bool prepare_all(const RunRequest& req, ProgramCache& cache, Prepared& p, std::ostream& out,
-                 std::ostream& err, int* status, bool warm) {
+bool prepare_all(const RunRequest& req, Prepared& p, std::ostream& out, std::ostream& err,
+                 int* status, bool warm) {
   std::optional<LoadedConfigs> lc = read_request_configs(req, req.overrides, "running", warm, err);
   if (!lc) {
     *status = kExitUsage;
     return false;
   }
-  p.config_errors = lc->issues.size();
-  p.device = open_request_device(req, out, err);
-  if (!p.device) {
-    *status = kExitUsage;
+  p.configs = std::move(*lc);
+  p.config_errors = p.configs.issues.size();
+  const std::vector<Job>& jobs = p.configs.jobs;
+  p.exec = req.isolate ? isolated_executor(jobs, req, warm, out, err)
+                       : in_process_executor(jobs, req, warm, out, err);
+  if (!p.exec->open()) {
+    *status = p.exec->aborted() ? interrupt_exit_status() : kExitUsage;
     return false;
   }
-  for (const auto& j : lc->jobs) {
-    if (auto pj = build_job(*p.device, cache, j, req, warm, err))
-      p.jobs.push_back(std::move(pj));
-    else
-      p.refused.push_back({j.name, "build error", NAN, NAN, j.samples, 0});
+  p.refusal.resize(jobs.size());
+  p.describe.resize(jobs.size());
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    const BuildOutcome b = p.exec->build(i);
+    if (p.exec->aborted()) {
+      *status = interrupt_exit_status();
+      return false;
+    }
+    if (b.status == BuildOutcome::Status::Built) {
+      p.built.push_back(i);
+      p.refusal[i] = b.refusal;
+      p.describe[i] = b.describe;
+    } else {
+      p.refused.push_back({jobs[i].name,
+                           b.status == BuildOutcome::Status::Crashed ? "build crashed"
+                                                                     : "build error",
+                           NAN, NAN, jobs[i].samples, 0});
+    }
   }
   if (!p.refused.empty() && !req.keep_going) {
     err << p.refused.size() << " job" << (p.refused.size() == 1 ? "" : "s")
@@ -66,130 +77,98 @@ bool prepare_all(const RunRequest& req, ProgramCache& cache, Prepared& p, std::o
   return true;
 }
 
-// The line a finished job prints.
-void print_outcome(std::ostream& out, const RunRequest& req, const Result& r,
-                   std::uint64_t samples) {
-  const Job& job = r.job;
-  const Estimate& e = r.estimate;
-  if (r.image) {
-    const Image& img = *r.image;
-    out << job.name << ": " << img.width << "x" << img.height << ", mean radiance "
-        << fmt("%.6g", e.estimate) << " ± " << fmt("%.3g", e.standard_error) << "  " << img.paths
-        << " paths in " << fmt("%.3f", r.seconds) << " s (" << fmt("%.3g", img.paths / r.seconds)
-        << " paths/s)";
-    if (job.target_rel)
-      out << ", " << img.converged << " of " << img.spp.size() << " pixels met the target";
-    if (img.nonfinite) out << ", " << img.nonfinite << " NaN/Inf paths left out";
-    return;
-  }
-  out << job.name << ": " << fmt("%.10g", e.estimate) << " ± " << fmt("%.3g", e.standard_error);
-  if (!job.is_render() && job.integral().exact) {
-    out << " (error " << fmt("%.3g", e.estimate - *job.integral().exact);
-    if (e.standard_error > 0)
-      out << ", " << fmt("%.2f", std::abs(e.estimate - *job.integral().exact) / e.standard_error)
-          << " σ";
-    out << ")";
-  }
-  out << "  " << samples << " samples in " << fmt("%.3f", r.seconds) << " s ("
-      << fmt("%.3g", samples / r.seconds) << "/s)";
-  if (req.shard) out << ", shard " << req.shard->str() << " (partial)";
-  if (e.nonfinite) out << ", " << e.nonfinite << " NaN/Inf samples left out";
-  if (r.vegas)
-    out << ", χ²/dof " << fmt("%.2f", r.vegas->chi2_dof)
-        << (r.vegas->reliable ? "" : " (NOT RELIABLE: see warnings)");
-}
-
-JobReport run_one(PreparedJob& pj, const RunRequest& req, const std::optional<Checkpoint>& from,
-                  std::ostream& out, std::ostream& err) {
-  const Job& job = pj.job();
-  if (from && !req.quiet)
-    out << job.name << ": resuming from its checkpoint at batch " << from->next_batch << " of "
-        << (req.shard ? req.shard->end_batch(pj.batches()) : pj.batches()) << "\n";
-  ProgressBar bar(job.name, req.progress && !req.quiet, job.is_render() ? "paths" : "samples");
-  RunSettings s;
-  s.out_dir = req.out_dir;
-  s.shard = req.shard;
-  s.checkpoint_interval = req.checkpoint_interval;
-  s.stop = [] { return interrupt_signal() != 0; };
-  s.progress = [&](std::uint64_t d, std::uint64_t t) { bar.update(d, t); };
-  const JobRun run = run_job(pj, s, from);
-  bar.finish();
-  const Result& r = run.result;
-  // A vegas job's samples are all its iterations'; an integral's, those drawn.
-  const std::uint64_t samples = r.vegas ? job.samples : r.estimate.used + r.estimate.nonfinite;
-  JobReport rep{job.name, "ok", r.estimate.estimate, r.estimate.standard_error, samples, r.seconds};
-  if (!r.complete) {
-    rep.status = "interrupted";
-    if (!run.checkpoint.empty())
-      err << job.name << ": interrupted at batch " << r.next_batch << " of " << run.end
-          << "; checkpoint saved to " << run.checkpoint.string()
-          << " (run the same command again to resume)\n";
-    else
-      err << job.name << ": interrupted after " << r.next_batch << " of " << pj.batches()
-          << " vegas iterations; nothing was saved (a vegas job runs whole: run it again to "
-             "start afresh)\n";
-    return rep;
-  }
-  if (!req.quiet) {
-    print_outcome(out, req, r, samples);
-    out << " -> " << run.written.string() << "\n";
-  }
-  return rep;
+// The exit status of a batch: 0 when every job finished, whatever signal came
+// meanwhile; 128 + the signal when one left something to resume (a job it
+// stopped, jobs it kept from running); else 1 when anything failed.
+int exit_status(const std::vector<JobReport>& reports, bool all_ok) {
+  bool left = false;
+  for (const auto& r : reports) left = left || r.status == "interrupted" || r.status == "not run";
+  if (interrupt_signal() && left) return interrupt_exit_status();
+  return all_ok ? kExitOk : kExitJobFailed;
 }
 
 }  // namespace
 
 int run_command(const RunRequest& req, std::ostream& out, std::ostream& err) {
   // From the start: a signal while the kernels build lets them finish, runs
-  // nothing and exits 128 + signal (a second one ends the process at once).
-  InterruptGuard guard;
-  ProgramCache cache = program_cache_for(req);
+  // nothing and exits 128 + signal. In-process, a second one ends the
+  // process at once; isolated, the supervisor counts them and a second one
+  // kills the worker.
+  InterruptGuard guard(req.isolate ? InterruptGuard::Mode::Counted
+                                   : InterruptGuard::Mode::SecondSignalKills);
   Prepared p;
   int status = kExitOk;
-  if (!prepare_all(req, cache, p, out, err, &status, true)) return status;
-  if (!ensure_out_dir(req.out_dir, err)) return kExitUsage;
+  if (!prepare_all(req, p, out, err, &status, true)) return status;
+  const std::vector<Job>& jobs = p.configs.jobs;
 
-  // Checkpoints and shard targets are checked before anything runs too.
-  std::vector<std::optional<Checkpoint>> resume(p.jobs.size());
-  std::vector<bool> skip(p.jobs.size(), false);
-  std::vector<JobReport> reports;
+  // Everything that may refuse the run is checked before the out dir is
+  // made: a refused run leaves no trace. Checkpoints and shard targets first
+  // (they only read), then the out dir, then each job's lock.
+  std::vector<bool> skip(jobs.size(), false);
   std::size_t refused = 0;
-  for (std::size_t i = 0; i < p.jobs.size(); ++i) {
-    const Job& job = p.jobs[i]->job();
+  auto refuse = [&](std::size_t i, const std::string& why) {
+    err << "error: job '" << jobs[i].name << "': " << why << "\n";
+    skip[i] = true;
+    ++refused;
+  };
+  for (std::size_t i : p.built) {
+    const Job& job = jobs[i];
     try {
-      const std::string why = refusal(*p.jobs[i], req.shard);
-      if (!why.empty()) throw std::runtime_error(why);
+      if (!p.refusal[i].empty()) throw std::runtime_error(p.refusal[i]);
       check_partial_target(req.out_dir, job, req.shard);
-      resume[i] = find_checkpoint(req.out_dir, job, req.shard ? req.shard->str() : "", req.restart);
+      find_checkpoint(req.out_dir, job, req.shard ? req.shard->str() : "", req.restart);
     } catch (const std::exception& e) {
-      err << "error: job '" << job.name << "': " << e.what() << "\n";
-      skip[i] = true;
-      ++refused;
+      refuse(i, e.what());
+    }
+  }
+  auto refused_note = [&] {
+    err << refused << " job" << (refused == 1 ? "" : "s")
+        << " refused; nothing was run (--keep-going runs the others)\n";
+  };
+  if (refused && !req.keep_going) {
+    refused_note();
+    return kExitUsage;
+  }
+  // With --keep-going every job may be refused: then there is nothing to
+  // make an out dir for.
+  const bool any_to_run = refused < p.built.size();
+  if (any_to_run && !ensure_out_dir(req.out_dir, err)) return kExitUsage;
+  std::vector<JobLock> locks;
+  for (std::size_t i : p.built) {
+    if (skip[i]) continue;
+    try {
+      pid_t holder = 0;
+      if (auto l = JobLock::take(req.out_dir, jobs[i].name, &holder))
+        locks.push_back(std::move(*l));
+      else
+        refuse(i, "another strata process" +
+                      (holder ? " (pid " + std::to_string(holder) + ")" : std::string()) +
+                      " is running it into " + req.out_dir.string() + " (its lock is " +
+                      lock_path(req.out_dir, jobs[i].name).string() +
+                      "); wait for it to end, or give this run another --out");
+    } catch (const std::exception& e) {
+      refuse(i, e.what());
     }
   }
   if (refused && !req.keep_going) {
-    err << refused << " job" << (refused == 1 ? "" : "s")
-        << " refused; nothing was run (--keep-going runs the others)\n";
+    refused_note();
     return kExitUsage;
   }
 
-  for (std::size_t i = 0; i < p.jobs.size(); ++i) {
-    const Job& job = p.jobs[i]->job();
+  std::vector<JobReport> reports;
+  for (std::size_t i : p.built) {
+    const Job& job = jobs[i];
     if (skip[i]) {
       reports.push_back({job.name, "refused", NAN, NAN, job.samples, 0});
       continue;
     }
-    if (interrupt_signal()) {
+    if (interrupt_signal() || p.exec->aborted()) {
       reports.push_back({job.name, "not run", NAN, NAN, job.samples, 0});
       continue;
     }
-    try {
-      reports.push_back(run_one(*p.jobs[i], req, resume[i], out, err));
-    } catch (const std::exception& e) {
-      err << "error: job '" << job.name << "' failed: " << e.what() << "\n";
-      reports.push_back({job.name, "failed", NAN, NAN, job.samples, 0});
-    }
+    reports.push_back(p.exec->run(i));
   }
+  p.exec.reset();  // the worker's last lines come before the summary
   reports.insert(reports.end(), p.refused.begin(), p.refused.end());
 
   bool all_ok = p.config_errors == 0;
@@ -201,17 +180,21 @@ int run_command(const RunRequest& req, std::ostream& out, std::ostream& err) {
       out << p.config_errors << " config error" << (p.config_errors == 1 ? "" : "s")
           << " (listed above): the jobs they are in did not run\n";
   }
-  if (interrupt_signal()) return interrupt_exit_status();
-  return all_ok ? kExitOk : kExitJobFailed;
+  out.flush();
+  return exit_status(reports, all_ok);
 }
 
 int check_command(const RunRequest& req, std::ostream& out, std::ostream& err) {
-  ProgramCache cache = program_cache_for(req);
+  // Isolated, the supervisor needs the signals (a second one kills the
+  // worker); in-process, check keeps their default action.
+  std::optional<InterruptGuard> guard;
+  if (req.isolate) guard.emplace(InterruptGuard::Mode::Counted);
   Prepared p;
   int status = kExitOk;
-  if (!prepare_all(req, cache, p, out, err, &status, false)) return status;
-  for (const auto& pj : p.jobs) out << pj->job().name << ": ok (" << pj->describe() << ")\n";
-  return kExitOk;
+  if (!prepare_all(req, p, out, err, &status, false)) return status;
+  for (std::size_t i : p.built)
+    out << p.configs.jobs[i].name << ": ok (" << p.describe[i] << ")\n";
+  return interrupt_signal() ? interrupt_exit_status() : kExitOk;
 }
 
 int devices_command(std::ostream& out, std::ostream& err) {

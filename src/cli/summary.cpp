@@ -22,7 +22,7 @@ std::string cell(const JobReport& r, int col) {
     case 3:
       return std::to_string(r.samples);
     default:
-      if (r.status != "ok" && r.status != "interrupted") return "-";
+      if (r.status != "ok" && r.status != "interrupted" && r.status != "timed out") return "-";
       std::snprintf(buf, sizeof buf, "%.3f", r.seconds);
       return buf;
   }

@@ -1,0 +1,303 @@
+// Jobs isolated from one another: a kernel that crashes or never returns
+// takes down only its own job (the run goes on in a fresh worker process and
+// keeps every line printed before), a time limit stops a job with its
+// checkpoint kept, one SIGTERM stops even a stuck kernel, a run exits 0 when
+// every job finished whatever signal came, two processes never run one job
+// into one out dir, and a refused run creates nothing.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "cli_support.hpp"
+#include "core/checkpoint.hpp"
+#include "strata/config.hpp"
+
+namespace {
+
+using namespace strata;
+using strata::test::Child;
+using strata::test::Cli;
+using strata::test::Proc;
+using strata::test::read_json;
+using strata::test::read_text;
+using strata::test::run_strata;
+using strata::test::start_strata;
+using Clock = std::chrono::steady_clock;
+namespace fs = std::filesystem;
+
+std::string job(const std::string& name, const std::string& integrand,
+                const std::string& extra = "") {
+  return "[[job]]\nname = \"" + name + "\"\ndims = 2\nintegrand = \"" + integrand +
+         "\"\nsamples = 100_000\n" + extra + "\n";
+}
+
+// The summary row of a job: the line that starts with its name and a space.
+std::string row(const std::string& out, const std::string& name) {
+  std::size_t at = 0;
+  while ((at = out.find("\n" + name + " ", at)) != std::string::npos) {
+    const std::size_t end = out.find('\n', at + 1);
+    return out.substr(at + 1, end - at - 1);
+  }
+  return "";
+}
+
+// Waits for a path to appear, up to `seconds`.
+bool wait_for_path(const fs::path& p, double seconds) {
+  const auto until = Clock::now() + std::chrono::duration<double>(seconds);
+  while (!fs::exists(p)) {
+    if (Clock::now() > until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return true;
+}
+
+// wait_for with a deadline: a child still running after `seconds` is
+// killed, and the test fails instead of hanging.
+Proc wait_at_most(const Child& c, double seconds, double* took = nullptr) {
+  const auto t0 = Clock::now();
+  int rc = 0;
+  while (::waitpid(c.pid, &rc, WNOHANG) == 0) {
+    if (Clock::now() - t0 > std::chrono::duration<double>(seconds)) {
+      ::kill(c.pid, SIGKILL);
+      ADD_FAILURE() << "strata still running after " << seconds << " s";
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ::waitpid(c.pid, &rc, 0);
+  if (took) *took = std::chrono::duration<double>(Clock::now() - t0).count();
+  Proc p;
+  p.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : 128 + WTERMSIG(rc);
+  p.out = read_text(c.out);
+  p.err = read_text(c.err);
+  return p;
+}
+
+const std::string kRead = "return x[(int)(x[0] * 1e9)];";    // far outside x[0..1]
+const std::string kEndless = "for (;;) {} return x[0];";     // never returns
+
+using Isolation = Cli;
+
+TEST_F(Isolation, AJobThatReadsOutOfBoundsCrashesAloneAndTheOthersRun) {
+  const auto cfg = write("c.toml", job("first", "x[0] * x[1]") + job("wild", kRead) +
+                                       job("third", "x[0] + x[1]"));
+  // run_strata sends stdout to a file: the first job's line must be there all the same.
+  Proc p = run_strata("run " + cfg.string() + " --out " + out.string());
+  EXPECT_EQ(p.status, 1) << p.out << p.err;
+  EXPECT_NE(p.out.find("first: "), std::string::npos) << p.out;
+  EXPECT_NE(p.out.find("third: "), std::string::npos) << p.out;
+  EXPECT_TRUE(fs::exists(out / "first.json"));
+  EXPECT_TRUE(fs::exists(out / "third.json"));
+  EXPECT_FALSE(fs::exists(out / "wild.json"));
+  EXPECT_NE(row(p.out, "first").find("ok"), std::string::npos) << p.out;
+  EXPECT_NE(row(p.out, "wild").find("crashed (SIGSEGV)"), std::string::npos) << p.out;
+  EXPECT_NE(row(p.out, "third").find("ok"), std::string::npos) << p.out;
+  EXPECT_NE(p.err.find("job 'wild' crashed"), std::string::npos) << p.err;
+  EXPECT_NE(p.err.find("outside x[0..dims-1]"), std::string::npos) << p.err;
+  // The fresh worker does not name the device again.
+  std::size_t devices = 0;
+  for (std::size_t at = 0; (at = p.out.find("device: ", at)) != std::string::npos; ++at) ++devices;
+  EXPECT_EQ(devices, 1u) << p.out;
+}
+
+TEST_F(Isolation, AnIllegalInstructionCrashesOnlyItsJob) {
+  const auto cfg = write("c.toml", job("first", "x[0] * x[1]") +
+                                       job("ill", "__asm__(\\\"ud2\\\"); return x[0];") +
+                                       job("third", "x[0] + x[1]"));
+  Proc p = run_strata("run " + cfg.string() + " --out " + out.string());
+  EXPECT_EQ(p.status, 1) << p.out << p.err;
+  EXPECT_NE(row(p.out, "ill").find("crashed (SIGILL)"), std::string::npos) << p.out << p.err;
+  EXPECT_NE(row(p.out, "first").find("ok"), std::string::npos) << p.out;
+  EXPECT_NE(row(p.out, "third").find("ok"), std::string::npos) << p.out;
+  EXPECT_NE(p.err.find("illegal instruction"), std::string::npos) << p.err;
+}
+
+TEST_F(Isolation, AnEndlessIntegrandTimesOutAndTheJobsAfterItRun) {
+  const auto cfg = write("c.toml", job("endless", kEndless, "time_limit = 0.5") +
+                                       job("after", "x[0] + x[1]"));
+  Proc p = run_strata("run " + cfg.string() + " --out " + out.string());
+  EXPECT_EQ(p.status, 1) << p.out << p.err;
+  EXPECT_NE(row(p.out, "endless").find("timed out"), std::string::npos) << p.out;
+  EXPECT_NE(row(p.out, "after").find("ok"), std::string::npos) << p.out;
+  EXPECT_NE(p.err.find("time limit of 0.5 s"), std::string::npos) << p.err;
+  EXPECT_TRUE(fs::exists(out / "after.json"));
+}
+
+TEST_F(Isolation, ATimeLimitStopsAJobWithItsCheckpointAndARerunResumes) {
+  // The limit is run policy: a rerun with another one resumes the same job.
+  const std::string long_job = strata::test::kLongJob;
+  const auto cfg = write("long.toml", long_job + "time_limit = 0.3\n");
+  Proc p = run_strata("run " + cfg.string() + " --checkpoint-every 0.05 --out " + out.string());
+  EXPECT_EQ(p.status, 1) << p.out << p.err;
+  EXPECT_NE(p.err.find("long: timed out (time limit 0.3 s) at batch"), std::string::npos) << p.err;
+  EXPECT_NE(p.err.find("run the same command again to resume"), std::string::npos) << p.err;
+  EXPECT_TRUE(fs::exists(checkpoint_path(out, "long")));
+  EXPECT_FALSE(fs::exists(out / "long.json"));
+
+  write("long.toml", long_job + "time_limit = 600\n");
+  Proc r = run_strata("run " + cfg.string() + " --out " + out.string());
+  EXPECT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("resuming from its checkpoint"), std::string::npos) << r.out;
+  EXPECT_EQ(read_json(out / "long.json")["resumes"], 1);
+}
+
+TEST_F(Isolation, OneSigtermStopsAnEndlessIntegrandWithin143) {
+  const auto cfg = write("c.toml", job("first", "x[0]") + job("endless", kEndless));
+  Child c = start_strata("run " + cfg.string() + " --out " + out.string(), dir);
+  ASSERT_TRUE(wait_for_path(out / "first.json", 60)) << read_text(c.err);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // into the endless launch
+  ::kill(c.pid, SIGTERM);
+  double took = 0;
+  Proc p = wait_at_most(c, 20, &took);
+  EXPECT_EQ(p.status, 143) << p.out << p.err;
+  EXPECT_LT(took, 8.0);
+  EXPECT_NE(row(p.out, "endless").find("interrupted"), std::string::npos) << p.out;
+  EXPECT_NE(p.err.find("did not stop within"), std::string::npos) << p.err;
+}
+
+TEST_F(Isolation, AJobThatFinishesAfterTheSignalCameExitsZero) {
+  // Two batches, a launch each. The checkpoint after the first launch says
+  // only the last launch is left: a signal from then on cannot stop the job
+  // (the loop looks for a stop after a launch, and after the last it is
+  // done), so it finishes and the run has nothing left to resume. The last
+  // launch takes well under the 2 s a worker has to stop.
+  const auto cfg = write("two.toml", R"toml([[job]]
+name = "two"
+dims = 3
+integrand = "real s = 0; for (int i = 0; i < 4; ++i) s += sin(x[0] * i + x[1]) * x[2]; return s;"
+samples = 67_108_864
+batch = 33_554_432
+precision = "single"
+)toml");
+  const fs::path ck = checkpoint_path(out, "two");
+  // A loaded machine may finish the last launch before this process looks:
+  // then that attempt shows nothing, and the run is tried again afresh.
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    Child c = start_strata("run " + cfg.string() +
+                               " --restart --checkpoint-every 0.000001 --out " + out.string(),
+                           dir);
+    bool seen = false;
+    const auto until = Clock::now() + std::chrono::seconds(120);
+    while (!seen && Clock::now() < until && !fs::exists(out / "two.json")) {
+      try {
+        if (fs::exists(ck)) seen = read_checkpoint(ck).next_batch == 1;
+      } catch (const std::exception&) {
+        // Being replaced: read it again.
+      }
+      if (!seen) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    if (seen) ::kill(c.pid, SIGTERM);
+    Proc p = wait_at_most(c, 120);
+    if (!seen) {
+      fs::remove_all(out);
+      continue;
+    }
+    EXPECT_EQ(p.status, 0) << p.out << p.err;
+    EXPECT_TRUE(fs::exists(out / "two.json"));
+    EXPECT_FALSE(fs::exists(ck));
+    return;
+  }
+  FAIL() << "never saw the checkpoint after the first launch in 3 runs";
+}
+
+TEST_F(Isolation, ASecondRunOfAJobIntoTheSameOutDirIsRefusedNamingThePid) {
+  const auto cfg = write("long.toml", strata::test::kLongJob);
+  Child c = start_strata("run " + cfg.string() + " --checkpoint-every 0.01 --out " + out.string(),
+                         dir);
+  ASSERT_TRUE(wait_for_path(checkpoint_path(out, "long"), 60)) << read_text(c.err);
+  const auto before = fs::last_write_time(checkpoint_path(out, "long"));
+  (void)before;
+  Proc second = run_strata("run " + cfg.string() + " --out " + out.string());
+  ::kill(c.pid, SIGKILL);
+  wait_at_most(c, 20);
+  EXPECT_EQ(second.status, 2) << second.err;
+  EXPECT_NE(second.err.find("pid " + std::to_string(c.pid)), std::string::npos) << second.err;
+  EXPECT_NE(second.err.find("long.lock"), std::string::npos) << second.err;
+  EXPECT_EQ(second.out.find("long: "), std::string::npos) << second.out;
+  // The holder died: its lock went with it, and a rerun goes on.
+  Proc third = run_strata("run " + cfg.string() + " --out " + out.string());
+  EXPECT_EQ(third.status, 0) << third.err;
+  EXPECT_FALSE(fs::exists(out / "long.lock"));
+}
+
+TEST_F(Isolation, RefusedRunsCreateNoOutDir) {
+  const auto vegas = write("v.toml", job("v", "x[0]", "sampler = \"vegas\""));
+  const auto target = write("t.toml", job("t", "x[0]", "target_rel_error = 0.01"));
+  const auto bad = write("b.toml", job("b", "x[0] +* 1"));
+  const auto wrong = write("w.toml", job("w", "x[0]", "time_limit = -1"));
+  for (const std::string& args :
+       {"run " + vegas.string() + " --shard 0/2", "run " + target.string() + " --shard 1/2",
+        "run " + bad.string(), "run " + wrong.string(), "run " + vegas.string() + " --time-limit 0"}) {
+    Proc p = run_strata(args + " --out " + out.string());
+    EXPECT_EQ(p.status, 2) << args << "\n" << p.err;
+    EXPECT_FALSE(fs::exists(out)) << args << ": made " << out;
+  }
+}
+
+TEST_F(Isolation, TimeLimitMustBePositiveAndIsNotPartOfTheHash) {
+  const auto cfg = write("w.toml", job("w", "x[0]", "time_limit = -1") +
+                                       job("s", "x[0]", "time_limit = \"long\""));
+  Proc p = run_strata("check " + cfg.string());
+  EXPECT_EQ(p.status, 2);
+  EXPECT_NE(p.err.find(cfg.string() + ":6: job[0].time_limit: must be a finite number of seconds"),
+            std::string::npos)
+      << p.err;
+  EXPECT_NE(p.err.find("job[1].time_limit"), std::string::npos) << p.err;
+
+  std::vector<ConfigIssue> issues;
+  const auto with = parse_config(job("j", "x[0]", "time_limit = 5"), "a.toml", {}, issues);
+  const auto without = parse_config(job("j", "x[0]"), "a.toml", {}, issues);
+  ASSERT_TRUE(issues.empty());
+  ASSERT_EQ(with.size(), 1u);
+  EXPECT_EQ(with[0].time_limit, 5.0);
+  EXPECT_EQ(with[0].hash(), without[0].hash());
+}
+
+TEST_F(Isolation, TheWriteProbeLeavesAUsersFileAlone) {
+  fs::create_directories(out);
+  std::ofstream(out / ".strata-write-test") << "mine\n";
+  const auto cfg = write("c.toml", job("a", "x[0]"));
+  Proc p = run_strata("run " + cfg.string() + " --out " + out.string());
+  EXPECT_EQ(p.status, 0) << p.err;
+  EXPECT_EQ(read_text(out / ".strata-write-test"), "mine\n");
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".strata-write-test-"), std::string::npos)
+        << e.path();
+}
+
+TEST_F(Isolation, AnInterruptedVegasJobShowsNoEstimateInTheSummary) {
+  const auto cfg = write("c.toml", job("first", "x[0]") + R"toml([[job]]
+name = "v"
+dims = 4
+integrand = "exp(-50 * (x[0] - 0.5) * (x[0] - 0.5)) * x[1] * x[2] * x[3]"
+samples = 2e9
+sampler = "vegas"
+)toml");
+  Child c = start_strata("run " + cfg.string() + " --out " + out.string(), dir);
+  ASSERT_TRUE(wait_for_path(out / "first.json", 60)) << read_text(c.err);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ::kill(c.pid, SIGINT);
+  Proc p = wait_at_most(c, 20);
+  EXPECT_EQ(p.status, 130) << p.err;
+  const std::string r = row(p.out, "v");
+  EXPECT_NE(r.find("interrupted"), std::string::npos) << p.out;
+  EXPECT_EQ(r.find("0 ± 0"), std::string::npos) << r;
+  EXPECT_NE(r.find(" - "), std::string::npos) << r;
+}
+
+TEST_F(Isolation, NoIsolationRunsInTheProcess) {
+  const auto cfg = write("c.toml", job("a", "x[0]"));
+  Proc p = run_strata("run " + cfg.string() + " --no-isolation --out " + out.string());
+  EXPECT_EQ(p.status, 0) << p.err;
+  EXPECT_TRUE(fs::exists(out / "a.json"));
+  Proc c = run_strata("check " + cfg.string() + " --no-isolation");
+  EXPECT_EQ(c.status, 0) << c.err;
+  EXPECT_NE(c.out.find("a: ok"), std::string::npos) << c.out;
+}
+
+}  // namespace
