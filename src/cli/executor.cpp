@@ -55,7 +55,8 @@ void print_outcome(std::ostream& out, const RunRequest& req, const Result& r,
 }
 
 JobReport run_one(PreparedJob& pj, const RunRequest& req, const std::optional<Checkpoint>& from,
-                  std::optional<double> limit, std::ostream& out, std::ostream& err) {
+                  std::optional<double> limit, const std::function<void(double)>& launched,
+                  std::ostream& out, std::ostream& err) {
   const Job& job = pj.job();
   if (from && !req.quiet)
     out << job.name << ": resuming from its checkpoint at batch " << from->next_batch << " of "
@@ -74,7 +75,15 @@ JobReport run_one(PreparedJob& pj, const RunRequest& req, const std::optional<Ch
       timed_out = true;
     return timed_out;
   };
-  s.progress = [&](std::uint64_t d, std::uint64_t t) { bar.update(d, t); };
+  auto last = t0;
+  s.progress = [&](std::uint64_t d, std::uint64_t t) {
+    bar.update(d, t);
+    if (launched) {
+      const auto now = std::chrono::steady_clock::now();
+      launched(std::chrono::duration<double>(now - last).count());
+      last = now;
+    }
+  };
   const JobRun run = run_job(pj, s, from);
   bar.finish();
   const Result& r = run.result;
@@ -113,9 +122,9 @@ JobReport run_one(PreparedJob& pj, const RunRequest& req, const std::optional<Ch
 class InProcess : public Executor {
  public:
   InProcess(const std::vector<Job>& jobs, const RunRequest& req, bool warm, std::ostream& out,
-            std::ostream& err)
+            std::ostream& err, std::function<void(double)> launched)
       : jobs_(jobs), req_(req), warm_(warm), out_(out), err_(err),
-        cache_(program_cache_for(req)), built_(jobs.size()) {}
+        launched_(std::move(launched)), cache_(program_cache_for(req)), built_(jobs.size()) {}
 
   bool open(bool announce) override {
     std::ostream silent(nullptr);
@@ -141,7 +150,8 @@ class InProcess : public Executor {
       if (!built_[i]) return {job.name, "failed", NAN, NAN, job.samples, 0};
       const auto from =
           find_checkpoint(req_.out_dir, job, req_.shard ? req_.shard->str() : "", req_.restart);
-      JobReport r = run_one(*built_[i], req_, from, time_limit_of(job, req_), out_, err_);
+      JobReport r =
+          run_one(*built_[i], req_, from, time_limit_of(job, req_), launched_, out_, err_);
       // What the run holds on the device is not needed again.
       built_[i].reset();
       return r;
@@ -156,6 +166,7 @@ class InProcess : public Executor {
   const RunRequest& req_;
   bool warm_;
   std::ostream &out_, &err_;
+  std::function<void(double)> launched_;
   ProgramCache cache_;
   std::optional<Device> device_;
   std::vector<std::unique_ptr<PreparedJob>> built_;
@@ -168,8 +179,9 @@ std::optional<double> time_limit_of(const Job& job, const RunRequest& req) {
 }
 
 std::unique_ptr<Executor> in_process_executor(const std::vector<Job>& jobs, const RunRequest& req,
-                                              bool warm, std::ostream& out, std::ostream& err) {
-  return std::make_unique<InProcess>(jobs, req, warm, out, err);
+                                              bool warm, std::ostream& out, std::ostream& err,
+                                              std::function<void(double)> launched) {
+  return std::make_unique<InProcess>(jobs, req, warm, out, err, std::move(launched));
 }
 
 }  // namespace strata

@@ -5,6 +5,7 @@
 // order, and what it means; an executor only does it and says what
 // happened, so both places behave the same but for what a crash can take.
 #include <cstddef>
+#include <functional>
 #include <iosfwd>
 #include <memory>
 #include <string>
@@ -42,8 +43,11 @@ class Executor {
 // The job's time limit under the request: --time-limit, else its own.
 std::optional<double> time_limit_of(const Job& job, const RunRequest& req);
 
-// In this process. `jobs` outlive the executor.
+// In this process. `jobs` outlive the executor. `launched`, when given, is
+// called after each launch of a running job with the seconds since the one
+// before (a worker's sign of life to its supervisor).
 std::unique_ptr<Executor> in_process_executor(const std::vector<Job>& jobs, const RunRequest& req,
-                                              bool warm, std::ostream& out, std::ostream& err);
+                                              bool warm, std::ostream& out, std::ostream& err,
+                                              std::function<void(double)> launched = {});
 
 }  // namespace strata

@@ -80,7 +80,9 @@ JobReport report_of(const json& j) {
   std::cout << std::unitbuf;
   int code = 0;
   try {
-    auto ex = in_process_executor(jobs, req, warm, std::cout, std::cerr);
+    auto ex = in_process_executor(jobs, req, warm, std::cout, std::cerr, [msg_fd](double s) {
+      write_all(msg_fd, json{{"launched", s}}.dump() + "\n");
+    });
     std::string buf, line;
     while (read_line(cmd_fd, buf, line)) {
       const json c = json::parse(line);
@@ -219,10 +221,12 @@ class Isolated : public Executor {
     rep.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     const fs::path ck = checkpoint_path(req_.out_dir, job.name);
     std::error_code ec;
-    const std::string kept = fs::exists(ck, ec)
-                                 ? "; its last checkpoint stays in " + ck.string() +
-                                       " (run the same command again to resume from it)"
-                                 : "; it had saved no checkpoint";
+    const bool whole = !job.is_render() && job.sampler == Sampler::Vegas;
+    const std::string kept =
+        whole ? "; nothing was saved (a vegas job runs whole: run it again to start afresh)"
+        : fs::exists(ck, ec) ? "; its last checkpoint stays in " + ck.string() +
+                                   " (run the same command again to resume from it)"
+                             : "; it had saved no checkpoint";
     char grace[32];
     std::snprintf(grace, sizeof grace, "%g", kStopGraceSeconds);
     switch (killed_) {
@@ -232,14 +236,18 @@ class Isolated : public Executor {
         rep.status = "timed out";
         err_ << "error: job '" << job.name << "' ran past its time limit of " << lim
              << " s and did not stop within " << grace
-             << " s more (a launch that never ends?), so its worker was killed" << kept
+             << " s more, nor within twice its longest launch (a launch that never ends?), so "
+                "its worker was killed"
+             << kept
              << std::endl;
         break;
       }
       case Kill::Signal:
         rep.status = "interrupted";
         err_ << job.name << ": did not stop within " << grace
-             << " s of the signal (a launch that never ends?), so its worker was killed" << kept
+             << " s of the signal, nor within twice its longest launch (a launch that never "
+                "ends?), so its worker was killed"
+             << kept
              << std::endl;
         break;
       case Kill::Second:
@@ -356,14 +364,14 @@ class Isolated : public Executor {
   // job's time is up, its worker then killed after the grace.
   std::optional<json> await(std::optional<Clock::time_point> limit_at, bool pass_signals) {
     killed_ = Kill::None;
-    const auto grace = std::chrono::duration_cast<Clock::duration>(
-        std::chrono::duration<double>(kStopGraceSeconds));
-    std::optional<Clock::time_point> kill_at;
-    Kill kill_for = Kill::None;
-    if (limit_at) {
-      kill_at = *limit_at + grace;
-      kill_for = Kill::Limit;
-    }
+    // Asked to stop (a signal passed on, the time limit reached), a worker
+    // has the grace, or twice its job's longest launch if that is longer,
+    // from then or from its last launch's end, whichever is later: a launch
+    // that ended is no endless one, and the next may take as long.
+    std::optional<Clock::time_point> asked;
+    Kill asked_for = Kill::None;
+    auto last_launch = Clock::now();
+    double longest = 0;
     bool out_open = true, err_open = true, passed = false;
     for (;;) {
       const auto now = Clock::now();
@@ -377,24 +385,29 @@ class Isolated : public Executor {
       if (n >= 1 && pass_signals && !passed && killed_ == Kill::None) {
         ::kill(w_->pid, interrupt_signal());
         passed = true;
-        if (!kill_at || now + grace < *kill_at) {
-          kill_at = now + grace;
-          kill_for = Kill::Signal;
+        if (!asked) {
+          asked = now;
+          asked_for = Kill::Signal;
         }
       }
-      if (kill_at && now >= *kill_at && killed_ == Kill::None) {
-        ::kill(w_->pid, SIGKILL);
-        killed_ = kill_for;
+      if (limit_at && now >= *limit_at && !asked) {
+        asked = *limit_at;
+        asked_for = Kill::Limit;
+      }
+      if (asked && killed_ == Kill::None) {
+        const double allowed = std::max(kStopGraceSeconds, 2 * longest);
+        const auto deadline = std::max(*asked, last_launch) +
+                              std::chrono::duration_cast<Clock::duration>(
+                                  std::chrono::duration<double>(allowed));
+        if (now >= deadline) {
+          ::kill(w_->pid, SIGKILL);
+          killed_ = asked_for;
+        }
       }
       pollfd fds[3] = {{w_->msg, POLLIN, 0},
                        {out_open ? w_->out : -1, POLLIN, 0},
                        {err_open ? w_->err : -1, POLLIN, 0}};
-      int wait_ms = 50;
-      if (kill_at && killed_ == Kill::None)
-        wait_ms = static_cast<int>(std::clamp<long long>(
-            std::chrono::duration_cast<std::chrono::milliseconds>(*kill_at - now).count() + 1, 1,
-            50));
-      const int ready = ::poll(fds, 3, wait_ms);
+      const int ready = ::poll(fds, 3, 20);
       if (ready < 0 && errno != EINTR) break;
       if (ready <= 0) continue;
       if (fds[1].revents) out_open = forward(w_->out, out_);
@@ -405,14 +418,20 @@ class Isolated : public Executor {
         if (got < 0 && (errno == EINTR || errno == EAGAIN)) continue;
         if (got <= 0) break;  // the worker is gone
         w_->inbox.append(buf, static_cast<std::size_t>(got));
-        const auto nl = w_->inbox.find('\n');
-        if (nl == std::string::npos) continue;
-        const std::string line = w_->inbox.substr(0, nl);
-        w_->inbox.erase(0, nl + 1);
-        // What the worker printed before its reply is in the pipes already.
-        forward(w_->out, out_);
-        forward(w_->err, err_);
-        return json::parse(line);
+        for (auto nl = w_->inbox.find('\n'); nl != std::string::npos;
+             nl = w_->inbox.find('\n')) {
+          const json m = json::parse(w_->inbox.substr(0, nl));
+          w_->inbox.erase(0, nl + 1);
+          if (m.contains("launched")) {
+            last_launch = Clock::now();
+            longest = std::max(longest, m["launched"].get<double>());
+            continue;
+          }
+          // What the worker printed before its reply is in the pipes already.
+          forward(w_->out, out_);
+          forward(w_->err, err_);
+          return m;
+        }
       }
     }
     int st = 0;

@@ -8,7 +8,9 @@
 // When the worker dies (a kernel's wild read, an illegal instruction, a
 // compiler crash), the job it was on is reported crashed, with the signal,
 // and a fresh worker takes the jobs after it. A job past its time limit, or
-// one still running a grace period after a signal was passed on, has its
+// one still running a grace period after a signal was passed on (the grace,
+// or twice the job's longest launch so far, from the later of the request
+// and its last launch's end: the worker says when each launch ends), has its
 // worker killed (SIGKILL): a kernel stuck in a loop never returns to the
 // loop that polls for a stop. A second signal kills the worker at once.
 //
@@ -23,7 +25,8 @@
 
 namespace strata {
 
-// Seconds a worker has to stop by itself after a signal or its time limit.
+// Seconds a worker has to stop by itself after a signal or its time limit,
+// at the least.
 constexpr double kStopGraceSeconds = 2.0;
 
 // `jobs` outlive the executor. Needs a counted InterruptGuard alive.
