@@ -210,8 +210,6 @@ TEST_F(Isolation, ASecondRunOfAJobIntoTheSameOutDirIsRefusedNamingThePid) {
   Child c = start_strata("run " + cfg.string() + " --checkpoint-every 0.01 --out " + out.string(),
                          dir);
   ASSERT_TRUE(wait_for_path(checkpoint_path(out, "long"), 60)) << read_text(c.err);
-  const auto before = fs::last_write_time(checkpoint_path(out, "long"));
-  (void)before;
   Proc second = run_strata("run " + cfg.string() + " --out " + out.string());
   ::kill(c.pid, SIGKILL);
   wait_at_most(c, 20);
