@@ -140,15 +140,16 @@ TEST_F(Interrupt, ADamagedCheckpointIsRefused) {
   EXPECT_FALSE(std::filesystem::exists(out / "long.json"));
 }
 
-// A slow integrand: ten thousand steps of a recurrence per sample, so that
-// its 16 batches of 62500 samples take seconds, and the whole job would fit
-// in one launch of the 2^25-sample cap.
+// A slow integrand: forty thousand steps of a recurrence per sample, so that
+// its 16 batches of 62500 samples take seconds even on a fast idle machine
+// (the checkpoint must come before the end), and the whole job would fit in
+// one launch of the 2^25-sample cap.
 constexpr const char* kSlowJob = R"toml([[job]]
 name = "slow"
 dims = 2
 integrand = """
   real t = x[0];
-  for (int i = 0; i < 10000; ++i) t = t * 0.999 + 0.001 * x[1];
+  for (int i = 0; i < 40000; ++i) t = t * 0.999 + 0.001 * x[1];
   return t;
 """
 samples = 1_000_000

@@ -161,17 +161,19 @@ TEST_F(Isolation, OneSigtermStopsAnEndlessIntegrandWithin143) {
 }
 
 TEST_F(Isolation, AJobThatFinishesAfterTheSignalCameExitsZero) {
-  // Two batches, a launch each. The checkpoint after the first launch says
-  // only the last launch is left: a signal from then on cannot stop the job
-  // (the loop looks for a stop after a launch, and after the last it is
-  // done), so it finishes and the run has nothing left to resume. The last
-  // launch takes well under the 2 s a worker has to stop.
+  // A long batch and a last one of a single 4096-sample chunk. The
+  // checkpoint that says batch 1 is done is saved after a launch while the
+  // next one is already in flight, and that one holds the rest of the job
+  // (a launch is at least a chunk). The loop merges what is in flight when it
+  // stops, so a signal from then on cannot leave anything to resume: the job
+  // finishes, and the run has nothing left to resume.
   const auto cfg = write("two.toml", R"toml([[job]]
 name = "two"
 dims = 3
 integrand = "real s = 0; for (int i = 0; i < 4; ++i) s += sin(x[0] * i + x[1]) * x[2]; return s;"
-samples = 67_108_864
+samples = 33_558_528
 batch = 33_554_432
+sampler = "plain"
 precision = "single"
 )toml");
   const fs::path ck = checkpoint_path(out, "two");
