@@ -16,7 +16,6 @@
 #include <cmath>
 #include <fstream>
 #include <optional>
-#include <regex>
 #include <sstream>
 #include <string_view>
 
@@ -137,11 +136,21 @@ void check_lines(std::string_view text) {
                                   ", but the file defines " + std::to_string(vertices));
 }
 
-// "... line 12 ..." in tinyobjloader's messages.
+// "... line 12 ..." in tinyobjloader's messages, scanned by hand: a message
+// may quote the file's text, and std::regex recurses once per character.
 int line_in(const std::string& message) {
-  static const std::regex re("line:? ([0-9]+)");
-  std::smatch m;
-  if (std::regex_search(message, m, re)) return std::stoi(m[1].str());
+  for (std::size_t at = message.find("line"); at != std::string::npos;
+       at = message.find("line", at + 1)) {
+    std::size_t i = at + 4;
+    if (i < message.size() && message[i] == ':') ++i;
+    if (i >= message.size() || message[i] != ' ') continue;
+    ++i;
+    long long n = 0;
+    std::size_t digits = 0;
+    for (; i < message.size() && message[i] >= '0' && message[i] <= '9' && digits < 10; ++i, ++digits)
+      n = n * 10 + (message[i] - '0');
+    if (digits > 0 && digits < 10) return static_cast<int>(n);
+  }
   return 0;
 }
 
