@@ -18,8 +18,10 @@
 namespace strata {
 
 struct BuildOutcome {
-  enum class Status { Built, Failed, Crashed };
-  Status status = Status::Failed;  // Failed: why is printed
+  // TimedOut: the build ran past the job's time limit and its worker was
+  // killed (isolated only, as is Crashed).
+  enum class Status { Built, Failed, Crashed, TimedOut };
+  Status status = Status::Failed;  // Failed, Crashed, TimedOut: why is printed
   std::string refusal;             // Built: why it cannot run as asked, or ""
   std::string describe;            // Built: for `strata check`
   int signal = 0;                  // Crashed: what ended the worker
@@ -32,6 +34,7 @@ class Executor {
   // false, with why on err, when there is none that fits.
   virtual bool open(bool announce = true) = 0;
   // Builds job i's kernels (and warms them up when the executor warms).
+  // Isolated, a build is bounded by the job's time limit too.
   virtual BuildOutcome build(std::size_t i) = 0;
   // Runs job i into the out dir, from its checkpoint if it has one, stopping
   // at a signal or at its time limit, and prints its line.

@@ -61,10 +61,12 @@ bool prepare_all(const RunRequest& req, Prepared& p, std::ostream& out, std::ost
       p.refusal[i] = b.refusal;
       p.describe[i] = b.describe;
     } else {
-      p.refused.push_back({jobs[i].name,
-                           b.status == BuildOutcome::Status::Crashed ? "build crashed"
-                                                                     : "build error",
-                           NAN, NAN, jobs[i].samples, 0});
+      std::string why = "build error";
+      if (b.status == BuildOutcome::Status::Crashed)
+        why = b.signal ? "build crashed (" + short_signal_name(b.signal) + ")" : "build crashed";
+      else if (b.status == BuildOutcome::Status::TimedOut)
+        why = "build timed out";
+      p.refused.push_back({jobs[i].name, why, NAN, NAN, jobs[i].samples, 0});
     }
   }
   if (!p.refused.empty() && !req.keep_going) {

@@ -11,8 +11,8 @@ namespace strata {
 struct JobReport {
   std::string name;
   // "ok", "failed", "interrupted", "timed out", "crashed (SIGSEGV)" (the
-  // signal that ended its worker), "not run", "refused", "build error" or
-  // "build crashed"
+  // signal that ended its worker), "not run", "refused", "build error",
+  // "build crashed (SIGSEGV)" or "build timed out"
   std::string status;
   double estimate = 0, standard_error = 0;  // NaN when there is none
   std::uint64_t samples = 0;

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -72,6 +73,24 @@ JobReport report_of(const json& j) {
           j.at("seconds").get<double>()};
 }
 
+// A test hook, read by the worker only: STRATA_FAULT_BUILD=<job name>:crash
+// or :hang makes the build of that job die of SIGSEGV, or never end, as a
+// compiler fault would. No valid integrand is known to do either reliably.
+void injected_build_fault(const Job& job) {
+  const char* spec = std::getenv("STRATA_FAULT_BUILD");
+  if (!spec) return;
+  const std::string s = spec;
+  const auto colon = s.rfind(':');
+  if (colon == std::string::npos || s.substr(0, colon) != job.name) return;
+  const std::string what = s.substr(colon + 1);
+  if (what == "crash") {
+    std::signal(SIGSEGV, SIG_DFL);
+    std::raise(SIGSEGV);
+  } else if (what == "hang") {
+    for (;;) ::pause();
+  }
+}
+
 // The worker: an in-process executor driven by the supervisor's commands.
 // It writes its lines to std::cout and std::cerr (pipes to the supervisor)
 // and flushes them before each reply, so they arrive before the reply does.
@@ -91,7 +110,9 @@ JobReport report_of(const json& j) {
       if (op == "open") {
         reply["ok"] = ex->open(c.at("announce").get<bool>());
       } else if (op == "build") {
-        const BuildOutcome b = ex->build(c.at("i").get<std::size_t>());
+        const std::size_t i = c.at("i").get<std::size_t>();
+        injected_build_fault(jobs[i]);
+        const BuildOutcome b = ex->build(i);
         reply = {{"built", b.status == BuildOutcome::Status::Built},
                  {"refusal", b.refusal},
                  {"describe", b.describe}};
@@ -132,22 +153,6 @@ std::string hint_for(int sig) {
   }
 }
 
-std::string short_signal_name(int sig) {
-  switch (sig) {
-    case SIGSEGV: return "SIGSEGV";
-    case SIGBUS: return "SIGBUS";
-    case SIGILL: return "SIGILL";
-    case SIGFPE: return "SIGFPE";
-    case SIGABRT: return "SIGABRT";
-    case SIGKILL: return "SIGKILL";
-    case SIGTERM: return "SIGTERM";
-    case SIGINT: return "SIGINT";
-    case SIGTRAP: return "SIGTRAP";
-    case SIGSYS: return "SIGSYS";
-    default: return "signal " + std::to_string(sig);
-  }
-}
-
 // What ended a worker, for messages: a signal's name or an exit status.
 std::string death_of(int status) {
   if (WIFSIGNALED(status)) return signal_name(WTERMSIG(status));
@@ -171,7 +176,7 @@ class Isolated : public Executor {
   bool open(bool announce) override {
     if (!spawn()) return false;
     send({{"op", "open"}, {"announce", announce}});
-    const auto r = await(std::nullopt, false);
+    const auto r = await(std::nullopt, false, false);
     if (r) return r->at("ok").get<bool>();
     if (!aborted_)
       err_ << "error: the worker process died while opening the OpenCL device ("
@@ -182,8 +187,10 @@ class Isolated : public Executor {
   BuildOutcome build(std::size_t i) override {
     BuildOutcome b;
     if (aborted_ || !ensure()) return b;
+    const Job& j = jobs_[i];
+    const std::optional<double> limit = time_limit_of(j, req_);
     send({{"op", "build"}, {"i", i}});
-    const auto r = await(std::nullopt, false);
+    const auto r = await(deadline_after(limit), false, true);
     if (r) {
       if (r->at("built").get<bool>()) b.status = BuildOutcome::Status::Built;
       b.refusal = r->at("refusal").get<std::string>();
@@ -191,7 +198,17 @@ class Isolated : public Executor {
       return b;
     }
     if (aborted_) return b;
-    const Job& j = jobs_[i];
+    if (killed_ == Kill::Limit) {
+      char lim[32];
+      std::snprintf(lim, sizeof lim, "%g", *limit);
+      b.status = BuildOutcome::Status::TimedOut;
+      err_ << "error: " << j.file << ":" << j.line << ": job '" << j.name
+           << "': building its kernels ran past its time limit of " << lim
+           << " s (an OpenCL compiler that never ends?), so its worker was killed; the job "
+              "cannot run"
+           << std::endl;
+      return b;
+    }
     b.status = BuildOutcome::Status::Crashed;
     b.signal = WIFSIGNALED(status_) ? WTERMSIG(status_) : 0;
     err_ << "error: " << j.file << ":" << j.line << ": job '" << j.name
@@ -210,12 +227,8 @@ class Isolated : public Executor {
     if (!ensure()) return rep;
     const auto t0 = Clock::now();
     const std::optional<double> limit = time_limit_of(job, req_);
-    std::optional<Clock::time_point> limit_at;
-    if (limit)
-      limit_at = t0 + std::chrono::duration_cast<Clock::duration>(
-                          std::chrono::duration<double>(*limit));
     send({{"op", "run"}, {"i", i}});
-    const auto r = await(limit_at, true);
+    const auto r = await(deadline_after(limit, t0), true, false);
     if (r) return report_of(r->at("report"));
 
     rep.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -322,6 +335,13 @@ class Isolated : public Executor {
     return true;
   }
 
+  static std::optional<Clock::time_point> deadline_after(std::optional<double> seconds,
+                                                        Clock::time_point from = Clock::now()) {
+    if (!seconds) return std::nullopt;
+    return from + std::chrono::duration_cast<Clock::duration>(
+                      std::chrono::duration<double>(*seconds));
+  }
+
   // A live worker with the device open: the one there is, or a fresh one
   // (which does not name the device again).
   bool ensure() {
@@ -361,8 +381,10 @@ class Isolated : public Executor {
 
   // The worker's next reply, passing on its output and signals meanwhile;
   // nullopt when it died (status_ and killed_ say how). `limit_at`: when the
-  // job's time is up, its worker then killed after the grace.
-  std::optional<json> await(std::optional<Clock::time_point> limit_at, bool pass_signals) {
+  // job's time is up, its worker then killed after the grace, or at once
+  // when `kill_at_limit` (a build, which cannot be asked to stop).
+  std::optional<json> await(std::optional<Clock::time_point> limit_at, bool pass_signals,
+                            bool kill_at_limit) {
     killed_ = Kill::None;
     // Asked to stop (a signal passed on, the time limit reached), a worker
     // has the grace, or twice its job's longest launch if that is longer,
@@ -389,6 +411,10 @@ class Isolated : public Executor {
           asked = now;
           asked_for = Kill::Signal;
         }
+      }
+      if (kill_at_limit && limit_at && now >= *limit_at && killed_ == Kill::None) {
+        ::kill(w_->pid, SIGKILL);
+        killed_ = Kill::Limit;
       }
       if (limit_at && now >= *limit_at && !asked) {
         asked = *limit_at;
@@ -479,6 +505,22 @@ class Isolated : public Executor {
 };
 
 }  // namespace
+
+std::string short_signal_name(int sig) {
+  switch (sig) {
+    case SIGSEGV: return "SIGSEGV";
+    case SIGBUS: return "SIGBUS";
+    case SIGILL: return "SIGILL";
+    case SIGFPE: return "SIGFPE";
+    case SIGABRT: return "SIGABRT";
+    case SIGKILL: return "SIGKILL";
+    case SIGTERM: return "SIGTERM";
+    case SIGINT: return "SIGINT";
+    case SIGTRAP: return "SIGTRAP";
+    case SIGSYS: return "SIGSYS";
+    default: return "signal " + std::to_string(sig);
+  }
+}
 
 std::string signal_name(int sig) {
   const char* what = ::strsignal(sig);

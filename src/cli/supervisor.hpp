@@ -12,7 +12,10 @@
 // or twice the job's longest launch so far, from the later of the request
 // and its last launch's end: the worker says when each launch ends), has its
 // worker killed (SIGKILL): a kernel stuck in a loop never returns to the
-// loop that polls for a stop. A second signal kills the worker at once.
+// loop that polls for a stop. A kernel build past the job's time limit has
+// its worker killed at the limit (a compiler never polls for a stop), the
+// job then refused like one whose build crashed. A second signal kills the
+// worker at once.
 //
 // The supervisor must not have used OpenCL before it forks (PoCL runs
 // threads that a forked child would not have), so it reads configs and
@@ -35,5 +38,7 @@ std::unique_ptr<Executor> isolated_executor(const std::vector<Job>& jobs, const 
 
 // "SIGSEGV (segmentation fault)" and the like.
 std::string signal_name(int sig);
+// "SIGSEGV" and the like.
+std::string short_signal_name(int sig);
 
 }  // namespace strata

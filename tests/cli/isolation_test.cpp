@@ -1,5 +1,5 @@
-// Jobs isolated from one another: a kernel that crashes or never returns
-// takes down only its own job (the run goes on in a fresh worker process and
+// Jobs isolated from one another: a kernel, or a kernel build, that crashes
+// or never returns takes down only its own job (the run goes on in a fresh worker process and
 // keeps every line printed before), a time limit stops a job with its
 // checkpoint kept, one SIGTERM stops even a stuck kernel, a run exits 0 when
 // every job finished whatever signal came, two processes never run one job
@@ -78,6 +78,13 @@ Proc wait_at_most(const Child& c, double seconds, double* took = nullptr) {
   return p;
 }
 
+// STRATA_FAULT_BUILD set for as long as this lives: the worker's test hook
+// that makes one job's build crash or hang.
+struct BuildFault {
+  explicit BuildFault(const std::string& spec) { ::setenv("STRATA_FAULT_BUILD", spec.c_str(), 1); }
+  ~BuildFault() { ::unsetenv("STRATA_FAULT_BUILD"); }
+};
+
 const std::string kRead = "return x[(int)(x[0] * 1e9)];";    // far outside x[0..1]
 const std::string kEndless = "for (;;) {} return x[0];";     // never returns
 
@@ -103,6 +110,71 @@ TEST_F(Isolation, AJobThatReadsOutOfBoundsCrashesAloneAndTheOthersRun) {
   std::size_t devices = 0;
   for (std::size_t at = 0; (at = p.out.find("device: ", at)) != std::string::npos; ++at) ++devices;
   EXPECT_EQ(devices, 1u) << p.out;
+}
+
+TEST_F(Isolation, ABuildCrashRunsNothingOrWithKeepGoingTheOthers) {
+  const auto cfg = write("c.toml", job("first", "x[0] * x[1]") + job("mid", "x[0]") +
+                                       job("third", "x[0] + x[1]"));
+  BuildFault fault("mid:crash");
+  Proc p = run_strata("run " + cfg.string() + " --out " + out.string());
+  EXPECT_EQ(p.status, 2) << p.out << p.err;
+  EXPECT_NE(p.err.find("job 'mid': building its kernels crashed the OpenCL compiler (SIGSEGV"),
+            std::string::npos)
+      << p.err;
+  EXPECT_NE(p.err.find("nothing was run"), std::string::npos) << p.err;
+  EXPECT_FALSE(fs::exists(out)) << "a refused run made " << out;
+
+  Proc k = run_strata("run " + cfg.string() + " --keep-going --out " + out.string());
+  EXPECT_EQ(k.status, 1) << k.out << k.err;
+  EXPECT_NE(row(k.out, "first").find("ok"), std::string::npos) << k.out;
+  EXPECT_NE(row(k.out, "third").find("ok"), std::string::npos) << k.out;
+  EXPECT_NE(row(k.out, "mid").find("build crashed (SIGSEGV)"), std::string::npos) << k.out;
+  EXPECT_TRUE(fs::exists(out / "first.json"));
+  EXPECT_TRUE(fs::exists(out / "third.json"));
+  EXPECT_FALSE(fs::exists(out / "mid.json"));
+
+  Proc c = run_strata("check " + cfg.string());
+  EXPECT_EQ(c.status, 2) << c.out << c.err;
+  EXPECT_NE(c.err.find("job 'mid': building its kernels crashed the OpenCL compiler (SIGSEGV"),
+            std::string::npos)
+      << c.err;
+}
+
+TEST_F(Isolation, AHungBuildIsEndedByTheTimeLimit) {
+  const auto cfg = write("c.toml", job("first", "x[0] * x[1]") +
+                                       job("mid", "x[0]", "time_limit = 2") +
+                                       job("third", "x[0] + x[1]"));
+  BuildFault fault("mid:hang");
+  double took = 0;
+  Proc k = wait_at_most(
+      start_strata("run " + cfg.string() + " --keep-going --out " + out.string(), dir), 30, &took);
+  EXPECT_EQ(k.status, 1) << k.out << k.err;
+  EXPECT_LT(took, 10.0);  // the 2 s limit, and three small builds
+  EXPECT_NE(row(k.out, "mid").find("build timed out"), std::string::npos) << k.out;
+  EXPECT_NE(row(k.out, "first").find("ok"), std::string::npos) << k.out;
+  EXPECT_NE(row(k.out, "third").find("ok"), std::string::npos) << k.out;
+  EXPECT_NE(k.err.find("job 'mid': building its kernels ran past its time limit of 2 s"),
+            std::string::npos)
+      << k.err;
+  EXPECT_TRUE(fs::exists(out / "third.json"));
+
+  // --time-limit bounds the build as the key does; without --keep-going
+  // nothing runs.
+  write("c.toml", job("first", "x[0] * x[1]") + job("mid", "x[0]") + job("third", "x[0] + x[1]"));
+  fs::remove_all(out);
+  Proc r = wait_at_most(
+      start_strata("run " + cfg.string() + " --time-limit 1 --out " + out.string(), dir), 60);
+  EXPECT_EQ(r.status, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("time limit of 1 s"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+
+  write("c.toml", job("first", "x[0] * x[1]") + job("mid", "x[0]", "time_limit = 2") +
+                      job("third", "x[0] + x[1]"));
+  Proc c = wait_at_most(start_strata("check " + cfg.string(), dir), 60);
+  EXPECT_EQ(c.status, 2) << c.out << c.err;
+  EXPECT_NE(c.err.find("job 'mid': building its kernels ran past its time limit of 2 s"),
+            std::string::npos)
+      << c.err;
 }
 
 TEST_F(Isolation, AnIllegalInstructionCrashesOnlyItsJob) {
