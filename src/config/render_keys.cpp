@@ -19,10 +19,31 @@ namespace {
 
 namespace fs = std::filesystem;
 
+std::string spp_limit_reason(std::uint64_t v) {
+  return std::to_string(v) +
+         " samples per pixel are more than the render kernel counts; the limit is 4294967295 "
+         "(2^32 - 1)";
+}
+
 // Beyond these an image is more likely a typo than a wish: the moments of
 // 2^26 pixels' three channels, in double, already take several GB.
 constexpr std::int64_t kMaxSide = 16384;
 constexpr std::uint64_t kMaxPixels = std::uint64_t{1} << 26;
+
+// The render kernel counts a pixel's samples (spp, a pass's first and end,
+// min_spp) in 32-bit uint: a count above this would be cut short.
+constexpr std::uint64_t kMaxSpp = UINT32_MAX;
+
+// A count of a pixel's samples from `key`, or nullopt (reported) when it is
+// not one or past what the kernel counts.
+std::optional<std::uint64_t> as_spp(Ctx& c, const toml::node& n, const std::string& key) {
+  auto v = as_count(c, n, key);
+  if (v && *v > kMaxSpp) {
+    c.error(line_of(n), key, spp_limit_reason(*v));
+    return std::nullopt;
+  }
+  return v;
+}
 
 const std::vector<std::string> kRenderKeys = {
     "name",      "type",      "width",     "height",   "spp",    "spp_per_pass",
@@ -83,13 +104,22 @@ void read_size(const JobInput& in, Job& job) {
 void read_spp(const JobInput& in, Job& job) {
   Ctx& c = in.c;
   if (const toml::node* n = in.t.get("spp")) {
-    if (auto v = as_count(c, *n, in.key("spp"))) job.samples = *v;
+    if (auto v = as_spp(c, *n, in.key("spp"))) job.samples = *v;
   } else if (!in.ov.samples) {
     c.error(job.line, in.key("spp"), "is missing; say how many samples to draw per pixel");
   }
-  if (in.ov.samples) job.samples = *in.ov.samples;
+  if (in.ov.samples) {
+    if (*in.ov.samples > kMaxSpp) {
+      const toml::node* n = in.t.get("spp");
+      c.error(n ? line_of(*n) : job.line, in.key("spp"),
+              "from --spp (or --samples): " + spp_limit_reason(*in.ov.samples));
+      job.samples = 0;
+    } else {
+      job.samples = *in.ov.samples;
+    }
+  }
   if (const toml::node* n = in.t.get("spp_per_pass")) {
-    if (auto v = as_count(c, *n, in.key("spp_per_pass"))) {
+    if (auto v = as_spp(c, *n, in.key("spp_per_pass"))) {
       job.batch = *v;
       job.batch_given = true;
     }
@@ -165,7 +195,7 @@ void read_target(const JobInput& in, Job& job) {
       c.error(line_of(*n), in.key("min_spp"),
               "only matters with target_rel_error (a pixel may stop after min_spp samples once "
               "it meets the target); set target_rel_error or leave min_spp out");
-    else if (auto v = as_count(c, *n, in.key("min_spp")))
+    else if (auto v = as_spp(c, *n, in.key("min_spp")))
       job.render().min_spp = *v;
   }
 }

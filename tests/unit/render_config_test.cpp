@@ -242,6 +242,25 @@ TEST(RenderConfig, SppZeroIsRefused) {
   expect_issue(t.replace(t.find("spp = 4"), 7, "spp = 0"), "job[0].spp", 6, {"at least 1"});
 }
 
+TEST(RenderConfig, SppPastWhatTheKernelCountsIsRefused) {
+  // The kernel counts a pixel's samples in 32-bit uint.
+  std::string t = render();
+  EXPECT_EQ(one_job(t.replace(t.find("spp = 4"), 7, "spp = 4294967295")).samples, 4294967295u);
+  t = render();
+  expect_issue(t.replace(t.find("spp = 4"), 7, "spp = 4294967296"), "job[0].spp", 6,
+               {"4294967296", "the limit is 4294967295"});
+  expect_issue(render("spp_per_pass = 4294967296\n"), "job[0].spp_per_pass", 7,
+               {"the limit is 4294967295"});
+  expect_issue(render("target_rel_error = 0.01\nmin_spp = 5e9\n"), "job[0].min_spp", 8,
+               {"5000000000", "the limit is 4294967295"});
+  Overrides ov;
+  ov.samples = std::uint64_t{1} << 33;
+  expect_issue(render(), "job[0].spp", 6, {"--spp", "8589934592", "the limit is 4294967295"},
+               "t.toml", "", ov);
+  ov.samples = 4294967295u;
+  EXPECT_EQ(one_job(render(), "t.toml", ov).samples, 4294967295u);
+}
+
 TEST(RenderConfig, DepthsAreChecked) {
   expect_issue(render("max_depth = 0\n"), "job[0].max_depth", 7, {"at least 1", "-1"});
   EXPECT_EQ(one_job(render("max_depth = -1\n")).render().max_depth, -1);
