@@ -155,6 +155,32 @@ TEST_F(Cli, SweepRefusesWhatItCannotRun) {
                         " --samples 800,1e4 --sampler stratified --out " + out.string());
   EXPECT_EQ(few.status, 2);
   EXPECT_NE(few.err.find("fewer than 2 batches"), std::string::npos) << few.err;
+  // Counts past what the kernels count: a vegas iteration of over 2^31
+  // samples, a render's spp over 2^32 - 1.
+  Proc vegas = run_strata("sweep " + cfg.string() + " --samples 1e6,1e11 --sampler plain,vegas --out " +
+                          out.string());
+  EXPECT_EQ(vegas.status, 2) << vegas.err;
+  EXPECT_NE(vegas.err.find("sweeps vegas at 100000000000 samples"), std::string::npos) << vegas.err;
+  EXPECT_NE(vegas.err.find("at most 2^31"), std::string::npos) << vegas.err;
+  auto render = write("r.toml", R"toml([[job]]
+name = "r"
+type = "render"
+width = 4
+height = 4
+spp = 4
+[job.camera]
+origin = [0, 0, 4]
+target = [0, 0, 0]
+[job.materials.white]
+type = "diffuse"
+[[job.shapes]]
+type = "sphere"
+material = "white"
+)toml");
+  Proc spp = run_strata("sweep " + render.string() + " --spp 1,5e9 --out " + out.string());
+  EXPECT_EQ(spp.status, 2) << spp.err;
+  EXPECT_NE(spp.err.find("r.toml:6: job[0].spp: from --spp"), std::string::npos) << spp.err;
+  EXPECT_NE(spp.err.find("the limit is 4294967295"), std::string::npos) << spp.err;
   EXPECT_EQ(files_in_out(), 0u);
 }
 
