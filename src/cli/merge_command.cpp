@@ -6,6 +6,7 @@
 #include "run/image_output.hpp"
 #include "run/merge.hpp"
 #include "run/result_json.hpp"
+#include "run/run.hpp"
 #include "run/sweep.hpp"
 
 namespace strata {
@@ -46,6 +47,9 @@ int merge_command(const MergeRequest& req, std::ostream& out, std::ostream& err)
     // (read_partials), so the files stay inside the out dir.
     try {
       const nlohmann::json& r = m.json;
+      // As a run fails a job rather than write such a result.
+      if (const std::string why = nonfinite_result(m.result); !why.empty())
+        throw std::runtime_error(why);
       if (m.result.image) write_image_outputs(req.out_dir, m.result.job, *m.result.image);
       const auto path = write_result(req.out_dir, name, r);
       if (!req.quiet) {

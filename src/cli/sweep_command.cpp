@@ -197,6 +197,7 @@ std::vector<JoinedSweep> join_sweeps(
 
 void write_joined_sweep(const JoinedSweep& s, const fs::path& out_dir, bool quiet,
                         std::ostream& out) {
+  check_finite_points(s.plan, s.points);
   const WrittenSweep w = write_sweep(out_dir, s.plan, s.points, s.device);
   if (!quiet) print_sweep(out, s.plan, w, out_dir);
 }

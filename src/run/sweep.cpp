@@ -21,6 +21,7 @@
 #include "run/parts.hpp"
 #include "run/render_sweep.hpp"
 #include "run/result_json.hpp"
+#include "run/run.hpp"
 #include "strata/config.hpp"
 #include "strata/error.hpp"
 #include "strata/version.hpp"
@@ -189,11 +190,26 @@ WrittenSweep write_sweep(const fs::path& out_dir, const Plan& plan, const std::v
   return out;
 }
 
+void check_finite_points(const Plan& plan, const std::vector<Point>& pts, std::size_t first) {
+  for (std::size_t k = first; k < pts.size(); ++k) {
+    Result r;
+    r.job = plan.at(pts[k].sampler, pts[k].samples);
+    r.estimate = pts[k].e;
+    if (const std::string why = nonfinite_result(r); !why.empty())
+      throw std::runtime_error("its " + plan.sampler_name(pts[k].sampler) + " point at " +
+                               std::to_string(pts[k].samples) + " samples: " + why);
+  }
+}
+
 // Runs one sampler's points in one process: each extending the last, or
 // each on its own.
 void run_points(PreparedJob& pj, const Plan& plan, Sampler s, const Progress& progress,
                 std::vector<Point>& pts) {
-  if (plan.base.is_render()) return run_render_points(pj, plan, s, progress, pts);
+  if (plan.base.is_render()) {
+    const std::size_t first = pts.size();
+    run_render_points(pj, plan, s, progress, pts);
+    return check_finite_points(plan, pts, first);
+  }
   auto bar_update = [&](std::uint64_t d, std::uint64_t t) {
     if (progress) progress(d, t);
   };
@@ -207,6 +223,7 @@ void run_points(PreparedJob& pj, const Plan& plan, Sampler s, const Progress& pr
       const LoopOutcome o = run_batches(*at, lo);
       pts.push_back(
           {s, at->job().samples, at->job().batch, o.result.estimate, o.result.seconds, {}});
+      check_finite_points(plan, pts, pts.size() - 1);
       done += n;
     }
     return;
@@ -238,6 +255,7 @@ void run_points(PreparedJob& pj, const Plan& plan, Sampler s, const Progress& pr
       p.seconds = seconds + t.result.seconds;
     }
     pts.push_back(p);
+    check_finite_points(plan, pts, pts.size() - 1);
   }
 }
 

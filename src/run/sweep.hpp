@@ -109,8 +109,14 @@ std::optional<Plan> plan_for(const Job& job, const std::vector<std::uint64_t>& s
 
 using Progress = std::function<void(std::uint64_t done, std::uint64_t total)>;
 
+// Throws std::runtime_error, with the cause, when a point from pts[first]
+// on has an estimate or error that is not a finite number: a sweep fails
+// rather than write one, as a run of the job does (nonfinite_result).
+void check_finite_points(const Plan& plan, const std::vector<Point>& pts, std::size_t first = 0);
+
 // Runs one sampler's points in one process (pj built for the plan's largest
-// point): each extending the last, or each on its own.
+// point): each extending the last, or each on its own; throws as
+// check_finite_points does.
 void run_points(PreparedJob& pj, const Plan& plan, Sampler s, const Progress& progress,
                 std::vector<Point>& pts);
 

@@ -140,6 +140,29 @@ TEST_F(Cli, SweepKeepsGoingPastBadConfigsWhenAsked) {
   EXPECT_FALSE(fs::exists(out / "tgt.sweep.json"));
 }
 
+// As a run of the job fails: squares of 1e155 overflow double, so the
+// points' standard error is not a finite number. The other job's sweep is
+// written; nothing of this one's.
+TEST_F(Cli, ASweepPointThatIsNotFiniteFailsItsJob) {
+  auto big = write("big.toml",
+                   "[[job]]\nname = \"big\"\ndims = 1\nintegrand = \"1e155\"\nsampler = \"plain\"\n");
+  auto good = write("smooth.toml", kSmooth);
+  for (const std::string sampler : {"plain", "plain,stratified"}) {
+    fs::remove_all(out);
+    Proc p = run_strata("sweep " + big.string() + " " + good.string() +
+                        " --samples 1e3,1e4 --sampler " + sampler + " --out " + out.string());
+    EXPECT_EQ(p.status, 1) << p.out << p.err;
+    EXPECT_NE(p.err.find("sweep of job 'big' failed: its plain point at 1000 samples: the "
+                         "standard error is not a finite number"),
+              std::string::npos)
+        << p.err;
+    EXPECT_NE(p.err.find("overflow double"), std::string::npos) << p.err;
+    for (const char* ext : {".csv", ".json", ".svg"})
+      EXPECT_FALSE(fs::exists(out / (std::string("big.sweep") + ext))) << ext;
+    EXPECT_TRUE(fs::exists(out / "smooth.sweep.json"));
+  }
+}
+
 TEST_F(Cli, SweepRefusesWhatItCannotRun) {
   auto cfg = write("s.toml", std::string(kSmooth) + "samples = 1000\n");
   Proc none = run_strata("sweep " + cfg.string() + " --out " + out.string());
