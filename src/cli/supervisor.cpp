@@ -176,7 +176,7 @@ class Isolated : public Executor {
   bool open(bool announce) override {
     if (!spawn()) return false;
     send({{"op", "open"}, {"announce", announce}});
-    const auto r = await(std::nullopt, false, false);
+    const auto r = await(std::nullopt, false);
     if (r) return r->at("ok").get<bool>();
     if (!aborted_)
       err_ << "error: the worker process died while opening the OpenCL device ("
@@ -190,7 +190,7 @@ class Isolated : public Executor {
     const Job& j = jobs_[i];
     const std::optional<double> limit = time_limit_of(j, req_);
     send({{"op", "build"}, {"i", i}});
-    const auto r = await(deadline_after(limit), false, true);
+    const auto r = await(deadline_after(limit), false);
     if (r) {
       if (r->at("built").get<bool>()) b.status = BuildOutcome::Status::Built;
       b.refusal = r->at("refusal").get<std::string>();
@@ -199,13 +199,14 @@ class Isolated : public Executor {
     }
     if (aborted_) return b;
     if (killed_ == Kill::Limit) {
-      char lim[32];
+      char lim[32], grace[32];
       std::snprintf(lim, sizeof lim, "%g", *limit);
+      std::snprintf(grace, sizeof grace, "%g", kStopGraceSeconds);
       b.status = BuildOutcome::Status::TimedOut;
       err_ << "error: " << j.file << ":" << j.line << ": job '" << j.name
-           << "': building its kernels ran past its time limit of " << lim
-           << " s (an OpenCL compiler that never ends?), so its worker was killed; the job "
-              "cannot run"
+           << "': building its kernels ran past its time limit of " << lim << " s and " << grace
+           << " s more (an OpenCL compiler that never ends?), so its worker was killed; the "
+              "job cannot run"
            << std::endl;
       return b;
     }
@@ -228,7 +229,7 @@ class Isolated : public Executor {
     const auto t0 = Clock::now();
     const std::optional<double> limit = time_limit_of(job, req_);
     send({{"op", "run"}, {"i", i}});
-    const auto r = await(deadline_after(limit, t0), true, false);
+    const auto r = await(deadline_after(limit, t0), true);
     if (r) return report_of(r->at("report"));
 
     rep.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -381,10 +382,10 @@ class Isolated : public Executor {
 
   // The worker's next reply, passing on its output and signals meanwhile;
   // nullopt when it died (status_ and killed_ say how). `limit_at`: when the
-  // job's time is up, its worker then killed after the grace, or at once
-  // when `kill_at_limit` (a build, which cannot be asked to stop).
-  std::optional<json> await(std::optional<Clock::time_point> limit_at, bool pass_signals,
-                            bool kill_at_limit) {
+  // job's time is up, its worker then killed after the grace (a build, which
+  // cannot be asked to stop, has the grace too: a build just past the limit
+  // is more likely slow than endless).
+  std::optional<json> await(std::optional<Clock::time_point> limit_at, bool pass_signals) {
     killed_ = Kill::None;
     // Asked to stop (a signal passed on, the time limit reached), a worker
     // has the grace, or twice its job's longest launch if that is longer,
@@ -411,10 +412,6 @@ class Isolated : public Executor {
           asked = now;
           asked_for = Kill::Signal;
         }
-      }
-      if (kill_at_limit && limit_at && now >= *limit_at && killed_ == Kill::None) {
-        ::kill(w_->pid, SIGKILL);
-        killed_ = Kill::Limit;
       }
       if (limit_at && now >= *limit_at && !asked) {
         asked = *limit_at;

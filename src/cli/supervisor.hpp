@@ -12,9 +12,9 @@
 // or twice the job's longest launch so far, from the later of the request
 // and its last launch's end: the worker says when each launch ends), has its
 // worker killed (SIGKILL): a kernel stuck in a loop never returns to the
-// loop that polls for a stop. A kernel build past the job's time limit has
-// its worker killed at the limit (a compiler never polls for a stop), the
-// job then refused like one whose build crashed. A second signal kills the
+// loop that polls for a stop. A kernel build still going the grace after
+// the job's time limit (a compiler never polls for a stop) has its worker
+// killed too, the job then refused like one whose build crashed. A second signal kills the
 // worker at once.
 //
 // The supervisor must not have used OpenCL before it forks (PoCL runs

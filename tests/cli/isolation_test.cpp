@@ -149,7 +149,7 @@ TEST_F(Isolation, AHungBuildIsEndedByTheTimeLimit) {
   Proc k = wait_at_most(
       start_strata("run " + cfg.string() + " --keep-going --out " + out.string(), dir), 30, &took);
   EXPECT_EQ(k.status, 1) << k.out << k.err;
-  EXPECT_LT(took, 10.0);  // the 2 s limit, and three small builds
+  EXPECT_LT(took, 10.0);  // the 2 s limit, the 2 s grace, and three small builds
   EXPECT_NE(row(k.out, "mid").find("build timed out"), std::string::npos) << k.out;
   EXPECT_NE(row(k.out, "first").find("ok"), std::string::npos) << k.out;
   EXPECT_NE(row(k.out, "third").find("ok"), std::string::npos) << k.out;
