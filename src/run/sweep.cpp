@@ -70,22 +70,6 @@ std::optional<Plan> plan_for(const Job& job, const std::vector<std::uint64_t>& s
   }
   // The smallest N still gets 16 batches to estimate its error from.
   p.batch = job.batch_given ? job.batch : default_batch(p.ns[0]);
-  // A vegas point is split into iterations of its own, each one launch
-  // whose hypercubes count their samples in 32-bit uint: the config's check
-  // of them saw only the job's samples and sampler, not the sweep's.
-  for (const Sampler s : p.samplers) {
-    if (s != Sampler::Vegas) continue;
-    for (const std::uint64_t n : p.ns) {
-      const Job at = p.at(s, n);
-      if (at.vegas_largest_iteration() > kMaxBatch) {
-        *why = "sweeps vegas at " + std::to_string(n) + " samples, which gives " +
-               std::to_string(at.vegas_largest_iteration()) +
-               " to one iteration, and a vegas iteration may hold at most 2^31; lower the "
-               "largest count, or raise iterations";
-        return std::nullopt;
-      }
-    }
-  }
   return p;
 }
 

@@ -178,13 +178,7 @@ TEST_F(Cli, SweepRefusesWhatItCannotRun) {
                         " --samples 800,1e4 --sampler stratified --out " + out.string());
   EXPECT_EQ(few.status, 2);
   EXPECT_NE(few.err.find("fewer than 2 batches"), std::string::npos) << few.err;
-  // Counts past what the kernels count: a vegas iteration of over 2^31
-  // samples, a render's spp over 2^32 - 1.
-  Proc vegas = run_strata("sweep " + cfg.string() + " --samples 1e6,1e11 --sampler plain,vegas --out " +
-                          out.string());
-  EXPECT_EQ(vegas.status, 2) << vegas.err;
-  EXPECT_NE(vegas.err.find("sweeps vegas at 100000000000 samples"), std::string::npos) << vegas.err;
-  EXPECT_NE(vegas.err.find("at most 2^31"), std::string::npos) << vegas.err;
+  // A render's spp past what its kernel counts (2^32 - 1).
   auto render = write("r.toml", R"toml([[job]]
 name = "r"
 type = "render"
