@@ -140,16 +140,16 @@ TEST_F(Interrupt, ADamagedCheckpointIsRefused) {
   EXPECT_FALSE(std::filesystem::exists(out / "long.json"));
 }
 
-// A slow integrand: forty thousand steps of a recurrence per sample, so that
-// its 16 batches of 62500 samples take seconds even on a fast idle machine
-// (the checkpoint must come before the end), and the whole job would fit in
-// one launch of the 2^25-sample cap.
+// A slow integrand: a hundred thousand steps of a recurrence per sample, so
+// that its 16 batches of 62500 samples take seconds even on a fast idle
+// machine (two checkpoints must come before the end), and the whole job
+// would fit in one launch of the 2^25-sample cap.
 constexpr const char* kSlowJob = R"toml([[job]]
 name = "slow"
 dims = 2
 integrand = """
   real t = x[0];
-  for (int i = 0; i < 40000; ++i) t = t * 0.999 + 0.001 * x[1];
+  for (int i = 0; i < 100000; ++i) t = t * 0.999 + 0.001 * x[1];
   return t;
 """
 samples = 1_000_000
@@ -170,13 +170,32 @@ TEST_F(Interrupt, ASlowIntegrandCheckpointsOnItsCadenceAndStopsWithinASecond) {
   const auto t0 = std::chrono::steady_clock::now();
   auto c = strata::test::start_strata(
       "run " + cfg.string() + " --checkpoint-every 1 -q --out " + out.string(), dir);
-  while (!std::filesystem::exists(ck) && seconds_since(t0) < 3.5)
+  // The first checkpoint comes a second after sampling starts, which is after
+  // the kernel's build (seconds where the program cache is cold); the cadence
+  // is the time from it to the next one.
+  while (!std::filesystem::exists(ck) && seconds_since(t0) < 60)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  const double appeared = seconds_since(t0);
   if (!std::filesystem::exists(ck)) {
     ::kill(c.pid, SIGKILL);
     strata::test::wait_for(c);
-    FAIL() << "no checkpoint in 3.5 s of a run with --checkpoint-every 1";
+    FAIL() << "no checkpoint in 60 s of a run with --checkpoint-every 1";
+  }
+  auto batch_saved = [&]() -> std::uint64_t {
+    try {
+      return read_checkpoint(ck).next_batch;
+    } catch (const std::exception&) {
+      return 0;  // being replaced, or gone at the end
+    }
+  };
+  const std::uint64_t first = batch_saved();
+  const auto t_first = std::chrono::steady_clock::now();
+  while (batch_saved() <= first && seconds_since(t_first) < 5)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  const double appeared = seconds_since(t_first);
+  if (batch_saved() <= first) {
+    ::kill(c.pid, SIGKILL);
+    strata::test::wait_for(c);
+    FAIL() << "no second checkpoint within 5 s of the first with --checkpoint-every 1";
   }
   EXPECT_FALSE(std::filesystem::exists(out / "slow.json")) << "finished before it could be stopped";
   const auto t1 = std::chrono::steady_clock::now();

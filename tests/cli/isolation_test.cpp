@@ -233,17 +233,18 @@ TEST_F(Isolation, OneSigtermStopsAnEndlessIntegrandWithin143) {
 }
 
 TEST_F(Isolation, AJobThatFinishesAfterTheSignalCameExitsZero) {
-  // A long batch and a last one of a single 4096-sample chunk. The
-  // checkpoint that says batch 1 is done is saved after a launch while the
-  // next one is already in flight, and that one holds the rest of the job
-  // (a launch is at least a chunk). The loop merges what is in flight when it
-  // stops, so a signal from then on cannot leave anything to resume: the job
-  // finishes, and the run has nothing left to resume.
+  // A long batch, then a last one of 2^21 samples: tens of milliseconds,
+  // under the quarter second a launch is sized to. The checkpoint that says
+  // batch 0 is done is saved after the launch that ended it, while the next
+  // one, already in flight, holds all the rest of the job. The loop merges
+  // what is in flight when it stops, so a signal from then on cannot leave
+  // anything to resume: the job finishes, and the run has nothing left to
+  // resume.
   const auto cfg = write("two.toml", R"toml([[job]]
 name = "two"
 dims = 3
 integrand = "real s = 0; for (int i = 0; i < 4; ++i) s += sin(x[0] * i + x[1]) * x[2]; return s;"
-samples = 33_558_528
+samples = 35_651_584
 batch = 33_554_432
 sampler = "plain"
 precision = "single"
@@ -251,7 +252,7 @@ precision = "single"
   const fs::path ck = checkpoint_path(out, "two");
   // A loaded machine may finish the last launch before this process looks:
   // then that attempt shows nothing, and the run is tried again afresh.
-  for (int attempt = 0; attempt < 3; ++attempt) {
+  for (int attempt = 0; attempt < 10; ++attempt) {
     Child c = start_strata("run " + cfg.string() +
                                " --restart --checkpoint-every 0.000001 --out " + out.string(),
                            dir);
@@ -276,7 +277,7 @@ precision = "single"
     EXPECT_FALSE(fs::exists(ck));
     return;
   }
-  FAIL() << "never saw the checkpoint after the first launch in 3 runs";
+  FAIL() << "never saw the checkpoint after the first batch in 10 runs";
 }
 
 TEST_F(Isolation, ASecondRunOfAJobIntoTheSameOutDirIsRefusedNamingThePid) {
