@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -93,8 +94,14 @@ using Isolation = Cli;
 TEST_F(Isolation, AJobThatReadsOutOfBoundsCrashesAloneAndTheOthersRun) {
   const auto cfg = write("c.toml", job("first", "x[0] * x[1]") + job("wild", kRead) +
                                        job("third", "x[0] + x[1]"));
+  // Under AddressSanitizer (the sanitizer guard), the worker's fault must
+  // stay a signal for the supervisor to see, not become ASan's report.
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  const std::string saved = asan ? asan : "";
+  if (asan) ::setenv("ASAN_OPTIONS", (saved + ":handle_segv=0").c_str(), 1);
   // run_strata sends stdout to a file: the first job's line must be there all the same.
   Proc p = run_strata("run " + cfg.string() + " --out " + out.string());
+  if (asan) ::setenv("ASAN_OPTIONS", saved.c_str(), 1);
   EXPECT_EQ(p.status, 1) << p.out << p.err;
   EXPECT_NE(p.out.find("first: "), std::string::npos) << p.out;
   EXPECT_NE(p.out.find("third: "), std::string::npos) << p.out;
