@@ -59,18 +59,21 @@ samples = 1234567
 batch = 50000
 )";
 
-class MergeIntegrity : public test::Cli {
+// Two shards' partial results (of a run or a sweep) and merges of edited
+// copies of them.
+class Partials : public test::Cli {
  protected:
-  void SetUp() override {
-    Cli::SetUp();
-    cfg = write("jobs.toml", kJob);
+  // Runs `command` as shard 0/2 and 1/2, each into its own out dir, and
+  // reads each shard's `name` there.
+  void shard_both(const std::string& command, const std::string& name) {
+    file = name;
     for (int i = 0; i < 2; ++i) {
-      Proc r = run_strata("run " + cfg.string() + " -q --shard " + std::to_string(i) +
-                          "/2 --out " + (dir / ("s" + std::to_string(i))).string());
+      Proc r = run_strata(command + " --shard " + std::to_string(i) + "/2 --out " +
+                          (dir / ("s" + std::to_string(i))).string());
       ASSERT_EQ(r.status, 0) << r.err;
     }
-    part0 = read_json(dir / "s0" / "strat.json");
-    part1 = read_json(dir / "s1" / "strat.json");
+    part0 = read_json(dir / "s0" / file);
+    part1 = read_json(dir / "s1" / file);
   }
   // Merges `edited` (in place of shard 0's partial, sealed again unless
   // `reseal` is false) with shard 1's (or with `edited1` in its place);
@@ -79,12 +82,12 @@ class MergeIntegrity : public test::Cli {
   void expect_refused(nlohmann::json edited, const std::string& why, bool reseal = true,
                       std::optional<nlohmann::json> edited1 = std::nullopt) {
     if (reseal) seal_json(edited);
-    const fs::path bad = dir / "bad" / "strat.json";
+    const fs::path bad = dir / "bad" / file;
     write_json(bad, edited);
     fs::path other = dir / "s1";
     if (edited1) {
       if (reseal) seal_json(*edited1);
-      other = dir / "bad1" / "strat.json";
+      other = dir / "bad1" / file;
       write_json(other, *edited1);
     }
     const auto before = tree(dir);
@@ -101,7 +104,17 @@ class MergeIntegrity : public test::Cli {
     fs::remove_all(dir / "bad1");
   }
   fs::path cfg;
+  std::string file;  // a shard's partial, in its out dir
   nlohmann::json part0, part1;
+};
+
+class MergeIntegrity : public Partials {
+ protected:
+  void SetUp() override {
+    Cli::SetUp();
+    cfg = write("jobs.toml", kJob);
+    shard_both("run " + cfg.string() + " -q", "strat.json");
+  }
 };
 
 TEST_F(MergeIntegrity, APartialIsSealedAndItsCopyMerges) {
@@ -372,48 +385,13 @@ std::size_t part_at(const nlohmann::json& r, const std::string& sampler, const s
   return 0;
 }
 
-class SweepMergeIntegrity : public test::Cli {
+class SweepMergeIntegrity : public Partials {
  protected:
   void SetUp() override {
     Cli::SetUp();
     cfg = write("sw.toml", kSweepJob);
-    for (int i = 0; i < 2; ++i) {
-      Proc r = run_strata("sweep " + cfg.string() + kSweepArgs + " --shard " +
-                          std::to_string(i) + "/2 --out " +
-                          (dir / ("s" + std::to_string(i))).string());
-      ASSERT_EQ(r.status, 0) << r.err;
-    }
-    part0 = read_json(dir / "s0" / "sw.sweep.json");
-    part1 = read_json(dir / "s1" / "sw.sweep.json");
+    shard_both("sweep " + cfg.string() + kSweepArgs, "sw.sweep.json");
   }
-  // As MergeIntegrity's: `edited` in place of shard 0's partial sweep
-  // (sealed again unless `reseal` is false), with shard 1's or `edited1`;
-  // a refusal naming the file and `why`, and nothing written anywhere.
-  void expect_refused(nlohmann::json edited, const std::string& why, bool reseal = true,
-                      std::optional<nlohmann::json> edited1 = std::nullopt) {
-    if (reseal) seal_json(edited);
-    const fs::path bad = dir / "bad" / "sw.sweep.json";
-    write_json(bad, edited);
-    fs::path other = dir / "s1";
-    if (edited1) {
-      if (reseal) seal_json(*edited1);
-      other = dir / "bad1" / "sw.sweep.json";
-      write_json(other, *edited1);
-    }
-    const auto before = tree(dir);
-    const fs::path merged = dir / "deep" / "er" / "out";
-    Proc m = run_strata("merge " + bad.string() + " " + other.string() + " --out " +
-                        merged.string());
-    EXPECT_EQ(m.status, 2) << m.err;
-    EXPECT_NE(m.err.find(bad.string() + ": "), std::string::npos) << m.err;
-    EXPECT_NE(m.err.find(why), std::string::npos) << m.err;
-    EXPECT_NE(m.err.find("nothing was merged"), std::string::npos) << m.err;
-    EXPECT_EQ(tree(dir), before) << "a refused merge wrote something";
-    fs::remove_all(dir / "bad");
-    fs::remove_all(dir / "bad1");
-  }
-  fs::path cfg;
-  nlohmann::json part0, part1;
 };
 
 TEST_F(SweepMergeIntegrity, APartialSweepIsSealedAndAnIntactPairMergesAsBefore) {
