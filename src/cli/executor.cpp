@@ -3,12 +3,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 #include <ostream>
 
 #include "cl/device.hpp"
 #include "cli/preamble.hpp"
 #include "cli/progress.hpp"
+#include "core/checkpoint.hpp"
 #include "core/interrupt.hpp"
 #include "run/run.hpp"
 
@@ -55,7 +57,8 @@ void print_outcome(std::ostream& out, const RunRequest& req, const Result& r,
 }
 
 JobReport run_one(PreparedJob& pj, const RunRequest& req, const std::optional<Checkpoint>& from,
-                  std::optional<double> limit, const std::function<void(double)>& launched,
+                  std::optional<double> limit, const std::function<bool()>& stop,
+                  const bool& timed_out_flag, const std::function<void(double)>& launched,
                   std::ostream& out, std::ostream& err) {
   const Job& job = pj.job();
   if (from && !req.quiet)
@@ -66,16 +69,8 @@ JobReport run_one(PreparedJob& pj, const RunRequest& req, const std::optional<Ch
   s.out_dir = req.out_dir;
   s.shard = req.shard;
   s.checkpoint_interval = req.checkpoint_interval;
-  const auto t0 = std::chrono::steady_clock::now();
-  bool timed_out = false;
-  s.stop = [&] {
-    if (interrupt_signal() != 0) return true;
-    if (limit && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >=
-                     *limit)
-      timed_out = true;
-    return timed_out;
-  };
-  auto last = t0;
+  s.stop = stop;
+  auto last = std::chrono::steady_clock::now();
   s.progress = [&](std::uint64_t d, std::uint64_t t) {
     bar.update(d, t);
     if (launched) {
@@ -92,7 +87,7 @@ JobReport run_one(PreparedJob& pj, const RunRequest& req, const std::optional<Ch
   JobReport rep{job.name, "ok", r.estimate.estimate, r.estimate.standard_error, samples, r.seconds};
   if (!r.complete) {
     // A stop with a signal pending is the signal's, even past the limit.
-    timed_out = timed_out && interrupt_signal() == 0;
+    const bool timed_out = timed_out_flag && interrupt_signal() == 0;
     rep.status = timed_out ? "timed out" : "interrupted";
     const std::string what =
         timed_out ? "timed out (time limit " + fmt("%g", *limit) + " s)" : "interrupted";
@@ -119,12 +114,63 @@ JobReport run_one(PreparedJob& pj, const RunRequest& req, const std::optional<Ch
   return rep;
 }
 
+class JobWork : public Work {
+ public:
+  JobWork(const std::vector<Job>& jobs, const RunRequest& req, bool warm)
+      : jobs_(jobs), req_(req), warm_(warm), built_(jobs.size()) {}
+
+  BuildOutcome build(std::size_t i, Device& device, ProgramCache& cache,
+                     std::ostream& err) override {
+    BuildOutcome b;
+    built_[i] = build_job(device, cache, jobs_[i], req_, warm_, err);
+    if (!built_[i]) return b;
+    b.status = BuildOutcome::Status::Built;
+    b.refusal = refusal(*built_[i], req_.shard);
+    b.describe = built_[i]->describe();
+    return b;
+  }
+
+  JobReport run(std::size_t i, Device& device, ProgramCache& cache,
+                const std::function<bool()>& stop, bool& timed_out,
+                const std::function<void(double)>& launched, std::ostream& out,
+                std::ostream& err) override {
+    const Job& job = jobs_[i];
+    if (!built_[i]) built_[i] = build_job(device, cache, job, req_, warm_, err);
+    if (!built_[i]) return {job.name, "failed", NAN, NAN, job.samples, 0};
+    const auto from =
+        find_checkpoint(req_.out_dir, job, req_.shard ? req_.shard->str() : "", req_.restart);
+    JobReport r = run_one(*built_[i], req_, from, time_limit_of(job, req_), stop, timed_out,
+                          launched, out, err);
+    // What the run holds on the device is not needed again.
+    built_[i].reset();
+    return r;
+  }
+
+  std::string kept_after_kill(std::size_t i) const override {
+    const Job& job = jobs_[i];
+    const std::filesystem::path ck = checkpoint_path(req_.out_dir, job.name);
+    std::error_code ec;
+    if (!job.is_render() && job.sampler == Sampler::Vegas)
+      return "; nothing was saved (a vegas job runs whole: run it again to start afresh)";
+    if (std::filesystem::exists(ck, ec))
+      return "; its last checkpoint stays in " + ck.string() +
+             " (run the same command again to resume from it)";
+    return "; it had saved no checkpoint";
+  }
+
+ private:
+  const std::vector<Job>& jobs_;
+  const RunRequest& req_;
+  bool warm_;
+  std::vector<std::unique_ptr<PreparedJob>> built_;
+};
+
 class InProcess : public Executor {
  public:
-  InProcess(const std::vector<Job>& jobs, const RunRequest& req, bool warm, std::ostream& out,
+  InProcess(const std::vector<Job>& jobs, Work& work, const RunRequest& req, std::ostream& out,
             std::ostream& err, std::function<void(double)> launched)
-      : jobs_(jobs), req_(req), warm_(warm), out_(out), err_(err),
-        launched_(std::move(launched)), cache_(program_cache_for(req)), built_(jobs.size()) {}
+      : jobs_(jobs), work_(work), req_(req), out_(out), err_(err),
+        launched_(std::move(launched)), cache_(program_cache_for(req)) {}
 
   bool open(bool announce) override {
     std::ostream silent(nullptr);
@@ -133,28 +179,22 @@ class InProcess : public Executor {
     return device_.has_value();
   }
 
-  BuildOutcome build(std::size_t i) override {
-    BuildOutcome b;
-    built_[i] = build_job(*device_, cache_, jobs_[i], req_, warm_, err_);
-    if (!built_[i]) return b;
-    b.status = BuildOutcome::Status::Built;
-    b.refusal = refusal(*built_[i], req_.shard);
-    b.describe = built_[i]->describe();
-    return b;
-  }
+  BuildOutcome build(std::size_t i) override { return work_.build(i, *device_, cache_, err_); }
 
   JobReport run(std::size_t i) override {
     const Job& job = jobs_[i];
+    const std::optional<double> limit = time_limit_of(job, req_);
+    const auto t0 = std::chrono::steady_clock::now();
+    bool timed_out = false;
+    const std::function<bool()> stop = [&] {
+      if (interrupt_signal() != 0) return true;
+      if (limit && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >=
+                       *limit)
+        timed_out = true;
+      return timed_out;
+    };
     try {
-      if (!built_[i]) built_[i] = build_job(*device_, cache_, job, req_, warm_, err_);
-      if (!built_[i]) return {job.name, "failed", NAN, NAN, job.samples, 0};
-      const auto from =
-          find_checkpoint(req_.out_dir, job, req_.shard ? req_.shard->str() : "", req_.restart);
-      JobReport r =
-          run_one(*built_[i], req_, from, time_limit_of(job, req_), launched_, out_, err_);
-      // What the run holds on the device is not needed again.
-      built_[i].reset();
-      return r;
+      return work_.run(i, *device_, cache_, stop, timed_out, launched_, out_, err_);
     } catch (const std::exception& e) {
       err_ << "error: job '" << job.name << "' failed: " << e.what() << std::endl;
       return {job.name, "failed", NAN, NAN, job.samples, 0};
@@ -163,13 +203,12 @@ class InProcess : public Executor {
 
  private:
   const std::vector<Job>& jobs_;
+  Work& work_;
   const RunRequest& req_;
-  bool warm_;
   std::ostream &out_, &err_;
   std::function<void(double)> launched_;
   ProgramCache cache_;
   std::optional<Device> device_;
-  std::vector<std::unique_ptr<PreparedJob>> built_;
 };
 
 }  // namespace
@@ -178,10 +217,15 @@ std::optional<double> time_limit_of(const Job& job, const RunRequest& req) {
   return req.time_limit ? req.time_limit : job.time_limit;
 }
 
-std::unique_ptr<Executor> in_process_executor(const std::vector<Job>& jobs, const RunRequest& req,
-                                              bool warm, std::ostream& out, std::ostream& err,
+std::unique_ptr<Work> job_work(const std::vector<Job>& jobs, const RunRequest& req, bool warm) {
+  return std::make_unique<JobWork>(jobs, req, warm);
+}
+
+std::unique_ptr<Executor> in_process_executor(const std::vector<Job>& jobs, Work& work,
+                                              const RunRequest& req, std::ostream& out,
+                                              std::ostream& err,
                                               std::function<void(double)> launched) {
-  return std::make_unique<InProcess>(jobs, req, warm, out, err, std::move(launched));
+  return std::make_unique<InProcess>(jobs, work, req, out, err, std::move(launched));
 }
 
 }  // namespace strata

@@ -1,13 +1,16 @@
 #pragma once
-// Where `strata run` and `strata check` open the device, build kernels and
-// run jobs: in this process, or in a worker process under this one
-// (supervisor.hpp). The commands decide what to build and run, in what
-// order, and what it means; an executor only does it and says what
+// Where `strata run`, `strata check` and `strata sweep` open the device,
+// build kernels and run jobs: in this process, or in a worker process under
+// this one (supervisor.hpp). The commands decide what to build and run, in
+// what order, and what it means; an executor only does it and says what
 // happened, so both places behave the same but for what a crash can take.
+// What item i of a batch is, how it builds and what running it does (a job
+// run into the out dir, or a job's sweep) is the command's Work.
 #include <cstddef>
 #include <functional>
 #include <iosfwd>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +29,34 @@ struct BuildOutcome {
   std::string describe;            // Built: for `strata check`
   int signal = 0;                  // Crashed: what ended the worker
 };
+
+class Device;
+
+// A command's items, one per job, built and run by an executor: in the
+// worker process when isolated, so a Work must not touch OpenCL before
+// build() or run() is called.
+class Work {
+ public:
+  virtual ~Work() = default;
+  // Builds item i's kernels (printing why not on err).
+  virtual BuildOutcome build(std::size_t i, Device& device, ProgramCache& cache,
+                             std::ostream& err) = 0;
+  // Runs item i (built, or built now), prints its line and says how it went;
+  // `stop` is polled after each launch (true: stop there, as a signal or the
+  // time limit asks) and `launched` is told the seconds since the launch
+  // before. May throw: the item failed, with why.
+  virtual JobReport run(std::size_t i, Device& device, ProgramCache& cache,
+                        const std::function<bool()>& stop, bool& timed_out,
+                        const std::function<void(double)>& launched, std::ostream& out,
+                        std::ostream& err) = 0;
+  // What of item i is kept when its worker was killed while running it: a
+  // clause that starts "; ".
+  virtual std::string kept_after_kill(std::size_t i) const = 0;
+};
+
+// `strata run`'s and `strata check`'s: each job run into the out dir, from
+// its checkpoint if it has one (`warm`: kernels warmed up after building).
+std::unique_ptr<Work> job_work(const std::vector<Job>& jobs, const RunRequest& req, bool warm);
 
 class Executor {
  public:
@@ -46,11 +77,13 @@ class Executor {
 // The job's time limit under the request: --time-limit, else its own.
 std::optional<double> time_limit_of(const Job& job, const RunRequest& req);
 
-// In this process. `jobs` outlive the executor. `launched`, when given, is
-// called after each launch of a running job with the seconds since the one
-// before (a worker's sign of life to its supervisor).
-std::unique_ptr<Executor> in_process_executor(const std::vector<Job>& jobs, const RunRequest& req,
-                                              bool warm, std::ostream& out, std::ostream& err,
+// In this process. `jobs` (whose names, files and time limits the messages
+// use) and `work` outlive the executor. `launched`, when given, is called
+// after each launch of a running job with the seconds since the one before
+// (a worker's sign of life to its supervisor).
+std::unique_ptr<Executor> in_process_executor(const std::vector<Job>& jobs, Work& work,
+                                              const RunRequest& req, std::ostream& out,
+                                              std::ostream& err,
                                               std::function<void(double)> launched = {});
 
 }  // namespace strata

@@ -22,7 +22,8 @@ namespace fs = std::filesystem;
 // What run and check share: configs read, device open, kernels built.
 struct Prepared {
   LoadedConfigs configs;
-  std::unique_ptr<Executor> exec;
+  std::unique_ptr<Work> work;
+  std::unique_ptr<Executor> exec;  // after work: it goes first
   std::vector<std::size_t> built;        // jobs (indices into configs.jobs) whose kernels built
   std::vector<std::string> refusal;      // per job: why it cannot run as asked, or ""
   std::vector<std::string> describe;     // per job
@@ -42,8 +43,9 @@ bool prepare_all(const RunRequest& req, Prepared& p, std::ostream& out, std::ost
   p.configs = std::move(*lc);
   p.config_errors = p.configs.issues.size();
   const std::vector<Job>& jobs = p.configs.jobs;
-  p.exec = req.isolate ? isolated_executor(jobs, req, warm, out, err)
-                       : in_process_executor(jobs, req, warm, out, err);
+  p.work = job_work(jobs, req, warm);
+  p.exec = req.isolate ? isolated_executor(jobs, *p.work, req, out, err)
+                       : in_process_executor(jobs, *p.work, req, out, err);
   if (!p.exec->open()) {
     *status = p.exec->aborted() ? interrupt_exit_status() : kExitUsage;
     return false;
@@ -77,16 +79,6 @@ bool prepare_all(const RunRequest& req, Prepared& p, std::ostream& out, std::ost
     return false;
   }
   return true;
-}
-
-// The exit status of a batch: 0 when every job finished, whatever signal came
-// meanwhile; 128 + the signal when one left something to resume (a job it
-// stopped, jobs it kept from running); else 1 when anything failed.
-int exit_status(const std::vector<JobReport>& reports, bool all_ok) {
-  bool left = false;
-  for (const auto& r : reports) left = left || r.status == "interrupted" || r.status == "not run";
-  if (interrupt_signal() && left) return interrupt_exit_status();
-  return all_ok ? kExitOk : kExitJobFailed;
 }
 
 }  // namespace
@@ -183,7 +175,7 @@ int run_command(const RunRequest& req, std::ostream& out, std::ostream& err) {
           << " (listed above): the jobs they are in did not run\n";
   }
   out.flush();
-  return exit_status(reports, all_ok);
+  return batch_exit_status(reports, all_ok);
 }
 
 int check_command(const RunRequest& req, std::ostream& out, std::ostream& err) {

@@ -5,6 +5,9 @@
 #include <cstdio>
 #include <ostream>
 
+#include "cli/request.hpp"
+#include "core/interrupt.hpp"
+
 namespace strata {
 namespace {
 
@@ -65,6 +68,13 @@ void print_summary(std::ostream& out, const std::vector<JobReport>& reports) {
   std::snprintf(buf, sizeof buf, "%.3f", seconds);
   out << ok << " of " << reports.size() << " job" << (reports.size() == 1 ? "" : "s") << " ok, "
       << buf << " s of sampling\n";
+}
+
+int batch_exit_status(const std::vector<JobReport>& reports, bool all_ok) {
+  bool left = false;
+  for (const auto& r : reports) left = left || r.status == "interrupted" || r.status == "not run";
+  if (interrupt_signal() && left) return interrupt_exit_status();
+  return all_ok ? kExitOk : kExitJobFailed;
 }
 
 }  // namespace strata

@@ -1,5 +1,5 @@
 #pragma once
-// The table `strata run` prints after a batch of jobs: one row per job with
+// The table `strata run` and `strata sweep` print after a batch of jobs: one row per job with
 // its status, estimate ± stderr, samples and time.
 #include <cstdint>
 #include <iosfwd>
@@ -20,5 +20,10 @@ struct JobReport {
 };
 
 void print_summary(std::ostream& out, const std::vector<JobReport>& reports);
+
+// The exit status of a batch: 0 when every job finished (all_ok), whatever
+// signal came meanwhile; 128 + the signal when one left something to resume
+// or redo (a job it stopped, jobs it kept from running); else 1.
+int batch_exit_status(const std::vector<JobReport>& reports, bool all_ok);
 
 }  // namespace strata

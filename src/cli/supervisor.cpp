@@ -15,19 +15,16 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
-#include "core/checkpoint.hpp"
 #include "core/interrupt.hpp"
 
 namespace strata {
 namespace {
 
-namespace fs = std::filesystem;
 using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
@@ -94,12 +91,12 @@ void injected_build_fault(const Job& job) {
 // The worker: an in-process executor driven by the supervisor's commands.
 // It writes its lines to std::cout and std::cerr (pipes to the supervisor)
 // and flushes them before each reply, so they arrive before the reply does.
-[[noreturn]] void worker_main(int cmd_fd, int msg_fd, const std::vector<Job>& jobs,
-                              const RunRequest& req, bool warm) {
+[[noreturn]] void worker_main(int cmd_fd, int msg_fd, const std::vector<Job>& jobs, Work& work,
+                              const RunRequest& req) {
   std::cout << std::unitbuf;
   int code = 0;
   try {
-    auto ex = in_process_executor(jobs, req, warm, std::cout, std::cerr, [msg_fd](double s) {
+    auto ex = in_process_executor(jobs, work, req, std::cout, std::cerr, [msg_fd](double s) {
       write_all(msg_fd, json{{"launched", s}}.dump() + "\n");
     });
     std::string buf, line;
@@ -161,9 +158,9 @@ std::string death_of(int status) {
 
 class Isolated : public Executor {
  public:
-  Isolated(const std::vector<Job>& jobs, const RunRequest& req, bool warm, std::ostream& out,
+  Isolated(const std::vector<Job>& jobs, Work& work, const RunRequest& req, std::ostream& out,
            std::ostream& err)
-      : jobs_(jobs), req_(req), warm_(warm), out_(out), err_(err) {
+      : jobs_(jobs), work_(work), req_(req), out_(out), err_(err) {
     // A write to a worker that has just died fails with EPIPE instead of
     // ending the supervisor.
     old_pipe_ = std::signal(SIGPIPE, SIG_IGN);
@@ -233,14 +230,7 @@ class Isolated : public Executor {
     if (r) return report_of(r->at("report"));
 
     rep.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-    const fs::path ck = checkpoint_path(req_.out_dir, job.name);
-    std::error_code ec;
-    const bool whole = !job.is_render() && job.sampler == Sampler::Vegas;
-    const std::string kept =
-        whole ? "; nothing was saved (a vegas job runs whole: run it again to start afresh)"
-        : fs::exists(ck, ec) ? "; its last checkpoint stays in " + ck.string() +
-                                   " (run the same command again to resume from it)"
-                             : "; it had saved no checkpoint";
+    const std::string kept = work_.kept_after_kill(i);
     char grace[32];
     std::snprintf(grace, sizeof grace, "%g", kStopGraceSeconds);
     switch (killed_) {
@@ -328,7 +318,7 @@ class Isolated : public Executor {
       ::close_range(3, lo - 1, 0);
       ::close_range(lo + 1, hi - 1, 0);
       ::close_range(hi + 1, ~0u, 0);
-      worker_main(cmd[0], msg[1], jobs_, req_, warm_);
+      worker_main(cmd[0], msg[1], jobs_, work_, req_);
     }
     for (int fd : {cmd[0], msg[1], o[1], e[1]}) ::close(fd);
     for (int fd : {msg[0], o[0], e[0]}) ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) | O_NONBLOCK);
@@ -491,8 +481,8 @@ class Isolated : public Executor {
   }
 
   const std::vector<Job>& jobs_;
+  Work& work_;
   const RunRequest& req_;
-  bool warm_;
   std::ostream &out_, &err_;
   std::optional<Worker> w_;
   int status_ = 0;
@@ -530,9 +520,10 @@ std::string signal_name(int sig) {
   return s;
 }
 
-std::unique_ptr<Executor> isolated_executor(const std::vector<Job>& jobs, const RunRequest& req,
-                                            bool warm, std::ostream& out, std::ostream& err) {
-  return std::make_unique<Isolated>(jobs, req, warm, out, err);
+std::unique_ptr<Executor> isolated_executor(const std::vector<Job>& jobs, Work& work,
+                                            const RunRequest& req, std::ostream& out,
+                                            std::ostream& err) {
+  return std::make_unique<Isolated>(jobs, work, req, out, err);
 }
 
 }  // namespace strata

@@ -32,9 +32,11 @@ namespace strata {
 // at the least.
 constexpr double kStopGraceSeconds = 2.0;
 
-// `jobs` outlive the executor. Needs a counted InterruptGuard alive.
-std::unique_ptr<Executor> isolated_executor(const std::vector<Job>& jobs, const RunRequest& req,
-                                            bool warm, std::ostream& out, std::ostream& err);
+// `jobs` and `work` outlive the executor. Needs a counted InterruptGuard
+// alive.
+std::unique_ptr<Executor> isolated_executor(const std::vector<Job>& jobs, Work& work,
+                                            const RunRequest& req, std::ostream& out,
+                                            std::ostream& err);
 
 // "SIGSEGV (segmentation fault)" and the like.
 std::string signal_name(int sig);

@@ -249,8 +249,10 @@ namespace {
 // is in the sweep: a point's share, the shared series of an extending
 // sampler, or a point's remainder batch.
 nlohmann::json part_of(PreparedJob& job, const Shard& shard, std::uint64_t first, std::uint64_t end,
-                       Sampler s, const char* role, std::uint64_t n, double* seconds) {
+                       Sampler s, const char* role, std::uint64_t n, double* seconds,
+                       const Progress& progress) {
   LoopOptions lo;
+  lo.progress = progress;
   lo.first = first;
   lo.end = end;
   lo.keep_records = true;
@@ -275,25 +277,27 @@ bool runs_tail(const Plan& plan, const Shard& sh, std::uint64_t idx) {
 // batches, or, where points extend one another, its share of the full
 // batches of the largest N and the remainder batches that fall in it.
 void run_shard(PreparedJob& pj, const Plan& plan, Sampler s, const Shard& sh, nlohmann::json& parts,
-               double* seconds) {
+               double* seconds, const Progress& progress) {
   if (!plan.extends(s)) {
     for (const std::uint64_t n : plan.ns) {
       auto at = pj.rebind(plan.at(s, n));
       const std::uint64_t b = at->batches();
-      parts.push_back(part_of(*at, sh, sh.first_batch(b), sh.end_batch(b), s, "point", n, seconds));
+      parts.push_back(part_of(*at, sh, sh.first_batch(b), sh.end_batch(b), s, "point", n, seconds,
+                              progress));
     }
     return;
   }
   const std::uint64_t full_max = plan.ns.back() / plan.batch;
   const std::uint64_t first = sh.first_batch(full_max), end = sh.end_batch(full_max);
   auto series = pj.rebind(plan.at(s, std::max<std::uint64_t>(full_max, 1) * plan.batch));
-  parts.push_back(part_of(*series, sh, first, end, s, "series", plan.ns.back(), seconds));
+  parts.push_back(part_of(*series, sh, first, end, s, "series", plan.ns.back(), seconds,
+                          progress));
   for (const std::uint64_t n : plan.ns) {
     const std::uint64_t idx = n / plan.batch;
     const Job job = plan.at(s, n);
     if (job.samples % plan.batch == 0 || !runs_tail(plan, sh, idx)) continue;
     auto at = pj.rebind(job);
-    parts.push_back(part_of(*at, sh, idx, idx + 1, s, "tail", n, seconds));
+    parts.push_back(part_of(*at, sh, idx, idx + 1, s, "tail", n, seconds, progress));
   }
 }
 

@@ -121,9 +121,10 @@ void run_points(PreparedJob& pj, const Plan& plan, Sampler s, const Progress& pr
                 std::vector<Point>& pts);
 
 // A shard's parts of one sampler's sweep, appended to `parts`; adds their
-// sampling time to *seconds.
+// sampling time to *seconds. `progress` is called after each launch with
+// the work done in the part it is running.
 void run_shard(PreparedJob& pj, const Plan& plan, Sampler s, const Shard& shard,
-               nlohmann::json& parts, double* seconds);
+               nlohmann::json& parts, double* seconds, const Progress& progress = {});
 
 // The plan a partial sweep describes, once it reads and matches its
 // sweep_hash, with sample counts ascending from 1 and a batch of at least

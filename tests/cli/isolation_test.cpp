@@ -37,14 +37,13 @@ std::string job(const std::string& name, const std::string& integrand,
          "\"\nsamples = 100_000\n" + extra + "\n";
 }
 
-// The summary row of a job: the line that starts with its name and a space.
+// The summary row of a job: the last line that starts with its name and a
+// space (a sweep's lines before it start so too).
 std::string row(const std::string& out, const std::string& name) {
-  std::size_t at = 0;
-  while ((at = out.find("\n" + name + " ", at)) != std::string::npos) {
-    const std::size_t end = out.find('\n', at + 1);
-    return out.substr(at + 1, end - at - 1);
-  }
-  return "";
+  const std::size_t at = out.rfind("\n" + name + " ");
+  if (at == std::string::npos) return "";
+  const std::size_t end = out.find('\n', at + 1);
+  return out.substr(at + 1, end - at - 1);
 }
 
 // Waits for a path to appear, up to `seconds`.
@@ -86,6 +85,22 @@ struct BuildFault {
   ~BuildFault() { ::unsetenv("STRATA_FAULT_BUILD"); }
 };
 
+// For as long as this lives, a worker's fault under AddressSanitizer (the
+// sanitizer guard) stays a signal for the supervisor to see instead of
+// becoming ASan's report.
+struct SegvStaysASignal {
+  SegvStaysASignal() {
+    if (const char* asan = std::getenv("ASAN_OPTIONS")) {
+      saved = asan;
+      ::setenv("ASAN_OPTIONS", (saved + ":handle_segv=0").c_str(), 1);
+    }
+  }
+  ~SegvStaysASignal() {
+    if (!saved.empty()) ::setenv("ASAN_OPTIONS", saved.c_str(), 1);
+  }
+  std::string saved;
+};
+
 const std::string kRead = "return x[(int)(x[0] * 1e9)];";    // far outside x[0..1]
 const std::string kEndless = "for (;;) {} return x[0];";     // never returns
 
@@ -94,14 +109,11 @@ using Isolation = Cli;
 TEST_F(Isolation, AJobThatReadsOutOfBoundsCrashesAloneAndTheOthersRun) {
   const auto cfg = write("c.toml", job("first", "x[0] * x[1]") + job("wild", kRead) +
                                        job("third", "x[0] + x[1]"));
-  // Under AddressSanitizer (the sanitizer guard), the worker's fault must
-  // stay a signal for the supervisor to see, not become ASan's report.
-  const char* asan = std::getenv("ASAN_OPTIONS");
-  const std::string saved = asan ? asan : "";
-  if (asan) ::setenv("ASAN_OPTIONS", (saved + ":handle_segv=0").c_str(), 1);
   // run_strata sends stdout to a file: the first job's line must be there all the same.
-  Proc p = run_strata("run " + cfg.string() + " --out " + out.string());
-  if (asan) ::setenv("ASAN_OPTIONS", saved.c_str(), 1);
+  Proc p = [&] {
+    SegvStaysASignal segv;
+    return run_strata("run " + cfg.string() + " --out " + out.string());
+  }();
   EXPECT_EQ(p.status, 1) << p.out << p.err;
   EXPECT_NE(p.out.find("first: "), std::string::npos) << p.out;
   EXPECT_NE(p.out.find("third: "), std::string::npos) << p.out;
@@ -378,6 +390,94 @@ TEST_F(Isolation, NoIsolationRunsInTheProcess) {
   Proc c = run_strata("check " + cfg.string() + " --no-isolation");
   EXPECT_EQ(c.status, 0) << c.err;
   EXPECT_NE(c.out.find("a: ok"), std::string::npos) << c.out;
+}
+
+// strata sweep is isolated as run is: a crashing sweep fails alone, the
+// sweeps before and after it are written, and nothing of it is.
+TEST_F(Isolation, ASweepWhoseKernelCrashesFailsAloneAndTheOthersAreWritten) {
+  const auto cfg = write("c.toml", job("first", "x[0] * x[1]") + job("wild", kRead) +
+                                       job("third", "x[0] + x[1]"));
+  Proc p = [&] {
+    SegvStaysASignal segv;
+    return run_strata("sweep " + cfg.string() + " --samples 1e3,1e4 --out " + out.string());
+  }();
+  EXPECT_EQ(p.status, 1) << p.out << p.err;
+  EXPECT_NE(p.out.find("first: sweep -> "), std::string::npos) << p.out;
+  EXPECT_NE(p.out.find("third: sweep -> "), std::string::npos) << p.out;
+  for (const char* ext : {".csv", ".json", ".svg"}) {
+    EXPECT_TRUE(fs::exists(out / (std::string("first.sweep") + ext))) << ext;
+    EXPECT_TRUE(fs::exists(out / (std::string("third.sweep") + ext))) << ext;
+    EXPECT_FALSE(fs::exists(out / (std::string("wild.sweep") + ext))) << ext;
+  }
+  EXPECT_NE(row(p.out, "wild").find("crashed (SIGSEGV)"), std::string::npos) << p.out;
+  EXPECT_NE(row(p.out, "first").find("ok"), std::string::npos) << p.out;
+  EXPECT_NE(p.err.find("job 'wild' crashed"), std::string::npos) << p.err;
+  EXPECT_NE(p.err.find("nothing of its sweep was written"), std::string::npos) << p.err;
+
+  // The same sweep in one process goes down with it.
+  fs::remove_all(out);
+  Proc one = [&] {
+    SegvStaysASignal segv;
+    return run_strata("sweep " + cfg.string() + " --samples 1e3,1e4 --no-isolation --out " +
+                      out.string());
+  }();
+  EXPECT_NE(one.status, 0);
+  EXPECT_FALSE(fs::exists(out / "third.sweep.json"));
+}
+
+TEST_F(Isolation, ASweepBuildCrashRunsNothingOrWithKeepGoingTheOthers) {
+  const auto cfg = write("c.toml", job("first", "x[0] * x[1]") + job("mid", "x[0]"));
+  BuildFault fault("mid:crash");
+  Proc p = run_strata("sweep " + cfg.string() + " --samples 1e3,1e4 --out " + out.string());
+  EXPECT_EQ(p.status, 2) << p.out << p.err;
+  EXPECT_NE(p.err.find("job 'mid': building its kernels crashed the OpenCL compiler (SIGSEGV"),
+            std::string::npos)
+      << p.err;
+  EXPECT_FALSE(fs::exists(out)) << "a refused sweep made " << out;
+  Proc k = run_strata("sweep " + cfg.string() + " --samples 1e3,1e4 --keep-going --out " +
+                      out.string());
+  EXPECT_EQ(k.status, 1) << k.out << k.err;
+  EXPECT_NE(row(k.out, "mid").find("build crashed (SIGSEGV)"), std::string::npos) << k.out;
+  EXPECT_TRUE(fs::exists(out / "first.sweep.json"));
+  EXPECT_FALSE(fs::exists(out / "mid.sweep.json"));
+}
+
+TEST_F(Isolation, AnEndlessSweepTimesOutAndTheSweepsAfterItRun) {
+  const auto cfg = write("c.toml", job("endless", kEndless, "time_limit = 0.5") +
+                                       job("after", "x[0] + x[1]"));
+  double took = 0;
+  Proc p = wait_at_most(
+      start_strata("sweep " + cfg.string() + " --samples 1e3,1e4 --out " + out.string(), dir), 60,
+      &took);
+  EXPECT_EQ(p.status, 1) << p.out << p.err;
+  EXPECT_NE(row(p.out, "endless").find("timed out"), std::string::npos) << p.out;
+  EXPECT_NE(row(p.out, "after").find("ok"), std::string::npos) << p.out;
+  EXPECT_NE(p.err.find("time limit of 0.5 s"), std::string::npos) << p.err;
+  EXPECT_TRUE(fs::exists(out / "after.sweep.json"));
+  EXPECT_FALSE(fs::exists(out / "endless.sweep.json"));
+}
+
+// A slow sweep stops at the launch a signal comes in (not at its worker's
+// kill after the grace): nothing of it is written, the rest are not run.
+TEST_F(Isolation, ASignalStopsASweepWithinALaunchAndWritesNothingOfIt) {
+  const std::string slow =
+      "real s = 0; for (int i = 0; i < 20000; ++i) s += sin(x[0] * i); return s;";
+  const auto cfg = write("c.toml", job("first", "x[0]") + job("slow", slow) + job("last", "x[0]"));
+  Child c = start_strata("sweep " + cfg.string() + " --samples 1e4,1e8 --out " + out.string(), dir);
+  ASSERT_TRUE(wait_for_path(out / "first.sweep.json", 60)) << read_text(c.err);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // into the slow sweep
+  ::kill(c.pid, SIGINT);
+  double took = 0;
+  Proc p = wait_at_most(c, 30, &took);
+  EXPECT_EQ(p.status, 130) << p.out << p.err;
+  EXPECT_LT(took, 2.0);  // a launch is sized to a quarter second
+  EXPECT_NE(row(p.out, "slow").find("interrupted"), std::string::npos) << p.out;
+  EXPECT_NE(row(p.out, "last").find("not run"), std::string::npos) << p.out;
+  EXPECT_NE(p.err.find("slow: interrupted; nothing of its sweep was written"), std::string::npos)
+      << p.err;
+  EXPECT_EQ(p.err.find("did not stop within"), std::string::npos) << p.err;
+  EXPECT_FALSE(fs::exists(out / "slow.sweep.json"));
+  EXPECT_FALSE(fs::exists(out / "last.sweep.json"));
 }
 
 }  // namespace

@@ -123,4 +123,39 @@ TEST_F(Shards, MergeRefusesAnOrdinaryResult) {
   EXPECT_NE(r.err.find("not a partial result"), std::string::npos) << r.err;
 }
 
+// Each shard's moments are finite, but the sum of their squared deviations
+// is not: half the values are 2.4e153, so 50 samples' sum is about 7e307
+// and four shards' is past double's 1.8e308. The merge fails the job as the
+// unsharded run does, and writes nothing.
+TEST_F(Cli, AMergeWhoseMomentsOverflowFailsItsJobAndWritesNothing) {
+  const auto cfg = write("big.toml", R"toml([[job]]
+name = "big"
+dims = 1
+integrand = "x[0] < 0.5 ? 2.4e153 : 0"
+sampler = "plain"
+samples = 200
+batch = 50
+)toml");
+  std::string parts;
+  for (int i = 0; i < 4; ++i) {
+    const fs::path d = dir / ("p" + std::to_string(i));
+    Proc r = run_strata("run " + cfg.string() + " -q --shard " + std::to_string(i) + "/4 --out " +
+                        d.string());
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto partial = read_json(d / "big.json");
+    ASSERT_TRUE(partial["stderr"].is_number()) << partial.dump();
+    parts += d.string() + " ";
+  }
+  Proc m = run_strata("merge " + parts + "--out " + (dir / "m").string());
+  EXPECT_EQ(m.status, 1) << m.out << m.err;
+  EXPECT_NE(m.err.find("job 'big': the standard error is not a finite number"),
+            std::string::npos)
+      << m.err;
+  EXPECT_NE(m.err.find("overflow double"), std::string::npos) << m.err;
+  EXPECT_FALSE(fs::exists(dir / "m" / "big.json"));
+  Proc whole = run_strata("run " + cfg.string() + " -q --out " + (dir / "w").string());
+  EXPECT_EQ(whole.status, 1) << whole.err;
+  EXPECT_FALSE(fs::exists(dir / "w" / "big.json"));
+}
+
 }  // namespace
