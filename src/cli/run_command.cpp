@@ -131,15 +131,11 @@ int run_command(const RunRequest& req, std::ostream& out, std::ostream& err) {
   for (std::size_t i : p.built) {
     if (skip[i]) continue;
     try {
-      pid_t holder = 0;
-      if (auto l = JobLock::take(req.out_dir, jobs[i].name, &holder))
+      std::string why;
+      if (auto l = JobLock::take_or_explain(req.out_dir, jobs[i].name, &why))
         locks.push_back(std::move(*l));
       else
-        refuse(i, "another strata process" +
-                      (holder ? " (pid " + std::to_string(holder) + ")" : std::string()) +
-                      " is running it into " + req.out_dir.string() + " (its lock is " +
-                      lock_path(req.out_dir, jobs[i].name).string() +
-                      "); wait for it to end, or give this run another --out");
+        refuse(i, why);
     } catch (const std::exception& e) {
       refuse(i, e.what());
     }

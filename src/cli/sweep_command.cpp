@@ -16,6 +16,7 @@
 #include "core/atomic_file.hpp"
 #include "core/hash.hpp"
 #include "core/interrupt.hpp"
+#include "core/job_lock.hpp"
 #include "run/kinds.hpp"
 #include "run/run.hpp"
 #include "run/sweep.hpp"
@@ -271,6 +272,23 @@ int sweep_command(const SweepRequest& req, std::ostream& out, std::ostream& err)
         return kExitUsage;
       }
     }
+
+  // A job's lock, as run takes it: two sweeps (or a sweep and a run) of one
+  // job never write into one out dir at once.
+  std::vector<JobLock> locks;
+  for (std::size_t i : ok) {
+    std::string why;
+    try {
+      if (auto l = JobLock::take_or_explain(req.run.out_dir, plans[i].base.name, &why)) {
+        locks.push_back(std::move(*l));
+        continue;
+      }
+    } catch (const std::exception& e) {
+      why = e.what();
+    }
+    err << "error: job '" << plans[i].base.name << "': " << why << "; nothing was run\n";
+    return kExitUsage;
+  }
 
   std::vector<JobReport> ran;
   for (std::size_t i : ok) {

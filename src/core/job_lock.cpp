@@ -73,4 +73,15 @@ void JobLock::release() {
   fd_ = -1;
 }
 
+std::optional<JobLock> JobLock::take_or_explain(const std::filesystem::path& out_dir,
+                                                const std::string& name, std::string* why) {
+  pid_t holder = 0;
+  if (auto l = take(out_dir, name, &holder)) return l;
+  *why = "another strata process" +
+         (holder ? " (pid " + std::to_string(holder) + ")" : std::string()) +
+         " is running it into " + out_dir.string() + " (its lock is " +
+         lock_path(out_dir, name).string() + "); wait for it to end, or give this run another --out";
+  return std::nullopt;
+}
+
 }  // namespace strata

@@ -21,6 +21,10 @@ class JobLock {
   // it yet). Throws std::runtime_error when the file cannot be made.
   static std::optional<JobLock> take(const std::filesystem::path& out_dir, const std::string& name,
                                      pid_t* holder);
+  // take(), or nullopt with why in *why: the holder's pid and the lock's
+  // path, and the fix. Throws as take() does.
+  static std::optional<JobLock> take_or_explain(const std::filesystem::path& out_dir,
+                                                const std::string& name, std::string* why);
   JobLock(JobLock&& o) noexcept;
   JobLock& operator=(JobLock&& o) noexcept;
   JobLock(const JobLock&) = delete;

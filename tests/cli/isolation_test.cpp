@@ -480,4 +480,22 @@ TEST_F(Isolation, ASignalStopsASweepWithinALaunchAndWritesNothingOfIt) {
   EXPECT_FALSE(fs::exists(out / "last.sweep.json"));
 }
 
+TEST_F(Isolation, ASecondSweepOfAJobIntoTheSameOutDirIsRefusedNamingThePid) {
+  const std::string slow =
+      "real s = 0; for (int i = 0; i < 20000; ++i) s += sin(x[0] * i); return s;";
+  const auto cfg = write("c.toml", job("slow", slow));
+  Child c = start_strata("sweep " + cfg.string() + " --samples 1e4,1e8 --out " + out.string(), dir);
+  ASSERT_TRUE(wait_for_path(out / "slow.lock", 60)) << read_text(c.err);
+  Proc second = run_strata("sweep " + cfg.string() + " --samples 1e3,1e4 --out " + out.string());
+  Proc run = run_strata("run " + cfg.string() + " --out " + out.string());
+  ::kill(c.pid, SIGKILL);
+  wait_at_most(c, 20);
+  EXPECT_EQ(second.status, 2) << second.err;
+  EXPECT_NE(second.err.find("pid " + std::to_string(c.pid)), std::string::npos) << second.err;
+  EXPECT_NE(second.err.find("slow.lock"), std::string::npos) << second.err;
+  EXPECT_EQ(run.status, 2) << run.err;
+  EXPECT_FALSE(fs::exists(out / "slow.sweep.json"));
+  EXPECT_FALSE(fs::exists(out / "slow.json"));
+}
+
 }  // namespace
