@@ -355,4 +355,10 @@ std::vector<std::string> vegas_doubts(const VegasAverage& a,
   return why;
 }
 
+bool vegas_map_got_worse(const VegasIteration& before, const VegasIteration& now) {
+  const double a = before.standard_error, b = now.standard_error;
+  if (!(a > 0) || !(b > a * (1 + kVegasWorseMap)) || !(b < 2 * a)) return false;
+  return std::abs(now.estimate - before.estimate) < 3 * std::sqrt(a * a + b * b);
+}
+
 }  // namespace strata

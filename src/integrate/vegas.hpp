@@ -148,6 +148,20 @@ struct VegasIteration {
   std::uint64_t nonfinite = 0;
 };
 
+// Whether averaged iteration `now` ran on a map that the refinement after
+// `before` made worse: the averaged iterations have equal samples and
+// hypercubes, so an error more than kVegasWorseMap above the one before's,
+// on an estimate that agrees with it (within 3 combined sigma) and an
+// error less than twice it, says so. (The map's rule, equal (f J)^2 per
+// interval, is importance sampling's optimum, not the stratified
+// estimator's.) An error that grows by more, or with an estimate that
+// moves, is an iteration that drew what the one before missed (a peak
+// being found), from which the map must go on learning. The map then goes
+// back to the one before and is not refined again. Below the margin, the
+// two are the same map within their noise.
+constexpr double kVegasWorseMap = 0.05;
+bool vegas_map_got_worse(const VegasIteration& before, const VegasIteration& now);
+
 // The inverse-variance weighted average of the iterations, and their
 // chi^2 = sum (I_i - I)^2 / sigma_i^2 on k - 1 degrees of freedom.
 struct VegasAverage {

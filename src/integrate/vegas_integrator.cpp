@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "core/launch_pacer.hpp"
 #include "kernels/common/shared.h"
@@ -316,6 +317,10 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
         return opts.after_launch(static_cast<std::uint64_t>(it), Reducer{});
       };
     std::vector<VegasIteration> averaged;
+    // The map the last averaged iteration ran on, and whether the map is
+    // frozen (kVegasWorseMap).
+    std::optional<VegasMap> last_map;
+    bool frozen = false;
     for (; it < T; ++it) {
       const std::uint64_t n = job.vegas_iteration_samples(it);
       const VegasHypercubes& strata = it < job.integral().vegas.warmup ? warm : main;
@@ -331,18 +336,30 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
           vegas_adapts(job.vegas_iteration_samples(it + 1), H);
       // The map is refined after every iteration but the last.
       IterationOut o = iterate.run(map, strata, n, first_sample, sigma, next_adapts,
-                                   it + 1 < T ? Training::Vegas : Training::None);
+                                   it + 1 < T && !frozen ? Training::Vegas : Training::None);
       if (o.stopped) {
         out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
         return out;
       }
       sigma = std::move(o.sigma);
       VegasIteration r = o.r;
-      if (it >= job.integral().vegas.warmup) averaged.push_back(r);
+      bool revert = false;
+      if (it >= job.integral().vegas.warmup) {
+        // Averaged iterations have equal samples and hypercubes: one whose
+        // error grew on a refined map says the refinement made it worse.
+        if (!averaged.empty() && !frozen) revert = vegas_map_got_worse(averaged.back(), r);
+        averaged.push_back(r);
+      }
       r.estimate *= volume;
       r.standard_error *= volume;
       out.iterations.push_back(r);
-      if (it + 1 < T) map.refine(o.train, job.integral().vegas.alpha);
+      if (revert) {
+        map = *last_map;
+        frozen = true;
+      } else if (it >= job.integral().vegas.warmup) {
+        last_map = map;
+      }
+      if (it + 1 < T && !frozen) map.refine(o.train, job.integral().vegas.alpha);
 
       first_sample += n;
       if (opts.progress) opts.progress(first_sample, job.samples);

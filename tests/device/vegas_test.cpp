@@ -78,6 +78,39 @@ integrand = "real a = 17.4 * (x[0] - 0.51), b = 32.6 * (x[1] - 0.83); return exp
   }
 }
 
+TEST(Vegas, AThreeDGaussiansAveragedIterationsKeepASteadyError) {
+  // 72 hypercubes per axis and 216 intervals: trained on each sample's
+  // (f J)^2, the map moves towards J ~ 1/f, whose wide tail intervals the
+  // hypercubes cut worse, and each averaged iteration's error grew on the
+  // one before's (by 1.3 times over the five). An averaged iteration whose
+  // error grows puts the map back to the one before and freezes it.
+  const std::string body = R"toml(dims = 3
+integrand = """
+  real a = 2.0 * (x[0] - 0.3), b = 3.5 * (x[1] - 0.6), c = 1.5 * (x[2] - 0.45);
+  return exp(-a * a - b * b - c * c);
+"""
+)toml";
+  // A product of error functions, as the Genz Gaussian's.
+  double exact = 1;
+  const double a[] = {2.0, 3.5, 1.5}, u[] = {0.3, 0.6, 0.45};
+  for (int i = 0; i < 3; ++i)
+    exact *= std::sqrt(std::numbers::pi) / (2 * a[i]) *
+             (std::erf(a[i] * (1 - u[i])) + std::erf(a[i] * u[i]));
+  for (int seed = 1; seed <= 3; ++seed) {
+    IntegrateBuild p = prepare(test::device(), test::cache(), vegas_job(body, 1 << 22, seed));
+    const VegasOutcome o = run_vegas(test::device(), p, {});
+    ASSERT_EQ(o.average.dof, 4);  // 5 averaged iterations from 3 dimensions on
+    std::vector<double> errs;
+    for (std::size_t i = o.iterations.size() - 5; i < o.iterations.size(); ++i)
+      errs.push_back(o.iterations[i].standard_error);
+    const auto [lo, hi] = std::minmax_element(errs.begin(), errs.end());
+    EXPECT_LT(*hi / *lo, 1.2) << "seed " << seed;
+    EXPECT_LT(errs.back() / errs.front(), 1.1) << "seed " << seed;
+    EXPECT_TRUE(o.reliable) << "seed " << seed;
+    EXPECT_LT(std::abs(o.average.estimate - exact) / o.average.standard_error, 4) << "seed " << seed;
+  }
+}
+
 TEST(Vegas, BoxAndParametersWithinFourSigma) {
   // int over [-1,2] x [0,3] of exp(-A (x^2 + y^2)): separable error functions.
   const std::string body = R"toml(dims = 2
