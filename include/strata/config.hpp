@@ -19,6 +19,8 @@ struct Overrides {
   std::optional<std::uint64_t> seed;
   std::optional<std::uint64_t> samples;
   std::optional<Sampler> sampler;
+  // An integrate job's; a render job has no precision of its own.
+  std::optional<Precision> precision;
 };
 
 constexpr int kMaxDims = 1024;

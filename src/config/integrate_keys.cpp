@@ -364,6 +364,7 @@ void read_precision(const JobInput& in, Job& job) {
       in.c.error(line_of(*in.t.get("precision")), in.key("precision"),
                  "unknown precision '" + printable(*s) + "'; expected \"single\" or \"double\"");
   }
+  if (in.ov.precision) job.integral().precision = *in.ov.precision;
 }
 
 // seed, exact, target_rel_error, target_abs_error

@@ -75,6 +75,29 @@ TEST(Config, OverridesReplaceSeedAndSamples) {
   EXPECT_EQ(jobs[0].samples, 6400u);
 }
 
+// --precision (strata compare) replaces the config's precision, and the
+// limits of single precision then hold the config to them.
+TEST(Config, OverridePrecisionIsCheckedAsTheConfigsWouldBe) {
+  std::vector<ConfigIssue> issues;
+  Overrides o;
+  o.precision = Precision::Single;
+  auto jobs = parse_config(std::string(kGood) + "precision = \"double\"\n", "good.toml", o, issues);
+  ASSERT_EQ(jobs.size(), 1u);
+  EXPECT_EQ(jobs[0].integral().precision, Precision::Single);
+  o.precision = Precision::Double;
+  jobs = parse_config(std::string(kGood) + "precision = \"single\"\n", "good.toml", o, issues);
+  ASSERT_EQ(jobs.size(), 1u);
+  EXPECT_EQ(jobs[0].integral().precision, Precision::Double);
+  ASSERT_TRUE(issues.empty()) << issues[0].str();
+
+  o.precision = Precision::Single;
+  const std::string tiny = std::string(kGood) + "params = { A = 1e-40 }\n";
+  EXPECT_TRUE(parse_config(tiny, "tiny.toml", Overrides{}, issues).size() == 1 && issues.empty());
+  EXPECT_TRUE(parse_config(tiny, "tiny.toml", o, issues).empty());
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_NE(issues[0].reason.find("underflows float"), std::string::npos) << issues[0].str();
+}
+
 TEST(Config, HashChangesWithTheNumbersOnly) {
   std::vector<ConfigIssue> issues;
   auto a = parse_config(kGood, "a.toml", Overrides{}, issues);
