@@ -85,6 +85,10 @@ JobReport run_one(PreparedJob& pj, const RunRequest& req, const std::optional<Ch
   // A vegas job's samples are all its iterations'; an integral's, those drawn.
   const std::uint64_t samples = r.vegas ? job.samples : r.estimate.used + r.estimate.nonfinite;
   JobReport rep{job.name, "ok", r.estimate.estimate, r.estimate.standard_error, samples, r.seconds};
+  if (r.vegas) {
+    rep.chi2_dof = r.vegas->chi2_dof;
+    rep.reliable = r.vegas->reliable;
+  }
   if (!r.complete) {
     // A stop with a signal pending is the signal's, even past the limit.
     const bool timed_out = timed_out_flag && interrupt_signal() == 0;
@@ -136,7 +140,11 @@ class JobWork : public Work {
                 std::ostream& err) override {
     const Job& job = jobs_[i];
     if (!built_[i]) built_[i] = build_job(device, cache, job, req_, warm_, err);
-    if (!built_[i]) return {job.name, "failed", NAN, NAN, job.samples, 0};
+    if (!built_[i]) {
+      JobReport r{job.name, "failed", NAN, NAN, job.samples, 0};
+      r.why = "its kernels did not build in a fresh worker process (why is above)";
+      return r;
+    }
     const auto from =
         find_checkpoint(req_.out_dir, job, req_.shard ? req_.shard->str() : "", req_.restart);
     JobReport r = run_one(*built_[i], req_, from, time_limit_of(job, req_), stop, timed_out,
@@ -197,7 +205,9 @@ class InProcess : public Executor {
       return work_.run(i, *device_, cache_, stop, timed_out, launched_, out_, err_);
     } catch (const std::exception& e) {
       err_ << "error: job '" << job.name << "' failed: " << e.what() << std::endl;
-      return {job.name, "failed", NAN, NAN, job.samples, 0};
+      JobReport r{job.name, "failed", NAN, NAN, job.samples, 0};
+      r.why = e.what();
+      return r;
     }
   }
 

@@ -38,7 +38,7 @@ std::optional<Device> open_request_device(const RunRequest& req, std::ostream& o
 
 std::unique_ptr<PreparedJob> build_job(Device& device, ProgramCache& cache, const Job& j,
                                        const RunRequest& req, bool warm, std::ostream& err,
-                                       const std::string& what) {
+                                       const std::string& what, std::string* refused) {
   try {
     auto pj = prepare_job(device, cache, j, req.work_group_size);
     if (warm) pj->warm_up();
@@ -54,6 +54,10 @@ std::unique_ptr<PreparedJob> build_job(Device& device, ProgramCache& cache, cons
         << "].integrand: " << e.what() << "; the compiler said:\n"
         << e.log() << "\n";
   } catch (const std::exception& e) {
+    if (refused) {
+      *refused = what + e.what();
+      return nullptr;
+    }
     err << "error: " << j.file << ":" << j.line << ": job '" << j.name << "': " << what << e.what()
         << "\n";
   }

@@ -27,9 +27,13 @@ std::optional<Device> open_request_device(const RunRequest& req, std::ostream& o
 
 // The job's kernels built (and, with `warm`, warmed up); nullptr after
 // printing why not: the compiler's log, pointing into the config, or what
-// else went wrong (after `what`, which names the part of the job).
+// else went wrong (after `what`, which names the part of the job). With
+// `refused`, what else went wrong (the kind refusing the job, a device
+// error) is put there instead of printed; a compiler's log is printed all
+// the same.
 std::unique_ptr<PreparedJob> build_job(Device& device, ProgramCache& cache, const Job& job,
                                        const RunRequest& req, bool warm, std::ostream& err,
-                                       const std::string& what = "");
+                                       const std::string& what = "",
+                                       std::string* refused = nullptr);
 
 }  // namespace strata

@@ -1,8 +1,12 @@
 #pragma once
-// The table `strata run` and `strata sweep` print after a batch of jobs: one row per job with
-// its status, estimate ± stderr, samples and time.
+// What became of one job (or of one item of a command: a sweep, a
+// sampler of `strata compare`), as an executor reports it and the isolated
+// worker sends it to its supervisor; and the table `strata run` and
+// `strata sweep` print after a batch of jobs: one row per job with its
+// status, estimate ± stderr, samples and time.
 #include <cstdint>
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,6 +21,12 @@ struct JobReport {
   double estimate = 0, standard_error = 0;  // NaN when there is none
   std::uint64_t samples = 0;
   double seconds = 0;
+  // "failed": what went wrong, as the error printed said it; else "".
+  std::string why;
+  // A finished vegas job's chi^2/dof over its iterations and whether its
+  // result is reliable; none for the other samplers.
+  std::optional<double> chi2_dof;
+  std::optional<bool> reliable;
 };
 
 void print_summary(std::ostream& out, const std::vector<JobReport>& reports);

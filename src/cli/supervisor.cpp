@@ -57,17 +57,30 @@ bool read_line(int fd, std::string& buf, std::string& line) {
   }
 }
 
+// Every field of a report, so that an isolated run reports what an
+// in-process one does.
 json report_json(const JobReport& r) {
   auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  return {{"name", r.name},         {"status", r.status},   {"estimate", num(r.estimate)},
-          {"stderr", num(r.standard_error)}, {"samples", r.samples}, {"seconds", r.seconds}};
+  return {{"name", r.name},
+          {"status", r.status},
+          {"estimate", num(r.estimate)},
+          {"stderr", num(r.standard_error)},
+          {"samples", r.samples},
+          {"seconds", r.seconds},
+          {"why", r.why},
+          {"chi2_dof", r.chi2_dof ? num(*r.chi2_dof) : json(nullptr)},
+          {"reliable", r.reliable ? json(*r.reliable) : json(nullptr)}};
 }
 
 JobReport report_of(const json& j) {
   auto num = [](const json& v) { return v.is_number() ? v.get<double>() : NAN; };
-  return {j.at("name").get<std::string>(), j.at("status").get<std::string>(), num(j.at("estimate")),
-          num(j.at("stderr")), j.at("samples").get<std::uint64_t>(),
-          j.at("seconds").get<double>()};
+  JobReport r{j.at("name").get<std::string>(), j.at("status").get<std::string>(),
+              num(j.at("estimate")),           num(j.at("stderr")),
+              j.at("samples").get<std::uint64_t>(), j.at("seconds").get<double>()};
+  r.why = j.at("why").get<std::string>();
+  if (!j.at("chi2_dof").is_null()) r.chi2_dof = num(j.at("chi2_dof"));
+  if (!j.at("reliable").is_null()) r.reliable = j.at("reliable").get<bool>();
+  return r;
 }
 
 // A test hook, read by the worker only: STRATA_FAULT_BUILD=<job name>:crash
