@@ -21,13 +21,16 @@
 namespace {
 
 using namespace strata;
+using strata::test::BuildFault;
 using strata::test::Child;
 using strata::test::Cli;
 using strata::test::Proc;
 using strata::test::read_json;
 using strata::test::read_text;
 using strata::test::run_strata;
+using strata::test::SegvStaysASignal;
 using strata::test::start_strata;
+using strata::test::wait_at_most;
 using Clock = std::chrono::steady_clock;
 namespace fs = std::filesystem;
 
@@ -55,51 +58,6 @@ bool wait_for_path(const fs::path& p, double seconds) {
   }
   return true;
 }
-
-// wait_for with a deadline: a child still running after `seconds` is
-// killed, and the test fails instead of hanging.
-Proc wait_at_most(const Child& c, double seconds, double* took = nullptr) {
-  const auto t0 = Clock::now();
-  int rc = 0;
-  while (::waitpid(c.pid, &rc, WNOHANG) == 0) {
-    if (Clock::now() - t0 > std::chrono::duration<double>(seconds)) {
-      ::kill(c.pid, SIGKILL);
-      ADD_FAILURE() << "strata still running after " << seconds << " s";
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  ::waitpid(c.pid, &rc, 0);
-  if (took) *took = std::chrono::duration<double>(Clock::now() - t0).count();
-  Proc p;
-  p.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : 128 + WTERMSIG(rc);
-  p.out = read_text(c.out);
-  p.err = read_text(c.err);
-  return p;
-}
-
-// STRATA_FAULT_BUILD set for as long as this lives: the worker's test hook
-// that makes one job's build crash or hang.
-struct BuildFault {
-  explicit BuildFault(const std::string& spec) { ::setenv("STRATA_FAULT_BUILD", spec.c_str(), 1); }
-  ~BuildFault() { ::unsetenv("STRATA_FAULT_BUILD"); }
-};
-
-// For as long as this lives, a worker's fault under AddressSanitizer (the
-// sanitizer guard) stays a signal for the supervisor to see instead of
-// becoming ASan's report.
-struct SegvStaysASignal {
-  SegvStaysASignal() {
-    if (const char* asan = std::getenv("ASAN_OPTIONS")) {
-      saved = asan;
-      ::setenv("ASAN_OPTIONS", (saved + ":handle_segv=0").c_str(), 1);
-    }
-  }
-  ~SegvStaysASignal() {
-    if (!saved.empty()) ::setenv("ASAN_OPTIONS", saved.c_str(), 1);
-  }
-  std::string saved;
-};
 
 const std::string kRead = "return x[(int)(x[0] * 1e9)];";    // far outside x[0..1]
 const std::string kEndless = "for (;;) {} return x[0];";     // never returns

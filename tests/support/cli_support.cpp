@@ -5,8 +5,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "strata/config.hpp"
 
@@ -78,13 +81,16 @@ nlohmann::json numbers_of(const nlohmann::json& r) {
   return n;
 }
 
-Proc run_strata(const std::string& args) {
+Proc run_strata(const std::string& args) { return run_strata_in("", args); }
+
+Proc run_strata_in(const fs::path& cwd, const std::string& args) {
   // Per process: ctest runs tests in parallel.
   const fs::path tmp =
       fs::path(::testing::TempDir()) / ("strata_cli_io_" + std::to_string(::getpid()));
   fs::create_directories(tmp);
   const std::string o = (tmp / "out.txt").string(), e = (tmp / "err.txt").string();
-  const std::string cmd = std::string(STRATA_BINARY) + " " + args + " >" + o + " 2>" + e;
+  const std::string cd = cwd.empty() ? "" : "cd '" + cwd.string() + "' && ";
+  const std::string cmd = cd + std::string(STRATA_BINARY) + " " + args + " >" + o + " 2>" + e;
   Proc r;
   r.status = decode(std::system(cmd.c_str()));
   r.out = read_text(o);
@@ -114,6 +120,40 @@ Proc wait_for(const Child& c) {
   r.out = read_text(c.out);
   r.err = read_text(c.err);
   return r;
+}
+
+Proc wait_at_most(const Child& c, double seconds, double* took) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  int rc = 0;
+  while (::waitpid(c.pid, &rc, WNOHANG) == 0) {
+    if (Clock::now() - t0 > std::chrono::duration<double>(seconds)) {
+      ::kill(c.pid, SIGKILL);
+      ADD_FAILURE() << "strata still running after " << seconds << " s";
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ::waitpid(c.pid, &rc, 0);
+  if (took) *took = std::chrono::duration<double>(Clock::now() - t0).count();
+  Proc p;
+  p.status = decode(rc);
+  p.out = read_text(c.out);
+  p.err = read_text(c.err);
+  return p;
+}
+
+BuildFault::BuildFault(const std::string& spec) { ::setenv("STRATA_FAULT_BUILD", spec.c_str(), 1); }
+BuildFault::~BuildFault() { ::unsetenv("STRATA_FAULT_BUILD"); }
+
+SegvStaysASignal::SegvStaysASignal() {
+  if (const char* asan = std::getenv("ASAN_OPTIONS")) {
+    saved = asan;
+    ::setenv("ASAN_OPTIONS", (saved + ":handle_segv=0").c_str(), 1);
+  }
+}
+SegvStaysASignal::~SegvStaysASignal() {
+  if (!saved.empty()) ::setenv("ASAN_OPTIONS", saved.c_str(), 1);
 }
 
 void Cli::SetUp() {

@@ -25,6 +25,9 @@ extern const char* const kLongJob;
 // Runs `strata ARGS` to the end.
 Proc run_strata(const std::string& args);
 
+// Runs `strata ARGS` to the end in the working directory `cwd`.
+Proc run_strata_in(const fs::path& cwd, const std::string& args);
+
 // Starts `strata ARGS` in the background; wait_for() collects it.
 struct Child {
   pid_t pid = -1;
@@ -32,6 +35,9 @@ struct Child {
 };
 Child start_strata(const std::string& args, const fs::path& scratch);
 Proc wait_for(const Child& c);
+// wait_for with a deadline: a child still running after `seconds` is
+// killed, and the test fails instead of hanging.
+Proc wait_at_most(const Child& c, double seconds, double* took = nullptr);
 
 // configs/*.toml in name order, but those that hold a render job: the
 // render kind runs apart from these tests (an image of 256 samples per
@@ -47,6 +53,22 @@ std::vector<std::vector<std::string>> csv_rows(const fs::path& p);
 // The fields that carry the numbers of a result, for bit-for-bit comparisons
 // (timings and provenance left out).
 nlohmann::json numbers_of(const nlohmann::json& result);
+
+// STRATA_FAULT_BUILD set for as long as this lives: the worker's test hook
+// that makes one job's build crash or hang ("<job name>:crash" or ":hang").
+struct BuildFault {
+  explicit BuildFault(const std::string& spec);
+  ~BuildFault();
+};
+
+// For as long as this lives, a worker's fault under AddressSanitizer (the
+// sanitizer guard) stays a signal for the supervisor to see instead of
+// becoming ASan's report.
+struct SegvStaysASignal {
+  SegvStaysASignal();
+  ~SegvStaysASignal();
+  std::string saved;
+};
 
 class Cli : public ::testing::Test {
  protected:
