@@ -147,6 +147,8 @@ if(STRATA_FUZZ)
 endif()
 
 add_executable(strata
+  src/cli/compare_command.cpp
+  src/cli/compare_table.cpp
   src/cli/executor.cpp
   src/cli/main.cpp
   src/cli/merge_command.cpp

@@ -54,6 +54,7 @@ set(STRATA_CLI_TESTS
   cli/batch_test.cpp
   cli/checkpoint_test.cpp
   cli/cli_test.cpp
+  cli/compare_test.cpp
   cli/golden_test.cpp
   cli/integrity_test.cpp
   cli/isolation_test.cpp

@@ -46,6 +46,20 @@ std::vector<JoinedSweep> join_sweeps(
 void write_joined_sweep(const JoinedSweep& s, const std::filesystem::path& out_dir, bool quiet,
                         std::ostream& out);
 
+struct CompareRequest {
+  RunRequest run;                 // configs, device, seed, samples, precision, time limit, ...
+  std::string job;                // --job; "" for the configs' only integrate job
+  std::vector<Sampler> samplers;  // empty: every integrate sampler
+  bool json = false;              // one JSON array on stdout instead of the table
+};
+// `strata compare`: one integrate job with each sampler at the same samples
+// and seed, in memory (it writes no files), and a row per sampler: estimate,
+// stderr, seconds, efficiency against plain, vegas's chi^2/dof and
+// reliability, the error in sigmas. A sampler the job cannot use is a row
+// saying why. Exit 0 when every row ran or was refused; 1 when one failed;
+// 2 when nothing could run.
+int compare_command(const CompareRequest& req, std::ostream& out, std::ostream& err);
+
 struct MergeRequest {
   std::vector<std::string> parts;  // partial result files, or directories of them
   std::filesystem::path out_dir = "results";

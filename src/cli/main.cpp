@@ -94,7 +94,7 @@ std::string checkpoint_every_problem(const std::string& text) {
 
 // The subcommands, and a hint when argv names none of them: CLI11 alone
 // says only that one is required.
-const std::vector<std::string> kCommands = {"run", "sweep", "merge", "check", "devices"};
+const std::vector<std::string> kCommands = {"run", "sweep", "compare", "merge", "check", "devices"};
 std::string unknown_command(int argc, char** argv) {
   if (argc < 2 || argv[1][0] == '-') return "";
   const std::string given = argv[1];
@@ -102,7 +102,14 @@ std::string unknown_command(int argc, char** argv) {
   const std::string hint = strata::closest_key(given, kCommands);
   return "unknown command '" + strata::printable(given) + "'" +
          (hint.empty() ? "" : " (did you mean '" + hint + "'?)") +
-         "; the commands are run, sweep, merge, check and devices (strata --help)";
+         "; the commands are run, sweep, compare, merge, check and devices (strata --help)";
+}
+
+strata::Precision precision_arg(const std::string& text) {
+  if (text == "single") return strata::Precision::Single;
+  if (text == "double") return strata::Precision::Double;
+  throw CLI::ValidationError(
+      "--precision", "'" + strata::printable(text) + "' is not a precision: give single or double");
 }
 
 strata::Shard shard_arg(const std::string& text) {
@@ -121,7 +128,7 @@ int main(int argc, char** argv) {
 
   strata::RunRequest req;
   strata::MergeRequest merge_req;
-  std::string samples, samplers, shard, seed, work_group, out_dir = "results";
+  std::string samples, samplers, shard, seed, work_group, precision, out_dir = "results";
   double time_limit = 0;
 
   auto add_common = [&](CLI::App* c) {
@@ -176,6 +183,33 @@ int main(int argc, char** argv) {
       "--keep-going,-k", req.keep_going,
       "Sweep the valid jobs when some configs, sweeps or kernels are bad (exit status 1)");
 
+  strata::CompareRequest compare_req;
+  CLI::App* compare = app.add_subcommand(
+      "compare",
+      "Run one integrate job with every sampler at the same samples and seed, and print how "
+      "efficient each is; write no files");
+  add_common(compare);
+  compare->add_option("--job", compare_req.job,
+                      "The job to compare (default: the configs' only integrate job)");
+  compare->add_option("--samples", samples,
+                      "Samples for every sampler, e.g. 1e7 (replaces the config's)");
+  compare->add_option("--sampler", samplers,
+                      "Samplers to compare, in order, e.g. plain,sobol (default: plain, "
+                      "stratified, latin, sobol, vegas)");
+  compare->add_option("--precision", precision,
+                      "single or double: the type `real` for every sampler (replaces the "
+                      "config's)");
+  compare->add_flag("--json", compare_req.json,
+                    "Print the rows as one JSON array on stdout, and nothing else there");
+  compare->add_option("--work-group-size", work_group,
+                      "OpenCL work-group size (default: strata's choice); results do not depend "
+                      "on it");
+  compare
+      ->add_option("--time-limit", time_limit,
+                   "Seconds each sampler may run before it is stopped (replaces the config's "
+                   "time_limit)")
+      ->check(CLI::PositiveNumber);
+
   CLI::App* check =
       app.add_subcommand("check", "Validate configs and build their kernels; run nothing");
   add_common(check);
@@ -183,7 +217,7 @@ int main(int argc, char** argv) {
                     "Samples for every job; a render job's samples per pixel (replaces the "
                     "configs')");
 
-  for (CLI::App* c : {run, check})
+  for (CLI::App* c : {run, check, compare})
     c->add_flag_callback(
         "--no-isolation", [&] { req.isolate = false; },
         "Build and run in this process, not in a worker process (for debugging: a crashing "
@@ -216,20 +250,23 @@ int main(int argc, char** argv) {
         req.overrides.samples = count_arg(samples);
       }
     }
-    const bool samplers_given = run->count("--sampler") || sweep->count("--sampler");
+    const bool samplers_given =
+        run->count("--sampler") || sweep->count("--sampler") || compare->count("--sampler");
     if (samplers_given) {
       sweep_req.samplers = sampler_list(samplers);
-      if (!app.got_subcommand("sweep")) {
+      compare_req.samplers = sweep_req.samplers;
+      if (app.got_subcommand("run")) {
         if (sweep_req.samplers.size() != 1)
           throw CLI::ValidationError("--sampler", "run takes one sampler");
         req.overrides.sampler = sweep_req.samplers[0];
       }
     }
     if (!shard.empty()) req.shard = shard_arg(shard);
-    for (CLI::App* c : {run, check, sweep})
+    for (CLI::App* c : {run, check, sweep, compare})
       if (c->count("--seed")) req.overrides.seed = seed_arg(seed);
-    for (CLI::App* c : {run, sweep})
+    for (CLI::App* c : {run, sweep, compare})
       if (c->count("--work-group-size")) req.work_group_size = work_group_arg(work_group);
+    if (compare->count("--precision")) req.overrides.precision = precision_arg(precision);
     for (CLI::App* c : {run, sweep})
       if (c->count("--shard") && shard.empty()) req.shard = shard_arg(shard);
     for (const std::string& p : {out_dir, merge_req.out_dir.string()})
@@ -241,7 +278,7 @@ int main(int argc, char** argv) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : strata::kExitUsage;
   }
-  if (run->count("--time-limit")) {
+  if (run->count("--time-limit") || compare->count("--time-limit")) {
     if (!std::isfinite(time_limit)) {
       std::cerr << "--time-limit: must be a finite number of seconds above 0\n";
       return strata::kExitUsage;
@@ -257,6 +294,10 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("devices")) return strata::devices_command(std::cout, std::cerr);
     if (app.got_subcommand("check")) return strata::check_command(req, std::cout, std::cerr);
     if (app.got_subcommand("merge")) return strata::merge_command(merge_req, std::cout, std::cerr);
+    if (app.got_subcommand("compare")) {
+      compare_req.run = req;
+      return strata::compare_command(compare_req, std::cout, std::cerr);
+    }
     if (app.got_subcommand("sweep")) {
       sweep_req.run = req;
       return strata::sweep_command(sweep_req, std::cout, std::cerr);
