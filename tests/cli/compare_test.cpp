@@ -341,6 +341,38 @@ integrand = """
   EXPECT_EQ(table[2].cells.size(), 9u);
 }
 
+// A result that is not a finite number fails its row with the cause, as it
+// fails a run (here plain's alone, through the sampler the kernel source
+// names); the other rows stand, with no plain row to be efficient against.
+TEST_F(Compare, ANonFiniteResultFailsItsRow) {
+  const fs::path cfg = write("big.toml", R"toml([[job]]
+name = "big"
+dims = 1
+samples = 1e5
+integrand = """
+#if STRATA_SAMPLER == STRATA_SAMPLER_PLAIN
+  return 1e200 * x[0];
+#else
+  return x[0];
+#endif
+"""
+)toml");
+  Proc p = run_strata("compare " + cfg.string() + " --sampler plain,stratified");
+  EXPECT_EQ(p.status, 1) << p.out << p.err;
+  const auto table = table_rows(p.out);
+  ASSERT_EQ(table.size(), 2u) << p.out;
+  EXPECT_EQ(table[0].rest.rfind("failed: the standard error is not a finite number: the "
+                                "integrand's values reach ~",
+                                0),
+            0u)
+      << table[0].rest;
+  ASSERT_EQ(table[1].cells.size(), 8u) << table[1].rest;
+  EXPECT_EQ(table[1].cells[5], "-");
+  EXPECT_NE(p.err.find("job 'big [plain]' failed: the standard error is not a finite number"),
+            std::string::npos)
+      << p.err;
+}
+
 // A signal stops the sampler running (interrupted) and the rest are not
 // run; the table (or the JSON) still comes, and the exit status is the
 // signal's.
@@ -392,10 +424,28 @@ TEST_F(Compare, NoIsolationGivesTheSameRows) {
   Proc d = run_strata("compare " + cfg.string() + " --samples 2e5 --json");
   ASSERT_EQ(d.status, 0) << d.err;
   EXPECT_NE(nlohmann::json::parse(d.out)[0]["estimate"], ra[0]["estimate"]);
-  Proc bad = run_strata("compare " + cfg.string() + " --precision half");
-  EXPECT_EQ(bad.status, 2);
-  EXPECT_NE(bad.err.find("'half' is not a precision: give single or double"), std::string::npos)
-      << bad.err;
+}
+
+// Bad values are refused as run refuses them: exit 2, the reason, nothing
+// on stdout.
+TEST_F(Compare, BadArgumentsExitTwoAndRunNothing) {
+  const fs::path cfg = write("e2.toml", kJob);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--seed -5", "'-5' is not a seed"},
+      {"--samples 9.3e18", "is more samples than strata takes"},
+      {"--work-group-size 0", "is not a work-group size"},
+      {"--time-limit inf", "--time-limit"},
+      {"--time-limit 0", "--time-limit"},
+      {"--precision half", "'half' is not a precision: give single or double"},
+      {"--sampler ''", "name at least one sampler"},
+      {"--out x", "--out"},
+      {"--samples 10 --sampler vegas", "a vegas job needs at least 64 samples in each iteration"}};
+  for (const auto& [args, says] : cases) {
+    Proc p = run_strata("compare " + cfg.string() + " " + args);
+    EXPECT_EQ(p.status, 2) << args << "\n" << p.err;
+    EXPECT_EQ(p.out, "") << args;
+    EXPECT_NE(p.err.find(says), std::string::npos) << args << "\n" << p.err;
+  }
 }
 
 }  // namespace
