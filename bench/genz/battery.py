@@ -1,315 +1,498 @@
 #!/usr/bin/env python3
-"""bench/genz/battery.py -- strata's samplers against GSL and Python vegas on
-the Genz battery.
+"""bench/genz/battery.py -- strata's samplers against GSL and the vegas
+package on Genz batteries drawn fresh from their seeds.
 
-Usage: bench/genz/battery.py [--calls 4194304] [--seeds 10] [--build build]
-                             [--methods LIST] [--json OUT.json]
+Usage: bench/genz/battery.py --battery SEEDS [--calls 4194304] [--seeds 5]
+           [--quick] [--dims LIST] [--difficulty LIST] [--methods LIST]
+           [--only NAMES] [--strata-keys TOML] [--build build] [--json OUT]
+  (bench/genz/run.sh builds what it needs and makes bench/.venv first)
 
-The battery: Genz's six families (oscillatory, product peak, corner peak,
-Gaussian, continuous, discontinuous; A. Genz, "A package for testing multiple
-integration subroutines", in Numerical Integration, Reidel 1987) at d = 2, 5
-and 8 over [0, 1]^d: 18 integrals with exact values. Their parameters a_i are
-uniform on (0, 1) and then scaled so that sum a_i = h / d^e with Genz's
-difficulty h = (110, 600, 600, 100, 150, 100) and exponent e = (1.5, 2, 2, 1,
-2, 2) per family, as in his test package; the shifts u_i are uniform on
-(0, 1). Both come from numpy's generator with seed 2026, so the battery is
-fixed.
+--battery takes battery seeds, repeated or as a list (--battery 11,12,13):
+each integer draws a battery (bench/genz/families.py says how): Genz's six
+families (oscillatory, product peak, corner peak, Gaussian, continuous,
+discontinuous), each at three distinct dimensions drawn from 2..10 (or at
+--dims), with a_i uniform and scaled so that sum a_i is the family's
+difficulty (--difficulty, default 9,7,2,7,8,4 in that order) and u_i
+uniform in [0.1, 0.9]; then a narrow 10-d Gaussian peak (widths 0.01-0.05
+per axis, at a random centre) and a bimodal 4-d pair of Gaussian peaks of
+unequal weights. 20 integrals, each named family_d, with exact values.
+`--battery genz2026` is the fixed battery of the first measurements
+(d = 2, 5, 8 and Genz's own difficulty scaling), for reproducing them.
+A figure means something of strata only on batteries that were not used
+while tuning it: draw new seeds for figures.
 
-Every method integrates each of the 18 with CALLS function calls, once per
-seed 1 .. SEEDS:
-  gsl-plain, gsl-miser, gsl-vegas   build/bench/genz_gsl (GSL, one thread;
-                                    vegas as in GSL's example: a warm-up of
-                                    CALLS/10, then 9/10 in 5 iterations)
-  py-vegas                          the vegas package (needs bench/.venv,
-                                    made by bench/genz/run.sh): nitn=5 to adapt,
-                                    then nitn=10 averaged, neval = CALLS/15
-  strata-plain, strata-sobol,       build/strata run --sampler X, default keys
-  strata-vegas                      (vegas: 5 warm-up iterations, then 2 averaged
-                                    in 2 dimensions, 5 in more)
-and the report gives per method, over the battery: the coverage of the
-reported 95% intervals (|est - exact| <= 1.96 sigma), the median relative
-error at equal calls, and the median over integrands of the efficiency
-1/(sigma^2 t), each integrand's efficiency being its median over seeds, as a
-ratio to GSL plain and to GSL vegas. t is the integration's own wall time
-(strata: its result's `seconds`, without start-up or kernel builds).
+Every method integrates each integrand with CALLS function calls, once per
+seed 1 .. SEEDS, as its own process:
+  gsl-plain, gsl-miser   build/bench/genz_gsl (GSL, one thread), one call
+                         of CALLS, default parameters
+  gsl-vegas              GSL's example loop, as genz_gsl has always run it:
+                         a warm-up of CALLS/10 that is dropped, then the
+                         rest in one stage-1 call of 5 iterations
+  gsl-vegas-onepass      one gsl_monte_vegas_integrate call of CALLS,
+                         default parameters
+  py-vegas               the vegas package (bench/genz/py_vegas_run.py):
+                         10 iterations of CALLS/20 that only adapt, then 10
+                         averaged; numpy batch integrand
+  strata-plain, -stratified, -sobol, -vegas
+                         build/strata run JOB.toml --sampler X: a one-job
+                         config, the sampler's default keys, double precision
+For each integrand and seed every method runs back to back, the order
+rotated by one from one (integrand, seed) to the next, so that the machine's
+noise falls on all methods alike.
+
+Two times per run: whole process, the wall time from starting the method's
+process to its exit (strata: start-up, its worker process, its kernel
+loaded from a warm program cache -- every strata kernel is built in one
+untimed pass before the timed runs -- sampling and writing the result;
+genz_gsl and py_vegas_run.py likewise with their start-up and imports);
+and integration only (strata: the result's `seconds`; GSL: its integrate
+calls; py-vegas: its two integrator calls). Efficiency is 1/(sigma^2 t)
+with the reported sigma, except that a run whose estimate is more than 5
+of its sigmas from the exact value (sigma = 0 included) missed, and counts
+as efficiency 0, for every method alike: a wrong result with a tiny sigma
+would otherwise look the best.
+
+The report, per battery and over all of them: per integrand and method the
+median efficiency over seeds, and the ratio of strata-vegas's to each of
+gsl-vegas, gsl-vegas-onepass, py-vegas and strata-stratified; per peer the
+worst (smallest) ratio and the median over integrands; per method the
+coverage of the 95% intervals and the count of |z| > 5, and for
+strata-vegas the same among the estimates it does not flag `reliable:
+false`. The per-integrand table is sorted by each integrand's worst
+ratio. --json OUT writes every run, the batteries and the summary.
 """
-import argparse, fractions, itertools, json, math, os, statistics, subprocess, sys, tempfile
+import argparse
+import json
+import math
+import os
+import platform
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
 import time
 
 here = os.path.dirname(os.path.abspath(__file__))
 root = os.path.normpath(os.path.join(here, "..", ".."))
+sys.path.insert(0, here)
+import families  # noqa: E402
 
-FAMILIES = ["oscillatory", "product_peak", "corner_peak", "gaussian", "continuous",
-            "discontinuous"]
-DIFFICULTY = {"oscillatory": (110, 1.5), "product_peak": (600, 2.0), "corner_peak": (600, 2.0),
-              "gaussian": (100, 1.0), "continuous": (150, 2.0), "discontinuous": (100, 2.0)}
-DIMS = [2, 5, 8]
+METHODS = ["gsl-plain", "gsl-miser", "gsl-vegas", "gsl-vegas-onepass", "py-vegas",
+           "strata-plain", "strata-stratified", "strata-sobol", "strata-vegas"]
+SUBJECT = "strata-vegas"
+PEERS = ["gsl-vegas", "gsl-vegas-onepass", "py-vegas", "strata-stratified"]
+SHORT = {"gsl-vegas": "gsl-vegas", "gsl-vegas-onepass": "gsl-1pass", "py-vegas": "py-vegas",
+         "strata-stratified": "stratified"}
+WARM_SAMPLES = 100000  # the untimed pass that fills strata's program cache
+QUICK_CALLS, QUICK_SEEDS = 1 << 18, 2
+MISS_Z = 5  # a run this many sigmas off counts as a miss: efficiency 0
 
 
-def make_battery():
-    """The 18 integrands: dicts of name, family, d, a, u."""
-    import random
-    rng = random.Random(2026)  # the standard library's, so the battery needs no numpy
-    out = []
-    for fam in FAMILIES:
-        for d in DIMS:
-            a = [rng.random() for _ in range(d)]
-            u = [rng.random() for _ in range(d)]
-            h, e = DIFFICULTY[fam]
-            scale = h / d ** e / sum(a)
-            a = [x * scale for x in a]
-            out.append({"name": f"{fam}_{d}", "family": fam, "d": d, "a": a, "u": u})
+class Failed(Exception):
+    """A method's process failed: the command and what it said."""
+
+
+def run_timed(cmd):
+    t0 = time.perf_counter()
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    if p.returncode != 0:
+        raise Failed(f"{' '.join(cmd)} exited {p.returncode}:\n{p.stderr.strip()}")
+    return p.stdout, wall
+
+
+def run_gsl(exe, files, method, calls, seed):
+    out, wall = run_timed([exe, files["gsl"], method, str(calls), str(seed)])
+    name, _, _, est, err, chi2, t, n = out.strip().split("\t")
+    return {"estimate": float(est), "sigma": float(err), "chi2_dof": float(chi2),
+            "seconds": float(t), "wall": wall, "calls": int(n)}
+
+
+def run_py_vegas(files, calls, seed):
+    out, wall = run_timed([sys.executable, os.path.join(here, "py_vegas_run.py"), files["json"],
+                           str(calls), str(seed)])
+    r = json.loads(out)
+    r["wall"] = wall
+    return r
+
+
+def run_strata(exe, files, g, sampler, calls, seed, out):
+    shutil.rmtree(out, ignore_errors=True)
+    _, wall = run_timed([exe, "run", files["toml"], "--sampler", sampler, "--samples", str(calls),
+                         "--seed", str(seed), "--quiet", "--out", out])
+    with open(os.path.join(out, g["name"] + ".json")) as f:
+        r = json.load(f)
+    row = {"estimate": r["estimate"], "sigma": r["stderr"], "seconds": r["seconds"], "wall": wall,
+           "calls": r["samples"], "kernel_cache": r["kernel_cache"]}
+    if sampler == "vegas":
+        row.update(chi2_dof=r["chi2_dof"], reliable=r["reliable"])
+    return row
+
+
+def zscore(r):
+    d = r["estimate"] - r["exact"]
+    if r["sigma"] > 0:
+        return d / r["sigma"]
+    return 0.0 if d == 0 else math.copysign(math.inf, d)
+
+
+def efficiency(r, t):
+    """1/(sigma^2 t); 0 for a run that missed, more than MISS_Z of its own
+    sigmas from the exact value (sigma = 0 included): a wrong result with a
+    small sigma is worth nothing, however small the sigma."""
+    if abs(r["z"]) > MISS_Z:
+        return 0.0
+    return 1 / (r["sigma"] ** 2 * t) if r["sigma"] > 0 else math.inf
+
+
+def ratio(a, b):
+    if b == 0:
+        return math.inf if a > 0 else math.nan
+    return a / b if not (math.isinf(a) and math.isinf(b)) else math.nan
+
+
+def method_stats(rows):
+    z = [abs(r["z"]) for r in rows]
+    out = {"runs": len(rows), "coverage": sum(x <= 1.96 for x in z) / len(z),
+           "z_over_5": sum(x > 5 for x in z),
+           "median_wall": statistics.median(r["wall"] for r in rows),
+           "median_seconds": statistics.median(r["seconds"] for r in rows)}
+    if rows and "reliable" in rows[0]:
+        ok = [abs(r["z"]) for r in rows if r["reliable"]]
+        out.update(flagged=len(rows) - len(ok),
+                   coverage_unflagged=sum(x <= 1.96 for x in ok) / len(ok) if ok else math.nan,
+                   z_over_5_unflagged=sum(x > 5 for x in ok))
     return out
 
 
-def exact(g):
-    """Closed forms of the six families over [0, 1]^d."""
-    fam, d, a, u = g["family"], g["d"], g["a"], g["u"]
-    if fam == "oscillatory":
-        p = complex(math.cos(2 * math.pi * u[0]), math.sin(2 * math.pi * u[0]))
-        for ai in a:
-            p *= (complex(math.cos(ai), math.sin(ai)) - 1) / complex(0, ai)
-        return p.real
-    if fam == "product_peak":
-        return math.prod(ai * (math.atan(ai * (1 - ui)) + math.atan(ai * ui))
-                         for ai, ui in zip(a, u))
-    if fam == "corner_peak":
-        # Inclusion-exclusion over the cube's corners, in exact rationals:
-        # (1 / (d! prod a)) sum_S (-1)^|S| / (1 + sum_S a).
-        fa = [fractions.Fraction(x) for x in a]
-        s = fractions.Fraction(0)
-        for k in range(d + 1):
-            for S in itertools.combinations(range(d), k):
-                s += fractions.Fraction((-1) ** k) / (1 + sum(fa[i] for i in S))
-        return float(s / (math.factorial(d) * math.prod(fa)))
-    if fam == "gaussian":
-        return math.prod(math.sqrt(math.pi) / (2 * ai) * (math.erf(ai * (1 - ui)) + math.erf(ai * ui))
-                         for ai, ui in zip(a, u))
-    if fam == "continuous":
-        return math.prod((2 - math.exp(-ai * ui) - math.exp(-ai * (1 - ui))) / ai
-                         for ai, ui in zip(a, u))
-    # discontinuous: zero unless x0 <= u0 and x1 <= u1
-    p = 1.0
-    for i, ai in enumerate(a):
-        top = u[i] if i < 2 else 1.0
-        p *= math.expm1(ai * top) / ai
-    return p
+def summarize(batteries, rows, methods):
+    """Per integrand: each method's medians over seeds and strata-vegas's
+    ratios to the peers; per battery and over all: the peers' worst and
+    median ratios and each method's coverage."""
+    by = {}
+    for r in rows:
+        by.setdefault((r["battery"], r["name"]), {}).setdefault(r["method"], []).append(r)
+    per = []
+    for label, gs in batteries:
+        for g in gs:
+            ms = by[(label, g["name"])]
+            e = {"battery": label, "name": g["name"], "family": g["family"], "d": g["d"],
+                 "exact": g["exact"], "methods": {}}
+            for m, rs in ms.items():
+                e["methods"][m] = {
+                    "efficiency_wall": statistics.median(efficiency(r, r["wall"]) for r in rs),
+                    "efficiency_integration": statistics.median(efficiency(r, r["seconds"])
+                                                                for r in rs),
+                    "median_wall": statistics.median(r["wall"] for r in rs),
+                    "median_seconds": statistics.median(r["seconds"] for r in rs),
+                    "max_abs_z": max(abs(r["z"]) for r in rs)}
+                if m == SUBJECT:
+                    e["methods"][m]["flagged"] = sum(not r["reliable"] for r in rs)
+            for kind in ("wall", "integration"):
+                e[f"ratios_{kind}"] = {}
+                if SUBJECT in ms:
+                    s = e["methods"][SUBJECT][f"efficiency_{kind}"]
+                    for p in PEERS:
+                        if p in ms:
+                            e[f"ratios_{kind}"][p] = ratio(s, e["methods"][p][f"efficiency_{kind}"])
+            ws = [v for v in e["ratios_wall"].values() if not math.isnan(v)]
+            e["worst_ratio_wall"] = min(ws) if ws else math.nan
+            per.append(e)
+    groups = {}
+    for label in [b for b, _ in batteries] + (["all"] if len(batteries) > 1 else []):
+        sel = [e for e in per if label in ("all", e["battery"])]
+        rsel = [r for r in rows if label in ("all", r["battery"])]
+        grp = {"integrands": len(sel), "methods": {}, "ratios": {}}
+        for m in methods:
+            grp["methods"][m] = method_stats([r for r in rsel if r["method"] == m])
+        for kind in ("wall", "integration"):
+            grp["ratios"][kind] = {}
+            for p in PEERS:
+                vals = [(e[f"ratios_{kind}"][p], e) for e in sel
+                        if p in e[f"ratios_{kind}"] and not math.isnan(e[f"ratios_{kind}"][p])]
+                if not vals:
+                    continue
+                worst, we = min(vals, key=lambda v: v[0])
+                grp["ratios"][kind][p] = {
+                    "min": worst, "min_integrand": f"{we['battery']}:{we['name']}",
+                    "median": statistics.median(v for v, _ in vals)}
+        groups[label] = grp
+    return per, groups
 
 
-def lit(v):
-    return repr(float(v))
+def fmt(v):
+    if isinstance(v, float) and (math.isinf(v) or math.isnan(v)):
+        return str(v)
+    return f"{v:.3g}"
 
 
-def opencl_body(g):
-    """The integrand as an OpenCL C body over x[0..d-1], constants inlined."""
-    fam, d, a, u = g["family"], g["d"], g["a"], g["u"]
-    L = []
-    ax = " + ".join(f"{lit(a[i])} * x[{i}]" for i in range(d))  # a.x
-    if fam == "oscillatory":
-        L.append("real s = " + ax + ";")
-        L.append(f"return cos({lit(2 * math.pi * u[0])} + s);")
-    elif fam == "product_peak":
-        L.append("real p = 1, t;")
-        for i in range(d):
-            L.append(f"t = x[{i}] - {lit(u[i])}; p *= 1 / ({lit(1 / a[i] ** 2)} + t * t);")
-        L.append("return p;")
-    elif fam == "corner_peak":
-        L.append("real s = 1 + " + ax + ";")
-        L.append("real s2 = s * s, s4 = s2 * s2;")
-        # (1 + a.x)^-(d+1) by multiplications, which vectorize
-        pw = {2: "s2 * s", 5: "s4 * s2", 8: "s4 * s4 * s"}[d]
-        L.append(f"return 1 / ({pw});")
-    elif fam == "gaussian":
-        L.append("real s = 0, t;")
-        for i in range(d):
-            L.append(f"t = {lit(a[i])} * (x[{i}] - {lit(u[i])}); s += t * t;")
-        L.append("return exp(-s);")
-    elif fam == "continuous":
-        L.append("real s = " + " + ".join(f"{lit(a[i])} * fabs(x[{i}] - {lit(u[i])})"
-                                        for i in range(d)) + ";")
-        L.append("return exp(-s);")
-    else:
-        L.append("real s = " + ax + ";")
-        L.append(f"return (x[0] > {lit(u[0])} || x[1] > {lit(u[1])}) ? (real)0 : exp(s);")
-    return "\n  ".join(L)
+def report(a, batteries, per, groups, methods):
+    labels = ", ".join(b for b, _ in batteries)
+    print(f"Genz batteries {labels}: {sum(len(gs) for _, gs in batteries)} integrands; "
+          f"{a.calls} calls; seeds 1..{a.seeds}")
+    print("efficiency 1/(sigma^2 t): t the whole process (wall) or the integration alone (int)\n")
+    for label, grp in groups.items():
+        title = "all batteries" if label == "all" else f"battery {label}"
+        print(f"== {title}: {grp['integrands']} integrands")
+        print(f"  {'method':18}{'runs':>6}{'coverage':>10}{'|z|>5':>7}{'median wall':>13}"
+              f"{'median int':>12}")
+        for m in methods:
+            s = grp["methods"][m]
+            print(f"  {m:18}{s['runs']:>6}{s['coverage']:>10.3f}{s['z_over_5']:>7}"
+                  f"{s['median_wall']:>12.3f}s{s['median_seconds']:>11.3f}s")
+            if "flagged" in s:
+                print(f"  {'':18}{s['flagged']} flagged unreliable; among the unflagged: coverage "
+                      f"{s['coverage_unflagged']:.3f}, |z| > 5: {s['z_over_5_unflagged']}")
+        if grp["ratios"]["wall"]:
+            print(f"  {SUBJECT} / peer{'':8}{'whole process: median':>22}{'worst':>10}  "
+                  f"{'(integrand)':30}{'integration: median':>20}{'worst':>10}")
+            for p in PEERS:
+                w, i = grp["ratios"]["wall"].get(p), grp["ratios"]["integration"].get(p)
+                if not w:
+                    continue
+                print(f"    {p:23}{fmt(w['median']):>9}{fmt(w['min']):>10}  "
+                      f"{'(' + w['min_integrand'] + ')':30}{fmt(i['median']):>20}"
+                      f"{fmt(i['min']):>10}")
+        print()
+    peers = [p for p in PEERS if any(p in e["ratios_wall"] for e in per)]
+    if not peers:
+        return
+    print(f"per integrand: {SUBJECT}'s median efficiency over seeds / the peer's, worst first")
+    cols = "".join(f"{SHORT[p]:>11}" for p in peers)
+    w = len(cols)
+    print(f"{'':36}|{' whole process':{w}} |{' integration only':{w}} |")
+    print(f"{'battery':>10} {'integrand':17}{'worst':>8} |{cols} |{cols} |{'flagged':>8}"
+          f"{'max|z|':>8}")
+    for e in sorted(per, key=lambda e: (math.isnan(e["worst_ratio_wall"]), e["worst_ratio_wall"])):
+        sv = e["methods"].get(SUBJECT, {})
+        print(f"{e['battery']:>10} {e['name']:17}{fmt(e['worst_ratio_wall']):>8} |"
+              + "".join(f"{fmt(e['ratios_wall'][p]):>11}" for p in peers) + " |"
+              + "".join(f"{fmt(e['ratios_integration'][p]):>11}" for p in peers) + " |"
+              + f"{sv.get('flagged', ''):>8}{fmt(sv.get('max_abs_z', math.nan)):>8}")
 
 
-def numpy_f(g):
-    import numpy as np
-    fam, d = g["family"], g["d"]
-    a, u = np.array(g["a"]), np.array(g["u"])
-    if fam == "oscillatory":
-        return lambda x: np.cos(2 * math.pi * u[0] + x @ a)
-    if fam == "product_peak":
-        return lambda x: np.prod(1 / (1 / a ** 2 + (x - u) ** 2), axis=1)
-    if fam == "corner_peak":
-        return lambda x: (1 + x @ a) ** (-(d + 1))
-    if fam == "gaussian":
-        return lambda x: np.exp(-np.sum((a * (x - u)) ** 2, axis=1))
-    if fam == "continuous":
-        return lambda x: np.exp(-np.sum(a * np.abs(x - u), axis=1))
-    return lambda x: np.where((x[:, 0] > u[0]) | (x[:, 1] > u[1]), 0.0, np.exp(x @ a))
+def machine():
+    cpu = ""
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next((ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name")), "")
+    except OSError:
+        pass
+    return {"cpu": cpu, "cpus": os.cpu_count(), "system": platform.platform(),
+            "python": platform.python_version()}
 
 
-def run_gsl(build, battery_file, method, calls, seeds):
-    exe = os.path.join(build, "bench", "genz_gsl")
-    out = subprocess.run([exe, battery_file, method, str(calls), str(seeds)], check=True,
-                         capture_output=True, text=True).stdout
-    rows = []
-    for line in out.splitlines():
-        name, m, seed, est, err, chi2, t, n = line.split("\t")
-        rows.append({"name": name, "seed": int(seed), "estimate": float(est),
-                     "sigma": float(err), "chi2_dof": float(chi2), "seconds": float(t),
-                     "calls": int(n)})
-    return rows
+def plain_json(v):
+    """v with its non-finite floats as strings ("inf", "-inf", "nan"), which
+    strict JSON readers take."""
+    if isinstance(v, float) and not math.isfinite(v):
+        return str(v)
+    if isinstance(v, dict):
+        return {k: plain_json(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [plain_json(x) for x in v]
+    return v
 
 
-def run_py_vegas(battery, calls, seeds):
-    import numpy as np
-    import vegas
-    rows = []
-    for g in battery:
-        f = vegas.lbatchintegrand(numpy_f(g))
-        for seed in range(1, seeds + 1):
-            np.random.seed(seed)
-            t0 = time.perf_counter()
-            integ = vegas.Integrator([[0, 1]] * g["d"])
-            integ(f, nitn=5, neval=calls // 15)
-            r = integ(f, nitn=10, neval=calls // 15)
-            t = time.perf_counter() - t0
-            rows.append({"name": g["name"], "seed": seed, "estimate": r.mean, "sigma": r.sdev,
-                         "chi2_dof": r.chi2 / r.dof if r.dof else 0.0, "q": r.Q, "seconds": t})
-    return rows
+def write_atomically(path, obj):
+    d = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(dir=d, prefix=".battery-", suffix=".json")
+    try:
+        with os.fdopen(fd, "w") as f:
+            json.dump(plain_json(obj), f, indent=1, allow_nan=False)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
 
 
-def run_strata(build, config, sampler, calls, seeds, tmp):
-    exe = os.path.join(build, "strata")
-    rows = []
-    for seed in range(1, seeds + 1):
-        out = os.path.join(tmp, f"{sampler}-{seed}")
-        subprocess.run([exe, "run", config, "--sampler", sampler, "--samples", str(calls),
-                        "--seed", str(seed), "--quiet", "--out", out], check=True)
-        for f in sorted(os.listdir(out)):
-            r = json.load(open(os.path.join(out, f)))
-            rows.append({"name": r["name"], "seed": seed, "estimate": r["estimate"],
-                         "sigma": r["stderr"], "chi2_dof": r.get("chi2_dof", 0.0),
-                         "reliable": r.get("reliable", True), "seconds": r["seconds"]})
-    return rows
+def parse_args():
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--battery", action="append", default=[],
+                   help="battery seeds, repeated or comma-separated (11,12,13), or genz2026")
+    p.add_argument("--calls", type=int, help="function calls per integral (default 2^22)")
+    p.add_argument("--seeds", type=int, help="runs per integrand and method, seeds 1..N "
+                                             "(default 5)")
+    p.add_argument("--quick", action="store_true",
+                   help=f"a smoke run: {QUICK_CALLS} calls and {QUICK_SEEDS} seeds unless given")
+    p.add_argument("--dims", help="the families' dimensions instead of three drawn, e.g. 3,6,10")
+    p.add_argument("--difficulty", help="sum a_i per family, six numbers (default 9,7,2,7,8,4)")
+    p.add_argument("--methods", default=",".join(METHODS))
+    p.add_argument("--only", help="a comma-separated subset of the integrands, e.g. gaussian_7")
+    p.add_argument("--strata-keys", default="",
+                   help="extra TOML lines for every strata job, e.g. 'alpha = 1.5'")
+    p.add_argument("--build", default=os.path.join(root, "build"))
+    p.add_argument("--json", help="write every run, the batteries and the summary here")
+    a = p.parse_args()
+
+    a.calls = a.calls if a.calls is not None else (QUICK_CALLS if a.quick else 1 << 22)
+    a.seeds = a.seeds if a.seeds is not None else (QUICK_SEEDS if a.quick else 5)
+    if a.calls < 20000:
+        p.error(f"--calls {a.calls}: at least 20000 (py-vegas's iterations take calls/20 each)")
+    if a.seeds < 1:
+        p.error(f"--seeds {a.seeds}: at least 1")
+    labels = [s.strip() for b in a.battery for s in b.split(",") if s.strip()]
+    if not labels:
+        p.error("--battery: give battery seeds, e.g. --battery 11,12,13 while working and, for "
+                "figures, seeds not used while tuning (fresh ones: s=$(date +%s); --battery "
+                "$s,$((s+1)),$((s+2))), or --battery genz2026 for the old fixed battery")
+    for s in labels:
+        if s != families.OLD and not (s.isdigit() and int(s) < 2 ** 63):
+            p.error(f"--battery {s}: a battery is a non-negative integer seed or "
+                    f"{families.OLD}")
+    if len(set(labels)) != len(labels):
+        p.error(f"--battery {','.join(labels)}: a battery is named twice")
+    a.labels = labels
+    if a.dims:
+        try:
+            a.dims = [int(x) for x in a.dims.split(",")]
+        except ValueError:
+            p.error(f"--dims {a.dims}: a comma-separated list of integers, e.g. 3,6,10")
+        if not all(2 <= d <= 10 for d in a.dims):
+            p.error(f"--dims {','.join(map(str, a.dims))}: each dimension in 2..10")
+    difficulty = None
+    if a.difficulty:
+        try:
+            v = [float(x) for x in a.difficulty.split(",")]
+        except ValueError:
+            v = []
+        if len(v) != 6 or not all(0 < x < 1e3 for x in v):
+            p.error(f"--difficulty {a.difficulty}: six positive numbers, one per family in the "
+                    f"order {','.join(families.FAMILIES)}")
+        difficulty = dict(zip(families.FAMILIES, v))
+    a.methods = a.methods.split(",")
+    for m in a.methods:
+        if m not in METHODS:
+            p.error(f"--methods: unknown method {m} (known: {','.join(METHODS)})")
+    if len(set(a.methods)) != len(a.methods):
+        p.error("--methods: a method is named twice")
+    batteries = [(s, families.battery(s, a.dims, difficulty)) for s in labels]
+    if a.only:
+        keep = set(a.only.split(","))
+        known = {g["name"] for _, gs in batteries for g in gs}
+        if keep - known:
+            p.error(f"--only: no integrand {', '.join(sorted(keep - known))} in these batteries "
+                    f"(they have {', '.join(sorted(known))})")
+        batteries = [(s, [g for g in gs if g["name"] in keep]) for s, gs in batteries]
+        batteries = [(s, gs) for s, gs in batteries if gs]
+    a.strata = os.path.join(a.build, "strata")
+    a.gsl = os.path.join(a.build, "bench", "genz_gsl")
+    if any(m.startswith("strata-") for m in a.methods) and not os.access(a.strata, os.X_OK):
+        p.error(f"--build {a.build}: no strata executable; build it (cmake --build "
+                f"{a.build} --target strata) or run bench/genz/run.sh")
+    if any(m.startswith("gsl-") for m in a.methods) and not os.access(a.gsl, os.X_OK):
+        p.error(f"--build {a.build}: no bench/genz_gsl; install GSL (apt-get install "
+                f"libgsl-dev), reconfigure and build the genz_gsl target, or run bench/genz/run.sh")
+    if "py-vegas" in a.methods:
+        try:
+            import vegas  # noqa: F401
+            import gvar  # noqa: F401
+        except ImportError:
+            p.error("py-vegas needs the vegas package: run bench/genz/run.sh, which makes "
+                    "bench/.venv, or leave py-vegas out of --methods")
+    if a.json and not os.path.isdir(os.path.dirname(os.path.abspath(a.json))):
+        p.error(f"--json {a.json}: its directory does not exist")
+    return a, batteries
 
 
-def summarize(battery, results):
-    ex = {g["name"]: exact(g) for g in battery}
-    eff = {}  # method -> name -> median efficiency
-    report = {}
-    for m, rows in results.items():
-        by = {}
-        for r in rows:
-            by.setdefault(r["name"], []).append(r)
-        cover = [abs(r["estimate"] - ex[r["name"]]) <= 1.96 * r["sigma"] for r in rows]
-        rel = [abs(r["estimate"] - ex[r["name"]]) / abs(ex[r["name"]]) for r in rows]
-        eff[m] = {n: statistics.median(1 / (r["sigma"] ** 2 * r["seconds"]) if r["sigma"] > 0
-                                       else math.inf for r in rs) for n, rs in by.items()}
-        rep = {"coverage": sum(cover) / len(cover), "runs": len(rows),
-               "median_rel_error": statistics.median(rel),
-               "median_seconds": statistics.median(r["seconds"] for r in rows)}
-        if any("reliable" in r for r in rows):
-            ok = [c for c, r in zip(cover, rows) if r.get("reliable", True)]
-            rep["flagged_unreliable"] = len(rows) - len(ok)
-            rep["coverage_reliable"] = sum(ok) / len(ok) if ok else float("nan")
-        report[m] = rep
-    for m in results:
-        for base in ("gsl-plain", "gsl-vegas"):
-            if base in eff:
-                ratios = [eff[m][n] / eff[base][n] for n in eff[m] if n in eff[base]]
-                report[m][f"efficiency_vs_{base}"] = statistics.median(ratios)
-    per = {}
-    for m in results:
-        for n, e in eff[m].items():
-            per.setdefault(n, {})[m] = e
-    return report, per
+def versions(a):
+    v = {}
+    if any(m.startswith("strata-") for m in a.methods):
+        v["strata"] = subprocess.run([a.strata, "--version"], capture_output=True,
+                                     text=True).stdout.strip()
+    if "py-vegas" in a.methods:
+        import gvar
+        import numpy
+        import vegas
+        v.update(vegas=vegas.__version__, gvar=gvar.__version__, numpy=numpy.__version__)
+    if any(m.startswith("gsl-") for m in a.methods):
+        gc = shutil.which("gsl-config")
+        if gc:
+            v["gsl"] = subprocess.run([gc, "--version"], capture_output=True,
+                                      text=True).stdout.strip()
+    return v
 
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--calls", type=int, default=4194304)
-    p.add_argument("--seeds", type=int, default=10)
-    p.add_argument("--build", default=os.path.join(root, "build"))
-    p.add_argument("--methods", default="gsl-plain,gsl-miser,gsl-vegas,py-vegas,strata-plain,"
-                                        "strata-sobol,strata-vegas")
-    p.add_argument("--json", help="write every run and the summary here")
-    p.add_argument("--only", help="a comma-separated subset of the integrands, e.g. gaussian_8")
-    p.add_argument("--reuse", help="take the runs of methods not in --methods from this --json "
-                                   "file of an earlier run (same calls and seeds)")
-    p.add_argument("--strata-keys", default="",
-                   help="extra TOML lines for every strata job, e.g. 'alpha = 1.5'")
-    a = p.parse_args()
-    battery = make_battery()
-    if a.only:
-        battery = [g for g in battery if g["name"] in a.only.split(",")]
-    methods = a.methods.split(",")
-    results = {}
-    with tempfile.TemporaryDirectory() as tmp:
-        bfile = os.path.join(tmp, "battery.txt")
-        with open(bfile, "w") as f:
-            for g in battery:
-                f.write(" ".join([g["name"], g["family"], str(g["d"])] +
-                                 [repr(v) for v in g["a"] + g["u"]]) + "\n")
-        config = os.path.join(tmp, "genz.toml")
-        with open(config, "w") as f:
-            for g in battery:
-                f.write(f'[[job]]\nname = "{g["name"]}"\ndims = {g["d"]}\n'
-                        f'exact = {exact(g)!r}\nsamples = {a.calls}\n{a.strata_keys}\n'
-                        f'integrand = """\n  {opencl_body(g)}\n"""\n\n')
-        for m in list(methods):
-            t0 = time.perf_counter()
-            if m.startswith("gsl-"):
-                results[m] = run_gsl(a.build, bfile, m[4:], a.calls, a.seeds)
-            elif m == "py-vegas":
-                try:
-                    results[m] = run_py_vegas(battery, a.calls, a.seeds)
-                except ImportError:
-                    sys.exit("battery.py: py-vegas needs the vegas package: run bench/genz/run.sh, "
-                             "which makes bench/.venv")
-            elif m.startswith("strata-"):
-                # one untimed pass builds the kernels into the cache
-                run_strata(a.build, config, m[7:], 100000, 1, tmp)
-                results[m] = run_strata(a.build, config, m[7:], a.calls, a.seeds, tmp)
-            print(f"# {m}: {time.perf_counter() - t0:.1f} s", file=sys.stderr)
-    if a.reuse:
-        old = json.load(open(a.reuse))
-        names = {g["name"] for g in battery}
-        for m, rows in old["runs"].items():
-            if m not in results:
-                results[m] = [r for r in rows if r["name"] in names]
-                methods.append(m)
-    report, per = summarize(battery, results)
-    print(f"Genz battery: 6 families x d = 2, 5, 8; {a.calls} calls; seeds 1..{a.seeds}\n")
-    cols = ["coverage", "median_rel_error", "median_seconds", "efficiency_vs_gsl-plain",
-            "efficiency_vs_gsl-vegas"]
-    print(f"{'method':14}" + "".join(f"{c:>26}" for c in cols) + f"{'flagged':>9}")
-    for m in methods:
-        r = report[m]
-        line = f"{m:14}"
-        for c in cols:
-            v = r.get(c, float("nan"))
-            line += f"{v:26.3g}"
-        fl = r.get("flagged_unreliable")
-        line += f"{'' if fl is None else fl:>9}"
-        print(line)
-    if "strata-vegas" in report and "coverage_reliable" in report["strata-vegas"]:
-        print(f"\nstrata-vegas coverage among estimates it calls reliable: "
-              f"{report['strata-vegas']['coverage_reliable']:.3f}")
-    print("\nper integrand: median efficiency 1/(sigma^2 t) relative to gsl-vegas")
-    print(f"{'integrand':16}" + "".join(f"{m:>14}" for m in methods))
-    for n, by in per.items():
-        base = by.get("gsl-vegas")
-        print(f"{n:16}" + "".join(f"{(by[m] / base if base else float('nan')):14.3g}"
-                                  for m in methods))
+    a, batteries = parse_args()
+    for _, gs in batteries:
+        for g in gs:
+            g["exact"] = families.exact(g)
+    methods = a.methods
+    rows = []
+    t_start = time.perf_counter()
+    turn = 0
+    with tempfile.TemporaryDirectory(prefix="strata-genz-") as tmp:
+        out = os.path.join(tmp, "out")
+        try:
+            for label, gs in batteries:
+                bdir = os.path.join(tmp, label)
+                os.makedirs(bdir)
+                files = {}
+                for g in gs:
+                    base = os.path.join(bdir, g["name"])
+                    files[g["name"]] = {"gsl": base + ".gsl", "json": base + ".json",
+                                        "toml": base + ".toml"}
+                    with open(base + ".gsl", "w") as f:
+                        f.write(families.gsl_line(g))
+                    with open(base + ".json", "w") as f:
+                        json.dump(g, f)
+                    with open(base + ".toml", "w") as f:
+                        f.write(families.strata_job(g, a.calls, a.strata_keys))
+                # one untimed pass builds every strata kernel of the battery
+                warm = os.path.join(bdir, "all.toml")
+                with open(warm, "w") as f:
+                    f.write("".join(families.strata_job(g, a.calls, a.strata_keys) for g in gs))
+                # and one of each other method, so that its files are in the page cache
+                for m in methods:
+                    if m.startswith("gsl-"):
+                        run_gsl(a.gsl, files[gs[0]["name"]], m[4:], 20000, 0)
+                    elif m == "py-vegas":
+                        run_py_vegas(files[gs[0]["name"]], 20000, 0)
+                    else:
+                        t0 = time.perf_counter()
+                        shutil.rmtree(out, ignore_errors=True)
+                        run_timed([a.strata, "run", warm, "--sampler", m[7:], "--samples",
+                                   str(min(a.calls, WARM_SAMPLES)), "--quiet", "--out", out])
+                        print(f"# battery {label}: {m} kernels ready in "
+                              f"{time.perf_counter() - t0:.1f} s", file=sys.stderr)
+                for i, g in enumerate(gs):
+                    t0 = time.perf_counter()
+                    for seed in range(1, a.seeds + 1):
+                        k = turn % len(methods)
+                        turn += 1
+                        for pos, m in enumerate(methods[k:] + methods[:k]):
+                            fl = files[g["name"]]
+                            if m.startswith("gsl-"):
+                                r = run_gsl(a.gsl, fl, m[4:], a.calls, seed)
+                            elif m == "py-vegas":
+                                r = run_py_vegas(fl, a.calls, seed)
+                            else:
+                                r = run_strata(a.strata, fl, g, m[7:], a.calls, seed, out)
+                            r.update(battery=label, name=g["name"], family=g["family"],
+                                     d=g["d"], method=m, seed=seed, position=pos,
+                                     exact=g["exact"])
+                            r["z"] = zscore(r)
+                            rows.append(r)
+                    print(f"# battery {label} [{i + 1}/{len(gs)}] {g['name']}: "
+                          f"{time.perf_counter() - t0:.1f} s", file=sys.stderr)
+        except Failed as e:
+            sys.exit(f"battery.py: {e}")
+    compiled = [r for r in rows if r.get("kernel_cache") == "compiled"]
+    if compiled:
+        print(f"# warning: {len(compiled)} timed strata runs compiled their kernel (the warm "
+              f"pass missed it): their whole-process times include a build", file=sys.stderr)
+    print(f"# {len(rows)} runs in {time.perf_counter() - t_start:.0f} s", file=sys.stderr)
+    per, groups = summarize(batteries, rows, methods)
+    report(a, batteries, per, groups, methods)
     if a.json:
-        with open(a.json, "w") as f:
-            json.dump({"calls": a.calls, "seeds": a.seeds, "summary": report,
-                       "battery": [dict(g, exact=exact(g)) for g in battery],
-                       "runs": results}, f, indent=1)
+        write_atomically(a.json, {
+            "calls": a.calls, "seeds": a.seeds, "batteries": [b for b, _ in batteries],
+            "methods": methods, "machine": machine(), "versions": versions(a),
+            "integrands": [dict(g, battery=label) for label, gs in batteries for g in gs],
+            "runs": rows, "per_integrand": per, "summary": groups})
 
 
 if __name__ == "__main__":
