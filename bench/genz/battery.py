@@ -42,8 +42,11 @@ noise falls on all methods alike.
 
 Two times per run: whole process, the wall time from starting the method's
 process to its exit (strata: start-up, its worker process, its kernel
-loaded from a warm program cache -- every strata kernel is built in one
-untimed pass before the timed runs -- sampling and writing the result;
+loaded from a warm program cache -- one untimed pass over the battery at
+CALLS builds every strata kernel, and has PoCL compile its work-group
+functions for the same launch sizes as the timed runs, which it caches
+apart and otherwise compiles at a run's first launch, for a second or
+more -- sampling and writing the result;
 genz_gsl and py_vegas_run.py likewise with their start-up and imports);
 and integration only (strata: the result's `seconds`; GSL: its integrate
 calls; py-vegas: its two integrator calls). Efficiency is 1/(sigma^2 t)
@@ -84,7 +87,6 @@ SUBJECT = "strata-vegas"
 PEERS = ["gsl-vegas", "gsl-vegas-onepass", "py-vegas", "strata-stratified"]
 SHORT = {"gsl-vegas": "gsl-vegas", "gsl-vegas-onepass": "gsl-1pass", "py-vegas": "py-vegas",
          "strata-stratified": "stratified"}
-WARM_SAMPLES = 100000  # the untimed pass that fills strata's program cache
 QUICK_CALLS, QUICK_SEEDS = 1 << 18, 2
 MISS_Z = 5  # a run this many sigmas off counts as a miss: efficiency 0
 
@@ -441,7 +443,8 @@ def main():
                         json.dump(g, f)
                     with open(base + ".toml", "w") as f:
                         f.write(families.strata_job(g, a.calls, a.strata_keys))
-                # one untimed pass builds every strata kernel of the battery
+                # one untimed pass at the same calls builds every strata kernel of
+                # the battery, and PoCL's work-group functions for those launch sizes
                 warm = os.path.join(bdir, "all.toml")
                 with open(warm, "w") as f:
                     f.write("".join(families.strata_job(g, a.calls, a.strata_keys) for g in gs))
@@ -455,7 +458,7 @@ def main():
                         t0 = time.perf_counter()
                         shutil.rmtree(out, ignore_errors=True)
                         run_timed([a.strata, "run", warm, "--sampler", m[7:], "--samples",
-                                   str(min(a.calls, WARM_SAMPLES)), "--quiet", "--out", out])
+                                   str(a.calls), "--quiet", "--out", out])
                         print(f"# battery {label}: {m} kernels ready in "
                               f"{time.perf_counter() - t0:.1f} s", file=sys.stderr)
                 for i, g in enumerate(gs):

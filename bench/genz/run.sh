@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # bench/genz/run.sh -- the Genz battery benchmark, from a fresh checkout.
 #
-# Usage: bench/genz/run.sh [BUILD_DIR] [battery.py options...]
-#        (default build dir: build; e.g. bench/genz/run.sh build --seeds 10)
+# Usage: bench/genz/run.sh [BUILD_DIR] --battery SEEDS [battery.py options...]
+#        (default build dir: build; e.g. bench/genz/run.sh build --battery 11 --quick,
+#        or, for figures, fresh seeds: s=$(date +%s);
+#        bench/genz/run.sh build --battery $s,$((s+1)),$((s+2)) --json genz.json)
 #
 # Needs GSL (Debian: apt-get install libgsl-dev) for build/bench/genz_gsl,
 # and makes a virtualenv in bench/.venv with the vegas package from PyPI for
@@ -10,8 +12,8 @@
 set -euo pipefail
 here=$(cd -- "$(dirname -- "${BASH_SOURCE[0]}")" && pwd)
 root=$(cd -- "$here/../.." && pwd)
-build=${1:-build}
-shift || true
+build=build
+if [ $# -gt 0 ] && [ "${1#-}" = "$1" ]; then build=$1; shift; fi  # an option is not a build dir
 case "$build" in /*) ;; *) build="$PWD/$build" ;; esac
 
 cmake -S "$root" -B "$build" >/dev/null
