@@ -42,14 +42,15 @@ noise falls on all methods alike.
 
 Two times per run: whole process, the wall time from starting the method's
 process to its exit (strata: start-up, its worker process, its kernel
-loaded from a warm program cache -- one untimed pass over the battery at
-CALLS builds every strata kernel, and has PoCL compile its work-group
-functions for the same launch sizes as the timed runs, which it caches
-apart and otherwise compiles at a run's first launch, for a second or
-more -- sampling and writing the result;
-genz_gsl and py_vegas_run.py likewise with their start-up and imports);
-and integration only (strata: the result's `seconds`; GSL: its integrate
-calls; py-vegas: its two integrator calls). Efficiency is 1/(sigma^2 t)
+loaded from a warm program cache, sampling and writing the result;
+genz_gsl and py_vegas_run.py likewise with their start-up and imports).
+The cache is warmed by one untimed pass over the battery at CALLS, which
+builds every strata kernel and also has PoCL compile the variant of each
+for the timed runs' launch sizes: PoCL compiles one per launch shape at
+its first launch, for a second or more, and caches it apart from strata's
+cache. The other time is integration only (strata: the result's
+`seconds`; GSL: its integrate calls; py-vegas: its two integrator
+calls). Efficiency is 1/(sigma^2 t)
 with the reported sigma, except that a run whose estimate is more than 5
 of its sigmas from the exact value (sigma = 0 included) missed, and counts
 as efficiency 0, for every method alike: a wrong result with a tiny sigma
