@@ -31,7 +31,28 @@ void VegasMap::refine(const std::vector<double>& hist, double alpha) {
       r[i] = x <= 0 ? 0 : x >= 1 ? 1 : std::pow((1 - x) / -std::log(x), alpha);
     }
     rebin_axis(d, r);
+    cap_neighbour_ratio(d, kVegasMaxWidthRatio);
   }
+}
+
+void VegasMap::cap_neighbour_ratio(int d, double K) {
+  const int B = bins_;
+  const double* e = edges_.data() + static_cast<std::size_t>(d) * (B + 1);
+  // Intervals per unit length, raised where a neighbour's is more than K
+  // times higher (one sweep each way), then the axis rebinned to equal
+  // shares of it: a wide interval beside narrow ones is cut into pieces at
+  // most K times as wide as they are, and the narrow ones stay where they
+  // were, a few fewer.
+  std::vector<double> dens(B), r(B);
+  for (int i = 0; i < B; ++i) dens[i] = 1 / (e[i + 1] - e[i]);
+  for (int i = 1; i < B; ++i) dens[i] = std::max(dens[i], dens[i - 1] / K);
+  for (int i = B - 2; i >= 0; --i) dens[i] = std::max(dens[i], dens[i + 1] / K);
+  bool raised = false;
+  for (int i = 0; i < B; ++i) {
+    r[i] = dens[i] * (e[i + 1] - e[i]);
+    raised = raised || r[i] > 1;
+  }
+  if (raised) rebin_axis(d, r);
 }
 
 void VegasMap::rebin_axis(int d, const std::vector<double>& r) {
@@ -144,7 +165,9 @@ int default_vegas_bins(std::uint64_t n, int dims) {
 VegasHypercubes plan_vegas_hypercubes(std::uint64_t n, int dims, int bins) {
   const int most = most_vegas_per_axis(n, dims);
   int m = 1;
-  if (most >= bins) {
+  if (bins == 0) {
+    m = most;  // the uniform map: no intervals to fit
+  } else if (most >= bins) {
     m = bins * (most / bins);  // whole intervals cut into equal strata
   } else {
     for (int k = most; k >= 1; --k)  // strata made of whole intervals
@@ -359,6 +382,27 @@ bool vegas_map_got_worse(const VegasIteration& before, const VegasIteration& now
   const double a = before.standard_error, b = now.standard_error;
   if (!(a > 0) || !(b > a * (1 + kVegasWorseMap)) || !(b < 2 * a)) return false;
   return std::abs(now.estimate - before.estimate) < 3 * std::sqrt(a * a + b * b);
+}
+
+}  // namespace strata
+
+namespace strata {
+
+VegasHypercubes uniform_vegas_hypercubes(std::uint64_t n, int dims) {
+  return plan_vegas_hypercubes(n, dims, 0);
+}
+
+bool vegas_map_useless(const VegasIteration& first, const std::vector<VegasIteration>& trained) {
+  const double a = first.standard_error;
+  if (trained.empty() || !(a > 0) || !std::isfinite(a)) return false;
+  for (const auto& t : trained) {
+    const double b = t.standard_error;
+    if (!(b > 0) || !std::isfinite(b)) return false;
+    const double gain = (a * a) / (b * b);
+    if (!(gain < kVegasUselessMap) || !(gain > 1 / kVegasUselessMap)) return false;
+    if (!(std::abs(t.estimate - first.estimate) < 3 * std::sqrt(a * a + b * b))) return false;
+  }
+  return true;
 }
 
 }  // namespace strata

@@ -31,6 +31,8 @@ class VegasMap {
   // row is smoothed over neighbours, normalized to d_i, and damped to
   // ((1 - d_i) / -ln d_i)^alpha, the 1978 paper's rule, which keeps a noisy
   // histogram from collapsing the grid. A row with no weight is left alone.
+  // Then no interval is left wider than kVegasMaxWidthRatio times a
+  // neighbour (cap_neighbour_ratio).
   void refine(const std::vector<double>& hist, double alpha);
   // The map as kernels/integrate/vegas.cl reads it: per axis and interval, one word
   // holding the interval's lower edge (low 32 bits) and width (high 32
@@ -42,11 +44,25 @@ class VegasMap {
   // Moves axis d's edges to equal steps of the cumulative weight r (bins
   // values, one per current interval, spread evenly inside it).
   void rebin_axis(int d, const std::vector<double>& r);
+  // Cuts axis d's intervals that are more than about K times as wide as a
+  // neighbour into narrower ones, taking the intervals from the rest.
+  void cap_neighbour_ratio(int d, double K);
 
  private:
   int dims_, bins_;
   std::vector<double> edges_;
 };
+
+// The most an interval of a refined map may be wider than its neighbour.
+// Where f ends inside an interval (a discontinuity), the rule of equal
+// (f J)^2 sees that end only through the rare samples that land on it, so
+// an interval that also covers the zero beyond stays wide, its sliver of f
+// is sampled far more thinly than its neighbour, iterations mostly miss it,
+// and their errors are too small. Capped, the sliver is sampled at 1/64 of
+// its neighbour's density or more, while peaks keep steep maps (their
+// tails' intervals may still grow 64 times at each step).
+// docs/SAMPLERS.md (vegas) has the figures.
+constexpr double kVegasMaxWidthRatio = 64;
 
 // The resolution of the packed map: 2^-31, so that one interval can span
 // the whole axis within 32 bits.
@@ -106,7 +122,8 @@ int vegas_bins_target(int dims);
 int default_vegas_bins(std::uint64_t n, int dims);
 // The hypercubes of an iteration of n samples on a map of `bins` intervals:
 // the most per axis that n allows and that is commensurate with bins (see
-// VegasHypercubes::axes for many dimensions).
+// VegasHypercubes::axes for many dimensions); bins 0 is the uniform map,
+// which leaves them free.
 VegasHypercubes plan_vegas_hypercubes(std::uint64_t n, int dims, int bins);
 
 // Whether an iteration of n samples over H hypercubes allocates them by
@@ -161,6 +178,23 @@ struct VegasIteration {
 // two are the same map within their noise.
 constexpr double kVegasWorseMap = 0.05;
 bool vegas_map_got_worse(const VegasIteration& before, const VegasIteration& now);
+
+// Whether the warm-up shows that the map does not pay: every iteration on
+// a trained map has an error within a factor kVegasUselessMap (in
+// variance, either way) of the first's, on the uniform map, and an
+// estimate that agrees with it (3 combined sigma); all have the warm-up's
+// samples and hypercubes. (A map that pays does better at least once; a
+// peak being found makes an error grow by far more, or moves the
+// estimate.) The map then buys nothing that stratification does not, while
+// keeping its intervals and the hypercubes commensurate can cost the
+// hypercubes depth, so the averaged iterations run on the uniform map,
+// stratified as deeply as their samples allow (uniform_vegas_hypercubes):
+// the stratified sampler's estimator, with vegas's allocation.
+constexpr double kVegasUselessMap = 1.5;
+bool vegas_map_useless(const VegasIteration& first, const std::vector<VegasIteration>& trained);
+// The hypercubes of an iteration of n samples on the uniform map: the most
+// per axis n allows, with no intervals to be commensurate with.
+VegasHypercubes uniform_vegas_hypercubes(std::uint64_t n, int dims);
 
 // The inverse-variance weighted average of the iterations, and their
 // chi^2 = sum (I_i - I)^2 / sigma_i^2 on k - 1 degrees of freedom.

@@ -294,9 +294,15 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
   // The hypercubes of each kind of iteration; buffers fit the larger.
   const VegasHypercubes warm = plan_vegas_hypercubes(job.integral().vegas.warmup_samples, U, B);
   const VegasHypercubes main = plan_vegas_hypercubes(job.batch, U, B);
+  // The averaged iterations' hypercubes should the warm-up show the map
+  // does not pay (vegas_map_useless): its iterations must be alike.
+  const int W = job.integral().vegas.warmup;
+  const bool may_fall_back =
+      W >= 2 && job.vegas_iteration_samples(0) == job.vegas_iteration_samples(W - 1);
+  const VegasHypercubes flat = uniform_vegas_hypercubes(job.batch, U);
   out.hypercubes = main;
   const std::uint64_t max_h =
-      std::max(job.integral().vegas.warmup ? warm.hypercubes : 1, main.hypercubes);
+      std::max({W ? warm.hypercubes : 1, main.hypercubes, may_fall_back ? flat.hypercubes : 1});
   const std::uint64_t max_n = std::max(job.integral().vegas.warmup_samples, job.batch);
   const double volume = job.estimate_scale();
   try {
@@ -320,10 +326,14 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
     // The map the last averaged iteration ran on, and whether the map is
     // frozen (kVegasWorseMap).
     std::optional<VegasMap> last_map;
-    bool frozen = false;
+    bool frozen = false, uniform = false;
+    std::vector<VegasIteration> warmed;  // the warm-up's, unit cube
+    const auto plan = [&](int i) -> const VegasHypercubes& {
+      return i < W ? warm : uniform ? flat : main;
+    };
     for (; it < T; ++it) {
       const std::uint64_t n = job.vegas_iteration_samples(it);
-      const VegasHypercubes& strata = it < job.integral().vegas.warmup ? warm : main;
+      const VegasHypercubes& strata = plan(it);
       const std::uint64_t H = strata.hypercubes;
       // The first averaged iteration may cut the cube differently from the
       // warm-up: its sigmas do not carry over.
@@ -332,7 +342,7 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
       // the same hypercubes and samples enough to spare (vegas_adapts).
       const bool next_adapts =
           it + 1 < T && job.integral().vegas.beta > 0 &&
-          (it + 1 < job.integral().vegas.warmup ? warm : main).hypercubes == H &&
+          plan(it + 1).hypercubes == H &&
           vegas_adapts(job.vegas_iteration_samples(it + 1), H);
       // The map is refined after every iteration but the last.
       IterationOut o = iterate.run(map, strata, n, first_sample, sigma, next_adapts,
@@ -344,7 +354,20 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
       sigma = std::move(o.sigma);
       VegasIteration r = o.r;
       bool revert = false;
-      if (it >= job.integral().vegas.warmup) {
+      if (it < W) warmed.push_back(r);
+      if (it == W - 1 && W >= 2 && r.standard_error > 0)
+        out.map_gain = (warmed[0].standard_error * warmed[0].standard_error) /
+                       (r.standard_error * r.standard_error);
+      if (may_fall_back && it == W - 1 &&
+          vegas_map_useless(warmed[0], {warmed.begin() + 1, warmed.end()})) {
+        // The averaged iterations go on the uniform map, as deep as they
+        // may; the map is not trained again.
+        uniform = frozen = true;
+        map = VegasMap(U, B);
+        out.hypercubes = flat;
+        out.map = "uniform";
+      }
+      if (it >= W) {
         // Averaged iterations have equal samples and hypercubes: one whose
         // error grew on a refined map says the refinement made it worse.
         if (!averaged.empty() && !frozen) revert = vegas_map_got_worse(averaged.back(), r);
@@ -356,7 +379,8 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
       if (revert) {
         map = *last_map;
         frozen = true;
-      } else if (it >= job.integral().vegas.warmup) {
+        out.map = "frozen";
+      } else if (it >= W) {
         last_map = map;
       }
       if (it + 1 < T && !frozen) map.refine(o.train, job.integral().vegas.alpha);

@@ -46,7 +46,14 @@ struct VegasOutcome {
   Estimate estimate;                       // the average, over the job's domain
   VegasAverage average;                    // of the averaged iterations, unit cube
   std::vector<VegasIteration> iterations;  // every one run, warm-up first, domain scale
-  VegasHypercubes hypercubes;
+  VegasHypercubes hypercubes;  // of the averaged iterations
+  // What became of the map: "adaptive" (refined after every iteration but
+  // the last), "frozen" (back to the one before and kept, kVegasWorseMap)
+  // or "uniform" (the averaged iterations on the uniform map,
+  // vegas_map_useless); and the warm-up's gain, its first iteration's
+  // variance over its last's (0 with fewer than two).
+  std::string map = "adaptive";
+  double map_gain = 0;
   bool reliable = false;
   std::vector<std::string> doubts;  // why not, when not
   bool complete = false;            // false when stopped by after_launch

@@ -101,6 +101,8 @@ class VegasJob : public BuiltJob {
     res.sampler_params = sampler_params(j);
     res.sampler_params["hypercubes"] = o.hypercubes.hypercubes;
     res.sampler_params["hypercubes_per_axis"] = o.hypercubes.per_axis;
+    res.sampler_params["map"] = o.map;
+    if (o.map_gain > 0) res.sampler_params["map_gain"] = o.map_gain;
     res.warnings = integrate_warnings(j, o.estimate, false);
     for (const auto& d : o.doubts) res.warnings.push_back("not reliable: " + d);
     VegasSummary s;

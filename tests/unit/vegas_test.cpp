@@ -144,7 +144,7 @@ TEST(VegasMap, RefineMovesIntervalsToTheWeight) {
   // Axis 0: all the weight in [0.2, 0.3); axis 1: none at all.
   std::vector<double> hist(2 * B, 0.0);
   for (int i = 10; i < 15; ++i) hist[i] = 1.0;
-  for (int round = 0; round < 5; ++round) m.refine(hist, 1.0);
+  m.refine(hist, 1.0);
   int inside = 0;
   for (int i = 0; i < B; ++i) {
     EXPECT_LT(m.edge(0, i), m.edge(0, i + 1));
@@ -158,6 +158,36 @@ TEST(VegasMap, RefineMovesIntervalsToTheWeight) {
   double widths = 0;
   for (int i = 0; i < B; ++i) widths += m.edge(0, i + 1) - m.edge(0, i);
   EXPECT_NEAR(widths, 1.0, 1e-12);
+}
+
+TEST(VegasMap, NoIntervalGrowsFarBeyondTheRatioToItsNeighbour) {
+  // f ends at x = 0.3 on axis 0, and an interval's samples (here, one at
+  // its middle) miss what of it lies on the near side: refined on that,
+  // the map would put every interval but the last left of 0.3, 10^-3 wide
+  // each, and leave the last 0.7 wide, with its sliver of f.
+  const int B = 400;
+  VegasMap m(1, B);
+  for (int it = 0; it < 6; ++it) {
+    std::vector<double> h(B, 0.0);
+    for (int i = 0; i < B; ++i) {
+      const double lo = m.edge(0, i), hi = m.edge(0, i + 1);
+      h[i] = (lo + hi) / 2 < 0.3 ? 1.0 : 0.0;
+    }
+    m.refine(h, 1.0);
+    double most = 0;
+    int beyond = 0;
+    for (int i = 0; i < B; ++i) {
+      beyond += m.edge(0, i) >= 0.3;
+      if (i + 1 < B) {
+        const double w = m.edge(0, i + 1) - m.edge(0, i), v = m.edge(0, i + 2) - m.edge(0, i + 1);
+        most = std::max(most, std::max(w, v) / std::min(w, v));
+      }
+    }
+    EXPECT_LE(most, 1.05 * kVegasMaxWidthRatio) << "round " << it;
+    EXPECT_GE(beyond, 2) << "round " << it;  // the zero is cut into several
+    EXPECT_EQ(m.edge(0, 0), 0.0);
+    EXPECT_EQ(m.edge(0, B), 1.0);
+  }
 }
 
 TEST(VegasMap, FlatWeightKeepsEvenIntervals) {
@@ -197,6 +227,16 @@ TEST(VegasHypercubes, AsManyHypercubesAsTwoSamplesEachAllowCommensurateWithTheMa
       const int m = plan_vegas_hypercubes(n, d, b).per_axis;
       EXPECT_TRUE(m % b == 0 || b % m == 0) << n << " " << d;
     }
+}
+
+TEST(VegasHypercubes, TheUniformMapStratifiesAsDeeplyAsTheSamplesAllow) {
+  // 6 hypercubes per axis fit 754974 samples in 7 dimensions; a map of 160
+  // intervals would keep 5 (its largest divisor below 6).
+  EXPECT_EQ(plan_vegas_hypercubes(754974, 7, 160).per_axis, 5);
+  EXPECT_EQ(uniform_vegas_hypercubes(754974, 7).per_axis, 6);
+  EXPECT_EQ(uniform_vegas_hypercubes(754974, 7).hypercubes, 279936u);
+  EXPECT_EQ(uniform_vegas_hypercubes(754974, 2).per_axis, most_vegas_per_axis(754974, 2));
+  EXPECT_EQ(uniform_vegas_hypercubes(100, 20).hypercubes, 32u);  // 2 on 5 axes, as before
 }
 
 TEST(VegasHypercubes, DefaultBinsFitTheSmallestIteration) {
@@ -297,6 +337,38 @@ TEST(VegasAverage, AnErrorThatStandsOutIsJudgedAfterTheMapSettles) {
   EXPECT_TRUE(doubts({10, 1, 1, 1, 1}).empty());
   // After the converging ones, the rest are judged.
   EXPECT_EQ(doubts({8, 3, 1, 9, 1, 1}).size(), 1u);
+}
+
+VegasIteration iteration(double estimate, double error) {
+  VegasIteration i;
+  i.estimate = estimate;
+  i.standard_error = error;
+  i.samples = 1000;
+  return i;
+}
+
+TEST(VegasMapRule, AnErrorThatGrowsOnAnAgreeingEstimateMadeTheMapWorse) {
+  const VegasIteration before = iteration(1.0, 0.010);
+  EXPECT_TRUE(vegas_map_got_worse(before, iteration(1.001, 0.011)));
+  EXPECT_FALSE(vegas_map_got_worse(before, iteration(1.001, 0.0104)));  // within 5%
+  EXPECT_FALSE(vegas_map_got_worse(before, iteration(1.001, 0.009)));   // better
+  // Twice the error, or an estimate that moved: something was found.
+  EXPECT_FALSE(vegas_map_got_worse(before, iteration(1.001, 0.021)));
+  EXPECT_FALSE(vegas_map_got_worse(before, iteration(1.06, 0.011)));
+}
+
+TEST(VegasMapRule, AMapThatNeverGainsOnTheUniformOneDoesNotPay) {
+  const VegasIteration first = iteration(1.0, 0.010);
+  EXPECT_TRUE(vegas_map_useless(first, {iteration(1.001, 0.0095), iteration(0.999, 0.0105)}));
+  // One trained iteration with 1.5 times less variance: the map pays.
+  EXPECT_FALSE(vegas_map_useless(first, {iteration(1.0, 0.0105), iteration(1.0, 0.0081)}));
+  // One with 1.5 times more (a peak the uniform map missed), or an estimate
+  // that moved: not to be undone.
+  EXPECT_FALSE(vegas_map_useless(first, {iteration(1.0, 0.0123), iteration(1.0, 0.0100)}));
+  EXPECT_FALSE(vegas_map_useless(first, {iteration(1.05, 0.0100)}));
+  // Nothing to judge by.
+  EXPECT_FALSE(vegas_map_useless(first, {}));
+  EXPECT_FALSE(vegas_map_useless(iteration(1.0, 0.0), {iteration(1.0, 0.0)}));
 }
 
 TEST(VegasAverage, DoubtsNameTheirReason) {
