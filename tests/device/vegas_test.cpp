@@ -228,7 +228,7 @@ integrand = "real s = 0; for (int i = 0; i < DIMS; ++i) { real d = x[i] - 0.7; s
 )toml";
   const double exact = std::pow(0.01 * std::sqrt(2 * std::numbers::pi), 4);
   int flagged = 0;
-  for (int seed = 1; seed <= 8; ++seed) {
+  for (int seed = 1; seed <= 16; ++seed) {
     IntegrateBuild p = prepare(test::device(), test::cache(), vegas_job(body, 20000, seed));
     const VegasOutcome o = run_vegas(test::device(), p, {});
     if (!o.reliable) {
@@ -241,7 +241,9 @@ integrand = "real s = 0; for (int i = 0; i < DIMS; ++i) { real d = x[i] - 0.7; s
       if (chi2) EXPECT_LT(o.average.q, kVegasMinQ);
     }
   }
-  EXPECT_GE(flagged, 5) << "of 8 seeds at 20000 samples";
+  // (4 of them; with intervals of any width, before kVegasMaxWidthRatio,
+  // 5 of the first 8.)
+  EXPECT_GE(flagged, 3) << "of 16 seeds at 20000 samples";
   // With fifty times the samples the map finds it, and the estimates are
   // trusted.
   for (int seed = 1; seed <= 4; ++seed) {
@@ -252,38 +254,28 @@ integrand = "real s = 0; for (int i = 0; i < DIMS; ++i) { real d = x[i] - 0.7; s
   }
 }
 
-TEST(Vegas, FlagsAnIterationWhoseErrorStandsOut) {
-  // A step across the map's intervals: f = 2 x1 where x0 < 1/2, else 0. The
-  // interval that straddles the step is wide (most of it sees f = 0), so
-  // the samples that land in its other part are rare and large: an
-  // iteration that draws them reports about ten times the others' error,
-  // and the weighted average, which trusts the others, falls short. (The
-  // vegas package does no better here: 7 of 12 seeds 5-15 sigma off.)
+TEST(Vegas, AStepAcrossTheMapLeavesNoRareTail) {
+  // A step across the map's intervals: f = 2 x1 where x0 < 1/2, else 0.
+  // Refined on (f J)^2 alone, the interval that straddles the step stayed
+  // wide (most of it sees f = 0), its part below the step was sampled
+  // hundreds of times more thinly than its neighbour, and iterations that
+  // missed it reported errors far too small, several seeds more than 4
+  // sigma off without a flag (docs/SAMPLERS.md). With no interval more than
+  // kVegasMaxWidthRatio times its neighbour's width, the straddling one is
+  // cut up and the estimates are trusted to within their errors.
   const std::string body = R"toml(dims = 3
 integrand = "return 2 * x[1] * step(x[0], (real)0.5);"
 )toml";
-  int flagged = 0;
+  int off3 = 0;
   for (int seed = 1; seed <= 16; ++seed) {
     IntegrateBuild p = prepare(test::device(), test::cache(), vegas_job(body, 400000, seed));
     const VegasOutcome o = run_vegas(test::device(), p, {});
-    bool spread = false;
-    for (const auto& d : o.doubts)
-      spread = spread || d.find("median iteration") != std::string::npos;
-    if (!spread) continue;
-    ++flagged;
-    EXPECT_FALSE(o.reliable);
-    // The averaged iterations' errors, sorted: the largest over 5 times the
-    // median.
-    std::vector<double> err;
-    for (std::size_t i = o.iterations.size() - o.average.dof - 1; i < o.iterations.size(); ++i)
-      err.push_back(o.iterations[i].standard_error);
-    std::sort(err.begin(), err.end());
-    EXPECT_GT(err.back(), kVegasMaxErrorSpread * err[err.size() / 2]) << "seed " << seed;
+    if (!o.reliable) continue;
+    const double z = std::abs(z_score(o.estimate, 0.5));
+    EXPECT_LT(z, 5) << "seed " << seed;
+    off3 += z > 3;
   }
-  // 9 of these 16 seeds draw the rare values in some iterations. (3 of the
-  // others are more than 4 sigma off: no iteration drew them, and nothing
-  // in their samples can tell.)
-  EXPECT_GE(flagged, 5) << "of 16 seeds";
+  EXPECT_LE(off3, 2) << "of 16 seeds";
 }
 
 }  // namespace
