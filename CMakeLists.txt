@@ -40,7 +40,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 # OpenImageIO through pkg-config: Debian's CMake package names OpenCV's
-# include directory, which only its -dev package (not needed here) has.
+# include directory, which only its -dev package (not needed here) has. Only
+# the image module (strata_image, below) links it.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 # The OBJ reader of meshes (src/scene/obj.cpp).
@@ -119,6 +120,7 @@ add_library(strata_core STATIC
   src/scene/triangle_bvh.cpp
   src/run/batch_loop.cpp
   src/run/engine.cpp
+  src/run/image_module.cpp
   src/run/image_output.cpp
   src/run/integrity.cpp
   src/run/kinds.cpp
@@ -140,11 +142,25 @@ target_compile_definitions(strata_core PUBLIC
   CL_HPP_ENABLE_EXCEPTIONS CL_TARGET_OPENCL_VERSION=120)
 target_link_libraries(strata_core PUBLIC OpenCL::OpenCL nlohmann_json::nlohmann_json
   PRIVATE tomlplusplus::tomlplusplus tinyobjloader::tinyobjloader Threads::Threads
-          PkgConfig::OIIO)
+          ${CMAKE_DL_LIBS})
 target_compile_options(strata_core PRIVATE -Wall -Wextra)
 if(STRATA_FUZZ)
   target_compile_options(strata_core PRIVATE -fsanitize=fuzzer-no-link)
 endif()
+
+# The image module: the only code that calls OpenImageIO, a shared object of
+# its own that strata_core loads with dlopen when a job first writes or
+# reads an image (src/run/image_module.cpp), so that no other process pays
+# for loading OpenImageIO's few hundred shared libraries. It is built beside
+# build/strata; the loader also knows this directory, for the test binaries.
+add_library(strata_image MODULE src/run/image_module_oiio.cpp)
+target_include_directories(strata_image PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(strata_image PRIVATE PkgConfig::OIIO)
+target_compile_options(strata_image PRIVATE -Wall -Wextra)
+set_target_properties(strata_image PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}
+  CXX_VISIBILITY_PRESET hidden)
+set_source_files_properties(src/run/image_module.cpp PROPERTIES COMPILE_DEFINITIONS
+  "STRATA_IMAGE_MODULE_FILE=\"$<TARGET_FILE_NAME:strata_image>\";STRATA_IMAGE_MODULE_DIR=\"$<TARGET_FILE_DIR:strata_image>\"")
 
 add_executable(strata
   src/cli/compare_command.cpp
@@ -163,6 +179,7 @@ add_executable(strata
 target_link_libraries(strata PRIVATE strata_core CLI11::CLI11)
 target_include_directories(strata PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR})
 set_target_properties(strata PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+add_dependencies(strata strata_image)
 
 if(STRATA_BUILD_TESTS)
   enable_testing()

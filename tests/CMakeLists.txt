@@ -91,6 +91,8 @@ function(strata_test_binary name label)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE strata_test_config strata_test_mesh GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE STRATA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  # Images are written and read through the image module, loaded at run time.
+  add_dependencies(${name} strata_image)
   gtest_discover_tests(${name}
     DISCOVERY_TIMEOUT 120
     PROPERTIES LABELS ${label} ENVIRONMENT "${STRATA_TEST_ENV}" TIMEOUT 600)

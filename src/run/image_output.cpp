@@ -1,11 +1,13 @@
 #include "run/image_output.hpp"
 
-#include <OpenImageIO/imageio.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
+
+#include "run/image_module.hpp"
 
 namespace strata {
 
@@ -13,17 +15,28 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// The reasons the module gives fit here.
+constexpr std::size_t kWhySize = 4096;
+
+// The image module, or a std::runtime_error saying that `what` (the file
+// named) cannot be done without it.
+const strata_image_api& module_for(const std::string& what) {
+  try {
+    return image_module();
+  } catch (const std::exception& e) {
+    throw std::runtime_error(what + ": " + e.what());
+  }
+}
+
 // OpenImageIO picks the format by the extension, so the temporary keeps it.
-void write_atomic(const fs::path& path, int width, int height, int channels, OIIO::TypeDesc type,
+void write_atomic(const fs::path& path, int width, int height, int channels, strata_image_type type,
                   const void* pixels) {
+  const strata_image_api& api = module_for("cannot write " + path.string());
   fs::create_directories(path.parent_path().empty() ? fs::path(".") : path.parent_path());
   const fs::path tmp = path.parent_path() / ("." + path.stem().string() + ".tmp" +
                                              std::to_string(::getpid()) + path.extension().string());
-  auto out = OIIO::ImageOutput::create(tmp.string());
-  if (!out) throw std::runtime_error("cannot write " + path.string() + ": " + OIIO::geterror());
-  OIIO::ImageSpec spec(width, height, channels, type);
-  if (!out->open(tmp.string(), spec) || !out->write_image(type, pixels) || !out->close()) {
-    const std::string why = out->geterror();
+  char why[kWhySize] = "";
+  if (api.write(tmp.c_str(), width, height, channels, type, pixels, why, sizeof why) != 0) {
     std::error_code ec;
     fs::remove(tmp, ec);
     throw std::runtime_error("cannot write " + path.string() + ": " + why);
@@ -55,32 +68,33 @@ std::vector<std::pair<std::string, std::string>> image_output_names(const Job& j
 
 void write_image_outputs(const fs::path& out_dir, const Job& job, const Image& img) {
   const int w = img.width, h = img.height;
-  write_atomic(out_dir / (job.name + ".exr"), w, h, 3, OIIO::TypeDesc::FLOAT, img.mean.data());
-  write_atomic(out_dir / (job.name + ".variance.exr"), w, h, 3, OIIO::TypeDesc::FLOAT,
+  write_atomic(out_dir / (job.name + ".exr"), w, h, 3, STRATA_IMAGE_FLOAT, img.mean.data());
+  write_atomic(out_dir / (job.name + ".variance.exr"), w, h, 3, STRATA_IMAGE_FLOAT,
                img.variance.data());
   const float scale = static_cast<float>(std::exp2(job.render().exposure.value_or(0.0)));
   std::vector<unsigned char> png(img.mean.size());
   for (std::size_t i = 0; i < png.size(); ++i) png[i] = srgb8(img.mean[i] * scale);
-  write_atomic(out_dir / (job.name + ".png"), w, h, 3, OIIO::TypeDesc::UINT8, png.data());
+  write_atomic(out_dir / (job.name + ".png"), w, h, 3, STRATA_IMAGE_UINT8, png.data());
   if (job.target_rel) {
     std::vector<float> spp(img.spp.begin(), img.spp.end());
-    write_atomic(out_dir / (job.name + ".spp.exr"), w, h, 1, OIIO::TypeDesc::FLOAT, spp.data());
+    write_atomic(out_dir / (job.name + ".spp.exr"), w, h, 1, STRATA_IMAGE_FLOAT, spp.data());
   }
 }
 
 RgbImage read_rgb_image(const fs::path& path) {
-  auto in = OIIO::ImageInput::open(path.string());
-  if (!in) throw std::runtime_error("cannot read " + path.string() + ": " + OIIO::geterror());
-  const OIIO::ImageSpec& spec = in->spec();
-  if (spec.nchannels < 3)
-    throw std::runtime_error(path.string() + " has " + std::to_string(spec.nchannels) +
-                             " channels; an RGB image is needed");
+  const strata_image_api& api = module_for("cannot read " + path.string());
+  char why[kWhySize] = "";
   RgbImage img;
-  img.width = spec.width;
-  img.height = spec.height;
-  img.rgb.resize(static_cast<std::size_t>(spec.width) * spec.height * 3);
-  if (!in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, img.rgb.data()))
-    throw std::runtime_error("cannot read " + path.string() + ": " + in->geterror());
+  int channels = 0;
+  const std::unique_ptr<void, void (*)(void*)> in(
+      api.open(path.c_str(), &img.width, &img.height, &channels, why, sizeof why), api.close);
+  if (!in) throw std::runtime_error("cannot read " + path.string() + ": " + why);
+  if (channels < 3)
+    throw std::runtime_error(path.string() + " has " + std::to_string(channels) +
+                             " channels; an RGB image is needed");
+  img.rgb.resize(static_cast<std::size_t>(img.width) * img.height * 3);
+  if (api.read_rgb(in.get(), img.rgb.data(), why, sizeof why) != 0)
+    throw std::runtime_error("cannot read " + path.string() + ": " + why);
   return img;
 }
 
