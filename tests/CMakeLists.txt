@@ -12,6 +12,7 @@ set(STRATA_UNIT_TESTS
   unit/config_test.cpp
   unit/deep_key_test.cpp
   unit/domain_test.cpp
+  unit/image_module_test.cpp
   unit/image_output_test.cpp
   unit/image_figures_test.cpp
   unit/integrity_test.cpp
@@ -56,6 +57,7 @@ set(STRATA_CLI_TESTS
   cli/cli_test.cpp
   cli/compare_test.cpp
   cli/golden_test.cpp
+  cli/image_module_test.cpp
   cli/integrity_test.cpp
   cli/isolation_test.cpp
   cli/rejection_test.cpp
