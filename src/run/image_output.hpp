@@ -1,5 +1,6 @@
 #pragma once
-// A render's image files, through OpenImageIO, each written atomically (a
+// A render's image files, through OpenImageIO in the image module
+// (image_module.hpp, loaded on first use), each written atomically (a
 // temporary beside it, then a rename): <name>.exr (mean radiance, float
 // RGB), <name>.variance.exr (the variance of each pixel's mean, RGB),
 // <name>.png (an sRGB preview, scaled by 2^exposure) and, for adaptive
