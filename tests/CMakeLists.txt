@@ -12,6 +12,7 @@ set(STRATA_UNIT_TESTS
   unit/config_test.cpp
   unit/deep_key_test.cpp
   unit/domain_test.cpp
+  unit/image_module_test.cpp
   unit/image_output_test.cpp
   unit/image_figures_test.cpp
   unit/integrity_test.cpp
@@ -57,6 +58,7 @@ set(STRATA_CLI_TESTS
   cli/cli_test.cpp
   cli/compare_test.cpp
   cli/golden_test.cpp
+  cli/image_module_test.cpp
   cli/integrity_test.cpp
   cli/isolation_test.cpp
   cli/rejection_test.cpp
@@ -92,6 +94,8 @@ function(strata_test_binary name label)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE strata_test_config strata_test_mesh GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE STRATA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  # Images are written and read through the image module, loaded at run time.
+  add_dependencies(${name} strata_image)
   gtest_discover_tests(${name}
     DISCOVERY_TIMEOUT 120
     PROPERTIES LABELS ${label} ENVIRONMENT "${STRATA_TEST_ENV}" TIMEOUT 600)
