@@ -128,14 +128,10 @@ class CompareWork : public Work {
     ProgressBar bar(labels_[i], req_.progress);
     LoopOptions lo;
     lo.stop = stop;
-    auto last = std::chrono::steady_clock::now();
+    LaunchClock clock(launched);
     lo.progress = [&](std::uint64_t done, std::uint64_t total) {
       bar.update(done, total);
-      if (launched) {
-        const auto now = std::chrono::steady_clock::now();
-        launched(std::chrono::duration<double>(now - last).count());
-        last = now;
-      }
+      clock.tick();
     };
     const LoopOutcome o = run_batches(*pj, lo);
     bar.finish();

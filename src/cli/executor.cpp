@@ -70,14 +70,10 @@ JobReport run_one(PreparedJob& pj, const RunRequest& req, const std::optional<Ch
   s.shard = req.shard;
   s.checkpoint_interval = req.checkpoint_interval;
   s.stop = stop;
-  auto last = std::chrono::steady_clock::now();
+  LaunchClock clock(launched);
   s.progress = [&](std::uint64_t d, std::uint64_t t) {
     bar.update(d, t);
-    if (launched) {
-      const auto now = std::chrono::steady_clock::now();
-      launched(std::chrono::duration<double>(now - last).count());
-      last = now;
-    }
+    clock.tick();
   };
   const JobRun run = run_job(pj, s, from);
   bar.finish();

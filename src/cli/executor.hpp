@@ -6,6 +6,7 @@
 // happened, so both places behave the same but for what a crash can take.
 // What item i of a batch is, how it builds and what running it does (a job
 // run into the out dir, or a job's sweep) is the command's Work.
+#include <chrono>
 #include <cstddef>
 #include <functional>
 #include <iosfwd>
@@ -35,6 +36,23 @@ class Device;
 // A command's items, one per job, built and run by an executor: in the
 // worker process when isolated, so a Work must not touch OpenCL before
 // build() or run() is called.
+// What a Work's run tells `launched` after each launch: the seconds since
+// the one before (or since the clock was made).
+class LaunchClock {
+ public:
+  explicit LaunchClock(const std::function<void(double)>& launched)
+      : launched_(launched), last_(std::chrono::steady_clock::now()) {}
+  void tick() {
+    const auto now = std::chrono::steady_clock::now();
+    if (launched_) launched_(std::chrono::duration<double>(now - last_).count());
+    last_ = now;
+  }
+
+ private:
+  const std::function<void(double)>& launched_;
+  std::chrono::steady_clock::time_point last_;
+};
+
 class Work {
  public:
   virtual ~Work() = default;

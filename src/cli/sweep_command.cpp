@@ -96,12 +96,10 @@ class SweepWork : public Work {
       return rep;
     }
     const auto t0 = std::chrono::steady_clock::now();
-    auto last = t0;
+    LaunchClock clock(launched);
     // After each launch: a sign of life, and the place a stop is taken.
     auto after_launch = [&] {
-      const auto now = std::chrono::steady_clock::now();
-      if (launched) launched(std::chrono::duration<double>(now - last).count());
-      last = now;
+      clock.tick();
       if (stop()) throw SweepStopped{};
     };
     try {
