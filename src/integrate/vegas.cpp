@@ -384,10 +384,6 @@ bool vegas_map_got_worse(const VegasIteration& before, const VegasIteration& now
   return std::abs(now.estimate - before.estimate) < 3 * std::sqrt(a * a + b * b);
 }
 
-}  // namespace strata
-
-namespace strata {
-
 VegasHypercubes uniform_vegas_hypercubes(std::uint64_t n, int dims) {
   return plan_vegas_hypercubes(n, dims, 0);
 }
