@@ -35,7 +35,9 @@
 // each lying inside one interval per axis) the VEGAS rule trains on their
 // variance, as GSL's VEGAS does in its stratified mode: the intervals then
 // gather where stratification still leaves variance, rather than where f^2
-// is large. Otherwise each sample's (f J)^2 trains it.
+// is large. The variance of f J in the hypercube, not of its mean: the
+// weight of a hypercube must not fall because the allocation gave it more
+// samples. Otherwise each sample's (f J)^2 trains it.
 
 // Lane-wise shifted sums (as in common/moments.cl: accumulating v - K with K the
 // lane's first finite value keeps the variance free of cancellation), with
@@ -166,7 +168,7 @@ STRATA_INLINE void strata_vegas_end(STRATA_ULANE h, STRATA_DLANE cnt, STRATA_DLA
   if (cells_per_bin) {
     // Lanes past the hypercubes have cnt 0, so vn 0, and add nothing.
     double vl[STRATA_WIDTH];
-    STRATA_STORE(STRATA_DSELECT((STRATA_DLANE)0.0, vn, STRATA_MASK(cnt > 1)), vl);
+    STRATA_STORE(STRATA_DSELECT((STRATA_DLANE)0.0, var, STRATA_MASK(cnt > 1)), vl);
     for (int l = 0; l < STRATA_WIDTH; ++l)
       if (vl[l] != 0)
         for (int d = 0; d < STRATA_UDIMS; ++d) hist[d * bins + cell[d * STRATA_WIDTH + l]] += vl[l];

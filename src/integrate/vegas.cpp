@@ -84,6 +84,42 @@ void VegasMap::rebin_axis(int d, const std::vector<double>& r) {
   std::copy(row.begin(), row.end(), e);
 }
 
+void VegasMap::blend(const VegasMap& old, double keep) {
+  for (std::size_t i = 0; i < edges_.size(); ++i)
+    edges_[i] = (1 - keep) * edges_[i] + keep * old.edges_[i];
+}
+
+int vegas_step_axis(const std::vector<double>& hist, int dims, int bins) {
+  const int q = kVegasStepRun;
+  for (int d = 0; d < dims; ++d) {
+    const double* h = hist.data() + static_cast<std::size_t>(d) * bins;
+    double total = 0;
+    for (int i = 0; i < bins; ++i) total += h[i];
+    if (!(total > 0) || !std::isfinite(total)) continue;
+    const double mean = total / bins;
+    // Intervals i .. i + q - 1 on one side of the edge, q more beyond it on
+    // the other, in either order, and between them the interval that holds
+    // the edge, if it is not one of theirs.
+    for (int gap = 0; gap < 2; ++gap)
+      for (int i = 0; i + 2 * q + gap <= bins; ++i)
+        for (int side = 0; side < 2; ++side) {
+          const double* heavy = h + i + (side ? q + gap : 0);
+          const double* light = h + i + (side ? 0 : q + gap);
+          double lo = heavy[0], hi = heavy[0], sum = 0, top = 0;
+          for (int k = 0; k < q; ++k) {
+            lo = std::min(lo, heavy[k]);
+            hi = std::max(hi, heavy[k]);
+            sum += heavy[k];
+            top = std::max(top, light[k]);
+          }
+          if (sum / q >= kVegasStepWeight * mean && hi <= kVegasStepEven * lo &&
+              top <= kVegasStepRatio * lo)
+            return d;
+        }
+  }
+  return -1;
+}
+
 VegasMap tabulated_map(int dims, int bins, const std::vector<double>& hist, double floor) {
   VegasMap m(dims, bins);
   std::vector<double> w(bins);

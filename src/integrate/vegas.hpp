@@ -47,6 +47,9 @@ class VegasMap {
   // Cuts axis d's intervals that are more than about K times as wide as a
   // neighbour into narrower ones, taking the intervals from the rest.
   void cap_neighbour_ratio(int d, double K);
+  // Each edge moved back towards `old`'s (a map of the same intervals) by
+  // the share `keep`: the two maps' edges mixed, which keeps them in order.
+  void blend(const VegasMap& old, double keep);
 
  private:
   int dims_, bins_;
@@ -111,6 +114,38 @@ constexpr int kVegasDeepCubes = 16;
 // that leaves the averaged iterations within 1% of the most hypercubes per
 // axis any of them allows, since those carry the estimate.
 int deep_vegas_bins(int mw, int m);
+// A step in f: where the map trains on each sample's (f J)^2 (intervals
+// finer than the hypercubes), the intervals gather where f^2 is large, and
+// never at an edge where f drops to nothing, which stratification leaves
+// as the variance (the straddling hypercubes). Trained on the hypercubes'
+// variances instead, they gather at the step. vegas_step_axis looks at a
+// uniform map's training data (dims rows of bins sums) for an edge with
+// kVegasStepRun intervals on one side that are alike (within a factor
+// kVegasStepEven of each other) and carry weight (their mean at least
+// kVegasStepWeight of the axis' mean), and as many on the other that hold
+// at most kVegasStepRatio of the least of them, with the interval where f
+// steps between the two or not: f (squared) falls by that much at one
+// point, and is smooth before it. Alike, so that the lucky
+// samples of a narrow peak (intervals that one sample made heavy beside
+// ones that no sample hit) are no step. It returns the first axis with
+// one, or -1.
+constexpr int kVegasStepRun = 4;
+constexpr double kVegasStepEven = 3;
+constexpr double kVegasStepWeight = 0.1;
+constexpr double kVegasStepRatio = 1e-3;
+int vegas_step_axis(const std::vector<double>& hist, int dims, int bins);
+// A warm-up with a step finds its map on as many intervals as its own
+// hypercubes per axis (deep_vegas_bins), when those are at least this
+// many: fewer intervals cannot follow f where it is smooth (in 5 or more
+// dimensions at 2^22 samples, the (f J)^2 map does better; docs/SAMPLERS.md).
+constexpr int kVegasStepCubes = 12;
+// Trained on hypercube variances, a map overshoots: the intervals that
+// straddle the step hold most of the variance, refining moves the edges
+// there by more than the step's own place is known, and the next
+// iteration's error can be ten times the one before's. Each refinement
+// then keeps this share of the edges it refines (VegasMap::blend), which
+// holds the iterations' errors steady (docs/SAMPLERS.md).
+constexpr double kVegasStepKeep = 0.3;
 // The map's intervals per axis to aim for: kDefaultVegasBins up to 5
 // dimensions, 5/dims of it beyond (160 in 8): in more dimensions an
 // interval's training data is noisier and wants more samples

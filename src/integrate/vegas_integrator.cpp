@@ -70,6 +70,9 @@ class Iterator {
     host_part_counts_.resize(hist_parts_ * 2);
   }
 
+  // Fewer intervals from here on, at most the bins it was made for.
+  void set_bins(int bins) { B_ = std::min(B_, bins); }
+
   // Polled after each launch but an iteration's last, with the fraction of
   // the iteration done: false stops the iteration there (run() then returns
   // it with `stopped`). A stop waits for no more than a launch, which the
@@ -284,16 +287,32 @@ int vegas_bins(const Job& job) {
   return 2;
 }
 
+int vegas_step_bins(const Job& job, int bins) {
+  const auto& v = job.integral().vegas;
+  if (v.bins || v.warmup < 2) return 0;
+  const int m = most_vegas_per_axis(job.batch, job.point_dims());
+  if (plan_vegas_hypercubes(job.batch, job.point_dims(), bins).per_axis >= bins) return 0;
+  const int mw = most_vegas_per_axis(v.warmup_samples, job.point_dims());
+  if (mw < kVegasStepCubes) return 0;
+  const int b = deep_vegas_bins(mw, m);
+  return b < bins ? b : 0;
+}
+
 VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOptions& opts) {
   const Job& job = pj.job;
   const auto t0 = Clock::now();
   VegasOutcome out;
   const int U = job.point_dims();
-  const int B = vegas_bins(job);
+  int B = vegas_bins(job);
   const int T = job.integral().vegas.total_iterations();
   // The hypercubes of each kind of iteration; buffers fit the larger.
-  const VegasHypercubes warm = plan_vegas_hypercubes(job.integral().vegas.warmup_samples, U, B);
-  const VegasHypercubes main = plan_vegas_hypercubes(job.batch, U, B);
+  VegasHypercubes warm = plan_vegas_hypercubes(job.integral().vegas.warmup_samples, U, B);
+  VegasHypercubes main = plan_vegas_hypercubes(job.batch, U, B);
+  // The intervals and hypercubes should the first iteration find a step.
+  const int B_step = vegas_step_bins(job, B);
+  const VegasHypercubes warm_step =
+      plan_vegas_hypercubes(job.integral().vegas.warmup_samples, U, B_step ? B_step : B);
+  const VegasHypercubes main_step = plan_vegas_hypercubes(job.batch, U, B_step ? B_step : B);
   // The averaged iterations' hypercubes should the warm-up show the map
   // does not pay (vegas_map_useless): its iterations must be alike.
   const int W = job.integral().vegas.warmup;
@@ -302,7 +321,8 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
   const VegasHypercubes flat = uniform_vegas_hypercubes(job.batch, U);
   out.hypercubes = main;
   const std::uint64_t max_h =
-      std::max({W ? warm.hypercubes : 1, main.hypercubes, may_fall_back ? flat.hypercubes : 1});
+      std::max({W ? warm.hypercubes : 1, main.hypercubes, may_fall_back ? flat.hypercubes : 1,
+                B_step ? warm_step.hypercubes : 1, B_step ? main_step.hypercubes : 1});
   const std::uint64_t max_n = std::max(job.integral().vegas.warmup_samples, job.batch);
   const double volume = job.estimate_scale();
   try {
@@ -383,7 +403,29 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
       } else if (it >= W) {
         last_map = map;
       }
-      if (it + 1 < T && !frozen) map.refine(o.train, job.integral().vegas.alpha);
+      if (it + 1 < T && !frozen) {
+        // Trained on hypercube variances (after a step), the refinement
+        // keeps a share of the map it refines (kVegasStepKeep).
+        const std::optional<VegasMap> before =
+            out.step_axis >= 0 ? std::optional<VegasMap>(map) : std::nullopt;
+        map.refine(o.train, job.integral().vegas.alpha);
+        if (before) map.blend(*before, kVegasStepKeep);
+      }
+      if (it == 0 && B_step && (out.step_axis = vegas_step_axis(o.train, U, B)) >= 0) {
+        // From here on the map trains on the hypercubes' variances, which
+        // gather its intervals at the step (vegas_step_axis). It starts
+        // again from the uniform map: the (f J)^2 one leaves an interval
+        // over the step and the zero beyond, whose sliver of f the next
+        // iterations sample thinly (on a 3-d step, errors 4 times the
+        // uniform map's).
+        map = VegasMap(U, B_step);
+        B = B_step;
+        warm = warm_step;
+        main = main_step;
+        out.hypercubes = main;
+        iterate.set_bins(B);
+        sigma.clear();
+      }
 
       first_sample += n;
       if (opts.progress) opts.progress(first_sample, job.samples);
@@ -394,6 +436,7 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
     }
 
     out.complete = true;
+    out.bins = B;
     out.average = average_iterations(averaged);
     out.doubts = vegas_doubts(out.average, averaged);
     out.reliable = out.doubts.empty();

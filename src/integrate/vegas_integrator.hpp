@@ -41,6 +41,13 @@ void warm_up_vegas(Device& device, IntegrateBuild& job, std::size_t work_group_s
 // iteration (fewer than 2 samples to an interval leave most untrained),
 // kept commensurate with the averaged iterations' strata.
 int vegas_bins(const Job& job);
+// The map's intervals should the first iteration find a step in f
+// (vegas_step_axis), when it has `bins` before: as many as the warm-up's
+// hypercubes per axis (deep_vegas_bins), so that every later iteration
+// trains it on the hypercubes' variances; 0 where that does not apply
+// (bins set by the config, a warm-up of fewer than 2 iterations or fewer
+// than kVegasStepCubes hypercubes per axis, or a map trained so already).
+int vegas_step_bins(const Job& job, int bins);
 
 struct VegasOutcome {
   Estimate estimate;                       // the average, over the job's domain
@@ -54,6 +61,11 @@ struct VegasOutcome {
   // variance over its last's (0 with fewer than two).
   std::string map = "adaptive";
   double map_gain = 0;
+  // The map's intervals per axis at the end, and the axis on which the
+  // first iteration found a step (vegas_step_axis; -1: none, or not looked
+  // for), after which the map had vegas_step_bins intervals.
+  int bins = 0;
+  int step_axis = -1;
   bool reliable = false;
   std::vector<std::string> doubts;  // why not, when not
   bool complete = false;            // false when stopped by after_launch

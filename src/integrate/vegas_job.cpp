@@ -102,6 +102,8 @@ class VegasJob : public BuiltJob {
     res.sampler_params["hypercubes"] = o.hypercubes.hypercubes;
     res.sampler_params["hypercubes_per_axis"] = o.hypercubes.per_axis;
     res.sampler_params["map"] = o.map;
+    if (o.bins) res.sampler_params["bins"] = o.bins;
+    if (o.step_axis >= 0) res.sampler_params["step_axis"] = o.step_axis;
     if (o.map_gain > 0) res.sampler_params["map_gain"] = o.map_gain;
     res.warnings = integrate_warnings(j, o.estimate, false);
     for (const auto& d : o.doubts) res.warnings.push_back("not reliable: " + d);

@@ -1,8 +1,9 @@
 // VEGAS+ on Genz's six families (A. Genz, "A package for testing multiple
 // integration subroutines", 1987): at 2^22 samples it does at least as well
 // as the stratified sampler on each of them from 2 to 10 dimensions, it
-// falls back to the uniform map where the map does not pay, and its errors
-// are honest over 64 seeds on shapes unlike the peak of vegas_test.cpp.
+// falls back to the uniform map where the map does not pay, it trains the
+// map on hypercube variances where f steps, and its errors are honest over
+// 64 seeds on shapes unlike the peak of vegas_test.cpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -184,14 +185,57 @@ TEST(VegasGenz, FallsBackToTheUniformMapWhereTheMapDoesNotPay) {
   EXPECT_GT(k.map_gain, kVegasUselessMap);
 }
 
-TEST(VegasGenz, ErrorsAreHonestOverSixtyFourSeeds) {
-  // A discontinuity, a corner peak and an oscillation (which falls back to
-  // the uniform map): the spread over 64 seeds matches the reported sigma.
+TEST(VegasGenz, FindsAStepAndTrainsTheMapOnTheHypercubesThere) {
+  // The discontinuous family steps down to 0 along axes 0 and 1. Trained
+  // on (f J)^2, the map never gathers at the step; once the first
+  // iteration has seen it, the map has as many intervals as the warm-up's
+  // hypercubes per axis and trains on their variances. The same job with
+  // its bins set (the default's number, which turns the search off) keeps
+  // the (f J)^2 map, with several times the variance.
+  const Genz disc = genz("discontinuous", 3, 4);
+  const Job job = genz_job(disc, "vegas", 1 << 22, 1);
+  const int bins = vegas_bins(job);
+  IntegrateBuild p = prepare(test::device(), test::cache(), job);
+  const VegasOutcome o = run_vegas(test::device(), p, {});
+  EXPECT_GE(o.step_axis, 0);
+  EXPECT_LE(o.step_axis, 1);
+  EXPECT_EQ(o.bins, vegas_step_bins(job, bins));
+  EXPECT_LT(o.bins, bins);
+  EXPECT_LT(std::abs(o.estimate.estimate - exact(disc)) / o.estimate.standard_error, 4);
+
+  Job fixed = job;
+  fixed.integral().vegas.bins = bins;
+  IntegrateBuild q = prepare(test::device(), test::cache(), fixed);
+  const VegasOutcome f = run_vegas(test::device(), q, {});
+  EXPECT_EQ(f.step_axis, -1);
+  EXPECT_EQ(f.bins, bins);
+  EXPECT_GT(f.estimate.standard_error, 2 * o.estimate.standard_error)
+      << "no step search " << f.estimate.standard_error << ", with it " << o.estimate.standard_error;
+
+  // No step in a Gaussian; none looked for in 5 dimensions, where the
+  // warm-up's hypercubes are too few to make a map of (kVegasStepCubes).
   for (const auto& [family, d, h] : std::vector<std::tuple<std::string, int, double>>{
-           {"discontinuous", 3, 4}, {"corner_peak", 5, 2}, {"oscillatory", 6, 9}}) {
-    SCOPED_TRACE(family);
+           {"gaussian", 3, 7}, {"discontinuous", 5, 4}}) {
+    IntegrateBuild r =
+        prepare(test::device(), test::cache(), genz_job(genz(family, d, h), "vegas", 1 << 22, 1));
+    const VegasOutcome k = run_vegas(test::device(), r, {});
+    EXPECT_EQ(k.step_axis, -1) << family << " " << d;
+    EXPECT_EQ(k.bins, vegas_bins(r.job)) << family << " " << d;
+  }
+}
+
+TEST(VegasGenz, ErrorsAreHonestOverSixtyFourSeeds) {
+  // A discontinuity (with too few samples to look for its step, and with
+  // enough), a corner peak and an oscillation (which falls back to the
+  // uniform map): the spread over 64 seeds matches the reported sigma.
+  for (const auto& [family, d, h, n] : std::vector<std::tuple<std::string, int, double, int>>{
+           {"discontinuous", 3, 4, 1 << 17},
+           {"discontinuous", 3, 4, 1 << 20},
+           {"corner_peak", 5, 2, 1 << 17},
+           {"oscillatory", 6, 9, 1 << 17}}) {
+    SCOPED_TRACE(family + " at " + std::to_string(n));
     const Genz g = genz(family, d, h);
-    test::expect_honest_over_seeds([&](int seed) { return genz_job(g, "vegas", 1 << 17, seed); },
+    test::expect_honest_over_seeds([&](int seed) { return genz_job(g, "vegas", n, seed); },
                                    exact(g), 64);
   }
 }

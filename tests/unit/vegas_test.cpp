@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -188,6 +189,67 @@ TEST(VegasMap, NoIntervalGrowsFarBeyondTheRatioToItsNeighbour) {
     EXPECT_EQ(m.edge(0, 0), 0.0);
     EXPECT_EQ(m.edge(0, B), 1.0);
   }
+}
+
+TEST(VegasMap, BlendKeepsAShareOfTheOldEdgesInOrder) {
+  VegasMap old(1, 40), m(1, 40);
+  std::vector<double> hist(40, 1.0);
+  for (int i = 0; i < 40; ++i) hist[i] = 1.0 + i * i;
+  m.refine(hist, 1.0);
+  const VegasMap refined = m;
+  m.blend(old, 0.3);
+  EXPECT_EQ(m.edge(0, 0), 0.0);
+  EXPECT_EQ(m.edge(0, 40), 1.0);
+  for (int i = 0; i < 40; ++i) {
+    EXPECT_NEAR(m.edge(0, i), 0.7 * refined.edge(0, i) + 0.3 * i / 40.0, 1e-15);
+    EXPECT_LT(m.edge(0, i), m.edge(0, i + 1));
+  }
+}
+
+// Training data on a uniform map of B intervals: per interval, the sum of
+// f(x)^2 at n evenly spread points (one row per axis, all alike).
+std::vector<double> uniform_training(int dims, int B, int n, const std::function<double(double)>& f) {
+  std::vector<double> h(static_cast<std::size_t>(dims) * B, 0.0);
+  for (int d = 0; d < dims; ++d)
+    for (int i = 0; i < B; ++i)
+      for (int k = 0; k < n; ++k) {
+        const double v = f((i + (k + 0.5) / n) / B);
+        h[static_cast<std::size_t>(d) * B + i] += v * v;
+      }
+  return h;
+}
+
+TEST(VegasStep, FoundWhereFDropsToNothingAtAnEdge) {
+  // exp(2 x) up to 0.55 and nothing beyond: a step, on every axis alike.
+  const auto step = [](double x) { return x < 0.55 ? std::exp(2 * x) : 0.0; };
+  EXPECT_EQ(vegas_step_axis(uniform_training(3, 216, 8, step), 3, 216), 0);
+  // Only on axis 2: the others smooth.
+  std::vector<double> h = uniform_training(3, 216, 8, [](double x) { return 1 + x; });
+  const std::vector<double> s = uniform_training(1, 216, 8, step);
+  std::copy(s.begin(), s.end(), h.begin() + 2 * 216);
+  EXPECT_EQ(vegas_step_axis(h, 3, 216), 2);
+  // A step up (nothing, then f) is a step too.
+  EXPECT_EQ(vegas_step_axis(uniform_training(1, 216, 8, [](double x) { return x < 0.3 ? 0.0 : 1.0; }),
+                            1, 216),
+            0);
+}
+
+TEST(VegasStep, NotFoundOnSmoothPeaksOrTheLuckySamplesOfANarrowOne) {
+  // A Gaussian of width 0.02 falls steeply, but never by 10^3 in one
+  // interval of 216 where it carries weight.
+  const auto peak = [](double x) { return std::exp(-(x - 0.4) * (x - 0.4) / (2 * 0.02 * 0.02)); };
+  EXPECT_EQ(vegas_step_axis(uniform_training(2, 216, 8, peak), 2, 216), -1);
+  EXPECT_EQ(vegas_step_axis(uniform_training(1, 216, 8, [](double x) { return 1 + std::sin(9 * x); }),
+                            1, 216),
+            -1);
+  // A peak that few samples hit: intervals of one lucky sample each, of
+  // unequal weights, between ones of none.
+  std::vector<double> lucky(216, 0.0);
+  const double hits[] = {3.0, 40.0, 0.5, 7.0, 12.0};
+  for (int k = 0; k < 5; ++k) lucky[100 + k] = hits[k];
+  EXPECT_EQ(vegas_step_axis(lucky, 1, 216), -1);
+  // Nothing seen at all.
+  EXPECT_EQ(vegas_step_axis(std::vector<double>(216, 0.0), 1, 216), -1);
 }
 
 TEST(VegasMap, FlatWeightKeepsEvenIntervals) {
