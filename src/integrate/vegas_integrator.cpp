@@ -383,7 +383,12 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
         // The averaged iterations go on the uniform map, as deep as they
         // may; the map is not trained again.
         uniform = frozen = true;
+        // One interval: every hypercube lies inside it, and the kernel
+        // maps its samples by the hypercube's affine map, with no lookup
+        // per sample.
+        B = 1;
         map = VegasMap(U, B);
+        iterate.set_bins(B);
         out.hypercubes = flat;
         out.map = "uniform";
       }
