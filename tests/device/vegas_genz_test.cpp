@@ -175,6 +175,7 @@ TEST(VegasGenz, FallsBackToTheUniformMapWhereTheMapDoesNotPay) {
   EXPECT_EQ(o.map, "uniform");
   EXPECT_LT(o.map_gain, kVegasUselessMap);
   EXPECT_EQ(o.hypercubes.per_axis, uniform_vegas_hypercubes(p.job.batch, 7).per_axis);
+  EXPECT_EQ(o.bins, 1);  // one interval, inside which every hypercube lies
   EXPECT_LT(std::abs(o.estimate.estimate - exact(osc)) / o.estimate.standard_error, 4);
   EXPECT_TRUE(o.reliable);
 
