@@ -63,7 +63,13 @@ worst (smallest) ratio and the median over integrands; per method the
 coverage of the 95% intervals and the count of |z| > 5, and for
 strata-vegas the same among the estimates it does not flag `reliable:
 false`. The per-integrand table is sorted by each integrand's worst
-ratio. --json OUT writes every run, the batteries and the summary.
+ratio. Beside it, the same ratios by the actual error, which no method's
+sigma enters: efficiency 1/(mean squared error over the seeds x median
+whole-process time), per peer the median and the worst, and per integrand
+the worst ("by error"); with few seeds it is noisy (3 seeds: a squared
+error's mean is good to a factor of about 2), but a peer whose sigma is
+too small gains nothing by it. --json OUT writes every run, the
+batteries and the summary.
 """
 import argparse
 import json
@@ -190,9 +196,15 @@ def summarize(batteries, rows, methods):
                     "median_wall": statistics.median(r["wall"] for r in rs),
                     "median_seconds": statistics.median(r["seconds"] for r in rs),
                     "max_abs_z": max(abs(r["z"]) for r in rs)}
+                # By the actual error instead of the reported one: 1/(mean
+                # squared error over the seeds x the median whole-process
+                # time). No method's sigma enters it, honest or not.
+                mse = statistics.fmean((r["estimate"] - r["exact"]) ** 2 for r in rs)
+                t = e["methods"][m]["median_wall"]
+                e["methods"][m]["efficiency_error_wall"] = 1 / (mse * t) if mse > 0 else math.inf
                 if m == SUBJECT:
                     e["methods"][m]["flagged"] = sum(not r["reliable"] for r in rs)
-            for kind in ("wall", "integration"):
+            for kind in ("wall", "integration", "error_wall"):
                 e[f"ratios_{kind}"] = {}
                 if SUBJECT in ms:
                     s = e["methods"][SUBJECT][f"efficiency_{kind}"]
@@ -201,6 +213,8 @@ def summarize(batteries, rows, methods):
                             e[f"ratios_{kind}"][p] = ratio(s, e["methods"][p][f"efficiency_{kind}"])
             ws = [v for v in e["ratios_wall"].values() if not math.isnan(v)]
             e["worst_ratio_wall"] = min(ws) if ws else math.nan
+            we = [v for v in e["ratios_error_wall"].values() if not math.isnan(v)]
+            e["worst_ratio_error_wall"] = min(we) if we else math.nan
             per.append(e)
     groups = {}
     for label in [b for b, _ in batteries] + (["all"] if len(batteries) > 1 else []):
@@ -209,7 +223,7 @@ def summarize(batteries, rows, methods):
         grp = {"integrands": len(sel), "methods": {}, "ratios": {}}
         for m in methods:
             grp["methods"][m] = method_stats([r for r in rsel if r["method"] == m])
-        for kind in ("wall", "integration"):
+        for kind in ("wall", "integration", "error_wall"):
             grp["ratios"][kind] = {}
             for p in PEERS:
                 vals = [(e[f"ratios_{kind}"][p], e) for e in sel
@@ -257,6 +271,12 @@ def report(a, batteries, per, groups, methods):
                 print(f"    {p:23}{fmt(w['median']):>9}{fmt(w['min']):>10}  "
                       f"{'(' + w['min_integrand'] + ')':30}{fmt(i['median']):>20}"
                       f"{fmt(i['min']):>10}")
+            print(f"  by the actual error (1/(mean (estimate - exact)^2 t), t the whole process):")
+            for p in PEERS:
+                x = grp["ratios"]["error_wall"].get(p)
+                if x:
+                    print(f"    {p:23}{fmt(x['median']):>9}{fmt(x['min']):>10}  "
+                          f"{'(' + x['min_integrand'] + ')':30}")
         print()
     peers = [p for p in PEERS if any(p in e["ratios_wall"] for e in per)]
     if not peers:
@@ -266,13 +286,14 @@ def report(a, batteries, per, groups, methods):
     w = len(cols)
     print(f"{'':36}|{' whole process':{w}} |{' integration only':{w}} |")
     print(f"{'battery':>10} {'integrand':17}{'worst':>8} |{cols} |{cols} |{'flagged':>8}"
-          f"{'max|z|':>8}")
+          f"{'max|z|':>8}{'by error':>10}")
     for e in sorted(per, key=lambda e: (math.isnan(e["worst_ratio_wall"]), e["worst_ratio_wall"])):
         sv = e["methods"].get(SUBJECT, {})
         print(f"{e['battery']:>10} {e['name']:17}{fmt(e['worst_ratio_wall']):>8} |"
               + "".join(f"{fmt(e['ratios_wall'][p]):>11}" for p in peers) + " |"
               + "".join(f"{fmt(e['ratios_integration'][p]):>11}" for p in peers) + " |"
-              + f"{sv.get('flagged', ''):>8}{fmt(sv.get('max_abs_z', math.nan)):>8}")
+              + f"{sv.get('flagged', ''):>8}{fmt(sv.get('max_abs_z', math.nan)):>8}"
+              + f"{fmt(e['worst_ratio_error_wall']):>10}")
 
 
 def machine():
