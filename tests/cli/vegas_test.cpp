@@ -19,7 +19,10 @@ const char* kHead = "[[job]]\nname = \"v\"\ndims = 2\nintegrand = \"x[0]\"\nsamp
 class VegasCli : public test::Cli {};
 
 TEST_F(VegasCli, ResultCarriesTheIterationsAndRefusesShards) {
-  const auto cfg = write("v.toml", std::string(kHead) + "sampler = \"vegas\"\nexact = 0.5\n");
+  // A map that pays (on x[0] alone vegas would fall back to the uniform map).
+  const auto cfg = write("v.toml",
+                         "[[job]]\nname = \"v\"\ndims = 2\nintegrand = \"exp(6 * x[0])\"\n"
+                         "samples = 100000\nsampler = \"vegas\"\nexact = 67.07146558212251\n");
   test::Proc r = test::run_strata("run " + cfg.string() + " --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = test::read_json(out / "v.json");
@@ -33,8 +36,9 @@ TEST_F(VegasCli, ResultCarriesTheIterationsAndRefusesShards) {
   EXPECT_TRUE(j.contains("chi2_p"));
   // The averaged iterations allow 150 hypercubes per axis, the warm-up's 31:
   // intervals the warm-up's hypercubes fit.
+  EXPECT_EQ(j["sampler_params"]["map"], "adaptive");
   EXPECT_EQ(j["sampler_params"]["bins"], deep_vegas_bins(31, 150));
-  EXPECT_LT(std::abs(j["estimate"].get<double>() - 0.5), 4 * j["stderr"].get<double>());
+  EXPECT_LT(std::abs(j["estimate"].get<double>() - 67.07146558212251), 4 * j["stderr"].get<double>());
   // Same config and seed: the same bits.
   test::Proc again = test::run_strata("run " + cfg.string() + " --out " + (dir / "b").string());
   ASSERT_EQ(again.status, 0);
