@@ -408,14 +408,6 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
       } else if (it >= W) {
         last_map = map;
       }
-      if (it + 1 < T && !frozen) {
-        // Trained on hypercube variances (after a step), the refinement
-        // keeps a share of the map it refines (kVegasStepKeep).
-        const std::optional<VegasMap> before =
-            out.step_axis >= 0 ? std::optional<VegasMap>(map) : std::nullopt;
-        map.refine(o.train, job.integral().vegas.alpha);
-        if (before) map.blend(*before, kVegasStepKeep);
-      }
       if (it == 0 && B_step && (out.step_axis = vegas_step_axis(o.train, U, B)) >= 0) {
         // From here on the map trains on the hypercubes' variances, which
         // gather its intervals at the step (vegas_step_axis). It starts
@@ -430,6 +422,13 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
         out.hypercubes = main;
         iterate.set_bins(B);
         sigma.clear();
+      } else if (it + 1 < T && !frozen) {
+        // Trained on hypercube variances (after a step), the refinement
+        // keeps a share of the map it refines (kVegasStepKeep).
+        const std::optional<VegasMap> before =
+            out.step_axis >= 0 ? std::optional<VegasMap>(map) : std::nullopt;
+        map.refine(o.train, job.integral().vegas.alpha);
+        if (before) map.blend(*before, kVegasStepKeep);
       }
 
       first_sample += n;
