@@ -291,7 +291,7 @@ int vegas_step_bins(const Job& job, int bins) {
   const auto& v = job.integral().vegas;
   if (v.bins || v.warmup < 2) return 0;
   const int m = most_vegas_per_axis(job.batch, job.point_dims());
-  if (plan_vegas_hypercubes(job.batch, job.point_dims(), bins).per_axis >= bins) return 0;
+  if (m >= bins) return 0;  // the averaged hypercubes lie inside the intervals already
   const int mw = most_vegas_per_axis(v.warmup_samples, job.point_dims());
   if (mw < kVegasStepCubes) return 0;
   const int b = deep_vegas_bins(mw, m);
@@ -308,11 +308,12 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
   // The hypercubes of each kind of iteration; buffers fit the larger.
   VegasHypercubes warm = plan_vegas_hypercubes(job.integral().vegas.warmup_samples, U, B);
   VegasHypercubes main = plan_vegas_hypercubes(job.batch, U, B);
-  // The intervals and hypercubes should the first iteration find a step.
+  // The intervals and hypercubes should the first iteration find a step
+  // (the same as above where none is looked for).
   const int B_step = vegas_step_bins(job, B);
   const VegasHypercubes warm_step =
-      plan_vegas_hypercubes(job.integral().vegas.warmup_samples, U, B_step ? B_step : B);
-  const VegasHypercubes main_step = plan_vegas_hypercubes(job.batch, U, B_step ? B_step : B);
+      B_step ? plan_vegas_hypercubes(job.integral().vegas.warmup_samples, U, B_step) : warm;
+  const VegasHypercubes main_step = B_step ? plan_vegas_hypercubes(job.batch, U, B_step) : main;
   // The averaged iterations' hypercubes should the warm-up show the map
   // does not pay (vegas_map_useless): its iterations must be alike.
   const int W = job.integral().vegas.warmup;
@@ -321,8 +322,8 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
   const VegasHypercubes flat = uniform_vegas_hypercubes(job.batch, U);
   out.hypercubes = main;
   const std::uint64_t max_h =
-      std::max({W ? warm.hypercubes : 1, main.hypercubes, may_fall_back ? flat.hypercubes : 1,
-                B_step ? warm_step.hypercubes : 1, B_step ? main_step.hypercubes : 1});
+      std::max({W ? warm_step.hypercubes : 1, W ? warm.hypercubes : 1, main.hypercubes,
+                main_step.hypercubes, may_fall_back ? flat.hypercubes : 1});
   const std::uint64_t max_n = std::max(job.integral().vegas.warmup_samples, job.batch);
   const double volume = job.estimate_scale();
   try {
