@@ -50,6 +50,7 @@ set(STRATA_DEVICE_TESTS
   device/tabulated_test.cpp
   device/target_test.cpp
   device/vegas_genz_test.cpp
+  device/vegas_nets_test.cpp
   device/vegas_test.cpp
   device/warps_test.cpp)
 set(STRATA_CLI_TESTS

@@ -62,7 +62,14 @@ std::uint64_t default_pilot(std::uint64_t samples);
 // The keys of a vegas job (docs/SAMPLERS.md). The warm-up iterations share
 // warmup_fraction of the samples and only train the map; the other
 // iterations split the rest evenly and are averaged into the estimate.
+// What the averaged samples are (docs/SAMPLERS.md, vegas): `random`, the
+// VEGAS+ iterations; `sobol`, scrambled Sobol' nets through the map the
+// warm-up trained; `auto`, whichever of those (and nets on the uniform map)
+// a probe at the end of the warm-up finds the least variance per sample in.
+enum class VegasPoints { Auto, Random, Sobol };
+const char* to_string(VegasPoints p);
 struct VegasSettings {
+  VegasPoints points = VegasPoints::Auto;
   int iterations = 0;                // averaged; 0: default_vegas_iterations, set by split_vegas
   int warmup = 5;                    // train the map only
   double warmup_fraction = 0.1;      // of samples, for all the warm-up iterations
@@ -70,6 +77,9 @@ struct VegasSettings {
   double alpha = 1.0;                // damping of the map's refinement (0: none)
   double beta = 0.75;                // damping of the samples' allocation to hypercubes (0: even)
   std::uint64_t warmup_samples = 0;  // per warm-up iteration, set by Job::split_vegas
+  // points = "auto": the probe's samples (two sets of kVegasProbeNets nets),
+  // taken from the averaged ones; set by Job::split_vegas, 0 when no probe runs
+  std::uint64_t probe_samples = 0;
   int total_iterations() const { return iterations + warmup; }
 };
 
@@ -195,6 +205,12 @@ struct Job {
   // (its points come from dims + 1 exponential spacings), else dims.
   int point_dims() const;
   bool unit_box() const;
+  // Whether a vegas job's averaged samples may be Sobol' nets through its
+  // map (VegasPoints): on the box, with no importance of its own.
+  bool vegas_nets_apply() const {
+    return integral().domain == Domain::Box &&
+           integral().importance.method == Importance::Method::None;
+  }
   // The RNG stream of this job: a hash of its name, so adding or reordering
   // jobs in a config never changes another job's numbers.
   std::uint32_t stream() const;

@@ -328,9 +328,10 @@ __kernel void strata_integrate(ulong first_sample, uint batch_size, uint chunks_
                                __constant strata_scalar* reals, __constant long* ints,
                                __global const uint* sobol, uint sobol_bits,
                                __global double* out_moments, __global uint* out_counts,
-                               __global ulong* out_tries, __global const strata_scalar* table) {
+                               __global ulong* out_tries, __global const strata_scalar* table,
+                               uint table_bins) {
   const strata_job job = {key0,  key1,       stream, reals, ints, strata_layout, strata_inv,
-                          sobol, sobol_bits, table};
+                          sobol, sobol_bits, table, table_bins};
   const uint first = get_global_id(0) * per_item;
   for (uint c = first; c < min(first + per_item, chunks); ++c)
     strata_chunk(c, first_sample, batch_size, chunks_per_batch, &job, out_moments, out_counts,

@@ -5,7 +5,7 @@
 // Defined by the host before this file: DIMS (of the integrand's x),
 // STRATA_UDIMS (of the point set's u), STRATA_DOMAIN and STRATA_IMPORTANCE
 // (numbers of common/shared.h), STRATA_UNIT_BOX, STRATA_COS_EXPONENT,
-// STRATA_TAB_BINS, and strata_integrand(), the user's code (with
+// and strata_integrand(), the user's code (with
 // strata_pdf() and strata_icdf() for inverse_cdf importance). The job's
 // values come as arguments: the RNG key and stream, and `reals` (lower
 // bounds and widths per axis, then the real parameters) and `ints` (integer
@@ -19,7 +19,8 @@ typedef struct {
   __constant double* inv;
   __global const uint* sobol;  // per batch of the launch, per axis: bits words + shift
   uint sobol_bits;
-  __global const strata_scalar* table;  // tabulated: per axis, STRATA_TAB_BINS + 1 edges
+  __global const strata_scalar* table;  // tabulated: per axis, table_bins + 1 edges
+  uint table_bins;
 } strata_job;
 
 // The job's warp onto its domain, where that is not the box (which the
@@ -52,8 +53,8 @@ STRATA_INLINE real strata_value(real* u, const strata_job* job) {
   }
   return strata_integrand(u, job->reals, job->ints) / p;
 #elif STRATA_IMPORTANCE == STRATA_IMPORTANCE_TABULATED
-  // The pilot's density, STRATA_TAB_BINS intervals to an axis.
-  const real w = strata_warp_tabulated(u, DIMS, STRATA_TAB_BINS, job->table, job->reals,
+  // The table's density, table_bins intervals to an axis.
+  const real w = strata_warp_tabulated(u, DIMS, (int)job->table_bins, job->table, job->reals,
                                        job->reals + DIMS);
   return strata_integrand(u, job->reals, job->ints) * w;
 #elif STRATA_DOMAIN == STRATA_DOMAIN_BOX

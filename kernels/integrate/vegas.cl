@@ -188,7 +188,7 @@ __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint
   const uint gid = get_global_id(0);
   if (gid >= parts) return;
   const uint part = first_part + gid;
-  const strata_job job = {key0, key1, stream, reals, ints, 0, 0, 0, 0, 0};
+  const strata_job job = {key0, key1, stream, reals, ints, 0, 0, 0, 0, 0, 0};
   const STRATA_ULANE iota = STRATA_IOTA;
   __global double* hist = out_hist + (ulong)gid * STRATA_UDIMS * bins;
   for (uint i = 0; i < STRATA_UDIMS * bins; ++i) hist[i] = 0;

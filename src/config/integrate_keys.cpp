@@ -39,6 +39,7 @@ const std::vector<std::string> kIntegrateKeys = {"name",
                                                  "warmup_fraction",
                                                  "alpha",
                                                  "beta",
+                                                 "points",
                                                  "time_limit"};
 
 // The file line of each line of a TOML string's value, given the text from

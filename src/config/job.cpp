@@ -51,8 +51,18 @@ void Job::split_vegas() {
                                      integral().vegas.warmup_fraction) /
               w
         : 0;
-  batch = (samples - w * integral().vegas.warmup_samples) / i;
-  const std::uint64_t total = w * integral().vegas.warmup_samples + i * batch;
+  // The probe of an auto job comes out of the averaged samples, so that the
+  // job draws no more than it was given whichever way the probe goes.
+  const std::uint64_t probe_net = vegas_probe_net(integral().vegas.warmup_samples);
+  integral().vegas.probe_samples =
+      integral().vegas.points == VegasPoints::Auto && w > 0 && vegas_nets_apply() && probe_net
+          ? 2 * kVegasProbeNets * probe_net
+          : 0;
+  const std::uint64_t averaged = samples - w * integral().vegas.warmup_samples;
+  if (integral().vegas.probe_samples * 4 > averaged) integral().vegas.probe_samples = 0;
+  batch = (averaged - integral().vegas.probe_samples) / i;
+  const std::uint64_t total =
+      w * integral().vegas.warmup_samples + integral().vegas.probe_samples + i * batch;
   if (total != samples && !requested_samples) requested_samples = samples;
   samples = total;
 }
@@ -97,6 +107,18 @@ std::optional<Domain> domain_from_string(std::string_view name) {
   for (Domain d : {Domain::Box, Domain::Hemisphere, Domain::Sphere, Domain::Simplex})
     if (name == to_string(d)) return d;
   return std::nullopt;
+}
+
+const char* to_string(VegasPoints p) {
+  switch (p) {
+    case VegasPoints::Auto:
+      return "auto";
+    case VegasPoints::Random:
+      return "random";
+    case VegasPoints::Sobol:
+      return "sobol";
+  }
+  return "?";
 }
 
 const char* to_string(Importance::Method m) {
@@ -210,9 +232,11 @@ nlohmann::json Job::resolved() const {
                   {"warmup", integral().vegas.warmup},
                   {"warmup_fraction", integral().vegas.warmup_fraction},
                   {"warmup_samples", integral().vegas.warmup_samples},
+                  {"probe_samples", integral().vegas.probe_samples},
                   {"bins", integral().vegas.bins},
                   {"alpha", integral().vegas.alpha},
-                  {"beta", integral().vegas.beta}};
+                  {"beta", integral().vegas.beta},
+                  {"points", to_string(integral().vegas.points)}};
   return j;
 }
 
@@ -283,9 +307,15 @@ Job job_from_resolved(const nlohmann::json& r) {
       j.integral().vegas.warmup = v.at("warmup").get<int>();
       j.integral().vegas.warmup_fraction = v.at("warmup_fraction").get<double>();
       j.integral().vegas.warmup_samples = v.at("warmup_samples").get<std::uint64_t>();
+      j.integral().vegas.probe_samples = v.value("probe_samples", std::uint64_t{0});
       j.integral().vegas.bins = v.at("bins").get<int>();
       j.integral().vegas.alpha = v.at("alpha").get<double>();
       j.integral().vegas.beta = v.at("beta").get<double>();
+      const std::string points = v.value("points", "random");
+      if (points == "auto") j.integral().vegas.points = VegasPoints::Auto;
+      else if (points == "random") j.integral().vegas.points = VegasPoints::Random;
+      else if (points == "sobol") j.integral().vegas.points = VegasPoints::Sobol;
+      else throw std::runtime_error("unknown vegas points '" + points + "'");
     }
     if (j.batch < 1 || j.samples < 1) throw std::runtime_error("samples and batch must be >= 1");
     return j;

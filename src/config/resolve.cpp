@@ -37,6 +37,12 @@ void check_vegas_job(const JobInput& in, Job& job) {
     c.error(job.line, in.key("target_rel_error"),
             "a vegas job runs a fixed number of iterations; a target error is not supported "
             "with it yet (drop the target, or use another sampler)");
+  const toml::node* points = in.t.get("points");
+  if (points && says_vegas(in.t) && job.integral().vegas.points == VegasPoints::Sobol &&
+      !job.vegas_nets_apply())
+    c.error(line_of(*points), in.key("points"),
+            "Sobol' nets through the map need domain = \"box\" and no importance; drop "
+            "points (or set it to \"random\")");
 }
 
 // The tabulated pilot, the batch, and a vegas job's iterations, where the

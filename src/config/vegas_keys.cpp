@@ -1,4 +1,5 @@
-// The vegas keys: iterations, warmup, bins, warmup_fraction, alpha, beta.
+// The vegas keys: iterations, warmup, bins, warmup_fraction, alpha, beta,
+// points.
 // Checked against the config's own sampler, so that `run --sampler plain`
 // still runs a vegas config.
 #include <nlohmann/json.hpp>
@@ -61,6 +62,15 @@ void read_vegas_keys(const JobInput& in, Job& job) {
   v.real("alpha", 4, job.integral().vegas.alpha);
   v.real("warmup_fraction", 0.9, job.integral().vegas.warmup_fraction);
   v.real("beta", 1, job.integral().vegas.beta);
+  if (const toml::node* n = v.get("points")) {
+    const auto s = n->as_string();
+    const std::string p = s ? s->get() : "";
+    if (p == "auto") job.integral().vegas.points = VegasPoints::Auto;
+    else if (p == "random") job.integral().vegas.points = VegasPoints::Random;
+    else if (p == "sobol") job.integral().vegas.points = VegasPoints::Sobol;
+    else
+      in.c.error(line_of(*n), in.key("points"), "must be \"auto\", \"random\" or \"sobol\"");
+  }
 }
 
 }  // namespace strata::cfg

@@ -158,8 +158,12 @@ std::vector<std::string> integrate_warnings(const Job& job, const Estimate& e, b
     warnings.push_back(
         "samples rounded down from " + std::to_string(job.requested_samples) + " to " +
         std::to_string(job.samples) + " (" + std::to_string(job.integral().vegas.warmup) +
-        " warm-up iterations of " + std::to_string(job.integral().vegas.warmup_samples) + " and " +
-        std::to_string(job.integral().vegas.iterations) + " of " + std::to_string(job.batch) + ")");
+        " warm-up iterations of " + std::to_string(job.integral().vegas.warmup_samples) +
+        (job.integral().vegas.probe_samples
+             ? ", a probe of " + std::to_string(job.integral().vegas.probe_samples)
+             : std::string()) +
+        " and " + std::to_string(job.integral().vegas.iterations) + " of " +
+        std::to_string(job.batch) + ")");
   else if (job.requested_samples)
     warnings.push_back("samples rounded down from " + std::to_string(job.requested_samples) +
                        " to " + std::to_string(job.samples) + " (" + std::to_string(job.batches()) +

@@ -82,7 +82,6 @@ std::string integrate_source(const Job& job, int width, bool positions) {
     << "#define STRATA_COS_EXPONENT " << exponent_literal(job.integral().importance.exponent)
     << "\n"
     << "#define STRATA_REJECTION_MAX " << exponent_literal(job.integral().importance.max) << "\n"
-    << "#define STRATA_TAB_BINS " << job.integral().importance.bins << "\n"
     << "#define STRATA_SAMPLER " << static_cast<int>(job.sampler) << "\n"
     << "#define STRATA_UNIT_BOX " << (job.unit_box() ? 1 : 0) << "\n";
   append_file(s, "common/lanes.cl");

@@ -128,6 +128,7 @@ struct KernelArgs {
   const cl::Buffer* counts = nullptr;
   const cl::Buffer* tries = nullptr;
   const cl::Buffer* table = nullptr;
+  cl_uint table_bins = 1;
 };
 
 // Sets the arguments and enqueues one work-item per per_item chunks, padded to whole
@@ -154,6 +155,7 @@ void enqueue_integrate(cl::CommandQueue& q, cl::Kernel& k, const KernelArgs& a, 
   k.setArg(15, *a.counts);
   k.setArg(16, *a.tries);
   k.setArg(17, *a.table);
+  k.setArg(18, a.table_bins);
   const std::uint64_t items =
       std::max<std::uint64_t>((a.chunks - offset + a.per_item - 1) / a.per_item, 1);
   const cl::NDRange from = offset ? cl::NDRange(offset) : cl::NullRange;
@@ -189,7 +191,10 @@ struct Launch {
 
 }  // namespace
 
-IntegrateBuild prepare(Device& device, ProgramCache& cache, const Job& job) {
+namespace {
+
+// The job's program alone (prepare() adds the programs it leans on).
+IntegrateBuild prepare_program(Device& device, ProgramCache& cache, const Job& job) {
   const auto t0 = Clock::now();
   IntegrateBuild p;
   p.job = job;
@@ -215,12 +220,6 @@ IntegrateBuild prepare(Device& device, ProgramCache& cache, const Job& job) {
       p.program = *prog;
       p.width = width;
       p.cache = where();
-      if (job.integral().importance.method == Importance::Method::Tabulated) {
-        Job pilot = job;
-        pilot.sampler = Sampler::Vegas;
-        pilot.integral().importance = Importance{};
-        p.pilot = std::make_shared<IntegrateBuild>(prepare(device, cache, pilot));
-      }
       p.build_seconds = since(t0);
       return p;
     }
@@ -229,6 +228,26 @@ IntegrateBuild prepare(Device& device, ProgramCache& cache, const Job& job) {
   // the log the user reads points into their file.
   cache.try_build(device, integrate_source(job, 1, true), opts, &log);
   throw BuildError("the integrand of job '" + job.name + "' does not compile", log);
+}
+
+}  // namespace
+
+IntegrateBuild prepare(Device& device, ProgramCache& cache, const Job& job) {
+  const auto t0 = Clock::now();
+  IntegrateBuild p = prepare_program(device, cache, job);
+  if (job.integral().importance.method == Importance::Method::Tabulated) {
+    Job pilot = job;
+    pilot.sampler = Sampler::Vegas;
+    pilot.integral().importance = Importance{};
+    pilot.integral().vegas.points = VegasPoints::Random;
+    p.pilot = std::make_shared<IntegrateBuild>(prepare_program(device, cache, pilot));
+  }
+  if (job.sampler == Sampler::Vegas && job.integral().vegas.points != VegasPoints::Random &&
+      job.vegas_nets_apply())
+    p.nets = std::make_shared<IntegrateBuild>(
+        prepare_program(device, cache, vegas_nets_job(job, {kMinVegasNet, 2}, job.seed)));
+  p.build_seconds = since(t0);
+  return p;
 }
 
 void warm_up(Device& device, IntegrateBuild& p, std::size_t requested_wg) {
@@ -374,6 +393,7 @@ struct Slot {
 struct LaunchBuffers {
   DataBuffers data;
   cl::Buffer table;
+  cl_uint table_bins = 1;  // intervals per axis of the table
   LayoutBuffers main_layout, tail_layout;
   Slot slots[2];
 };
@@ -386,6 +406,7 @@ LaunchBuffers make_buffers(Device& device, const IntegrateBuild& pj, const Launc
     if (pj.table.empty())
       throw std::logic_error("a tabulated job ran before its warm-up ran the pilot");
     b.table = upload_reals(device, job.integral().precision, pj.table);
+    b.table_bins = static_cast<cl_uint>(pj.table.size() / job.point_dims() - 1);
   } else {
     b.table = cl::Buffer(device.context(), CL_MEM_READ_ONLY, 64);
   }
@@ -450,6 +471,7 @@ void enqueue(Device& device, cl::Kernel& kernel, const Job& job, LaunchBuffers& 
   a.counts = &s.counts;
   a.tries = &s.tries;
   a.table = &b.table;
+  a.table_bins = b.table_bins;
   s.enqueued = Clock::now();
   const std::uint64_t items = (l.units + a.per_item - 1) / a.per_item;
   enqueue_integrate(q, kernel, a, launch_group_size(device, wg, items), first);

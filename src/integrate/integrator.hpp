@@ -28,6 +28,10 @@ struct IntegrateBuild {
   std::shared_ptr<IntegrateBuild> pilot;
   std::vector<double> table;
   double pilot_seconds = 0;
+  // vegas on the box whose points are not "random" (VegasPoints), of any
+  // sample count: the program that draws its Sobol' nets, the job as a
+  // sobol one with its map as a tabulated density (vegas_nets_job).
+  std::shared_ptr<IntegrateBuild> nets;
 };
 
 // Tries the vector build first and falls back to scalar work-items when the

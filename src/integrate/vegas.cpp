@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+
+#include "core/moments.hpp"
 
 namespace strata {
 
@@ -435,6 +438,44 @@ bool vegas_map_useless(const VegasIteration& first, const std::vector<VegasItera
     if (!(std::abs(t.estimate - first.estimate) < 3 * std::sqrt(a * a + b * b))) return false;
   }
   return true;
+}
+
+VegasNets plan_vegas_nets(std::uint64_t n, std::uint64_t at_least) {
+  VegasNets v;
+  if (at_least == 0 || n / at_least < kMinVegasNet) return v;
+  v.net = std::uint64_t{1};
+  while (v.net * 2 <= n / at_least) v.net *= 2;
+  v.count = n / v.net;
+  return v;
+}
+
+double vegas_net_gain(const VegasIteration& last, std::uint64_t last_samples, double net_estimate,
+                      double net_error, std::uint64_t net_samples) {
+  const double a = last.standard_error, b = net_error;
+  if (!(a > 0) || !std::isfinite(a) || !(b >= 0) || !std::isfinite(b)) return 0;
+  if (!(std::abs(net_estimate - last.estimate) <= 3 * std::sqrt(a * a + b * b))) return 0;
+  const double v_last = a * a * static_cast<double>(last_samples);
+  const double v_net = b * b * static_cast<double>(net_samples);
+  const double gain = v_net > 0 ? v_last / v_net : HUGE_VAL;
+  return gain >= kVegasNetsMargin ? gain : 0;
+}
+
+std::vector<std::string> vegas_net_doubts(double estimate, double error, const VegasIteration& last,
+                                          std::uint64_t nonfinite) {
+  std::vector<std::string> why;
+  char buf[160];
+  const double a = last.standard_error;
+  if (std::isfinite(a) &&
+      !(std::abs(estimate - last.estimate) <= 4 * std::sqrt(a * a + error * error))) {
+    std::snprintf(buf, sizeof buf,
+                  "the nets' estimate lies %.3g combined sigma from the warm-up's last iteration's",
+                  std::abs(estimate - last.estimate) / std::sqrt(a * a + error * error));
+    why.push_back(std::string(buf) +
+                  ": one of them missed part of the integrand; raise warmup or samples");
+  }
+  if (nonfinite > 0)
+    why.push_back(std::to_string(nonfinite) + " samples were NaN or Inf and were left out");
+  return why;
 }
 
 }  // namespace strata

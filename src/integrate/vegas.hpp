@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "kernels/common/shared.h"
+#include "strata/config.hpp"
 
 namespace strata {
 
@@ -230,6 +231,55 @@ bool vegas_map_useless(const VegasIteration& first, const std::vector<VegasItera
 // The hypercubes of an iteration of n samples on the uniform map: the most
 // per axis n allows, with no intervals to be commensurate with.
 VegasHypercubes uniform_vegas_hypercubes(std::uint64_t n, int dims);
+
+// Sobol' nets instead of the averaged iterations (VegasPoints). The map's
+// rule is importance sampling's optimum, and stratification with two
+// samples to a hypercube takes the variance down as n^-(1 + 2/d) at best;
+// a scrambled net takes that of a smooth integrand down as about n^-3
+// (Owen), so on smooth integrands, and on peaks that the map flattens,
+// nets through the map (or through none) have orders of magnitude less
+// variance than any iteration. Where f steps or peaks off the map's axes,
+// the VEGAS+ iterations win. So at the end of the warm-up a probe of
+// kVegasProbeNets nets through the trained map, and as many through the
+// uniform one, is set against the warm-up's last iteration at equal
+// samples; nets take the averaged samples only when their variance per
+// sample is below the iteration's by kVegasNetsMargin (the probe's
+// variance rests on 7 degrees of freedom), and their estimate agrees with
+// the iteration's (3 combined sigma: nets that all missed a peak the map
+// found have a tiny error about a wrong value). docs/SAMPLERS.md has the
+// figures. (kVegasProbeNets and kMinVegasNet are in strata/config.hpp,
+// where a job's split of its samples reserves the probe's.)
+constexpr std::uint64_t kVegasNets = 16;
+constexpr double kVegasNetsMargin = 2;
+// `count` nets of `net` points each, net a power of two (each is then a
+// whole (t, m, d)-net).
+struct VegasNets {
+  std::uint64_t net = 0, count = 0;
+  std::uint64_t samples() const { return net * count; }
+};
+// The nets of n samples, at least `at_least` of them: the largest power of
+// two that leaves that many, and as many nets of it as n holds (between
+// at_least and twice it); none (count 0) when such a net would have fewer
+// than kMinVegasNet points.
+VegasNets plan_vegas_nets(std::uint64_t n, std::uint64_t at_least);
+// Whether the probe at the end of the warm-up chooses nets: the probe's
+// variance per sample `net_var` against the warm-up's last iteration's
+// `last` (its error, over the unit cube, at `last_samples`), and the
+// probe's estimate and error against the iteration's (see above). Returns
+// the gain (the iteration's variance per sample over the nets'), or 0 when
+// the nets do not qualify.
+double vegas_net_gain(const VegasIteration& last, std::uint64_t last_samples, double net_estimate,
+                      double net_error, std::uint64_t net_samples);
+// The reasons the nets' estimate (its error `error`, over the unit cube)
+// should not be trusted, empty if none: an estimate that disagrees with the
+// warm-up's last iteration beyond 4 combined sigma (the nets, or the
+// iteration, missed part of the integrand), samples that were NaN or Inf.
+// No test of one net against the others: a scrambled net's error is
+// heavy-tailed by nature (most nets near exact, a few far off), and the
+// spread of the net means, which those few dominate, still gives an honest
+// interval, since the mean's error is theirs too.
+std::vector<std::string> vegas_net_doubts(double estimate, double error, const VegasIteration& last,
+                                          std::uint64_t nonfinite);
 
 // The inverse-variance weighted average of the iterations, and their
 // chi^2 = sum (I_i - I)^2 / sigma_i^2 on k - 1 degrees of freedom.

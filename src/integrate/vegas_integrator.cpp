@@ -242,7 +242,73 @@ class Iterator {
   std::vector<cl_uint> host_part_counts_;
 };
 
+// A seed of its own for each set of nets (`which`: 0 the averaged nets, 1
+// and 2 the probe's), a function of the job's: their scrambles are then
+// independent of one another. The splitmix64 finalizer (Steele, Lea and
+// Flood, "Fast splittable pseudorandom number generators", OOPSLA 2014).
+std::uint64_t nets_seed(std::uint64_t seed, std::uint64_t which) {
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (which + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+struct NetsOut {
+  Estimate estimate;  // over the job's domain
+  bool stopped = false;
+};
+
+// `nets` through `map`, drawn by the job's nets program (its map as the
+// table of a tabulated density); progress counts from `first_sample`.
+NetsOut run_nets(Device& device, const IntegrateBuild& pj, const VegasMap& map,
+                 const VegasNets& nets, std::uint64_t which, std::uint64_t first_sample,
+                 std::uint64_t stop_index, const RunOptions& opts) {
+  IntegrateBuild b = *pj.nets;
+  b.job = vegas_nets_job(pj.job, nets, nets_seed(pj.job.seed, which));
+  b.table = map.edges();
+  RunOptions o;
+  o.work_group_size = opts.work_group_size;
+  NetsOut out;
+  if (opts.progress)
+    o.progress = [&](std::uint64_t done, std::uint64_t) {
+      opts.progress(first_sample + done, pj.job.samples);
+    };
+  if (opts.after_launch)
+    o.after_launch = [&](std::uint64_t, const Reducer&) {
+      return opts.after_launch(stop_index, Reducer{});
+    };
+  const IntegrateOutcome io = run_integrate(device, b, o);
+  out.stopped = !io.complete;
+  out.estimate = io.estimate;
+  return out;
+}
+
 }  // namespace
+
+bool vegas_may_use_nets(const Job& job) {
+  const VegasSettings& v = job.integral().vegas;
+  if (v.points == VegasPoints::Random || !job.vegas_nets_apply()) return false;
+  const std::uint64_t averaged = job.batch * static_cast<std::uint64_t>(v.iterations);
+  if (plan_vegas_nets(averaged, kVegasNets).count == 0) return false;
+  return v.points == VegasPoints::Sobol || v.probe_samples > 0;
+}
+
+Job vegas_nets_job(const Job& job, const VegasNets& nets, std::uint64_t seed) {
+  Job j = job;
+  j.sampler = Sampler::Sobol;
+  j.integral().importance = Importance{};
+  j.integral().importance.method = Importance::Method::Tabulated;
+  j.integral().vegas = VegasSettings{};
+  j.samples = nets.samples();
+  j.requested_samples = 0;
+  j.batch = nets.net;
+  j.batch_given = true;
+  j.seed = seed;
+  j.target_abs.reset();
+  j.target_rel.reset();
+  j.time_limit.reset();
+  return j;
+}
 
 void warm_up_vegas(Device& device, IntegrateBuild& p, std::size_t requested_wg) {
   const auto t0 = Clock::now();
@@ -352,6 +418,50 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
     const auto plan = [&](int i) -> const VegasHypercubes& {
       return i < W ? warm : uniform ? flat : main;
     };
+    const auto stopped = [&] {
+      out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+      return out;
+    };
+    // The averaged samples as Sobol' nets through m (VegasPoints), after
+    // the warm-up; false when stopped.
+    // The nets program is there for every job whose points are not
+    // "random", of whatever size (a sweep's builds are shared across its
+    // sample counts); whether these samples allow nets is the job's.
+    const VegasPoints points = job.integral().vegas.points;
+    const bool use_nets = pj.nets && vegas_may_use_nets(job);
+    const auto finish_with_nets = [&](const VegasMap& m, const char* map_name) {
+      // The averaged samples, and whatever of the probe's did not run (one
+      // candidate where the warm-up fell back to the uniform map).
+      const VegasNets nets =
+          plan_vegas_nets(job.batch * static_cast<std::uint64_t>(job.integral().vegas.iterations) +
+                              job.integral().vegas.probe_samples - out.probe_samples,
+                          kVegasNets);
+      const NetsOut no = run_nets(device, pj, m, nets, 0, first_sample, W, opts);
+      if (no.stopped) return false;
+      out.points = "sobol";
+      out.net_map = map_name;
+      out.nets = nets;
+      out.bins = m.bins();
+      const Estimate& e = no.estimate;
+      VegasIteration last;
+      last.standard_error = NAN;  // no warm-up to check against
+      if (!warmed.empty()) last = warmed.back();
+      out.doubts =
+          vegas_net_doubts(e.estimate / volume, e.standard_error / volume, last, e.nonfinite);
+      out.reliable = out.doubts.empty();
+      // Nets have no iterations whose agreement chi^2 could test.
+      out.average.estimate = e.estimate / volume;
+      out.average.standard_error = e.standard_error / volume;
+      out.average.dof = static_cast<int>(nets.count) - 1;
+      out.estimate = e;
+      out.complete = true;
+      out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+      return true;
+    };
+    if (W == 0 && use_nets && points == VegasPoints::Sobol) {
+      if (finish_with_nets(VegasMap(U, 1), "uniform")) out.map = "uniform";
+      return stopped();
+    }
     for (; it < T; ++it) {
       const std::uint64_t n = job.vegas_iteration_samples(it);
       const VegasHypercubes& strata = plan(it);
@@ -361,10 +471,9 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
       if (sigma.size() != H) sigma.clear();
       // The next iteration moves samples by this one's sigmas only if it has
       // the same hypercubes and samples enough to spare (vegas_adapts).
-      const bool next_adapts =
-          it + 1 < T && job.integral().vegas.beta > 0 &&
-          plan(it + 1).hypercubes == H &&
-          vegas_adapts(job.vegas_iteration_samples(it + 1), H);
+      const bool next_adapts = it + 1 < T && job.integral().vegas.beta > 0 &&
+                               plan(it + 1).hypercubes == H &&
+                               vegas_adapts(job.vegas_iteration_samples(it + 1), H);
       // The map is refined after every iteration but the last.
       IterationOut o = iterate.run(map, strata, n, first_sample, sigma, next_adapts,
                                    it + 1 < T && !frozen ? Training::Vegas : Training::None);
@@ -437,6 +546,43 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
       if (it + 1 < T && opts.after_launch && !opts.after_launch(it + 1, Reducer{})) {
         out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
         return out;
+      }
+      if (it == W - 1 && use_nets && points == VegasPoints::Sobol) {
+        finish_with_nets(map, uniform ? "uniform" : "adaptive");
+        return stopped();
+      }
+      if (it == W - 1 && use_nets && points == VegasPoints::Auto) {
+        // The probe: nets through the trained map and through the uniform
+        // one, each against the warm-up's last iteration (vegas_net_gain).
+        const VegasNets probe{vegas_probe_net(job.integral().vegas.warmup_samples),
+                              kVegasProbeNets};
+        struct Candidate {
+          VegasMap map;
+          const char* name;
+          std::uint64_t which;
+        };
+        std::vector<Candidate> candidates;
+        if (!uniform) candidates.push_back({map, "adaptive", 1});
+        candidates.push_back({VegasMap(U, 1), "uniform", 2});
+        int pick = -1;
+        for (std::size_t c = 0; c < candidates.size(); ++c) {
+          const NetsOut po = run_nets(device, pj, candidates[c].map, probe, candidates[c].which,
+                                      first_sample, static_cast<std::uint64_t>(W), opts);
+          if (po.stopped) return stopped();
+          first_sample += probe.samples();
+          out.probe_samples += probe.samples();
+          const double g = vegas_net_gain(warmed.back(), job.integral().vegas.warmup_samples,
+                                          po.estimate.estimate / volume,
+                                          po.estimate.standard_error / volume, probe.samples());
+          if (g > out.net_gain) {
+            out.net_gain = g;
+            pick = static_cast<int>(c);
+          }
+        }
+        if (pick >= 0) {
+          finish_with_nets(candidates[pick].map, candidates[pick].name);
+          return stopped();
+        }
       }
     }
 

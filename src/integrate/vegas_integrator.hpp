@@ -49,6 +49,17 @@ int vegas_bins(const Job& job);
 // than kVegasStepCubes hypercubes per axis, or a map trained so already).
 int vegas_step_bins(const Job& job, int bins);
 
+// Whether a vegas job may draw its averaged samples as Sobol' nets: its
+// points are not "random", its domain and importance allow them
+// (Job::vegas_nets_apply), and its samples leave nets of kMinVegasNet points
+// or more (for "auto", also a probe of kVegasProbeNets such nets out of one
+// warm-up iteration's samples).
+bool vegas_may_use_nets(const Job& job);
+// The job as a sobol one that draws `nets` through a tabulated density (the
+// vegas map, whose intervals the kernel takes from the table), its
+// scrambles keyed by `seed`.
+Job vegas_nets_job(const Job& job, const VegasNets& nets, std::uint64_t seed);
+
 struct VegasOutcome {
   Estimate estimate;                       // the average, over the job's domain
   VegasAverage average;                    // of the averaged iterations, unit cube
@@ -66,6 +77,15 @@ struct VegasOutcome {
   // for), after which the map had vegas_step_bins intervals.
   int bins = 0;
   int step_axis = -1;
+  // What the averaged samples were (VegasPoints): "random" iterations or
+  // "sobol" nets; for nets, their map ("adaptive": the warm-up's, or
+  // "uniform"), how many of how many points, the probe's samples (0 when
+  // none ran) and its gain (vegas_net_gain; 0 when none).
+  std::string points = "random";
+  std::string net_map;
+  VegasNets nets;
+  std::uint64_t probe_samples = 0;
+  double net_gain = 0;
   bool reliable = false;
   std::vector<std::string> doubts;  // why not, when not
   bool complete = false;            // false when stopped by after_launch

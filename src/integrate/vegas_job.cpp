@@ -43,6 +43,10 @@ class VegasJob : public BuiltJob {
   }
   void warm_up() override {
     warm_up_vegas(device_, build_, wg_);
+    if (build_.nets) {
+      strata::warm_up(device_, *build_.nets, wg_);
+      build_.build_seconds += build_.nets->build_seconds;
+    }
     info_.seconds = build_.build_seconds;
   }
   std::unique_ptr<PreparedJob> rebind(const Job& j) const override {
@@ -105,6 +109,18 @@ class VegasJob : public BuiltJob {
     if (o.bins) res.sampler_params["bins"] = o.bins;
     if (o.step_axis >= 0) res.sampler_params["step_axis"] = o.step_axis;
     if (o.map_gain > 0) res.sampler_params["map_gain"] = o.map_gain;
+    res.sampler_params["points"] = o.points;
+    if (o.probe_samples) {
+      res.sampler_params["probe_samples"] = o.probe_samples;
+      res.sampler_params["net_gain"] = o.net_gain;
+    }
+    if (o.points == "sobol") {
+      res.sampler_params["net_map"] = o.net_map;
+      res.sampler_params["nets"] = o.nets.count;
+      res.sampler_params["net_samples"] = o.nets.net;
+      res.sampler_params.erase("iterations");
+      res.sampler_params.erase("samples_per_iteration");
+    }
     res.warnings = integrate_warnings(j, o.estimate, false);
     for (const auto& d : o.doubts) res.warnings.push_back("not reliable: " + d);
     VegasSummary s;

@@ -116,11 +116,15 @@ double exact(const Genz& g) {
   return p;
 }
 
-Job genz_job(const Genz& g, const char* sampler, std::uint64_t samples, int seed) {
+// `points` (vegas only): the averaged samples' (VegasPoints), where the
+// test is of the VEGAS+ iterations themselves; the default's otherwise.
+Job genz_job(const Genz& g, const char* sampler, std::uint64_t samples, int seed,
+             const char* points = nullptr) {
   std::ostringstream s;
   s << "[[job]]\nname = \"genz\"\nsampler = \"" << sampler << "\"\nsamples = " << samples
     << "\nseed = " << seed << "\ndims = " << g.d << "\nintegrand = \"\"\"\n" << body(g)
     << "\n\"\"\"\n";
+  if (points) s << "points = \"" << points << "\"\n";
   return job_from_toml(s.str());
 }
 
@@ -170,7 +174,7 @@ TEST(VegasGenz, FallsBackToTheUniformMapWhereTheMapDoesNotPay) {
   // one's, so the averaged iterations run on the uniform map, stratified
   // as deeply as their samples allow. A Gaussian's map pays, and is kept.
   const Genz osc = genz("oscillatory", 7, 9);
-  IntegrateBuild p = prepare(test::device(), test::cache(), genz_job(osc, "vegas", 1 << 22, 1));
+  IntegrateBuild p = prepare(test::device(), test::cache(), genz_job(osc, "vegas", 1 << 22, 1, "random"));
   const VegasOutcome o = run_vegas(test::device(), p, {});
   EXPECT_EQ(o.map, "uniform");
   EXPECT_LT(o.map_gain, kVegasUselessMap);
@@ -180,7 +184,7 @@ TEST(VegasGenz, FallsBackToTheUniformMapWhereTheMapDoesNotPay) {
   EXPECT_TRUE(o.reliable);
 
   const Genz gauss = genz("gaussian", 7, 7);
-  IntegrateBuild q = prepare(test::device(), test::cache(), genz_job(gauss, "vegas", 1 << 22, 1));
+  IntegrateBuild q = prepare(test::device(), test::cache(), genz_job(gauss, "vegas", 1 << 22, 1, "random"));
   const VegasOutcome k = run_vegas(test::device(), q, {});
   EXPECT_NE(k.map, "uniform");
   EXPECT_GT(k.map_gain, kVegasUselessMap);
@@ -194,7 +198,7 @@ TEST(VegasGenz, FindsAStepAndTrainsTheMapOnTheHypercubesThere) {
   // its bins set (the default's number, which turns the search off) keeps
   // the (f J)^2 map, with several times the variance.
   const Genz disc = genz("discontinuous", 3, 4);
-  const Job job = genz_job(disc, "vegas", 1 << 22, 1);
+  const Job job = genz_job(disc, "vegas", 1 << 22, 1, "random");
   const int bins = vegas_bins(job);
   IntegrateBuild p = prepare(test::device(), test::cache(), job);
   const VegasOutcome o = run_vegas(test::device(), p, {});
@@ -218,7 +222,7 @@ TEST(VegasGenz, FindsAStepAndTrainsTheMapOnTheHypercubesThere) {
   for (const auto& [family, d, h] : std::vector<std::tuple<std::string, int, double>>{
            {"gaussian", 3, 7}, {"discontinuous", 5, 4}}) {
     IntegrateBuild r =
-        prepare(test::device(), test::cache(), genz_job(genz(family, d, h), "vegas", 1 << 22, 1));
+        prepare(test::device(), test::cache(), genz_job(genz(family, d, h), "vegas", 1 << 22, 1, "random"));
     const VegasOutcome k = run_vegas(test::device(), r, {});
     EXPECT_EQ(k.step_axis, -1) << family << " " << d;
     EXPECT_EQ(k.bins, vegas_bins(r.job)) << family << " " << d;

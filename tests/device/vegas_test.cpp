@@ -21,12 +21,16 @@ using test::job_from_toml;
 using test::z_score;
 
 // A vegas job: `body` holds dims, bounds, integrand and any other keys.
+// Its averaged samples are the VEGAS+ iterations (points = "random") that
+// these tests are of, unless `body` says otherwise (vegas_nets_test.cpp
+// has the nets).
 Job vegas_job(const std::string& body, std::uint64_t samples, int seed,
               const char* precision = "double") {
   std::ostringstream s;
   s << "[[job]]\nname = \"v\"\nsampler = \"vegas\"\nsamples = " << samples << "\nseed = " << seed
     << "\nprecision = \"" << precision << "\"\n"
     << body;
+  if (body.find("points") == std::string::npos) s << "points = \"random\"\n";
   return job_from_toml(s.str());
 }
 

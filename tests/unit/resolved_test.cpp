@@ -102,6 +102,7 @@ warmup_fraction = 0.2
 bins = 40
 alpha = 1.5
 beta = 0.5
+points = "random"
 importance = { method = "inverse_cdf", pdf = "1", inverse_cdf = "u" }
 )",
                                  "vegas.toml", Overrides{}, issues);
@@ -119,6 +120,8 @@ importance = { method = "inverse_cdf", pdf = "1", inverse_cdf = "u" }
   EXPECT_EQ(back.integral().vegas.bins, 40);
   EXPECT_EQ(back.integral().vegas.alpha, 1.5);
   EXPECT_EQ(back.integral().vegas.beta, 0.5);
+  EXPECT_EQ(back.integral().vegas.points, VegasPoints::Random);
+  EXPECT_EQ(back.integral().vegas.probe_samples, 0u);
   EXPECT_EQ(back.batch, j.batch);
   EXPECT_EQ(back.samples, j.samples);
 }

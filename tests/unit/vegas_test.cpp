@@ -208,7 +208,8 @@ TEST(VegasMap, BlendKeepsAShareOfTheOldEdgesInOrder) {
 
 // Training data on a uniform map of B intervals: per interval, the sum of
 // f(x)^2 at n evenly spread points (one row per axis, all alike).
-std::vector<double> uniform_training(int dims, int B, int n, const std::function<double(double)>& f) {
+std::vector<double> uniform_training(int dims, int B, int n,
+                                     const std::function<double(double)>& f) {
   std::vector<double> h(static_cast<std::size_t>(dims) * B, 0.0);
   for (int d = 0; d < dims; ++d)
     for (int i = 0; i < B; ++i)
@@ -229,8 +230,8 @@ TEST(VegasStep, FoundWhereFDropsToNothingAtAnEdge) {
   std::copy(s.begin(), s.end(), h.begin() + 2 * 216);
   EXPECT_EQ(vegas_step_axis(h, 3, 216), 2);
   // A step up (nothing, then f) is a step too.
-  EXPECT_EQ(vegas_step_axis(uniform_training(1, 216, 8, [](double x) { return x < 0.3 ? 0.0 : 1.0; }),
-                            1, 216),
+  EXPECT_EQ(vegas_step_axis(
+                uniform_training(1, 216, 8, [](double x) { return x < 0.3 ? 0.0 : 1.0; }), 1, 216),
             0);
 }
 
@@ -239,8 +240,8 @@ TEST(VegasStep, NotFoundOnSmoothPeaksOrTheLuckySamplesOfANarrowOne) {
   // interval of 216 where it carries weight.
   const auto peak = [](double x) { return std::exp(-(x - 0.4) * (x - 0.4) / (2 * 0.02 * 0.02)); };
   EXPECT_EQ(vegas_step_axis(uniform_training(2, 216, 8, peak), 2, 216), -1);
-  EXPECT_EQ(vegas_step_axis(uniform_training(1, 216, 8, [](double x) { return 1 + std::sin(9 * x); }),
-                            1, 216),
+  EXPECT_EQ(vegas_step_axis(
+                uniform_training(1, 216, 8, [](double x) { return 1 + std::sin(9 * x); }), 1, 216),
             -1);
   // A peak that few samples hit: intervals of one lucky sample each, of
   // unequal weights, between ones of none.
@@ -307,6 +308,7 @@ TEST(VegasHypercubes, DefaultBinsFitTheSmallestIteration) {
   j.integral().dims = 2;
   j.integral().lower = {0, 0};
   j.integral().upper = {1, 1};
+  j.integral().vegas.points = VegasPoints::Random;  // no probe out of the averaged samples
   j.samples = 16384;
   j.split_vegas();  // warm-up iterations of 327, averaged ones of 2949
   const int b = vegas_bins(j);
@@ -451,6 +453,81 @@ TEST(VegasAverage, DoubtsNameTheirReason) {
   // All exact and agreeing (a constant integrand) is fine.
   its = {{2.0, 0.0, 100, 0}, {2.0, 0.0, 100, 0}};
   EXPECT_TRUE(vegas_doubts(average_iterations(its), its).empty());
+}
+
+TEST(VegasNets, PlannedAsWholePowerOfTwoNets) {
+  const VegasNets a = plan_vegas_nets(1000000, 16);
+  EXPECT_EQ(a.net, 32768u);  // the largest power of two with 16 in 10^6
+  EXPECT_EQ(a.count, 30u);
+  EXPECT_LE(a.samples(), 1000000u);
+  EXPECT_EQ(plan_vegas_nets(16 * 1024, 16).net, 1024u);
+  EXPECT_EQ(plan_vegas_nets(16 * 1024 - 1, 16).count, 0u);  // nets below kMinVegasNet
+  EXPECT_EQ(plan_vegas_nets(1 << 20, 0).count, 0u);
+}
+
+TEST(VegasNets, TheProbeTakesNetsOnlyWhenTheyAgreeAndGainByTheMargin) {
+  // The last warm-up iteration: 1 +- 0.01 from 10^4 samples, a variance
+  // per sample of 1; nets of 10^4 samples in all.
+  const VegasIteration last{1.0, 0.01, 10000, 0};
+  EXPECT_NEAR(vegas_net_gain(last, 10000, 1.0, 0.001, 10000), 100, 1e-9);
+  EXPECT_NEAR(vegas_net_gain(last, 10000, 1.0, 0.001, 2500), 400, 1e-9);
+  // A gain below kVegasNetsMargin does not pay for the nets' fewer degrees
+  // of freedom.
+  EXPECT_EQ(vegas_net_gain(last, 10000, 1.0, 0.008, 10000), 0);
+  // Nets that disagree with the iteration (they missed what the map found)
+  // are not taken, however small their error.
+  EXPECT_EQ(vegas_net_gain(last, 10000, 0.95, 1e-5, 10000), 0);
+  EXPECT_GT(vegas_net_gain(last, 10000, 0.975, 1e-5, 10000), 0);  // 2.5 sigma
+  // Nothing to compare with.
+  EXPECT_EQ(vegas_net_gain({1.0, 0.0, 10000, 0}, 10000, 1.0, 0.001, 10000), 0);
+  EXPECT_EQ(vegas_net_gain(last, 10000, 1.0, NAN, 10000), 0);
+}
+
+TEST(VegasNets, DoubtsNameTheirReason) {
+  const VegasIteration last{1.0, 0.01, 10000, 0};
+  EXPECT_TRUE(vegas_net_doubts(1.0, 0.0003, last, 0).empty());
+  EXPECT_TRUE(vegas_net_doubts(1.039, 0.0003, last, 0).empty());  // 3.9 sigma
+  // Nets and the warm-up disagree.
+  const auto off = vegas_net_doubts(1.041, 0.0003, last, 0);
+  ASSERT_EQ(off.size(), 1u);
+  EXPECT_NE(off[0].find("warm-up"), std::string::npos) << off[0];
+  // With no warm-up there is nothing to disagree with.
+  EXPECT_TRUE(vegas_net_doubts(1.1, 0.0003, {0, NAN, 0, 0}, 0).empty());
+  EXPECT_NE(vegas_net_doubts(1.0, 0.0003, last, 3)[0].find("NaN"), std::string::npos);
+}
+
+TEST(VegasConfig, PointsAreCheckedAndTheProbeComesOutOfTheAveragedSamples) {
+  std::vector<ConfigIssue> issues;
+  const std::string big =
+      "[[job]]\nname = \"v\"\ndims = 2\nintegrand = \"x[0]\"\nsamples = "
+      "1000000\nsampler = \"vegas\"\n";
+  const auto jobs = parse_config(big, "v.toml", {}, issues);
+  ASSERT_TRUE(issues.empty()) << issues[0].str();
+  const Job& j = jobs.at(0);
+  EXPECT_EQ(j.integral().vegas.points, VegasPoints::Auto);
+  EXPECT_EQ(j.integral().vegas.warmup_samples, 20000u);
+  // Two sets of kVegasProbeNets nets of 2048 (the largest power of two
+  // that fits 8 times into a warm-up iteration).
+  EXPECT_EQ(j.integral().vegas.probe_samples, 2 * kVegasProbeNets * 2048);
+  EXPECT_EQ(5 * 20000 + j.integral().vegas.probe_samples + 2 * j.batch, j.samples);
+  EXPECT_LE(j.samples, 1000000u);
+  // No probe for random points, nor for jobs too small for nets.
+  const auto rnd = parse_config(big + "points = \"random\"\n", "v.toml", {}, issues);
+  ASSERT_TRUE(issues.empty());
+  EXPECT_EQ(rnd.at(0).integral().vegas.probe_samples, 0u);
+  EXPECT_EQ(rnd.at(0).batch, 450000u);
+  const auto small =
+      parse_config(std::string(kHead) + "sampler = \"vegas\"\n", "v.toml", {}, issues);
+  EXPECT_EQ(small.at(0).integral().vegas.probe_samples, 0u);
+  // The value, and where nets cannot go.
+  test::expect_config_issue(std::string(kHead) + "sampler = \"vegas\"\npoints = \"halton\"\n",
+                            "points", "\"auto\", \"random\" or \"sobol\"");
+  test::expect_config_issue(
+      "[[job]]\nname = \"v\"\ndims = 3\ndomain = \"sphere\"\nintegrand = \"1\"\nsamples = "
+      "100000\nsampler = \"vegas\"\npoints = \"sobol\"\n",
+      "points", "domain = \"box\"");
+  test::expect_config_issue(std::string(kHead) + "points = \"sobol\"\n", "points",
+                            "sampler = \"vegas\"");
 }
 
 TEST(VegasConfig, KeysAreCheckedAndDefaulted) {
