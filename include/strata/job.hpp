@@ -65,11 +65,12 @@ std::uint64_t default_pilot(std::uint64_t samples);
 // What the averaged samples are (docs/SAMPLERS.md, vegas): `random`, the
 // VEGAS+ iterations; `sobol`, scrambled Sobol' nets through the map the
 // warm-up trained; `auto`, whichever of those (and nets on the uniform map)
-// a probe at the end of the warm-up finds the least variance per sample in.
+// a probe after the first averaged iteration finds the least variance per
+// sample in.
 enum class VegasPoints { Auto, Random, Sobol };
 const char* to_string(VegasPoints p);
 struct VegasSettings {
-  VegasPoints points = VegasPoints::Auto;
+  VegasPoints points = VegasPoints::Random;
   int iterations = 0;                // averaged; 0: default_vegas_iterations, set by split_vegas
   int warmup = 5;                    // train the map only
   double warmup_fraction = 0.1;      // of samples, for all the warm-up iterations

@@ -55,7 +55,8 @@ void Job::split_vegas() {
   // job draws no more than it was given whichever way the probe goes.
   const std::uint64_t probe_net = vegas_probe_net(integral().vegas.warmup_samples);
   integral().vegas.probe_samples =
-      integral().vegas.points == VegasPoints::Auto && w > 0 && vegas_nets_apply() && probe_net
+      integral().vegas.points == VegasPoints::Auto && w > 0 && i >= 2 && vegas_nets_apply() &&
+              probe_net
           ? 2 * kVegasProbeNets * probe_net
           : 0;
   const std::uint64_t averaged = samples - w * integral().vegas.warmup_samples;

@@ -467,9 +467,10 @@ std::vector<std::string> vegas_net_doubts(double estimate, double error, const V
   const double a = last.standard_error;
   if (std::isfinite(a) &&
       !(std::abs(estimate - last.estimate) <= 4 * std::sqrt(a * a + error * error))) {
-    std::snprintf(buf, sizeof buf,
-                  "the nets' estimate lies %.3g combined sigma from the warm-up's last iteration's",
-                  std::abs(estimate - last.estimate) / std::sqrt(a * a + error * error));
+    std::snprintf(
+        buf, sizeof buf,
+        "the nets' estimate lies %.3g combined sigma from the random iteration's before them",
+        std::abs(estimate - last.estimate) / std::sqrt(a * a + error * error));
     why.push_back(std::string(buf) +
                   ": one of them missed part of the integrand; raise warmup or samples");
   }

@@ -239,18 +239,22 @@ VegasHypercubes uniform_vegas_hypercubes(std::uint64_t n, int dims);
 // (Owen), so on smooth integrands, and on peaks that the map flattens,
 // nets through the map (or through none) have orders of magnitude less
 // variance than any iteration. Where f steps or peaks off the map's axes,
-// the VEGAS+ iterations win. So at the end of the warm-up a probe of
-// kVegasProbeNets nets through the trained map, and as many through the
-// uniform one, is set against the warm-up's last iteration at equal
-// samples; nets take the averaged samples only when their variance per
+// the VEGAS+ iterations win. So after the first averaged iteration a
+// probe of kVegasProbeNets nets through the map as that iteration left it,
+// and as many through the uniform one, is set against that iteration at
+// equal samples (the warm-up's last, on a map still converging, can be
+// thousands of times worse than the averaged ones: a narrow 10-d peak).
+// Nets take the rest of the averaged samples only when their variance per
 // sample is below the iteration's by kVegasNetsMargin (the probe's
-// variance rests on 7 degrees of freedom), and their estimate agrees with
-// the iteration's (3 combined sigma: nets that all missed a peak the map
-// found have a tiny error about a wrong value). docs/SAMPLERS.md has the
-// figures. (kVegasProbeNets and kMinVegasNet are in strata/config.hpp,
-// where a job's split of its samples reserves the probe's.)
+// variance rests on 7 degrees of freedom, and a net's error is
+// heavy-tailed, so 8 nets more often understate it than not), and their
+// estimate agrees with the iteration's (3 combined sigma: nets that all
+// missed a peak the map found have a tiny error about a wrong value).
+// docs/SAMPLERS.md has the figures. (kVegasProbeNets and kMinVegasNet are
+// in strata/config.hpp, where a job's split of its samples reserves the
+// probe's.)
 constexpr std::uint64_t kVegasNets = 16;
-constexpr double kVegasNetsMargin = 2;
+constexpr double kVegasNetsMargin = 4;
 // `count` nets of `net` points each, net a power of two (each is then a
 // whole (t, m, d)-net).
 struct VegasNets {
@@ -262,9 +266,9 @@ struct VegasNets {
 // at_least and twice it); none (count 0) when such a net would have fewer
 // than kMinVegasNet points.
 VegasNets plan_vegas_nets(std::uint64_t n, std::uint64_t at_least);
-// Whether the probe at the end of the warm-up chooses nets: the probe's
-// variance per sample `net_var` against the warm-up's last iteration's
-// `last` (its error, over the unit cube, at `last_samples`), and the
+// Whether the probe chooses nets: the probe's variance per sample against
+// the first averaged iteration's, `last` (its error, over the unit cube,
+// at `last_samples`), and the
 // probe's estimate and error against the iteration's (see above). Returns
 // the gain (the iteration's variance per sample over the nets'), or 0 when
 // the nets do not qualify.
@@ -272,7 +276,8 @@ double vegas_net_gain(const VegasIteration& last, std::uint64_t last_samples, do
                       double net_error, std::uint64_t net_samples);
 // The reasons the nets' estimate (its error `error`, over the unit cube)
 // should not be trusted, empty if none: an estimate that disagrees with the
-// warm-up's last iteration beyond 4 combined sigma (the nets, or the
+// iteration before them, `last` (the first averaged one, or the warm-up's
+// last), beyond 4 combined sigma (the nets, or the
 // iteration, missed part of the integrand), samples that were NaN or Inf.
 // No test of one net against the others: a scrambled net's error is
 // heavy-tailed by nature (most nets near exact, a few far off), and the

@@ -422,37 +422,62 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
       out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
       return out;
     };
-    // The averaged samples as Sobol' nets through m (VegasPoints), after
-    // the warm-up; false when stopped.
     // The nets program is there for every job whose points are not
     // "random", of whatever size (a sweep's builds are shared across its
     // sample counts); whether these samples allow nets is the job's.
     const VegasPoints points = job.integral().vegas.points;
     const bool use_nets = pj.nets && vegas_may_use_nets(job);
+    // The rest of the averaged samples as Sobol' nets through m
+    // (VegasPoints): all of them after the warm-up ("sobol"), or those
+    // after the first averaged iteration and the probe ("auto"), whose
+    // estimate is then the inverse-variance weighted mean of the nets' and
+    // that iteration's. False when stopped.
     const auto finish_with_nets = [&](const VegasMap& m, const char* map_name) {
-      // The averaged samples, and whatever of the probe's did not run (one
-      // candidate where the warm-up fell back to the uniform map).
-      const VegasNets nets =
-          plan_vegas_nets(job.batch * static_cast<std::uint64_t>(job.integral().vegas.iterations) +
-                              job.integral().vegas.probe_samples - out.probe_samples,
-                          kVegasNets);
+      const std::uint64_t rest = job.batch * (job.integral().vegas.iterations - averaged.size()) +
+                                 job.integral().vegas.probe_samples - out.probe_samples;
+      const VegasNets nets = plan_vegas_nets(rest, kVegasNets);
       const NetsOut no = run_nets(device, pj, m, nets, 0, first_sample, W, opts);
       if (no.stopped) return false;
       out.points = "sobol";
       out.net_map = map_name;
       out.nets = nets;
       out.bins = m.bins();
-      const Estimate& e = no.estimate;
+      Estimate e = no.estimate;
+      double est = e.estimate / volume, se = e.standard_error / volume;
       VegasIteration last;
-      last.standard_error = NAN;  // no warm-up to check against
-      if (!warmed.empty()) last = warmed.back();
-      out.doubts =
-          vegas_net_doubts(e.estimate / volume, e.standard_error / volume, last, e.nonfinite);
+      last.standard_error = NAN;  // no iteration to check against
+      if (!averaged.empty())
+        last = averaged.back();
+      else if (!warmed.empty())
+        last = warmed.back();
+      out.doubts = vegas_net_doubts(est, se, last, e.nonfinite);
+      for (const VegasIteration& r : averaged) {
+        // An iteration's error rests on its hypercubes' samples, the nets'
+        // on their spread; both are unbiased and independent.
+        const double wn = se > 0 ? 1 / (se * se) : HUGE_VAL;
+        const double wr = r.standard_error > 0 ? 1 / (r.standard_error * r.standard_error) : 0;
+        if (std::isfinite(wn) && wr > 0) {
+          est = (wn * est + wr * r.estimate) / (wn + wr);
+          se = 1 / std::sqrt(wn + wr);
+        }
+        e.used += r.samples - r.nonfinite;
+        e.nonfinite += r.nonfinite;
+        if (r.nonfinite)
+          out.doubts.push_back(std::to_string(r.nonfinite) +
+                               " samples were NaN or Inf and were left out");
+      }
+      e.batches = nets.count + averaged.size();
       out.reliable = out.doubts.empty();
       // Nets have no iterations whose agreement chi^2 could test.
-      out.average.estimate = e.estimate / volume;
-      out.average.standard_error = e.standard_error / volume;
+      out.average.estimate = est;
+      out.average.standard_error = se;
       out.average.dof = static_cast<int>(nets.count) - 1;
+      e.estimate = est * volume;
+      e.standard_error = se * volume;
+      e.variance = e.standard_error * e.standard_error * static_cast<double>(e.used);
+      // The nets' Student t factor (their spread's degrees of freedom).
+      e.ci95_lo = e.estimate - e.ci95_factor * e.standard_error;
+      e.ci95_hi = e.estimate + e.ci95_factor * e.standard_error;
       out.estimate = e;
       out.complete = true;
       out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -551,9 +576,12 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
         finish_with_nets(map, uniform ? "uniform" : "adaptive");
         return stopped();
       }
-      if (it == W - 1 && use_nets && points == VegasPoints::Auto) {
-        // The probe: nets through the trained map and through the uniform
-        // one, each against the warm-up's last iteration (vegas_net_gain).
+      if (it == W && it + 1 < T && use_nets && points == VegasPoints::Auto) {
+        // The probe: nets through the map as the first averaged iteration
+        // left it and through the uniform one, each against that iteration
+        // (vegas_net_gain), a random one on about the same map with all its
+        // samples: the warm-up's last, on a map still converging, can be
+        // thousands of times worse (a narrow 10-d peak).
         const VegasNets probe{vegas_probe_net(job.integral().vegas.warmup_samples),
                               kVegasProbeNets};
         struct Candidate {
@@ -571,8 +599,7 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
           if (po.stopped) return stopped();
           first_sample += probe.samples();
           out.probe_samples += probe.samples();
-          const double g = vegas_net_gain(warmed.back(), job.integral().vegas.warmup_samples,
-                                          po.estimate.estimate / volume,
+          const double g = vegas_net_gain(averaged.back(), job.batch, po.estimate.estimate / volume,
                                           po.estimate.standard_error / volume, probe.samples());
           if (g > out.net_gain) {
             out.net_gain = g;

@@ -118,8 +118,10 @@ class VegasJob : public BuiltJob {
       res.sampler_params["net_map"] = o.net_map;
       res.sampler_params["nets"] = o.nets.count;
       res.sampler_params["net_samples"] = o.nets.net;
-      res.sampler_params.erase("iterations");
-      res.sampler_params.erase("samples_per_iteration");
+      // The random iterations averaged in: the first, where a probe ran.
+      res.sampler_params["iterations"] = o.iterations.size() - j.integral().vegas.warmup;
+      if (o.iterations.size() == static_cast<std::size_t>(j.integral().vegas.warmup))
+        res.sampler_params.erase("samples_per_iteration");
     }
     res.warnings = integrate_warnings(j, o.estimate, false);
     for (const auto& d : o.doubts) res.warnings.push_back("not reliable: " + d);

@@ -24,6 +24,7 @@ Job vegas_job(const std::string& body, std::uint64_t samples, int seed) {
   s << "[[job]]\nname = \"v\"\nsampler = \"vegas\"\nsamples = " << samples << "\nseed = " << seed
     << "\n"
     << body;
+  if (body.find("points") == std::string::npos) s << "points = \"auto\"\n";
   return test::job_from_toml(s.str());
 }
 
@@ -71,16 +72,19 @@ TEST(VegasNets, ASmoothIntegrandTakesNetsAndGainsTenfold) {
   // samples, and the nets have the rest.)
   EXPECT_EQ(o.map, "uniform");
   EXPECT_EQ(o.probe_samples, v.probe_samples / 2);
-  EXPECT_EQ(o.nets.count, o.estimate.batches);
+  EXPECT_EQ(o.nets.count + 1, o.estimate.batches);
   EXPECT_GE(o.nets.count, kVegasNets);
-  EXPECT_EQ(o.estimate.used, o.nets.samples());
-  const std::uint64_t left = job.batch * v.iterations + v.probe_samples - o.probe_samples;
+  // The first averaged iteration, which the probe was set against, and
+  // the nets after it.
+  EXPECT_EQ(o.iterations.size(), static_cast<std::size_t>(v.warmup + 1));
+  EXPECT_EQ(o.estimate.used, o.nets.samples() + job.batch);
+  const std::uint64_t left = job.batch * (v.iterations - 1) + v.probe_samples - o.probe_samples;
   EXPECT_LE(o.nets.samples(), left);
   EXPECT_GT(o.nets.samples() + o.nets.net, left);  // less than one net is left over
   EXPECT_EQ(v.warmup * v.warmup_samples + v.probe_samples + job.batch * v.iterations, job.samples);
   // Against the VEGAS+ iterations of the same job.
   Job random = job;
-  random.integral().vegas.points = VegasPoints::Random;
+  random.integral().vegas.points = VegasPoints::Random;  // the default
   random.split_vegas();
   const VegasOutcome r = run(random);
   ASSERT_EQ(r.points, "random");

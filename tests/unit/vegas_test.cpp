@@ -466,14 +466,15 @@ TEST(VegasNets, PlannedAsWholePowerOfTwoNets) {
 }
 
 TEST(VegasNets, TheProbeTakesNetsOnlyWhenTheyAgreeAndGainByTheMargin) {
-  // The last warm-up iteration: 1 +- 0.01 from 10^4 samples, a variance
+  // The first averaged iteration: 1 +- 0.01 from 10^4 samples, a variance
   // per sample of 1; nets of 10^4 samples in all.
   const VegasIteration last{1.0, 0.01, 10000, 0};
   EXPECT_NEAR(vegas_net_gain(last, 10000, 1.0, 0.001, 10000), 100, 1e-9);
   EXPECT_NEAR(vegas_net_gain(last, 10000, 1.0, 0.001, 2500), 400, 1e-9);
   // A gain below kVegasNetsMargin does not pay for the nets' fewer degrees
   // of freedom.
-  EXPECT_EQ(vegas_net_gain(last, 10000, 1.0, 0.008, 10000), 0);
+  EXPECT_EQ(vegas_net_gain(last, 10000, 1.0, 0.0051, 10000), 0);
+  EXPECT_GT(vegas_net_gain(last, 10000, 1.0, 0.0049, 10000), kVegasNetsMargin);
   // Nets that disagree with the iteration (they missed what the map found)
   // are not taken, however small their error.
   EXPECT_EQ(vegas_net_gain(last, 10000, 0.95, 1e-5, 10000), 0);
@@ -487,11 +488,11 @@ TEST(VegasNets, DoubtsNameTheirReason) {
   const VegasIteration last{1.0, 0.01, 10000, 0};
   EXPECT_TRUE(vegas_net_doubts(1.0, 0.0003, last, 0).empty());
   EXPECT_TRUE(vegas_net_doubts(1.039, 0.0003, last, 0).empty());  // 3.9 sigma
-  // Nets and the warm-up disagree.
+  // Nets and the iteration before them disagree.
   const auto off = vegas_net_doubts(1.041, 0.0003, last, 0);
   ASSERT_EQ(off.size(), 1u);
-  EXPECT_NE(off[0].find("warm-up"), std::string::npos) << off[0];
-  // With no warm-up there is nothing to disagree with.
+  EXPECT_NE(off[0].find("random iteration"), std::string::npos) << off[0];
+  // With no iteration before them there is nothing to disagree with.
   EXPECT_TRUE(vegas_net_doubts(1.1, 0.0003, {0, NAN, 0, 0}, 0).empty());
   EXPECT_NE(vegas_net_doubts(1.0, 0.0003, last, 3)[0].find("NaN"), std::string::npos);
 }
@@ -501,7 +502,7 @@ TEST(VegasConfig, PointsAreCheckedAndTheProbeComesOutOfTheAveragedSamples) {
   const std::string big =
       "[[job]]\nname = \"v\"\ndims = 2\nintegrand = \"x[0]\"\nsamples = "
       "1000000\nsampler = \"vegas\"\n";
-  const auto jobs = parse_config(big, "v.toml", {}, issues);
+  const auto jobs = parse_config(big + "points = \"auto\"\n", "v.toml", {}, issues);
   ASSERT_TRUE(issues.empty()) << issues[0].str();
   const Job& j = jobs.at(0);
   EXPECT_EQ(j.integral().vegas.points, VegasPoints::Auto);
@@ -511,13 +512,15 @@ TEST(VegasConfig, PointsAreCheckedAndTheProbeComesOutOfTheAveragedSamples) {
   EXPECT_EQ(j.integral().vegas.probe_samples, 2 * kVegasProbeNets * 2048);
   EXPECT_EQ(5 * 20000 + j.integral().vegas.probe_samples + 2 * j.batch, j.samples);
   EXPECT_LE(j.samples, 1000000u);
-  // No probe for random points, nor for jobs too small for nets.
-  const auto rnd = parse_config(big + "points = \"random\"\n", "v.toml", {}, issues);
+  // No probe for random points (the default), nor for jobs too small for
+  // nets.
+  const auto rnd = parse_config(big, "v.toml", {}, issues);
   ASSERT_TRUE(issues.empty());
+  EXPECT_EQ(rnd.at(0).integral().vegas.points, VegasPoints::Random);
   EXPECT_EQ(rnd.at(0).integral().vegas.probe_samples, 0u);
   EXPECT_EQ(rnd.at(0).batch, 450000u);
-  const auto small =
-      parse_config(std::string(kHead) + "sampler = \"vegas\"\n", "v.toml", {}, issues);
+  const auto small = parse_config(std::string(kHead) + "sampler = \"vegas\"\npoints = \"auto\"\n",
+                                  "v.toml", {}, issues);
   EXPECT_EQ(small.at(0).integral().vegas.probe_samples, 0u);
   // The value, and where nets cannot go.
   test::expect_config_issue(std::string(kHead) + "sampler = \"vegas\"\npoints = \"halton\"\n",
