@@ -43,15 +43,17 @@ constexpr std::uint64_t kMinVegasIteration = 64;
 constexpr int kMaxVegasBins = 4096;
 
 // A vegas job's Sobol' nets (VegasPoints; integrate/vegas.hpp has the
-// reasons): the probe's nets, and the fewest points of a net.
-constexpr std::uint64_t kVegasProbeNets = 8;
+// reasons): the probe's nets, the fewest points of one of them, and of one
+// of the nets that take the averaged samples.
+constexpr std::uint64_t kVegasProbeNets = 16;
+constexpr std::uint64_t kMinVegasProbeNet = 512;
 constexpr std::uint64_t kMinVegasNet = 1024;
 // The points of each probe net of an "auto" vegas job whose warm-up
 // iterations have `warmup_samples` each: the largest power of two that fits
-// kVegasProbeNets times into one, or 0 (no probe) below kMinVegasNet.
+// kVegasProbeNets times into one, or 0 (no probe) below kMinVegasProbeNet.
 constexpr std::uint64_t vegas_probe_net(std::uint64_t warmup_samples) {
   const std::uint64_t net = std::bit_floor(warmup_samples / kVegasProbeNets);
-  return net >= kMinVegasNet ? net : 0;
+  return net >= kMinVegasProbeNet ? net : 0;
 }
 
 // The batch of a job that sets none: 2^20, or fewer so that there are at

@@ -70,7 +70,7 @@ std::uint64_t default_pilot(std::uint64_t samples);
 enum class VegasPoints { Auto, Random, Sobol };
 const char* to_string(VegasPoints p);
 struct VegasSettings {
-  VegasPoints points = VegasPoints::Random;
+  VegasPoints points = VegasPoints::Auto;
   int iterations = 0;                // averaged; 0: default_vegas_iterations, set by split_vegas
   int warmup = 5;                    // train the map only
   double warmup_fraction = 0.1;      // of samples, for all the warm-up iterations

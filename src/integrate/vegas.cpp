@@ -449,6 +449,27 @@ VegasNets plan_vegas_nets(std::uint64_t n, std::uint64_t at_least) {
   return v;
 }
 
+double vegas_map_movement(const VegasMap& before, const VegasMap& after) {
+  double worst = 0;
+  for (int d = 0; d < before.dims(); ++d) {
+    // Both densities are constant between the merged edges of the two maps.
+    int i = 0, j = 0;
+    double x = 0, tv = 0;
+    while (i < before.bins() && j < after.bins()) {
+      const double bi = before.edge(d, i + 1), aj = after.edge(d, j + 1);
+      const double next = std::min(bi, aj);
+      const double pb = 1 / (before.bins() * (bi - before.edge(d, i)));
+      const double pa = 1 / (after.bins() * (aj - after.edge(d, j)));
+      tv += std::abs(pa - pb) * (next - x);
+      x = next;
+      if (bi <= next) ++i;
+      if (aj <= next) ++j;
+    }
+    worst = std::max(worst, tv / 2);
+  }
+  return worst;
+}
+
 double vegas_net_gain(const VegasIteration& last, std::uint64_t last_samples, double net_estimate,
                       double net_error, std::uint64_t net_samples) {
   const double a = last.standard_error, b = net_error;

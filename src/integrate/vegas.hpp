@@ -246,14 +246,25 @@ VegasHypercubes uniform_vegas_hypercubes(std::uint64_t n, int dims);
 // thousands of times worse than the averaged ones: a narrow 10-d peak).
 // Nets take the rest of the averaged samples only when their variance per
 // sample is below the iteration's by kVegasNetsMargin (the probe's
-// variance rests on 7 degrees of freedom, and a net's error is
-// heavy-tailed, so 8 nets more often understate it than not), and their
-// estimate agrees with the iteration's (3 combined sigma: nets that all
-// missed a peak the map found have a tiny error about a wrong value).
-// docs/SAMPLERS.md has the figures. (kVegasProbeNets and kMinVegasNet are
-// in strata/config.hpp, where a job's split of its samples reserves the
-// probe's.)
+// variance rests on 31 degrees of freedom, and a net's error is
+// heavy-tailed, so a few nets understate it more often than not), and
+// their estimate agrees with the iteration's (3 combined sigma: nets that
+// all missed a peak the map found have a tiny error about a wrong value).
+// docs/SAMPLERS.md has the figures. (kVegasProbeNets and the nets' sizes
+// are in strata/config.hpp, where a job's split of its samples reserves
+// the probe's.)
 constexpr std::uint64_t kVegasNets = 16;
+// How far a refinement moved the map: the largest over the axes of the
+// total variation distance between the two maps' densities of x (half the
+// integral of |p_after - p_before|; 0 the same map, 1 disjoint). Nets
+// freeze the map, and the iterations after them would go on training it:
+// where the first averaged iteration's refinement still moves the map by
+// more than kVegasSettledMap, it has not settled, and no probe runs. (On
+// the narrow 10-d peaks of the tuning batteries the refinement moved an
+// axis by about 0.2, and the iterations after it cut the variance a
+// thousandfold; on every other integrand there by 0.003-0.022.)
+double vegas_map_movement(const VegasMap& before, const VegasMap& after);
+constexpr double kVegasSettledMap = 0.05;
 constexpr double kVegasNetsMargin = 4;
 // `count` nets of `net` points each, net a power of two (each is then a
 // whole (t, m, d)-net).

@@ -576,12 +576,16 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
         finish_with_nets(map, uniform ? "uniform" : "adaptive");
         return stopped();
       }
-      if (it == W && it + 1 < T && use_nets && points == VegasPoints::Auto) {
+      if (it == W && !uniform && last_map) out.map_movement = vegas_map_movement(*last_map, map);
+      if (it == W && it + 1 < T && use_nets && points == VegasPoints::Auto &&
+          out.map_movement <= kVegasSettledMap) {
         // The probe: nets through the map as the first averaged iteration
         // left it and through the uniform one, each against that iteration
         // (vegas_net_gain), a random one on about the same map with all its
         // samples: the warm-up's last, on a map still converging, can be
-        // thousands of times worse (a narrow 10-d peak).
+        // thousands of times worse (a narrow 10-d peak). Not where the map
+        // still moves (vegas_map_movement): the iterations would go on
+        // improving on it, and nets would freeze it.
         const VegasNets probe{vegas_probe_net(job.integral().vegas.warmup_samples),
                               kVegasProbeNets};
         struct Candidate {

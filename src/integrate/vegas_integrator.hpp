@@ -64,7 +64,7 @@ struct VegasOutcome {
   Estimate estimate;                       // the average, over the job's domain
   VegasAverage average;                    // of the averaged iterations, unit cube
   std::vector<VegasIteration> iterations;  // every one run, warm-up first, domain scale
-  VegasHypercubes hypercubes;  // of the averaged iterations
+  VegasHypercubes hypercubes;              // of the averaged iterations
   // What became of the map: "adaptive" (refined after every iteration but
   // the last), "frozen" (back to the one before and kept, kVegasWorseMap)
   // or "uniform" (the averaged iterations on the uniform map,
@@ -86,6 +86,9 @@ struct VegasOutcome {
   VegasNets nets;
   std::uint64_t probe_samples = 0;
   double net_gain = 0;
+  // vegas_map_movement of the refinement after the first averaged
+  // iteration (0 on the uniform map, or with one averaged iteration).
+  double map_movement = 0;
   bool reliable = false;
   std::vector<std::string> doubts;  // why not, when not
   bool complete = false;            // false when stopped by after_launch

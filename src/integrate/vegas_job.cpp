@@ -110,6 +110,8 @@ class VegasJob : public BuiltJob {
     if (o.step_axis >= 0) res.sampler_params["step_axis"] = o.step_axis;
     if (o.map_gain > 0) res.sampler_params["map_gain"] = o.map_gain;
     res.sampler_params["points"] = o.points;
+    if (j.integral().vegas.points == VegasPoints::Auto && o.map_movement > 0)
+      res.sampler_params["map_movement"] = o.map_movement;
     if (o.probe_samples) {
       res.sampler_params["probe_samples"] = o.probe_samples;
       res.sampler_params["net_gain"] = o.net_gain;

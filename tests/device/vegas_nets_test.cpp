@@ -1,5 +1,5 @@
 // A vegas job's averaged samples as Sobol' nets (VegasPoints): the probe
-// takes them where they gain, keeps the iterations where they do not, the
+// takes them where they gain, none runs where the map still moves, the
 // samples add up to the job's, the errors are honest over seeds, and the
 // bits do not depend on the work-group size.
 #include <gtest/gtest.h>
@@ -24,7 +24,6 @@ Job vegas_job(const std::string& body, std::uint64_t samples, int seed) {
   s << "[[job]]\nname = \"v\"\nsampler = \"vegas\"\nsamples = " << samples << "\nseed = " << seed
     << "\n"
     << body;
-  if (body.find("points") == std::string::npos) s << "points = \"auto\"\n";
   return test::job_from_toml(s.str());
 }
 
@@ -84,7 +83,7 @@ TEST(VegasNets, ASmoothIntegrandTakesNetsAndGainsTenfold) {
   EXPECT_EQ(v.warmup * v.warmup_samples + v.probe_samples + job.batch * v.iterations, job.samples);
   // Against the VEGAS+ iterations of the same job.
   Job random = job;
-  random.integral().vegas.points = VegasPoints::Random;  // the default
+  random.integral().vegas.points = VegasPoints::Random;
   random.split_vegas();
   const VegasOutcome r = run(random);
   ASSERT_EQ(r.points, "random");
@@ -92,10 +91,29 @@ TEST(VegasNets, ASmoothIntegrandTakesNetsAndGainsTenfold) {
       << r.estimate.standard_error << " vs nets " << o.estimate.standard_error;
 }
 
+TEST(VegasNets, AMapThatStillMovesKeepsTheIterations) {
+  // A 10-d peak of width 0.02 per axis: the warm-up's samples are too few
+  // to train its map, the refinement after the first averaged iteration
+  // still moves it (vegas_map_movement), and nets would freeze it.
+  const std::string body = R"toml(dims = 10
+integrand = "real s = 0; for (int i = 0; i < DIMS; ++i) { real d = x[i] - 0.45; s += d * d; } return exp(-s / (2 * 0.02 * 0.02));"
+)toml";
+  const double w = 0.02, a = w * std::sqrt(2.0);
+  const double exact = std::pow(
+      w * std::sqrt(2 * std::numbers::pi) / 2 * (std::erf(0.55 / a) + std::erf(0.45 / a)), 10);
+  const VegasOutcome o = run(vegas_job(body, 1 << 22, 1));
+  EXPECT_GT(o.map_movement, kVegasSettledMap);
+  EXPECT_EQ(o.points, "random");
+  EXPECT_EQ(o.probe_samples, 0u);
+  EXPECT_LT(z_score(o.estimate, exact), 4);
+}
+
 TEST(VegasNets, ErrorIsHonestOverSeeds) {
-  for (int seed = 1; seed <= 2; ++seed)
-    ASSERT_EQ(run(vegas_job(kOscillatory, 1 << 19, seed)).points, "sobol") << "seed " << seed;
-  test::expect_honest_over_seeds([](int seed) { return vegas_job(kOscillatory, 1 << 19, seed); },
+  // Nets on the uniform map, as the probe takes them here on most seeds
+  // (not all: a seed whose probe keeps the iterations would mix two
+  // estimators, whose spread no one sigma describes).
+  const std::string body = std::string(kOscillatory) + "points = \"sobol\"\nwarmup = 0\n";
+  test::expect_honest_over_seeds([&](int seed) { return vegas_job(body, 1 << 19, seed); },
                                  oscillatory_exact(), 64);
 }
 

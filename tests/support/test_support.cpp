@@ -36,18 +36,21 @@ Estimate integrate(const Job& job, std::size_t work_group_size, int* lanes) {
 }
 
 void expect_honest_over_seeds(const std::function<Job(int seed)>& job_for, double exact, int K) {
-  double sum_z2 = 0, sum_sigma = 0;
+  double sum_z2 = 0, sum_var = 0;
   Moments spread;
   for (int seed = 1; seed <= K; ++seed) {
     const Estimate e = integrate(job_for(seed));
     const double z = (e.estimate - exact) / e.standard_error;
     sum_z2 += z * z;
-    sum_sigma += e.standard_error;
+    sum_var += e.standard_error * e.standard_error;
     spread.add(e.estimate - exact);
   }
   EXPECT_GT(sum_z2 / K, 0.5) << "reported sigma too large";
   EXPECT_LT(sum_z2 / K, 1.6) << "reported sigma too small";
-  const double ratio = std::sqrt(spread.variance()) / (sum_sigma / K);
+  // Against the root mean square sigma: a variance estimate is unbiased,
+  // its root is not, and where it is skewed (the spread of a few scrambled
+  // nets' means) the mean sigma falls well below the spread it estimates.
+  const double ratio = std::sqrt(spread.variance() / (sum_var / K));
   EXPECT_GT(ratio, 0.7) << "reported sigma too large";
   EXPECT_LT(ratio, 1.3) << "reported sigma too small";
 }

@@ -28,7 +28,8 @@ double z_score(const Estimate& e, double exact);
 // Runs job_for(seed) for seeds 1 .. K and checks that the reported errors are
 // honest: the mean of z^2 lies in [0.5, 1.6] (chi^2_K / K does with
 // probability 97.5% for K = 32 and 99.8% for K = 64), and the spread of
-// the estimates over the seeds is within 30% of the mean reported sigma.
+// the estimates over the seeds is within 30% of the root mean square
+// reported sigma.
 // The spread is taken about the exact value's neighbourhood by Welford's
 // updates, since a tiny spread of a large value cancels in sum-of-squares
 // form.

@@ -465,6 +465,20 @@ TEST(VegasNets, PlannedAsWholePowerOfTwoNets) {
   EXPECT_EQ(plan_vegas_nets(1 << 20, 0).count, 0u);
 }
 
+TEST(VegasNets, MapMovementIsTheTotalVariationOfTheDensities) {
+  const VegasMap u(2, 2);
+  VegasMap m = u;
+  // Three quarters of the weight in [0, 1/2): the middle edge moves to 1/3,
+  // the density to 3/2 below it and 3/4 above, 1/6 from the uniform one's.
+  m.rebin_axis(0, {3, 1});
+  ASSERT_NEAR(m.edge(0, 1), 1.0 / 3, 1e-12);
+  EXPECT_NEAR(vegas_map_movement(u, m), 1.0 / 6, 1e-12);
+  EXPECT_NEAR(vegas_map_movement(m, u), 1.0 / 6, 1e-12);
+  EXPECT_NEAR(vegas_map_movement(VegasMap(2, 1), m), 1.0 / 6, 1e-12);  // any intervals
+  EXPECT_EQ(vegas_map_movement(u, u), 0);
+  EXPECT_EQ(vegas_map_movement(m, m), 0);
+}
+
 TEST(VegasNets, TheProbeTakesNetsOnlyWhenTheyAgreeAndGainByTheMargin) {
   // The first averaged iteration: 1 +- 0.01 from 10^4 samples, a variance
   // per sample of 1; nets of 10^4 samples in all.
@@ -507,14 +521,15 @@ TEST(VegasConfig, PointsAreCheckedAndTheProbeComesOutOfTheAveragedSamples) {
   const Job& j = jobs.at(0);
   EXPECT_EQ(j.integral().vegas.points, VegasPoints::Auto);
   EXPECT_EQ(j.integral().vegas.warmup_samples, 20000u);
-  // Two sets of kVegasProbeNets nets of 2048 (the largest power of two
-  // that fits 8 times into a warm-up iteration).
-  EXPECT_EQ(j.integral().vegas.probe_samples, 2 * kVegasProbeNets * 2048);
+  // Two sets of kVegasProbeNets nets of 1024 (the largest power of two
+  // that fits 16 times into a warm-up iteration).
+  EXPECT_EQ(j.integral().vegas.probe_samples, 2 * kVegasProbeNets * 1024);
   EXPECT_EQ(5 * 20000 + j.integral().vegas.probe_samples + 2 * j.batch, j.samples);
   EXPECT_LE(j.samples, 1000000u);
-  // No probe for random points (the default), nor for jobs too small for
-  // nets.
-  const auto rnd = parse_config(big, "v.toml", {}, issues);
+  EXPECT_EQ(parse_config(big, "v.toml", {}, issues).at(0).integral().vegas.points,
+            VegasPoints::Auto);  // the default
+  // No probe for random points, nor for jobs too small for nets.
+  const auto rnd = parse_config(big + "points = \"random\"\n", "v.toml", {}, issues);
   ASSERT_TRUE(issues.empty());
   EXPECT_EQ(rnd.at(0).integral().vegas.points, VegasPoints::Random);
   EXPECT_EQ(rnd.at(0).integral().vegas.probe_samples, 0u);
