@@ -69,6 +69,7 @@ std::uint64_t default_pilot(std::uint64_t samples);
 // sample in.
 enum class VegasPoints { Auto, Random, Sobol };
 const char* to_string(VegasPoints p);
+std::optional<VegasPoints> vegas_points_from_string(std::string_view name);
 struct VegasSettings {
   VegasPoints points = VegasPoints::Auto;
   int iterations = 0;                // averaged; 0: default_vegas_iterations, set by split_vegas

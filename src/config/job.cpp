@@ -54,11 +54,10 @@ void Job::split_vegas() {
   // The probe of an auto job comes out of the averaged samples, so that the
   // job draws no more than it was given whichever way the probe goes.
   const std::uint64_t probe_net = vegas_probe_net(integral().vegas.warmup_samples);
-  integral().vegas.probe_samples =
-      integral().vegas.points == VegasPoints::Auto && w > 0 && i >= 2 && vegas_nets_apply() &&
-              probe_net
-          ? 2 * kVegasProbeNets * probe_net
-          : 0;
+  integral().vegas.probe_samples = integral().vegas.points == VegasPoints::Auto && w > 0 &&
+                                           i >= 2 && vegas_nets_apply() && probe_net
+                                       ? 2 * kVegasProbeNets * probe_net
+                                       : 0;
   const std::uint64_t averaged = samples - w * integral().vegas.warmup_samples;
   if (integral().vegas.probe_samples * 4 > averaged) integral().vegas.probe_samples = 0;
   batch = (averaged - integral().vegas.probe_samples) / i;
@@ -107,6 +106,12 @@ const char* to_string(Domain d) {
 std::optional<Domain> domain_from_string(std::string_view name) {
   for (Domain d : {Domain::Box, Domain::Hemisphere, Domain::Sphere, Domain::Simplex})
     if (name == to_string(d)) return d;
+  return std::nullopt;
+}
+
+std::optional<VegasPoints> vegas_points_from_string(std::string_view name) {
+  for (VegasPoints p : {VegasPoints::Auto, VegasPoints::Random, VegasPoints::Sobol})
+    if (name == to_string(p)) return p;
   return std::nullopt;
 }
 
@@ -313,10 +318,9 @@ Job job_from_resolved(const nlohmann::json& r) {
       j.integral().vegas.alpha = v.at("alpha").get<double>();
       j.integral().vegas.beta = v.at("beta").get<double>();
       const std::string points = v.value("points", "random");
-      if (points == "auto") j.integral().vegas.points = VegasPoints::Auto;
-      else if (points == "random") j.integral().vegas.points = VegasPoints::Random;
-      else if (points == "sobol") j.integral().vegas.points = VegasPoints::Sobol;
-      else throw std::runtime_error("unknown vegas points '" + points + "'");
+      const auto p = vegas_points_from_string(points);
+      if (!p) throw std::runtime_error("unknown vegas points '" + points + "'");
+      j.integral().vegas.points = *p;
     }
     if (j.batch < 1 || j.samples < 1) throw std::runtime_error("samples and batch must be >= 1");
     return j;

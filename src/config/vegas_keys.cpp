@@ -64,10 +64,9 @@ void read_vegas_keys(const JobInput& in, Job& job) {
   v.real("beta", 1, job.integral().vegas.beta);
   if (const toml::node* n = v.get("points")) {
     const auto s = n->as_string();
-    const std::string p = s ? s->get() : "";
-    if (p == "auto") job.integral().vegas.points = VegasPoints::Auto;
-    else if (p == "random") job.integral().vegas.points = VegasPoints::Random;
-    else if (p == "sobol") job.integral().vegas.points = VegasPoints::Sobol;
+    const auto p = vegas_points_from_string(s ? s->get() : "");
+    if (p)
+      job.integral().vegas.points = *p;
     else
       in.c.error(line_of(*n), in.key("points"), "must be \"auto\", \"random\" or \"sobol\"");
   }

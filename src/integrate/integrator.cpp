@@ -239,7 +239,6 @@ IntegrateBuild prepare(Device& device, ProgramCache& cache, const Job& job) {
     Job pilot = job;
     pilot.sampler = Sampler::Vegas;
     pilot.integral().importance = Importance{};
-    pilot.integral().vegas.points = VegasPoints::Random;
     p.pilot = std::make_shared<IntegrateBuild>(prepare_program(device, cache, pilot));
   }
   if (job.sampler == Sampler::Vegas && job.integral().vegas.points != VegasPoints::Random &&

@@ -4,8 +4,6 @@
 #include <cmath>
 #include <cstdio>
 
-#include "core/moments.hpp"
-
 namespace strata {
 
 VegasMap::VegasMap(int dims, int bins) : dims_(dims), bins_(bins) {

@@ -450,7 +450,6 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
         last = averaged.back();
       else if (!warmed.empty())
         last = warmed.back();
-      out.doubts = vegas_net_doubts(est, se, last, e.nonfinite);
       for (const VegasIteration& r : averaged) {
         // An iteration's error rests on its hypercubes' samples, the nets'
         // on their spread; both are unbiased and independent.
@@ -462,10 +461,9 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
         }
         e.used += r.samples - r.nonfinite;
         e.nonfinite += r.nonfinite;
-        if (r.nonfinite)
-          out.doubts.push_back(std::to_string(r.nonfinite) +
-                               " samples were NaN or Inf and were left out");
       }
+      out.doubts = vegas_net_doubts(no.estimate.estimate / volume,
+                                    no.estimate.standard_error / volume, last, e.nonfinite);
       e.batches = nets.count + averaged.size();
       out.reliable = out.doubts.empty();
       // Nets have no iterations whose agreement chi^2 could test.
@@ -480,8 +478,7 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
       e.ci95_hi = e.estimate + e.ci95_factor * e.standard_error;
       out.estimate = e;
       out.complete = true;
-      out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-      return true;
+      return true;  // the caller returns stopped(), which times it
     };
     if (W == 0 && use_nets && points == VegasPoints::Sobol) {
       if (finish_with_nets(VegasMap(U, 1), "uniform")) out.map = "uniform";
