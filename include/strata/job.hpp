@@ -75,6 +75,7 @@ struct VegasSettings {
   int iterations = 0;                // averaged; 0: default_vegas_iterations, set by split_vegas
   int warmup = 5;                    // train the map only
   double warmup_fraction = 0.1;      // of samples, for all the warm-up iterations
+  double max_warmup_fraction = 0.5;  // of samples, for a warm-up that goes on while the map moves
   int bins = 0;                      // map intervals per axis; 0: chosen with the hypercubes
   double alpha = 1.0;                // damping of the map's refinement (0: none)
   double beta = 0.75;                // damping of the samples' allocation to hypercubes (0: even)

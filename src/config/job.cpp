@@ -237,6 +237,7 @@ nlohmann::json Job::resolved() const {
     j["vegas"] = {{"iterations", integral().vegas.iterations},
                   {"warmup", integral().vegas.warmup},
                   {"warmup_fraction", integral().vegas.warmup_fraction},
+                  {"max_warmup_fraction", integral().vegas.max_warmup_fraction},
                   {"warmup_samples", integral().vegas.warmup_samples},
                   {"probe_samples", integral().vegas.probe_samples},
                   {"bins", integral().vegas.bins},
@@ -312,6 +313,7 @@ Job job_from_resolved(const nlohmann::json& r) {
       j.integral().vegas.iterations = v.at("iterations").get<int>();
       j.integral().vegas.warmup = v.at("warmup").get<int>();
       j.integral().vegas.warmup_fraction = v.at("warmup_fraction").get<double>();
+      j.integral().vegas.max_warmup_fraction = v.value("max_warmup_fraction", 0.0);
       j.integral().vegas.warmup_samples = v.at("warmup_samples").get<std::uint64_t>();
       j.integral().vegas.probe_samples = v.value("probe_samples", std::uint64_t{0});
       j.integral().vegas.bins = v.at("bins").get<int>();

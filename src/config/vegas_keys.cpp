@@ -1,5 +1,5 @@
-// The vegas keys: iterations, warmup, bins, warmup_fraction, alpha, beta,
-// points.
+// The vegas keys: iterations, warmup, bins, warmup_fraction,
+// max_warmup_fraction, alpha, beta, points.
 // Checked against the config's own sampler, so that `run --sampler plain`
 // still runs a vegas config.
 #include <nlohmann/json.hpp>
@@ -61,6 +61,7 @@ void read_vegas_keys(const JobInput& in, Job& job) {
   v.integer("bins", 2, kMaxVegasBins, job.integral().vegas.bins);
   v.real("alpha", 4, job.integral().vegas.alpha);
   v.real("warmup_fraction", 0.9, job.integral().vegas.warmup_fraction);
+  v.real("max_warmup_fraction", 0.9, job.integral().vegas.max_warmup_fraction);
   v.real("beta", 1, job.integral().vegas.beta);
   if (const toml::node* n = v.get("points")) {
     const auto s = n->as_string();

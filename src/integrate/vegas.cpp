@@ -447,6 +447,27 @@ VegasNets plan_vegas_nets(std::uint64_t n, std::uint64_t at_least) {
   return v;
 }
 
+bool vegas_still_improving(const std::vector<VegasIteration>& its) {
+  if (its.size() < 2) return false;
+  const auto relative = [](const VegasIteration& i) {
+    const double r = i.standard_error / std::abs(i.estimate);
+    return std::isfinite(r) && r > 0 ? r : NAN;
+  };
+  const double now = relative(its.back());
+  if (std::isnan(now)) return false;
+  if (now > kVegasLostError) return true;
+  // Below most of the (up to) three before it: one noisy iteration on a map
+  // still converging does not end the warm-up, and on a settled map every
+  // next iteration ends it with even odds.
+  const std::size_t k = std::min<std::size_t>(3, its.size() - 1);
+  std::size_t worse = 0;
+  for (std::size_t i = its.size() - 1 - k; i + 1 < its.size(); ++i) {
+    const double r = relative(its[i]);
+    if (std::isnan(r) || now < r) ++worse;
+  }
+  return worse >= (k + 1) / 2;
+}
+
 double vegas_map_movement(const VegasMap& before, const VegasMap& after) {
   double worst = 0;
   for (int d = 0; d < before.dims(); ++d) {

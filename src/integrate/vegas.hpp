@@ -264,6 +264,17 @@ constexpr std::uint64_t kVegasNets = 16;
 // axis by about 0.2, and the iterations after it cut the variance a
 // thousandfold; on every other integrand there by 0.003-0.022.)
 double vegas_map_movement(const VegasMap& before, const VegasMap& after);
+// Whether equal iterations show their map still improving: the last has a
+// smaller relative error (sigma / |estimate|) than most of the (up to) three
+// before it (relative, as an iteration that misses a narrow peak has a tiny
+// estimate and a tiny error; one of those without a relative error, having
+// found nothing, counts as larger), or one above kVegasLostError: its map
+// has not found f yet (a 10-d peak's first iterations' estimates grow by
+// orders of magnitude, each resting on its few largest samples, their
+// relative errors near 1). False with fewer than two, or where the last has
+// no finite nonzero relative error.
+constexpr double kVegasLostError = 0.5;
+bool vegas_still_improving(const std::vector<VegasIteration>& its);
 constexpr double kVegasSettledMap = 0.05;
 constexpr double kVegasNetsMargin = 4;
 // `count` nets of `net` points each, net a power of two (each is then a

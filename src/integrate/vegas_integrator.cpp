@@ -364,13 +364,55 @@ int vegas_step_bins(const Job& job, int bins) {
   return b < bins ? b : 0;
 }
 
+std::uint64_t vegas_averaged_samples(const Job& job, int warmup) {
+  const auto& v = job.integral().vegas;
+  const auto extra = static_cast<std::uint64_t>(std::max(0, warmup - v.warmup));
+  const std::uint64_t planned = job.batch * static_cast<std::uint64_t>(v.iterations);
+  const std::uint64_t taken = extra * v.warmup_samples;
+  return taken < planned ? (planned - taken) / static_cast<std::uint64_t>(v.iterations) : 0;
+}
+
+bool vegas_warmup_goes_on(double movement, bool improving, const Job& job, int warmup,
+                          int bins) {
+  const auto& v = job.integral().vegas;
+  if (!improving || !(movement > kVegasSettledMap) || v.warmup == 0 ||
+      warmup >= kVegasLongestWarmup * v.warmup)
+    return false;
+  const double most = std::max(v.max_warmup_fraction, v.warmup_fraction);
+  const auto next = static_cast<std::uint64_t>(warmup + 1) * v.warmup_samples;
+  if (static_cast<double>(next) > most * static_cast<double>(job.samples)) return false;
+  // Where a warm-up iteration has few samples to an interval, the map moves
+  // by its training's noise however long it trains.
+  if (v.warmup_samples < kVegasSettleSamples * static_cast<std::uint64_t>(bins)) return false;
+  const std::uint64_t now = vegas_averaged_samples(job, warmup);
+  const std::uint64_t left = vegas_averaged_samples(job, warmup + 1);
+  if (left < std::max({v.warmup_samples, 2 * static_cast<std::uint64_t>(bins),
+                       kMinVegasIteration}))
+    return false;
+  // Not at the averaged iterations' stratification: fewer hypercubes cost
+  // more than the map gains (a 3-d step at 2^22: 48 per axis, not 72, and
+  // three times the error).
+  const int U = job.point_dims();
+  return plan_vegas_hypercubes(left, U, bins).hypercubes ==
+         plan_vegas_hypercubes(now, U, bins).hypercubes;
+}
+
 VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOptions& opts) {
   const Job& job = pj.job;
   const auto t0 = Clock::now();
   VegasOutcome out;
   const int U = job.point_dims();
   int B = vegas_bins(job);
-  const int T = job.integral().vegas.total_iterations();
+  const auto& vs = job.integral().vegas;
+  // The warm-up's iterations and all of them: the warm-up goes on past
+  // `warmup` while the map still moves (vegas_warmup_goes_on).
+  int W = vs.warmup;
+  int T = vs.total_iterations();
+  // The averaged iterations' samples, fewer when the warm-up went on.
+  std::uint64_t per_iteration = job.batch;
+  const auto samples_of = [&](int i) { return i < W ? vs.warmup_samples : per_iteration; };
+  out.warmup = W;
+  out.per_iteration = per_iteration;
   // The hypercubes of each kind of iteration; buffers fit the larger.
   VegasHypercubes warm = plan_vegas_hypercubes(job.integral().vegas.warmup_samples, U, B);
   VegasHypercubes main = plan_vegas_hypercubes(job.batch, U, B);
@@ -382,10 +424,9 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
   const VegasHypercubes main_step = B_step ? plan_vegas_hypercubes(job.batch, U, B_step) : main;
   // The averaged iterations' hypercubes should the warm-up show the map
   // does not pay (vegas_map_useless): its iterations must be alike.
-  const int W = job.integral().vegas.warmup;
   const bool may_fall_back =
       W >= 2 && job.vegas_iteration_samples(0) == job.vegas_iteration_samples(W - 1);
-  const VegasHypercubes flat = uniform_vegas_hypercubes(job.batch, U);
+  VegasHypercubes flat = uniform_vegas_hypercubes(job.batch, U);
   out.hypercubes = main;
   const std::uint64_t max_h =
       std::max({W ? warm_step.hypercubes : 1, W ? warm.hypercubes : 1, main.hypercubes,
@@ -405,7 +446,7 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
         if (opts.progress)
           opts.progress(
               first_sample + static_cast<std::uint64_t>(
-                                 done * static_cast<double>(job.vegas_iteration_samples(it))),
+                                 done * static_cast<double>(samples_of(it))),
               job.samples);
         return opts.after_launch(static_cast<std::uint64_t>(it), Reducer{});
       };
@@ -433,7 +474,7 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
     // estimate is then the inverse-variance weighted mean of the nets' and
     // that iteration's. False when stopped.
     const auto finish_with_nets = [&](const VegasMap& m, const char* map_name) {
-      const std::uint64_t rest = job.batch * (job.integral().vegas.iterations - averaged.size()) +
+      const std::uint64_t rest = per_iteration * (vs.iterations - averaged.size()) +
                                  job.integral().vegas.probe_samples - out.probe_samples;
       const VegasNets nets = plan_vegas_nets(rest, kVegasNets);
       const NetsOut no = run_nets(device, pj, m, nets, 0, first_sample, W, opts);
@@ -485,7 +526,7 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
       return stopped();
     }
     for (; it < T; ++it) {
-      const std::uint64_t n = job.vegas_iteration_samples(it);
+      const std::uint64_t n = samples_of(it);
       const VegasHypercubes& strata = plan(it);
       const std::uint64_t H = strata.hypercubes;
       // The first averaged iteration may cut the cube differently from the
@@ -495,7 +536,7 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
       // the same hypercubes and samples enough to spare (vegas_adapts).
       const bool next_adapts = it + 1 < T && job.integral().vegas.beta > 0 &&
                                plan(it + 1).hypercubes == H &&
-                               vegas_adapts(job.vegas_iteration_samples(it + 1), H);
+                               vegas_adapts(samples_of(it + 1), H);
       // The map is refined after every iteration but the last.
       IterationOut o = iterate.run(map, strata, n, first_sample, sigma, next_adapts,
                                    it + 1 < T && !frozen ? Training::Vegas : Training::None);
@@ -557,10 +598,21 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
       } else if (it + 1 < T && !frozen) {
         // Trained on hypercube variances (after a step), the refinement
         // keeps a share of the map it refines (kVegasStepKeep).
-        const std::optional<VegasMap> before =
-            out.step_axis >= 0 ? std::optional<VegasMap>(map) : std::nullopt;
-        map.refine(o.train, job.integral().vegas.alpha);
-        if (before) map.blend(*before, kVegasStepKeep);
+        const VegasMap before = map;
+        map.refine(o.train, vs.alpha);
+        if (out.step_axis >= 0) map.blend(before, kVegasStepKeep);
+        if (it == W - 1 && !uniform &&
+            vegas_warmup_goes_on(vegas_map_movement(before, map), vegas_still_improving(warmed),
+                                 job, W, B)) {
+          // One more warm-up iteration, out of the averaged ones' samples;
+          // their hypercubes are cut for what is left them.
+          out.warmup = ++W;
+          ++T;
+          out.per_iteration = per_iteration = vegas_averaged_samples(job, W);
+          main = plan_vegas_hypercubes(per_iteration, U, B);
+          flat = uniform_vegas_hypercubes(per_iteration, U);
+          out.hypercubes = main;
+        }
       }
 
       first_sample += n;
@@ -600,7 +652,7 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
           if (po.stopped) return stopped();
           first_sample += probe.samples();
           out.probe_samples += probe.samples();
-          const double g = vegas_net_gain(averaged.back(), job.batch, po.estimate.estimate / volume,
+          const double g = vegas_net_gain(averaged.back(), per_iteration, po.estimate.estimate / volume,
                                           po.estimate.standard_error / volume, probe.samples());
           if (g > out.net_gain) {
             out.net_gain = g;

@@ -49,6 +49,34 @@ int vegas_bins(const Job& job);
 // than kVegasStepCubes hypercubes per axis, or a map trained so already).
 int vegas_step_bins(const Job& job, int bins);
 
+// The warm-up goes on, one iteration of warmup_samples more at a time,
+// while the refinement after its last iteration still moved the map by more
+// than kVegasSettledMap (vegas_map_movement) and that iteration still did
+// better than every one before it (vegas_still_improving): the iterations
+// averaged on a map still converging are wasted, and the map converges by
+// refinements, not samples (a narrow 10-d peak needs 10 or more). A map
+// that moves but no longer improves moves by its training's noise, and so
+// does one whose warm-up iterations have fewer than kVegasSettleSamples
+// samples to an interval (a 3-d step at 2^17 samples: 11, and the
+// extension's sharper map left the averaged iterations' errors too small,
+// sum z^2 / K = 2.3 over 64 seeds). The samples come out
+// of the averaged iterations, which share what is left evenly (their
+// remainder, fewer than `iterations`, is not drawn); the warm-up takes at
+// most max_warmup_fraction of the samples (never less than
+// warmup_fraction), and the averaged iterations keep at least a warm-up
+// iteration's samples, twice the bins and kMinVegasIteration each, and as
+// many hypercubes as before; it runs at most kVegasLongestWarmup times
+// `warmup` iterations.
+// Whether the warm-up of `warmup` iterations so far, whose last refinement
+// moved the map by `movement`, takes one more (the map has `bins`).
+constexpr int kVegasLongestWarmup = 4;
+constexpr std::uint64_t kVegasSettleSamples = 64;
+bool vegas_warmup_goes_on(double movement, bool improving, const Job& job, int warmup,
+                          int bins);
+// The samples of each averaged iteration after a warm-up of `warmup`
+// iterations (job.batch at the config's warm-up).
+std::uint64_t vegas_averaged_samples(const Job& job, int warmup);
+
 // Whether a vegas job may draw its averaged samples as Sobol' nets: its
 // points are not "random", its domain and importance allow them
 // (Job::vegas_nets_apply), and its samples leave nets of kMinVegasNet points
@@ -89,6 +117,10 @@ struct VegasOutcome {
   // vegas_map_movement of the refinement after the first averaged
   // iteration (0 on the uniform map, or with one averaged iteration).
   double map_movement = 0;
+  // The warm-up's iterations as run (vegas_warmup_goes_on), and the
+  // averaged iterations' samples after it.
+  int warmup = 0;
+  std::uint64_t per_iteration = 0;
   bool reliable = false;
   std::vector<std::string> doubts;  // why not, when not
   bool complete = false;            // false when stopped by after_launch

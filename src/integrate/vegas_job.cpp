@@ -103,6 +103,12 @@ class VegasJob : public BuiltJob {
     res.estimate = o.estimate;
     if (!o.complete) res.estimate.estimate = res.estimate.standard_error = NAN;
     res.sampler_params = sampler_params(j);
+    // The warm-up as it ran (vegas_warmup_goes_on), and the averaged
+    // iterations' samples after it.
+    if (o.complete) {
+      res.sampler_params["warmup"] = o.warmup;
+      res.sampler_params["samples_per_iteration"] = o.per_iteration;
+    }
     res.sampler_params["hypercubes"] = o.hypercubes.hypercubes;
     res.sampler_params["hypercubes_per_axis"] = o.hypercubes.per_axis;
     res.sampler_params["map"] = o.map;
@@ -121,8 +127,8 @@ class VegasJob : public BuiltJob {
       res.sampler_params["nets"] = o.nets.count;
       res.sampler_params["net_samples"] = o.nets.net;
       // The random iterations averaged in: the first, where a probe ran.
-      res.sampler_params["iterations"] = o.iterations.size() - j.integral().vegas.warmup;
-      if (o.iterations.size() == static_cast<std::size_t>(j.integral().vegas.warmup))
+      res.sampler_params["iterations"] = o.iterations.size() - o.warmup;
+      if (o.iterations.size() == static_cast<std::size_t>(o.warmup))
         res.sampler_params.erase("samples_per_iteration");
     }
     res.warnings = integrate_warnings(j, o.estimate, false);
@@ -137,7 +143,7 @@ class VegasJob : public BuiltJob {
     for (std::size_t i = 0; i < o.iterations.size(); ++i) {
       const auto& it = o.iterations[i];
       s.iterations.push_back({it.estimate, it.standard_error, it.samples, it.nonfinite,
-                              static_cast<int>(i) >= j.integral().vegas.warmup});
+                              static_cast<int>(i) >= o.warmup});
     }
     res.vegas = s;
     res.seconds = o.seconds;

@@ -91,21 +91,64 @@ TEST(VegasNets, ASmoothIntegrandTakesNetsAndGainsTenfold) {
       << r.estimate.standard_error << " vs nets " << o.estimate.standard_error;
 }
 
-TEST(VegasNets, AMapThatStillMovesKeepsTheIterations) {
-  // A 10-d peak of width 0.02 per axis: the warm-up's samples are too few
-  // to train its map, the refinement after the first averaged iteration
-  // still moves it (vegas_map_movement), and nets would freeze it.
-  const std::string body = R"toml(dims = 10
+// A 10-d peak of width 0.02 per axis, whose map needs more refinements
+// than the default warm-up's 5.
+const char* kNarrow = R"toml(dims = 10
 integrand = "real s = 0; for (int i = 0; i < DIMS; ++i) { real d = x[i] - 0.45; s += d * d; } return exp(-s / (2 * 0.02 * 0.02));"
 )toml";
+
+double narrow_exact() {
   const double w = 0.02, a = w * std::sqrt(2.0);
-  const double exact = std::pow(
+  return std::pow(
       w * std::sqrt(2 * std::numbers::pi) / 2 * (std::erf(0.55 / a) + std::erf(0.45 / a)), 10);
-  const VegasOutcome o = run(vegas_job(body, 1 << 22, 1));
+}
+
+TEST(VegasNets, AMapThatStillMovesKeepsTheIterations) {
+  // With the warm-up held to its 5 iterations, the refinement after the
+  // first averaged iteration still moves the narrow peak's map
+  // (vegas_map_movement), and nets would freeze it.
+  const VegasOutcome o =
+      run(vegas_job(std::string(kNarrow) + "max_warmup_fraction = 0\n", 1 << 22, 1));
+  EXPECT_EQ(o.warmup, 5);
   EXPECT_GT(o.map_movement, kVegasSettledMap);
   EXPECT_EQ(o.points, "random");
   EXPECT_EQ(o.probe_samples, 0u);
-  EXPECT_LT(z_score(o.estimate, exact), 4);
+  EXPECT_LT(z_score(o.estimate, narrow_exact()), 4);
+}
+
+TEST(VegasNets, TheWarmUpGoesOnWhileTheMapMoves) {
+  // By default the narrow peak's warm-up goes on until its map settles
+  // (vegas_warmup_goes_on), out of the averaged samples; on every seed its
+  // error is less than a third of the 5-iteration warm-up's.
+  for (int seed = 1; seed <= 3; ++seed) {
+    const Job job = vegas_job(kNarrow, 1 << 22, seed);
+    const VegasOutcome o = run(job);
+    const auto& v = job.integral().vegas;
+    EXPECT_GT(o.warmup, v.warmup) << "seed " << seed;
+    EXPECT_LE(o.warmup, kVegasLongestWarmup * v.warmup);
+    EXPECT_LE(static_cast<double>(o.warmup * v.warmup_samples),
+              v.max_warmup_fraction * static_cast<double>(job.samples));
+    EXPECT_EQ(o.per_iteration, vegas_averaged_samples(job, o.warmup));
+    ASSERT_GE(o.iterations.size(), static_cast<std::size_t>(o.warmup) + 1);
+    for (int i = 0; i < o.warmup; ++i) EXPECT_EQ(o.iterations[i].samples, v.warmup_samples);
+    EXPECT_EQ(o.iterations[o.warmup].samples, o.per_iteration);
+    // The samples drawn: never more than the job's, short of them by less
+    // than an iteration's rounding (and the probe, where none ran).
+    std::uint64_t drawn = o.probe_samples + o.nets.samples();
+    for (const auto& it : o.iterations) drawn += it.samples;
+    EXPECT_LE(drawn, job.samples);
+    EXPECT_GT(drawn + static_cast<std::uint64_t>(v.iterations) + v.probe_samples + o.nets.net,
+              job.samples);
+    EXPECT_LT(z_score(o.estimate, narrow_exact()), 4) << "seed " << seed;
+
+    Job held = job;
+    held.integral().vegas.max_warmup_fraction = 0;
+    const VegasOutcome h = run(held);
+    EXPECT_EQ(h.warmup, v.warmup);
+    EXPECT_GT(h.estimate.standard_error, 3 * o.estimate.standard_error)
+        << "seed " << seed << ": held " << h.estimate.standard_error << ", going on "
+        << o.estimate.standard_error;
+  }
 }
 
 TEST(VegasNets, ErrorIsHonestOverSeeds) {

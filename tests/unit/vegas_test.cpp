@@ -590,6 +590,84 @@ TEST(VegasConfig, KeysAreCheckedAndDefaulted) {
       "samples", "at least 64");
 }
 
+TEST(VegasWarmup, StillImprovingIsJudgedOnRelativeErrors) {
+  // {estimate, standard_error}, equal samples.
+  const auto its = [](std::vector<std::pair<double, double>> v) {
+    std::vector<VegasIteration> r;
+    for (auto [e, s] : v) {
+      VegasIteration i;
+      i.estimate = e;
+      i.standard_error = s;
+      i.samples = 1000;
+      r.push_back(i);
+    }
+    return r;
+  };
+  EXPECT_FALSE(vegas_still_improving(its({{1, 0.1}})));
+  EXPECT_TRUE(vegas_still_improving(its({{1, 0.1}, {1, 0.05}})));
+  EXPECT_FALSE(vegas_still_improving(its({{1, 0.05}, {1, 0.1}})));
+  // Relative: a far smaller error on a far smaller estimate is no gain.
+  EXPECT_FALSE(vegas_still_improving(its({{1, 0.1}, {1e-6, 1e-6 * 0.2}})));
+  // Below most of the three before: one noisy step up does not stop it...
+  EXPECT_TRUE(vegas_still_improving(its({{1, 0.4}, {1, 0.2}, {1, 0.3}})));
+  EXPECT_TRUE(vegas_still_improving(its({{1, 0.9}, {1, 0.4}, {1, 0.2}, {1, 0.3}})));
+  // ...but one above two of them does.
+  EXPECT_FALSE(vegas_still_improving(its({{1, 0.9}, {1, 0.25}, {1, 0.2}, {1, 0.3}})));
+  // Lost (relative error above kVegasLostError): still looking for f.
+  EXPECT_TRUE(vegas_still_improving(its({{1, 0.6}, {1, 0.7}})));
+  // One before with nothing found counts as worse; the last with nothing
+  // found is no gain.
+  EXPECT_TRUE(vegas_still_improving(its({{0, 0}, {1, 0.1}})));
+  EXPECT_FALSE(vegas_still_improving(its({{1, 0.1}, {0, 0}})));
+  EXPECT_FALSE(vegas_still_improving(its({{1, 0.1}, {1, NAN}})));
+}
+
+TEST(VegasWarmup, GoesOnWithinItsLimits) {
+  std::vector<ConfigIssue> issues;
+  // 10 dimensions, 2^22 samples: 5 warm-up iterations of 83886, 5 averaged
+  // ones of 3 hypercubes per axis.
+  const std::string cfg =
+      "[[job]]\nname = \"v\"\ndims = 10\nintegrand = \"x[0]\"\nsamples = 4194304\nsampler = "
+      "\"vegas\"\npoints = \"random\"\n";
+  const Job j = parse_config(cfg, "v.toml", {}, issues).at(0);
+  ASSERT_TRUE(issues.empty()) << issues[0].str();
+  const auto& v = j.integral().vegas;
+  EXPECT_EQ(v.max_warmup_fraction, 0.5);
+  EXPECT_EQ(vegas_averaged_samples(j, 5), j.batch);
+  EXPECT_EQ(vegas_averaged_samples(j, 7), (5 * j.batch - 2 * v.warmup_samples) / 5);
+  const int B = vegas_bins(j);
+  EXPECT_TRUE(vegas_warmup_goes_on(0.2, true, j, 5, B));
+  EXPECT_FALSE(vegas_warmup_goes_on(kVegasSettledMap, true, j, 5, B));  // settled
+  EXPECT_FALSE(vegas_warmup_goes_on(0.2, false, j, 5, B));              // no longer improving
+  // At most kVegasLongestWarmup times warmup iterations, and half the
+  // samples (25 iterations of 83886 would be).
+  EXPECT_TRUE(vegas_warmup_goes_on(0.2, true, j, 4 * 5 - 1, B));
+  EXPECT_FALSE(vegas_warmup_goes_on(0.2, true, j, 4 * 5, B));
+  Job held = j;
+  held.integral().vegas.max_warmup_fraction = 0.2;  // 10 iterations
+  EXPECT_TRUE(vegas_warmup_goes_on(0.2, true, held, 9, B));
+  EXPECT_FALSE(vegas_warmup_goes_on(0.2, true, held, 10, B));
+  held.integral().vegas.max_warmup_fraction = 0;  // never past warmup_fraction
+  EXPECT_FALSE(vegas_warmup_goes_on(0.2, true, held, 5, B));
+  // Fewer than kVegasSettleSamples samples to an interval: noise.
+  EXPECT_FALSE(vegas_warmup_goes_on(
+      0.2, true, j, 5, static_cast<int>(v.warmup_samples / kVegasSettleSamples) + 1));
+  // Not where the averaged iterations would lose hypercubes: 3-d at 2^22
+  // cuts 72 per axis, which 2 samples each just fit.
+  const Job three =
+      parse_config("[[job]]\nname = \"v\"\ndims = 3\nintegrand = \"x[0]\"\nsamples = "
+                   "4194304\nsampler = \"vegas\"\npoints = \"random\"\n",
+                   "v.toml", {}, issues)
+          .at(0);
+  ASSERT_EQ(plan_vegas_hypercubes(three.batch, 3, vegas_bins(three)).per_axis, 72);
+  EXPECT_FALSE(vegas_warmup_goes_on(0.2, true, three, 5, vegas_bins(three)));
+  // The key's range, and its sampler.
+  test::expect_config_issue(std::string(kHead) + "sampler = \"vegas\"\nmax_warmup_fraction = 1\n",
+                            "max_warmup_fraction", "0 to 0.9");
+  test::expect_config_issue(std::string(kHead) + "max_warmup_fraction = 0.3\n",
+                            "max_warmup_fraction", "sampler = \"vegas\"");
+}
+
 TEST(VegasConfig, OneIterationIsAllowed) {
   std::vector<ConfigIssue> issues;
   const auto jobs =
