@@ -601,7 +601,7 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
         const VegasMap before = map;
         map.refine(o.train, vs.alpha);
         if (out.step_axis >= 0) map.blend(before, kVegasStepKeep);
-        if (it == W - 1 && !uniform &&
+        if (it == W - 1 && !uniform && out.step_axis < 0 &&
             vegas_warmup_goes_on(vegas_map_movement(before, map), vegas_still_improving(warmed),
                                  job, W, B)) {
           // One more warm-up iteration, out of the averaged ones' samples;

@@ -59,7 +59,10 @@ int vegas_step_bins(const Job& job, int bins);
 // does one whose warm-up iterations have fewer than kVegasSettleSamples
 // samples to an interval (a 3-d step at 2^17 samples: 11, and the
 // extension's sharper map left the averaged iterations' errors too small,
-// sum z^2 / K = 2.3 over 64 seeds). The samples come out
+// sum z^2 / K = 2.3 over 64 seeds). Nor does a map trained on the
+// hypercubes' variances after a step (vegas_step_axis): it moves by their
+// noise, and on a 3-d step at 2^22 a warm-up gone on to 9 iterations left
+// the averaged ones errors twice those after 5. The samples come out
 // of the averaged iterations, which share what is left evenly (their
 // remainder, fewer than `iterations`, is not drawn); the warm-up takes at
 // most max_warmup_fraction of the samples (never less than
