@@ -72,6 +72,7 @@ add_library(strata_core STATIC
   src/config/c_names.cpp
   src/config/c_text.cpp
   src/config/config.cpp
+  src/config/grid_keys.cpp
   src/config/importance_keys.cpp
   src/config/integrate_keys.cpp
   src/config/job.cpp
@@ -102,6 +103,7 @@ add_library(strata_core STATIC
   src/core/shard.cpp
   src/core/tallies.cpp
   src/core/text.cpp
+  src/integrate/grid_job.cpp
   src/integrate/integrate_job.cpp
   src/integrate/integrate_source.cpp
   src/integrate/integrator.cpp
@@ -120,6 +122,7 @@ add_library(strata_core STATIC
   src/scene/triangle_bvh.cpp
   src/run/batch_loop.cpp
   src/run/engine.cpp
+  src/run/grid_output.cpp
   src/run/image_module.cpp
   src/run/image_output.cpp
   src/run/integrity.cpp

@@ -12,6 +12,7 @@ set(STRATA_UNIT_TESTS
   unit/config_test.cpp
   unit/deep_key_test.cpp
   unit/domain_test.cpp
+  unit/grid_config_test.cpp
   unit/image_module_test.cpp
   unit/image_output_test.cpp
   unit/image_figures_test.cpp
@@ -37,6 +38,7 @@ set(STRATA_DEVICE_TESTS
   device/bvh_test.cpp
   device/checkpoint_test.cpp
   device/domain_test.cpp
+  device/grid_test.cpp
   device/integrate_test.cpp
   device/latin_test.cpp
   device/matrix_test.cpp
@@ -59,6 +61,7 @@ set(STRATA_CLI_TESTS
   cli/cli_test.cpp
   cli/compare_test.cpp
   cli/golden_test.cpp
+  cli/grid_test.cpp
   cli/image_module_test.cpp
   cli/integrity_test.cpp
   cli/isolation_test.cpp

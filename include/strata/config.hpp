@@ -35,6 +35,8 @@ constexpr int kMaxPrefixRun = 256;
 constexpr std::size_t kMaxJobName = 200;
 constexpr std::size_t kMaxParamName = 64;
 constexpr std::size_t kMaxParams = 256;
+// Points of a [job.grid] at most.
+constexpr std::size_t kMaxGridPoints = 100000;
 constexpr std::size_t kMaxPathBytes = 4096;
 constexpr std::uint64_t kMaxBatch = std::uint64_t{1} << 31;
 constexpr std::uint64_t kDefaultBatch = std::uint64_t{1} << 20;

@@ -113,6 +113,26 @@ struct Param {
   double real = 0;
 };
 
+// A parameter grid ([job.grid]): the integral at every point of the
+// Cartesian product of its parameters' values, each point its own integral
+// with its own estimate, from one program. The grid's parameters are real
+// constants of the integrand, like params (and listed among them, at the
+// first point's values); each point's values reach the kernel in its row of
+// the job's reals. Points in the product's order: the first name (names
+// sorted) varies slowest.
+struct Grid {
+  std::vector<std::string> names;           // sorted
+  std::vector<std::vector<double>> points;  // each point's values, in names' order
+  // Every point draws the same sample points (the same RNG indices and
+  // scrambles): differences between points then have far smaller errors.
+  bool common_random_numbers = false;
+  // The samples of each point, whole batches (the config's `samples`); the
+  // job's samples are every point's, its batches the points' in turn.
+  std::uint64_t point_samples = 0;
+  bool empty() const { return names.empty(); }
+  std::size_t size() const { return points.size(); }
+};
+
 // What a job of type "integrate" integrates: the integrand over its
 // domain, and how its samples are drawn and weighed.
 struct Integral {
@@ -131,6 +151,7 @@ struct Integral {
   std::vector<Param> params;  // sorted by name
   Precision precision = Precision::Double;
   std::optional<double> exact;
+  Grid grid;
 };
 
 struct Job {

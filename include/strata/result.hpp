@@ -53,6 +53,11 @@ struct Image {
   std::uint64_t converged = 0;  // adaptive: pixels that met the target before the ceiling
 };
 
+// A grid job's estimates (Grid), one per point in the grid's order.
+struct GridEstimates {
+  std::vector<Estimate> points;
+};
+
 struct Result {
   Job job;  // as resolved
   Estimate estimate;
@@ -68,6 +73,9 @@ struct Result {
   // A render's image; its estimate is the image's mean radiance (the
   // average of R, G and B over every pixel).
   std::shared_ptr<const Image> image;
+  // A grid's estimates per point; its estimate is then none (NaN), with
+  // the samples of every point.
+  std::shared_ptr<const GridEstimates> grid;
 
   double seconds = 0;  // of sampling, over every resumed run or merged shard
   double build_seconds = 0;

@@ -329,11 +329,22 @@ __kernel void strata_integrate(ulong first_sample, uint batch_size, uint chunks_
                                __global const uint* sobol, uint sobol_bits,
                                __global double* out_moments, __global uint* out_counts,
                                __global ulong* out_tries, __global const strata_scalar* table,
-                               uint table_bins) {
-  const strata_job job = {key0,  key1,       stream, reals, ints, strata_layout, strata_inv,
-                          sobol, sobol_bits, table, table_bins};
+                               uint table_bins, ulong point_samples, uint reals_stride,
+                               uint common_random_numbers) {
   const uint first = get_global_id(0) * per_item;
-  for (uint c = first; c < min(first + per_item, chunks); ++c)
-    strata_chunk(c, first_sample, batch_size, chunks_per_batch, &job, out_moments, out_counts,
-                 out_tries);
+  for (uint c = first; c < min(first + per_item, chunks); ++c) {
+    strata_job job = {key0,  key1,       stream, reals, ints, strata_layout, strata_inv,
+                      sobol, sobol_bits, table, table_bins};
+    ulong from = first_sample;
+    // A grid (point_samples > 0): its points' batches follow one another,
+    // and a chunk's point is its batch's; its values are the point's row of
+    // reals, and with common random numbers its samples are numbered within
+    // the point, so that every point draws the same ones.
+    if (point_samples) {
+      const ulong point = (first_sample + (ulong)(c / chunks_per_batch) * batch_size) / point_samples;
+      job.reals = reals + point * reals_stride;
+      if (common_random_numbers) from -= point * point_samples;
+    }
+    strata_chunk(c, from, batch_size, chunks_per_batch, &job, out_moments, out_counts, out_tries);
+  }
 }

@@ -39,6 +39,15 @@ void print_outcome(std::ostream& out, const RunRequest& req, const Result& r,
     if (img.nonfinite) out << ", " << img.nonfinite << " NaN/Inf paths left out";
     return;
   }
+  if (r.grid) {
+    out << job.name << ": a grid of " << r.grid->points.size() << " points, "
+        << job.integral().grid.point_samples
+        << " samples each, " << samples << " in " << fmt("%.3f", r.seconds) << " s ("
+        << fmt("%.3g", samples / r.seconds) << "/s)";
+    if (req.shard) out << ", shard " << req.shard->str() << " (partial)";
+    if (e.nonfinite) out << ", " << e.nonfinite << " NaN/Inf samples left out";
+    return;
+  }
   out << job.name << ": " << fmt("%.10g", e.estimate) << " ± " << fmt("%.3g", e.standard_error);
   if (!job.is_render() && job.integral().exact) {
     out << " (error " << fmt("%.3g", e.estimate - *job.integral().exact);

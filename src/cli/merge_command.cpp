@@ -3,6 +3,7 @@
 #include <ostream>
 
 #include "cli/commands.hpp"
+#include "run/grid_output.hpp"
 #include "run/image_output.hpp"
 #include "run/merge.hpp"
 #include "run/result_json.hpp"
@@ -51,6 +52,7 @@ int merge_command(const MergeRequest& req, std::ostream& out, std::ostream& err)
       if (const std::string why = nonfinite_result(m.result); !why.empty())
         throw std::runtime_error(why);
       if (m.result.image) write_image_outputs(req.out_dir, m.result.job, *m.result.image);
+      if (m.result.grid) write_grid_outputs(req.out_dir, m.result.job, *m.result.grid);
       const auto path = write_result(req.out_dir, name, r);
       if (!req.quiet) {
         auto value = [&](const char* k) { return r[k].is_number() ? r[k].get<double>() : NAN; };

@@ -22,6 +22,8 @@ const std::vector<std::string> kIntegrateKeys = {"name",
                                                  "upper",
                                                  "integrand",
                                                  "params",
+                                                 "grid",
+                                                 "common_random_numbers",
                                                  "samples",
                                                  "batch",
                                                  "sampler",
@@ -243,8 +245,8 @@ bool is_identifier(const std::string& s) {
                      [&](char ch) { return letter(ch) || digit(ch) || ch == '_'; });
 }
 
-// Why `name` cannot name a parameter, or "" when it can: it becomes a C
-// name in the kernel.
+}  // namespace
+
 std::string param_name_problem(const std::string& name) {
   if (name.size() > kMaxParamName)
     return "is " + std::to_string(name.size()) + " characters long; the limit is " +
@@ -259,6 +261,8 @@ std::string param_name_problem(const std::string& name) {
            "name";
   return "";
 }
+
+namespace {
 
 // One parameter's value: an integer, a finite float or a boolean (as 0 or 1).
 std::optional<Param> read_param(Ctx& c, const std::string& name, const toml::node& v,
@@ -507,6 +511,7 @@ void read_integrate_keys(const JobInput& in, Job& job) {
   read_box(in, dims_ok, job);
   read_integrand(in, job);
   read_params(in, job);
+  read_grid_keys(in, job);
   read_sweep_keys(in.c, in.t.get("sweep"), in.key("sweep"), job);
   read_samples(in, job);
   read_sampler(in, job);

@@ -84,7 +84,10 @@ void Job::resize(std::uint64_t n, std::uint64_t b) {
 
 void Job::round_to_batches() {
   if (sampler == Sampler::Vegas) return;  // split_vegas does its own rounding
-  if (!is_replicated(sampler) || batch == 0 || samples <= batch || samples % batch == 0) return;
+  // A grid's points follow one another in its batches: each point whole
+  // batches, plain's too.
+  const bool whole = is_replicated(sampler) || (!is_render() && !integral().grid.empty());
+  if (!whole || batch == 0 || samples <= batch || samples % batch == 0) return;
   if (!requested_samples) requested_samples = samples;
   samples -= samples % batch;
 }
@@ -233,6 +236,11 @@ nlohmann::json Job::resolved() const {
                        {"bins", integral().importance.bins},
                        {"pilot", integral().importance.pilot},
                        {"floor", integral().importance.floor}};
+  // Only with a grid, so that other jobs keep their hashes.
+  if (!integral().grid.empty())
+    j["grid"] = {{"names", integral().grid.names},
+                 {"points", integral().grid.points},
+                 {"common_random_numbers", integral().grid.common_random_numbers}};
   if (sampler == Sampler::Vegas)
     j["vegas"] = {{"iterations", integral().vegas.iterations},
                   {"warmup", integral().vegas.warmup},
@@ -278,6 +286,17 @@ Job job_from_resolved(const nlohmann::json& r) {
         r.at("precision").get<std::string>() == "single" ? Precision::Single : Precision::Double;
     j.seed = r.at("seed").get<std::uint64_t>();
     if (r.contains("exact")) j.integral().exact = r.at("exact").get<double>();
+    if (r.contains("grid")) {
+      const auto& g = r.at("grid");
+      j.integral().grid.names = g.at("names").get<std::vector<std::string>>();
+      j.integral().grid.points = g.at("points").get<std::vector<std::vector<double>>>();
+      j.integral().grid.common_random_numbers = g.at("common_random_numbers").get<bool>();
+      if (j.integral().grid.points.empty()) throw std::runtime_error("a grid of no points");
+      for (const auto& p : j.integral().grid.points)
+        if (p.size() != j.integral().grid.names.size())
+          throw std::runtime_error("a grid point of " + std::to_string(p.size()) + " values for " +
+                                   std::to_string(j.integral().grid.names.size()) + " names");
+    }
     if (r.contains("target_rel_error")) j.target_rel = r.at("target_rel_error").get<double>();
     if (r.contains("target_abs_error")) j.target_abs = r.at("target_abs_error").get<double>();
     if (r.contains("domain")) {
@@ -325,6 +344,12 @@ Job job_from_resolved(const nlohmann::json& r) {
       j.integral().vegas.points = *p;
     }
     if (j.batch < 1 || j.samples < 1) throw std::runtime_error("samples and batch must be >= 1");
+    if (!j.integral().grid.empty()) {
+      Grid& g = j.integral().grid;
+      g.point_samples = j.samples / g.size();
+      if (g.point_samples * g.size() != j.samples || g.point_samples % j.batch != 0)
+        throw std::runtime_error("a grid's samples are not whole batches at each point");
+    }
     return j;
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(std::string("malformed job description: ") + e.what());

@@ -36,6 +36,13 @@ struct JobInput {
 bool check_user_code(Ctx& c, const std::string& key, std::string_view text,
                      const std::function<int(int)>& file_line);
 
+// Why `name` cannot name a parameter (of params or a grid), or "" when it
+// can: it becomes a C name in the kernel.
+std::string param_name_problem(const std::string& name);
+// [job.grid] and common_random_numbers (grid_keys.cpp), after params: the
+// grid's parameters join them, at the first point's values.
+void read_grid_keys(const JobInput& in, Job& job);
+
 // The keys every type of job shares but name and type: seed.
 void read_seed(const JobInput& in, Job& job);
 

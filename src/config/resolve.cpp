@@ -1,5 +1,7 @@
 // What takes several parts of a job at once: the defaults that follow from
 // its sampler, samples and importance, and the checks across them.
+#include <limits>
+
 #include "config/parts.hpp"
 
 namespace strata::cfg {
@@ -43,6 +45,52 @@ void check_vegas_job(const JobInput& in, Job& job) {
     c.error(line_of(*points), in.key("points"),
             "Sobol' nets through the map need domain = \"box\" and no importance; drop "
             "points (or set it to \"random\")");
+}
+
+// What a grid job cannot be given yet: vegas (whose map would be one
+// point's), a target error (each point would stop on its own), tabulated
+// importance (its pilot's map would be one point's), a sweep.
+void check_grid_job(const JobInput& in, const Job& job) {
+  if (job.integral().grid.empty()) return;
+  Ctx& c = in.c;
+  const int line = line_of(*in.t.get("grid"));
+  const std::string key = in.key("grid");
+  if (job.sampler == Sampler::Vegas)
+    c.error(line, key,
+            "a grid runs with the plain, stratified, latin and sobol samplers; vegas (a map "
+            "per point) is not supported yet: set another sampler");
+  if (job.has_target())
+    c.error(line, key,
+            "a grid job runs every point at `samples`; a target error per point is not "
+            "supported yet: drop target_rel_error/target_abs_error");
+  if (job.integral().importance.method == Importance::Method::Tabulated)
+    c.error(line, key,
+            "tabulated importance trains one density from a pilot run, which would be one "
+            "point's: use another importance method with a grid");
+  if (job.integral().exact)
+    c.error(line, key,
+            "exact is the value of one integral, and a grid is many: drop exact (the grid's "
+            "files hold each point's estimate to compare)");
+  if (!job.sweep_samples.empty())
+    c.error(line, key,
+            "a grid job cannot be swept yet: drop [job.sweep], or run the grid at each sample "
+            "count");
+}
+
+// A grid's `samples` are each point's (checked above as one job's): the
+// job's are all of them.
+void spread_grid(const JobInput& in, Job& job) {
+  Grid& g = job.integral().grid;
+  if (g.empty() || !in.c.ok) return;
+  if (job.samples > std::numeric_limits<std::uint64_t>::max() / g.size()) {
+    in.c.error(line_of(*in.t.get("grid")), in.key("grid"),
+               std::to_string(g.size()) + " points of " + std::to_string(job.samples) +
+                   " samples overflow a 64-bit count; lower samples");
+    return;
+  }
+  g.point_samples = job.samples;
+  job.samples *= g.size();
+  job.requested_samples *= g.size();
 }
 
 // The tabulated pilot, the batch, and a vegas job's iterations, where the
@@ -117,9 +165,11 @@ void resolve_job(const JobInput& in, Job& job) {
   // a vegas key's).
   read_vegas_keys(in, job);
   check_vegas_job(in, job);
+  check_grid_job(in, job);
   fill_defaults(job);
   check_vegas_iterations(in, job);
   check_batches(in, job);
+  spread_grid(in, job);
 }
 
 }  // namespace strata::cfg

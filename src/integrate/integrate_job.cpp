@@ -6,6 +6,7 @@
 #include "cl/kernel_source.hpp"
 #include "core/tallies.hpp"
 #include "integrate/built_job.hpp"
+#include "integrate/grid_job.hpp"
 #include "integrate/integrator.hpp"
 #include "integrate/vegas_integrator.hpp"
 #include "integrate/vegas_job.hpp"
@@ -84,16 +85,18 @@ class IntegrateJob : public BuiltJob {
 }  // namespace
 
 bool integrate_target_met(const Job& job, const Reduction& r) {
-  return job.has_target() && target_met(job, dynamic_cast<const Tallies&>(r)[0]);
+  return job.has_target() && job.integral().grid.empty() && target_met(job, dynamic_cast<const Tallies&>(r)[0]);
 }
 
 std::unique_ptr<Reduction> integrate_reduction(const Job& job) {
   if (job.sampler == Sampler::Vegas)
     throw std::runtime_error("a vegas job's iterations are not replayed: it runs whole");
+  if (!job.integral().grid.empty()) return grid_reduction(job);
   return std::make_unique<Tallies>(1);
 }
 
 Result integrate_result(const Job& j, const Reduction& r) {
+  if (!j.integral().grid.empty()) return grid_result(j, r);
   const Tallies& t = dynamic_cast<const Tallies&>(r);
   Result res;
   res.job = j;
@@ -116,6 +119,7 @@ std::unique_ptr<PreparedJob> prepare_integrate(Device& device, ProgramCache& cac
                              "density); use another sampler");
   IntegrateBuild b = prepare(device, cache, job);
   if (job.sampler == Sampler::Vegas) return make_vegas_job(device, std::move(b), work_group_size);
+  if (!job.integral().grid.empty()) return make_grid_job(device, std::move(b), work_group_size);
   return std::make_unique<IntegrateJob>(device, std::move(b), work_group_size);
 }
 

@@ -167,6 +167,12 @@ std::string integrate_source(const Job& job, int width, bool positions) {
   return s.str();
 }
 
+std::size_t reals_per_point(const Job& job) {
+  std::size_t n = 2 * static_cast<std::size_t>(job.integral().dims);
+  for (const auto& p : job.integral().params) n += p.is_integer ? 0 : 1;
+  return n;
+}
+
 JobData job_data(const Job& job) {
   JobData d;
   for (int i = 0; i < job.integral().dims; ++i) d.reals.push_back(job.integral().lower[i]);
@@ -179,6 +185,27 @@ JobData job_data(const Job& job) {
       d.reals.push_back(p.real);
   }
   d.ints.push_back(0);  // never empty: OpenCL has no zero-sized buffers
+  const Grid& g = job.integral().grid;
+  if (g.empty()) return d;
+  // Where each grid parameter sits in a row: among the real parameters, in
+  // name order, after the bounds.
+  std::vector<std::size_t> at;
+  for (const std::string& name : g.names) {
+    std::size_t k = 2 * static_cast<std::size_t>(job.integral().dims);
+    for (const auto& p : job.integral().params) {
+      if (p.name == name) break;
+      if (!p.is_integer) ++k;
+    }
+    at.push_back(k);
+  }
+  const std::vector<double> row = d.reals;
+  d.reals.clear();
+  d.reals.reserve(row.size() * g.size());
+  for (const auto& point : g.points) {
+    const std::size_t start = d.reals.size();
+    d.reals.insert(d.reals.end(), row.begin(), row.end());
+    for (std::size_t i = 0; i < at.size(); ++i) d.reals[start + at[i]] = point[i];
+  }
   return d;
 }
 

@@ -33,7 +33,12 @@ struct JobData {
   std::vector<double> reals;
   std::vector<std::int64_t> ints;
 };
+// A grid job's (Grid) reals hold one such row per point, each with the
+// point's values of the grid's parameters: the point's row starts at
+// point * (size of one row).
 JobData job_data(const Job& job);
+// The reals of one row: 2 per axis and the real parameters.
+std::size_t reals_per_point(const Job& job);
 // True when the integrand text is a body (has a return statement) rather
 // than a bare expression.
 bool integrand_is_body(std::string_view text);

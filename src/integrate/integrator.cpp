@@ -129,6 +129,9 @@ struct KernelArgs {
   const cl::Buffer* tries = nullptr;
   const cl::Buffer* table = nullptr;
   cl_uint table_bins = 1;
+  cl_ulong point_samples = 0;  // a grid's: samples per point (0: none)
+  cl_uint reals_stride = 0;    // a grid's: reals per point
+  cl_uint common_random_numbers = 0;
 };
 
 // Sets the arguments and enqueues one work-item per per_item chunks, padded to whole
@@ -156,6 +159,9 @@ void enqueue_integrate(cl::CommandQueue& q, cl::Kernel& k, const KernelArgs& a, 
   k.setArg(16, *a.tries);
   k.setArg(17, *a.table);
   k.setArg(18, a.table_bins);
+  k.setArg(19, a.point_samples);
+  k.setArg(20, a.reals_stride);
+  k.setArg(21, a.common_random_numbers);
   const std::uint64_t items =
       std::max<std::uint64_t>((a.chunks - offset + a.per_item - 1) / a.per_item, 1);
   const cl::NDRange from = offset ? cl::NDRange(offset) : cl::NullRange;
@@ -457,12 +463,23 @@ void enqueue(Device& device, cl::Kernel& kernel, const Job& job, LaunchBuffers& 
   a.reals = &b.data.reals;
   a.ints = &b.data.ints;
   a.sobol = &s.sobol;
+  // A grid's points (Grid::point_samples) in turn, each its row of reals;
+  // with common random numbers each point's batches are scrambled as the
+  // first point's.
+  const Grid& grid = job.integral().grid;
+  const std::uint64_t point_batches = grid.point_samples ? grid.point_samples / job.batch : 0;
+  const bool crn = point_batches && grid.common_random_numbers;
+  if (point_batches) {
+    a.point_samples = grid.point_samples;
+    a.reals_stride = static_cast<cl_uint>(reals_per_point(job));
+    a.common_random_numbers = crn ? 1 : 0;
+  }
   if (job.sampler == Sampler::Sobol) {
     a.sobol_bits = static_cast<cl_uint>(sobol_index_bits(l.batch_size));
     s.host_sobol.clear();
     for (std::uint64_t k = 0; k < batches; ++k)
-      sobol_scramble(job.seed, job.stream(), l.first_batch + k, job.point_dims(),
-                     static_cast<int>(a.sobol_bits), &s.host_sobol);
+      sobol_scramble(job.seed, job.stream(), crn ? (l.first_batch + k) % point_batches : l.first_batch + k,
+                     job.point_dims(), static_cast<int>(a.sobol_bits), &s.host_sobol);
     q.enqueueWriteBuffer(s.sobol, CL_FALSE, 0, s.host_sobol.size() * sizeof(cl_uint),
                          s.host_sobol.data());
   }

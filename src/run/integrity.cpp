@@ -1,5 +1,6 @@
 #include "run/integrity.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -41,17 +42,38 @@ std::string attempts_problem(const Job& job, std::uint64_t attempts, std::uint64
   return "";
 }
 
+std::string tally_problem(const Job& job, const ReducerState& s, std::uint64_t first,
+                          std::uint64_t next);
+
 std::string tallies_problem(const Job& job, const nlohmann::json& saved, std::uint64_t first,
                             std::uint64_t next) {
   if (job.sampler == Sampler::Vegas) return "a vegas job's iterations are never saved";
-  ReducerState s;
+  const Grid& g = job.integral().grid;
+  const std::size_t n = g.empty() ? 1 : g.size();
+  std::vector<ReducerState> states;
   try {
-    if (!saved.is_array() || saved.size() != 1)
-      throw std::runtime_error("it does not hold the one tally of an integral");
-    s = reducer_state_from_json(saved[0]);
+    if (!saved.is_array() || saved.size() != n)
+      throw std::runtime_error(g.empty() ? "it does not hold the one tally of an integral"
+                                         : "it does not hold a tally for each of the grid's " +
+                                               str(n) + " points");
+    for (const auto& t : saved) states.push_back(reducer_state_from_json(t));
   } catch (const std::exception& e) {
     return std::string("its reduction is not an integral's (") + e.what() + ")";
   }
+  if (g.empty()) return tally_problem(job, states[0], first, next);
+  // A grid's point p holds the batches of [first, next) among its own.
+  const std::uint64_t per = g.point_samples / job.batch;
+  for (std::size_t p = 0; p < n; ++p) {
+    const std::uint64_t lo = std::max<std::uint64_t>(first, p * per);
+    const std::uint64_t hi = std::min<std::uint64_t>(next, (p + 1) * per);
+    if (auto why = tally_problem(job, states[p], lo, std::max(lo, hi)); !why.empty())
+      return "grid point " + str(p) + ": " + why;
+  }
+  return "";
+}
+
+std::string tally_problem(const Job& job, const ReducerState& s, std::uint64_t first,
+                          std::uint64_t next) {
   if (s.count != next - first)
     return "its reduction holds " + str(s.count) + " batches, but batches [" + str(first) + ", " +
            str(next) + ") are " + str(next - first);

@@ -5,6 +5,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/hash.hpp"
+#include "run/grid_output.hpp"
 #include "run/image_output.hpp"
 #include "strata/version.hpp"
 
@@ -114,6 +115,18 @@ nlohmann::json result_json(const Result& res) {
       {"sampler_params", res.sampler_params},
   };
   r.update(provenance(res));
+  if (res.grid) {
+    // Each point's estimate is in the grid's files; here, what they hold.
+    const Grid& g = job.integral().grid;
+    r["samples"] = e.used + e.nonfinite;
+    r["samples_per_point"] = g.point_samples;
+    r["grid"] = {{"parameters", g.names},
+                 {"points", g.size()},
+                 {"common_random_numbers", g.common_random_numbers},
+                 {"csv", grid_csv_name(job)},
+                 {"json", grid_json_name(job)}};
+    r.erase("efficiency");
+  }
   if (job.has_target()) {
     // samples is what ran; max_samples the ceiling it had.
     r["samples"] = e.used + e.nonfinite;

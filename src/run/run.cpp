@@ -7,6 +7,7 @@
 
 #include "core/exact_json.hpp"
 #include "run/batch_loop.hpp"
+#include "run/grid_output.hpp"
 #include "run/image_output.hpp"
 #include "run/integrity.hpp"
 #include "run/parts.hpp"
@@ -82,8 +83,19 @@ std::string refusal(const PreparedJob& job, const std::optional<Shard>& shard) {
 
 // The samples themselves were finite (the others are left out), so what
 // overflowed is their sum or the sum of their squares.
+std::string nonfinite_one(const Result& r, const Estimate& e);
+
 std::string nonfinite_result(const Result& r) {
-  const Estimate& e = r.estimate;
+  if (!r.grid) return nonfinite_one(r, r.estimate);
+  // A shard's points outside its batches have none to judge.
+  for (std::size_t p = 0; p < r.grid->points.size(); ++p)
+    if (r.grid->points[p].batches == 0) continue;
+    else if (std::string why = nonfinite_one(r, r.grid->points[p]); !why.empty())
+      return "at grid point " + std::to_string(p) + ": " + why;
+  return "";
+}
+
+std::string nonfinite_one(const Result& r, const Estimate& e) {
   if (std::isfinite(e.estimate) && std::isfinite(e.standard_error)) return "";
   std::ostringstream os;
   os.precision(2);
@@ -136,6 +148,7 @@ JobRun run_job(PreparedJob& whole, const RunSettings& s, const std::optional<Che
     throw std::runtime_error(why);
   // The images first: a result file says its images are there.
   if (run.result.image && !s.shard) write_image_outputs(s.out_dir, j, *run.result.image);
+  if (run.result.grid && !s.shard) write_grid_outputs(s.out_dir, j, *run.result.grid);
   nlohmann::json r = result_json(run.result);
   if (s.shard) {
     r.update(part_json(j, *s.shard, o.first, o.end, o.records));

@@ -1,0 +1,177 @@
+#include "integrate/grid_job.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "core/exact_json.hpp"
+#include "integrate/built_job.hpp"
+#include "integrate/integrate_job.hpp"
+
+namespace strata {
+
+GridReduction::GridReduction(std::size_t points, std::uint64_t point_batches)
+    : points_(points), point_batches_(point_batches) {}
+
+std::uint64_t GridReduction::merged() const {
+  std::uint64_t n = 0;
+  for (const auto& r : points_) n += r.state().count;
+  return n;
+}
+
+void GridReduction::add(const BatchRecord& record) {
+  if (record.tallies.size() != 1)
+    throw std::runtime_error("a batch record of " + std::to_string(record.tallies.size()) +
+                             " tallies for a grid job's batch of one point");
+  add_batch(merged(), record.tallies[0]);
+}
+
+void GridReduction::add_batch(std::uint64_t b, const TallyRecord& t) {
+  if (b >= point_batches_ * points_.size())
+    throw std::runtime_error("a batch record past the grid's last batch");
+  points_[b / point_batches_].add_batch(t.moments, t.nonfinite, t.attempts);
+}
+
+nlohmann::json GridReduction::save() const {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& r : points_) a.push_back(to_json(r.state()));
+  return a;
+}
+
+GridReduction GridReduction::restore(const nlohmann::json& saved, std::size_t points,
+                                     std::uint64_t point_batches) {
+  if (!saved.is_array() || saved.size() != points)
+    throw std::runtime_error("its reduction does not hold the grid's " + std::to_string(points) +
+                             " points");
+  GridReduction g(0, point_batches);
+  for (const auto& s : saved) g.points_.emplace_back(reducer_state_from_json(s));
+  for (const auto& r : g.points_)
+    if (r.state().count > point_batches)
+      throw std::runtime_error("its reduction has a grid point of more batches than a point has");
+  return g;
+}
+
+std::unique_ptr<Reduction> GridReduction::clone() const {
+  return std::make_unique<GridReduction>(*this);
+}
+
+namespace {
+
+std::uint64_t point_batches(const Job& job) {
+  return job.integral().grid.point_samples / job.batch;
+}
+
+}  // namespace
+
+std::unique_ptr<Reduction> grid_reduction(const Job& job) {
+  return std::make_unique<GridReduction>(job.integral().grid.size(), point_batches(job));
+}
+
+Result grid_result(const Job& j, const Reduction& r) {
+  const auto& g = dynamic_cast<const GridReduction&>(r);
+  Result res;
+  res.job = j;
+  auto points = std::make_shared<GridEstimates>();
+  Estimate& all = res.estimate;
+  all.estimate = all.standard_error = all.variance = NAN;
+  all.ci95_lo = all.ci95_hi = all.ci95_factor = NAN;
+  for (std::size_t p = 0; p < g.size(); ++p) {
+    const Estimate e = g[p].finish(j.sampler, j.estimate_scale());
+    all.used += e.used;
+    all.nonfinite += e.nonfinite;
+    all.batches += e.batches;
+    all.attempts += e.attempts;
+    points->points.push_back(e);
+  }
+  res.grid = points;
+  res.next_batch = g.merged();
+  res.complete = res.next_batch >= j.batches();
+  res.sampler_params = sampler_params(j);
+  // The warnings of a whole job, over the grid's samples (NaN or Inf ones,
+  // rounding).
+  res.warnings = integrate_warnings(j, all, false);
+  return res;
+}
+
+namespace {
+
+class GridJob : public BuiltJob {
+ public:
+  using BuiltJob::BuiltJob;
+  std::uint64_t batches() const override { return job().batches(); }
+  Capabilities can() const override { return {true, true, false}; }
+  std::string describe() const override {
+    const Job& j = job();
+    return "a grid of " + std::to_string(points()) + " points of " +
+           std::to_string(j.integral().grid.point_samples) + " samples in " +
+           std::to_string(point_batches(j)) + " batches" +
+           (j.integral().grid.common_random_numbers ? ", common random numbers" : "") +
+           build_words();
+  }
+  void warm_up() override {
+    strata::warm_up(device_, build_, wg_);
+    info_.seconds = build_.build_seconds;
+  }
+  std::unique_ptr<PreparedJob> rebind(const Job& j) const override {
+    return std::make_unique<GridJob>(device_, rebuilt_for(j), wg_);
+  }
+  std::string refusal(const Job& j) const override {
+    if (!is_replicated(j.sampler) || point_batches(j) >= 2) return "";
+    return "at " + std::to_string(j.integral().grid.point_samples) +
+           " samples a point it has fewer than 2 batches of " +
+           std::to_string(j.batch) + ", which a " + to_string(j.sampler) +
+           " job needs to estimate its error; lower batch or raise the sample count";
+  }
+  std::unique_ptr<Reduction> start() const override { return grid_reduction(job()); }
+  std::unique_ptr<Reduction> restore(const nlohmann::json& saved) const override {
+    return std::make_unique<GridReduction>(
+        GridReduction::restore(saved, points(), point_batches(job())));
+  }
+  std::uint64_t run(std::uint64_t first, std::uint64_t end, Reduction& r,
+                    const BatchHooks& hooks) override {
+    GridReduction& g = dynamic_cast<GridReduction&>(r);
+    RunOptions o;
+    o.work_group_size = wg_;
+    o.first_batch = first;
+    o.end_batch = end;
+    BatchRecord last{{TallyRecord{}}};
+    std::uint64_t last_batch = 0, done = 0, total = 0;
+    // Each batch into its point's tally, as it merges.
+    o.on_batch = [&](std::uint64_t b, const TallyRecord& rec) {
+      last.tallies[0] = rec;
+      last_batch = b;
+      g.add_batch(b, rec);
+    };
+    if (hooks.batch)
+      o.stop_after_batch = [&](const Reducer&) { return hooks.batch(last_batch, last, g); };
+    o.progress = [&](std::uint64_t d, std::uint64_t tot) {
+      done = d;
+      total = tot;
+    };
+    if (hooks.launch)
+      o.after_launch = [&](std::uint64_t, const Reducer&) { return hooks.launch(done, total); };
+    return run_integrate(device_, build_, o).next_batch;
+  }
+  std::uint64_t work(std::uint64_t first, std::uint64_t end) const override {
+    end = std::min(end, batches());
+    return first < end ? (end - first) * job().batch : 0;
+  }
+  bool target_met(const Reduction&) const override { return false; }
+  Result result(const Reduction& r) const override {
+    Result res = grid_result(job(), r);
+    add_provenance(res);
+    return res;
+  }
+
+ private:
+  std::size_t points() const { return job().integral().grid.size(); }
+};
+
+}  // namespace
+
+std::unique_ptr<PreparedJob> make_grid_job(Device& device, IntegrateBuild build,
+                                           std::size_t work_group_size) {
+  return std::make_unique<GridJob>(device, std::move(build), work_group_size);
+}
+
+}  // namespace strata
