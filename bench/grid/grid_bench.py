@@ -3,15 +3,17 @@
 samples, and against one call per point of numpy and of the vegas package.
 
 Usage: bench/grid/grid_bench.py [--build build] [--points 1000] [--samples 65536]
-           [--repeats 3] [--json OUT]
+           [--repeats 3] [--sampler stratified] [--json OUT]
   (needs bench/.venv with numpy and vegas: python3 -m venv bench/.venv &&
    bench/.venv/bin/pip install numpy vegas)
 
 The integrand: a 4-d Gaussian bump exp(-a |x - 1/2|^2) over [0, 1]^4, on a
 grid of a = 1 .. 10 (POINTS values, evenly spaced). Timed, each as its own
 process from start to exit, REPEATS times in turn (medians reported):
-  grid      build/strata run: the grid job, SAMPLES per point, plain sampler
-  single    build/strata run: one job of POINTS x SAMPLES samples, plain
+  grid      build/strata run: the grid job, SAMPLES per point (--sampler,
+            strata's default: stratified)
+  single    build/strata run: one job of POINTS x SAMPLES samples, the same
+            sampler, at a = 5
   numpy     one numpy evaluation of SAMPLES uniform points per grid point,
             in a Python loop (the loop a user writes)
   py-vegas  vegas.Integrator per point: 5 iterations of SAMPLES/5, the
@@ -40,10 +42,10 @@ def values(points):
     return [1 + 9 * i / (points - 1) for i in range(points)]
 
 
-def strata_config(path, name, samples, grid=None):
+def strata_config(path, name, samples, sampler, grid=None):
     with open(path, "w") as f:
         f.write('[[job]]\nname = "%s"\ndims = 4\nintegrand = "%s"\nsamples = %d\n'
-                'sampler = "plain"\n' % (name, INTEGRAND, samples))
+                'sampler = "%s"\n' % (name, INTEGRAND, samples, sampler))
         if grid is None:
             f.write("params = { a = 5.0 }\n")
         else:
@@ -93,6 +95,7 @@ def main():
     p.add_argument("--points", type=int, default=1000)
     p.add_argument("--samples", type=int, default=1 << 16)
     p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--sampler", default="stratified")
     p.add_argument("--json")
     a = p.parse_args()
     exe = os.path.join(a.build, "strata")
@@ -102,8 +105,8 @@ def main():
     sig2 = {}
     with tempfile.TemporaryDirectory(prefix="strata-grid-") as tmp:
         gcfg, scfg = os.path.join(tmp, "grid.toml"), os.path.join(tmp, "single.toml")
-        strata_config(gcfg, "grid", a.samples, grid)
-        strata_config(scfg, "single", a.samples * a.points)
+        strata_config(gcfg, "grid", a.samples, a.sampler, grid)
+        strata_config(scfg, "single", a.samples * a.points, a.sampler)
         out = os.path.join(tmp, "out")
         # Untimed: builds (and caches) both programs.
         for cfg in (gcfg, scfg):

@@ -42,9 +42,19 @@ const Job* pick_job(const std::vector<Job>& jobs, const std::string& name, std::
   const std::string render_why =
       "' is a render job: strata compare compares the samplers of integrate jobs (strata "
       "sweep --sampler independent,stratified,sobol compares a render's)";
+  const auto is_grid = [](const Job& j) { return !j.is_render() && !j.integral().grid.empty(); };
+  const auto grid_why = [](const Job& j) {
+    return j.file + ":" + std::to_string(j.line) + ": job '" + j.name +
+           "' is a grid of integrals, which strata compare does not take yet: compare one "
+           "point's job (its values in params)";
+  };
   if (!name.empty()) {
     for (const Job& j : jobs)
       if (j.name == name) {
+        if (is_grid(j)) {
+          *why = grid_why(j);
+          return nullptr;
+        }
         if (!j.is_render()) return &j;
         *why = j.file + ":" + std::to_string(j.line) + ": job '" + j.name + render_why;
         return nullptr;
@@ -57,7 +67,11 @@ const Job* pick_job(const std::vector<Job>& jobs, const std::string& name, std::
   }
   if (integrals.size() == 1)
     for (const Job& j : jobs)
-      if (j.name == integrals[0]) return &j;
+      if (j.name == integrals[0]) {
+        if (!is_grid(j)) return &j;
+        *why = grid_why(j);
+        return nullptr;
+      }
   if (integrals.empty())
     *why = "the configs hold no integrate job: job '" + all.front() + render_why;
   else

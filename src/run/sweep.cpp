@@ -45,6 +45,11 @@ std::optional<Plan> plan_for(const Job& job, const std::vector<std::uint64_t>& s
     *why = "is a render, whose sweeps cannot be sharded yet; run it whole, without --shard";
     return std::nullopt;
   }
+  if (!job.is_render() && !job.integral().grid.empty()) {
+    *why = "is a grid of integrals, which cannot be swept yet; sweep one point's job (its values "
+           "in params)";
+    return std::nullopt;
+  }
   if (job.has_target()) {
     *why =
         "has a target error, but a sweep sets its own sample counts; drop "

@@ -125,6 +125,18 @@ TEST_F(Cli, AGridFromACsvFileRunsItsRows) {
   EXPECT_EQ(std::stod(rows[2][1]), 2);
 }
 
+TEST_F(Cli, CompareAndSweepRefuseAGridForNow) {
+  const auto cfg = write("grid.toml", kGrid);
+  Proc c = run_strata("compare " + cfg.string());
+  EXPECT_NE(c.status, 0);
+  EXPECT_NE(c.err.find("is a grid of integrals, which strata compare does not take yet"),
+            std::string::npos)
+      << c.err;
+  Proc s = run_strata("sweep " + cfg.string() + " --samples 1e4:1e5:x10 --out " + out.string());
+  EXPECT_NE(s.status, 0);
+  EXPECT_NE(s.err.find("cannot be swept yet"), std::string::npos) << s.err;
+}
+
 struct BadGrid {
   const char* what;
   const char* body;    // after the job's head
