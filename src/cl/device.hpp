@@ -3,6 +3,7 @@
 // spec, and owning its context and queue. One Device serves every job of a
 // run, so they share the context and the program cache.
 #include <CL/opencl.hpp>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,7 @@ struct DeviceInfo {
   std::string platform_version;
   bool fp64 = false;
   std::size_t compute_units = 0;
+  std::uint64_t max_constant_bytes = 0;  // of one __constant buffer
   std::string id() const { return std::to_string(platform) + ":" + std::to_string(index); }
 };
 

@@ -7,6 +7,7 @@
 #include "core/exact_json.hpp"
 #include "integrate/built_job.hpp"
 #include "integrate/integrate_job.hpp"
+#include "integrate/integrate_source.hpp"
 
 namespace strata {
 
@@ -171,6 +172,18 @@ class GridJob : public BuiltJob {
 
 std::unique_ptr<PreparedJob> make_grid_job(Device& device, IntegrateBuild build,
                                            std::size_t work_group_size) {
+  // Every point's row of reals is one __constant buffer of the kernel.
+  const Job& job = build.job;
+  const std::uint64_t row = reals_per_point(job) *
+                            (job.integral().precision == Precision::Single ? 4 : 8);
+  const std::uint64_t most = device.info().max_constant_bytes;
+  if (most > 0 && row * job.integral().grid.size() > most)
+    throw std::runtime_error(
+        "the grid's " + std::to_string(job.integral().grid.size()) + " points need " +
+        std::to_string(row * job.integral().grid.size()) +
+        " bytes of parameters, more than the device's constant buffer holds (" +
+        std::to_string(most) + " bytes): split the grid into jobs of at most " +
+        std::to_string(most / row) + " points");
   return std::make_unique<GridJob>(device, std::move(build), work_group_size);
 }
 

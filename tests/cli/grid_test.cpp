@@ -137,6 +137,18 @@ TEST_F(Cli, CompareAndSweepRefuseAGridForNow) {
   EXPECT_NE(s.err.find("cannot be swept yet"), std::string::npos) << s.err;
 }
 
+TEST_F(Cli, AGridTooLargeForTheDevicesConstantBufferIsRefusedSayingHowToSplitIt) {
+  // 100 000 points of 3 doubles: 2.4 MB, over PoCL's 512 KiB.
+  const auto cfg = write("big.toml", "[[job]]\nname = \"big\"\ndims = 1\n"
+                                     "integrand = \"exp(-a * x[0])\"\nsamples = 64\n"
+                                     "sampler = \"plain\"\n[job.grid]\na = \"1:100000:+1\"\n");
+  Proc r = run_strata("run " + cfg.string() + " --out " + out.string());
+  // Refused as it is prepared, before anything runs.
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("split the grid into jobs of at most"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out / "big.grid.csv"));
+}
+
 struct BadGrid {
   const char* what;
   const char* body;    // after the job's head
