@@ -2,6 +2,7 @@
 // What the integrate kind's prepared jobs (batches of samples, and vegas)
 // share: the device, the built program and the job it was built for, the
 // work-group size, and how the build came about.
+#include <functional>
 #include <stdexcept>
 #include <string>
 
@@ -36,6 +37,35 @@ class BuiltJob : public PreparedJob {
     return std::string(", ") + to_string(job().sampler) + ", " +
            to_string(job().integral().precision) + ", " +
            (build_.width > 1 ? std::to_string(build_.width) + " lanes" : "scalar");
+  }
+  // Runs batches [first, end) of the integrate kernel, merging them into
+  // `reducer`, and gives each batch's record to `merged` (when set) as it
+  // merges, then to hooks.batch with `r`, the kind's reduction; hooks.launch
+  // after each launch. Returns the first batch not merged.
+  std::uint64_t run_kernel(std::uint64_t first, std::uint64_t end, Reducer& reducer,
+                           const Reduction& r, const BatchHooks& hooks,
+                           const std::function<void(std::uint64_t, const TallyRecord&)>& merged =
+                               nullptr) {
+    RunOptions o;
+    o.work_group_size = wg_;
+    o.first_batch = first;
+    o.end_batch = end;
+    BatchRecord last{{TallyRecord{}}};
+    std::uint64_t last_batch = 0, done = 0, total = 0;
+    o.on_batch = [&](std::uint64_t b, const TallyRecord& rec) {
+      last.tallies[0] = rec;
+      last_batch = b;
+      if (merged) merged(b, rec);
+    };
+    if (hooks.batch)
+      o.stop_after_batch = [&](const Reducer&) { return hooks.batch(last_batch, last, r); };
+    o.progress = [&](std::uint64_t d, std::uint64_t tot) {
+      done = d;
+      total = tot;
+    };
+    if (hooks.launch)
+      o.after_launch = [&](std::uint64_t, const Reducer&) { return hooks.launch(done, total); };
+    return run_integrate(device_, build_, o, reducer).next_batch;
   }
   // A result's provenance: the build and the device.
   void add_provenance(Result& r) const {

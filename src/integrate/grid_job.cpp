@@ -131,27 +131,11 @@ class GridJob : public BuiltJob {
   std::uint64_t run(std::uint64_t first, std::uint64_t end, Reduction& r,
                     const BatchHooks& hooks) override {
     GridReduction& g = dynamic_cast<GridReduction&>(r);
-    RunOptions o;
-    o.work_group_size = wg_;
-    o.first_batch = first;
-    o.end_batch = end;
-    BatchRecord last{{TallyRecord{}}};
-    std::uint64_t last_batch = 0, done = 0, total = 0;
-    // Each batch into its point's tally, as it merges.
-    o.on_batch = [&](std::uint64_t b, const TallyRecord& rec) {
-      last.tallies[0] = rec;
-      last_batch = b;
-      g.add_batch(b, rec);
-    };
-    if (hooks.batch)
-      o.stop_after_batch = [&](const Reducer&) { return hooks.batch(last_batch, last, g); };
-    o.progress = [&](std::uint64_t d, std::uint64_t tot) {
-      done = d;
-      total = tot;
-    };
-    if (hooks.launch)
-      o.after_launch = [&](std::uint64_t, const Reducer&) { return hooks.launch(done, total); };
-    return run_integrate(device_, build_, o).next_batch;
+    // Each batch into its point's tally, as it merges (the integrator's own
+    // reducer, of every point's batches at once, is not the result).
+    Reducer all;
+    return run_kernel(first, end, all, g, hooks,
+                      [&](std::uint64_t b, const TallyRecord& rec) { g.add_batch(b, rec); });
   }
   std::uint64_t work(std::uint64_t first, std::uint64_t end) const override {
     end = std::min(end, batches());

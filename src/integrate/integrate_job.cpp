@@ -46,27 +46,7 @@ class IntegrateJob : public BuiltJob {
   std::uint64_t run(std::uint64_t first, std::uint64_t end, Reduction& r,
                     const BatchHooks& hooks) override {
     Tallies& t = dynamic_cast<Tallies&>(r);
-    RunOptions o;
-    o.work_group_size = wg_;
-    o.first_batch = first;
-    o.end_batch = end;
-    TallyRecord last;
-    std::uint64_t last_batch = 0, done = 0, total = 0;
-    o.on_batch = [&](std::uint64_t b, const TallyRecord& rec) {
-      last = rec;
-      last_batch = b;
-    };
-    if (hooks.batch)
-      o.stop_after_batch = [&](const Reducer&) {
-        return hooks.batch(last_batch, BatchRecord{{last}}, t);
-      };
-    o.progress = [&](std::uint64_t d, std::uint64_t tot) {
-      done = d;
-      total = tot;
-    };
-    if (hooks.launch)
-      o.after_launch = [&](std::uint64_t, const Reducer&) { return hooks.launch(done, total); };
-    return run_integrate(device_, build_, o, t[0]).next_batch;
+    return run_kernel(first, end, t[0], t, hooks);
   }
   std::uint64_t work(std::uint64_t first, std::uint64_t end) const override {
     const Job& j = job();

@@ -81,20 +81,10 @@ std::string refusal(const PreparedJob& job, const std::optional<Shard>& shard) {
   return "";
 }
 
+namespace {
+
 // The samples themselves were finite (the others are left out), so what
 // overflowed is their sum or the sum of their squares.
-std::string nonfinite_one(const Result& r, const Estimate& e);
-
-std::string nonfinite_result(const Result& r) {
-  if (!r.grid) return nonfinite_one(r, r.estimate);
-  // A shard's points outside its batches have none to judge.
-  for (std::size_t p = 0; p < r.grid->points.size(); ++p)
-    if (r.grid->points[p].batches == 0) continue;
-    else if (std::string why = nonfinite_one(r, r.grid->points[p]); !why.empty())
-      return "at grid point " + std::to_string(p) + ": " + why;
-  return "";
-}
-
 std::string nonfinite_one(const Result& r, const Estimate& e) {
   if (std::isfinite(e.estimate) && std::isfinite(e.standard_error)) return "";
   std::ostringstream os;
@@ -112,6 +102,19 @@ std::string nonfinite_one(const Result& r, const Estimate& e) {
   }
   return os.str();
 }
+
+}  // namespace
+
+std::string nonfinite_result(const Result& r) {
+  if (!r.grid) return nonfinite_one(r, r.estimate);
+  // A shard's points outside its batches have none to judge.
+  for (std::size_t p = 0; p < r.grid->points.size(); ++p)
+    if (std::string why = r.grid->points[p].batches ? nonfinite_one(r, r.grid->points[p]) : "";
+        !why.empty())
+      return "at grid point " + std::to_string(p) + ": " + why;
+  return "";
+}
+
 
 JobRun run_job(PreparedJob& whole, const RunSettings& s, const std::optional<Checkpoint>& from) {
   const Job& j = whole.job();
