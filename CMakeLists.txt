@@ -73,6 +73,7 @@ add_library(strata_core STATIC
   src/config/c_text.cpp
   src/config/config.cpp
   src/config/grid_keys.cpp
+  src/config/component_keys.cpp
   src/config/importance_keys.cpp
   src/config/integrate_keys.cpp
   src/config/job.cpp
@@ -98,6 +99,7 @@ add_library(strata_core STATIC
   src/core/interrupt.cpp
   src/core/job_lock.cpp
   src/core/moments.cpp
+  src/core/comoments.cpp
   src/core/plot.cpp
   src/core/reducer.cpp
   src/core/shard.cpp

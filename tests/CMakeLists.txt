@@ -13,6 +13,7 @@ set(STRATA_UNIT_TESTS
   unit/deep_key_test.cpp
   unit/domain_test.cpp
   unit/grid_config_test.cpp
+  unit/components_config_test.cpp
   unit/image_module_test.cpp
   unit/image_output_test.cpp
   unit/image_figures_test.cpp
@@ -39,6 +40,7 @@ set(STRATA_DEVICE_TESTS
   device/checkpoint_test.cpp
   device/domain_test.cpp
   device/grid_test.cpp
+  device/components_test.cpp
   device/integrate_test.cpp
   device/latin_test.cpp
   device/matrix_test.cpp
@@ -62,6 +64,7 @@ set(STRATA_CLI_TESTS
   cli/compare_test.cpp
   cli/golden_test.cpp
   cli/grid_test.cpp
+  cli/components_test.cpp
   cli/image_module_test.cpp
   cli/integrity_test.cpp
   cli/isolation_test.cpp

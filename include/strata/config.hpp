@@ -37,6 +37,10 @@ constexpr std::size_t kMaxParamName = 64;
 constexpr std::size_t kMaxParams = 256;
 // Points of a [job.grid] at most.
 constexpr std::size_t kMaxGridPoints = 100000;
+// Components of a vector-valued integrand, and of one whose plain sampler
+// keeps the co-moments of every pair of them per vector lane (covariance).
+constexpr int kMaxComponents = 64;
+constexpr int kMaxPlainCovarianceComponents = 16;
 constexpr std::size_t kMaxPathBytes = 4096;
 constexpr std::uint64_t kMaxBatch = std::uint64_t{1} << 31;
 constexpr std::uint64_t kDefaultBatch = std::uint64_t{1} << 20;

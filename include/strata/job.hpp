@@ -152,6 +152,15 @@ struct Integral {
   Precision precision = Precision::Double;
   std::optional<double> exact;
   Grid grid;
+  // A vector-valued integrand: with components K > 1 the integrand is the
+  // body of `void f(const real *x, real *out)` and writes out[0] ..
+  // out[K-1], each component estimated from the same sample points. A
+  // sample counts for every component or for none: one with any NaN or Inf
+  // component is left out of all, so that every component has the same
+  // samples and their covariance is that of the same points.
+  int components = 1;
+  // Report the K x K covariance of the component estimates.
+  bool covariance = false;
 };
 
 struct Job {

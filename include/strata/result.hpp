@@ -58,6 +58,15 @@ struct GridEstimates {
   std::vector<Estimate> points;
 };
 
+// A vector-valued integral's estimates (Integral::components), one per
+// component, all of the same samples; with covariance, the K x K covariance
+// of those estimates row by row (its diagonal their squared standard
+// errors).
+struct ComponentEstimates {
+  std::vector<Estimate> components;
+  std::vector<double> covariance;
+};
+
 struct Result {
   Job job;  // as resolved
   Estimate estimate;
@@ -76,6 +85,9 @@ struct Result {
   // A grid's estimates per point; its estimate is then none (NaN), with
   // the samples of every point.
   std::shared_ptr<const GridEstimates> grid;
+  // A vector-valued integral's estimates; its estimate is then none (NaN),
+  // with the samples they share.
+  std::shared_ptr<const ComponentEstimates> components;
 
   double seconds = 0;  // of sampling, over every resumed run or merged shard
   double build_seconds = 0;

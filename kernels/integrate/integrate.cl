@@ -74,13 +74,14 @@ STRATA_INLINE void strata_place(real* u, real* x, const strata_job* job) {
 
 // Rejection from the uniform envelope (common/warps.cl): a kept x has
 // density pdf (if pdf <= max everywhere), and the sample is f(x) / pdf(x).
-// A lane still rejected after STRATA_MAX_TRIES candidates gives NaN, which
-// the moments count and leave out. *tries gains each valid lane's
-// candidates.
-STRATA_INLINE real strata_rejection(real* u, STRATA_WLANE index, STRATA_ILANE valid,
-                                    const strata_job* job, STRATA_ULANE* tries) {
+// The point into x and its density into *p; the lanes that kept one. A
+// lane still rejected after STRATA_MAX_TRIES candidates gives NaN, which the
+// moments count and leave out. *tries gains each valid lane's candidates.
+STRATA_INLINE STRATA_ILANE strata_rejection_point(real* u, STRATA_WLANE index, STRATA_ILANE valid,
+                                                  const strata_job* job, STRATA_ULANE* tries,
+                                                  real* x, real* p_out) {
   const strata_scalar bound = (strata_scalar)STRATA_REJECTION_MAX;
-  real x[DIMS], cand[DIMS];
+  real cand[DIMS];
   strata_place(u, x, job);
   real p = strata_pdf_x(x, job->reals, job->ints);
   STRATA_ILANE kept = strata_rejection_keeps(
@@ -99,19 +100,38 @@ STRATA_INLINE real strata_rejection(real* u, STRATA_WLANE index, STRATA_ILANE va
     kept |= take;
   }
   *tries += select((STRATA_ULANE)0, n, STRATA_AS(uint, valid) != 0);
+  *p_out = p;
+  return kept;
+}
+
+#if STRATA_COMPONENTS == 1
+STRATA_INLINE real strata_rejection(real* u, STRATA_WLANE index, STRATA_ILANE valid,
+                                    const strata_job* job, STRATA_ULANE* tries) {
+  real x[DIMS], p;
+  const STRATA_ILANE kept = strata_rejection_point(u, index, valid, job, tries, x, &p);
   const real v = strata_integrand(x, job->reals, job->ints) / p;
   return STRATA_RSELECT((real)NAN, v, kept);
 }
+#else
+STRATA_INLINE void strata_rejection_k(real* u, STRATA_WLANE index, STRATA_ILANE valid,
+                                      const strata_job* job, STRATA_ULANE* tries, real* out) {
+  real x[DIMS], p;
+  const STRATA_ILANE kept = strata_rejection_point(u, index, valid, job, tries, x, &p);
+  for (int k = 0; k < STRATA_COMPONENTS; ++k) out[k] = (real)NAN;
+  strata_integrand_k(x, out, job->reals, job->ints);
+  for (int k = 0; k < STRATA_COMPONENTS; ++k)
+    out[k] = STRATA_RSELECT((real)NAN, out[k] / p, kept);
+}
+#endif
 #endif
 
-// The integrand at the STRATA_WIDTH samples jb .. jb+W-1 of a batch whose
-// sample 0 has global index g - jb. *s_base is jb's stratum (j mod S),
-// advanced here for the next step. A stratified sample's cell weight goes to
-// *weight (other samplers leave it alone).
-STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, const strata_batch* bt,
-                               uint* s_base, STRATA_ULANE* tries, STRATA_DLANE* weight) {
+// The unit-cube points u of the STRATA_WIDTH samples jb .. jb+W-1 of a
+// batch whose sample 0 has global index g - jb. *s_base is jb's stratum (j
+// mod S), advanced here for the next step. A stratified sample's cell
+// weight goes to *weight (other samplers leave it alone).
+STRATA_INLINE void strata_point(uint jb, ulong g, const strata_job* job, const strata_batch* bt,
+                                uint* s_base, STRATA_DLANE* weight, real* u) {
   const STRATA_ULANE iota = STRATA_IOTA;
-  real u[STRATA_UDIMS];
 #if STRATA_SAMPLER == STRATA_SAMPLER_SOBOL
   // Point j of the batch's scrambled Sobol' net: the xor of the scrambled
   // direction numbers of j's set bits, then the digital shift.
@@ -185,13 +205,38 @@ STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, const st
   }
 #endif
 
+}
+
+#if STRATA_COMPONENTS == 1
+// The integrand at those samples (strata_point).
+STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, const strata_batch* bt,
+                               uint* s_base, STRATA_ULANE* tries, STRATA_DLANE* weight) {
+  real u[STRATA_UDIMS];
+  strata_point(jb, g, job, bt, s_base, weight, u);
 #if STRATA_IMPORTANCE == STRATA_IMPORTANCE_REJECTION
+  const STRATA_ULANE iota = STRATA_IOTA;
   return strata_rejection(u, g + STRATA_CONVERT(ulong, iota),
                           STRATA_AS(int, STRATA_MASK(jb + iota < bt->size)), job, tries);
 #else
   return strata_value(u, job);
 #endif
 }
+#else
+// The integrand's components at those samples, into out.
+STRATA_INLINE void strata_eval_k(uint jb, ulong g, const strata_job* job, const strata_batch* bt,
+                                 uint* s_base, STRATA_ULANE* tries, STRATA_DLANE* weight,
+                                 real* out) {
+  real u[STRATA_UDIMS];
+  strata_point(jb, g, job, bt, s_base, weight, u);
+#if STRATA_IMPORTANCE == STRATA_IMPORTANCE_REJECTION
+  const STRATA_ULANE iota = STRATA_IOTA;
+  strata_rejection_k(u, g + STRATA_CONVERT(ulong, iota),
+                     STRATA_AS(int, STRATA_MASK(jb + iota < bt->size)), job, tries, out);
+#else
+  strata_values(u, job, out);
+#endif
+}
+#endif
 
 // A sample's value in double, as the batch mean takes it: a stratified
 // sample's scaled by its cell's weight (exactly 1 when the grid divides the
@@ -218,6 +263,7 @@ STRATA_INLINE real strata_eval(uint jb, ulong g, const strata_job* job, const st
     s2 = fma(d_, d_, s2);                                                        \
   } while (0)
 
+#if STRATA_COMPONENTS == 1
 // Steps `it` and `it + 1` of the chunk: their indices ja, jb, values va, vb
 // and weights wa, wb.
 #define STRATA_TWO_STEPS(it)                                                                \
@@ -316,6 +362,135 @@ STRATA_INLINE void strata_chunk(uint gid, ulong first_sample, uint batch_size,
   out_tries[gid] = all;
 #endif
 }
+#endif
+
+#if STRATA_COMPONENTS > 1
+#define STRATA_K STRATA_COMPONENTS
+#define STRATA_PAIRS (STRATA_K * (STRATA_K - 1) / 2)
+
+// strata_chunk for an integrand of STRATA_K components: a sample counts for
+// all of them or (any one NaN or Inf) for none. Each lane keeps shifted sums
+// per component (and, with STRATA_CROSS, of the products of every pair),
+// merged over lanes in order by Chan's formula as strata_merge_lanes does;
+// the chunk's record is K means, K M2 and the pairs' co-moments.
+STRATA_INLINE void strata_chunk_k(uint gid, ulong first_sample, uint batch_size,
+                                  uint chunks_per_batch, const strata_job* job,
+                                  __global double* out_moments, __global uint* out_counts,
+                                  __global ulong* out_tries) {
+  const uint batch = gid / chunks_per_batch;
+  const uint j0 = (gid - batch * chunks_per_batch) * STRATA_CHUNK;
+  const ulong g0 = first_sample + (ulong)batch * batch_size + j0;
+  const STRATA_ULANE iota = STRATA_IOTA;
+  const ulong start = g0 - j0;
+  const strata_batch bt = {
+      batch_size, batch,
+      strata_mix(job->key0 ^ strata_mix(job->key1 ^ strata_mix(job->stream ^ strata_mix(
+                     (uint)start ^ strata_mix((uint)(start >> 32))))))};
+  uint s_base = 0;
+#if STRATA_SAMPLER == STRATA_SAMPLER_STRATIFIED
+  if (job->layout[0] > 0) s_base = j0 % job->layout[1];
+#endif
+  STRATA_DLANE shift[STRATA_K], s1[STRATA_K], s2[STRATA_K];
+  for (int k = 0; k < STRATA_K; ++k) shift[k] = s1[k] = s2[k] = 0;
+#if STRATA_CROSS
+  STRATA_DLANE s12[STRATA_PAIRS];
+  for (int q = 0; q < STRATA_PAIRS; ++q) s12[q] = 0;
+#endif
+  STRATA_ILANE count = 0, nonfinite = 0;
+  STRATA_ULANE tries = 0;
+  const uint left = min(batch_size - j0, (uint)STRATA_CHUNK);
+  const uint steps = (left + STRATA_WIDTH - 1) / STRATA_WIDTH;
+  for (uint it = 0; it < steps; ++it) {
+    const uint ja = j0 + it * STRATA_WIDTH;
+    STRATA_DLANE w = (STRATA_DLANE)1.0;
+    real v[STRATA_K];
+    strata_eval_k(ja, g0 + it * STRATA_WIDTH, job, &bt, &s_base, &tries, &w, v);
+    const STRATA_ILANE valid = STRATA_MASK(ja + iota < batch_size);
+    STRATA_ILANE finite = valid;
+    for (int k = 0; k < STRATA_K; ++k) finite &= STRATA_MASK(isfinite(v[k]));
+    nonfinite -= valid & ~finite;
+    count -= finite;
+    STRATA_DLANE d[STRATA_K];
+    for (int k = 0; k < STRATA_K; ++k) {
+      const STRATA_DLANE dv = STRATA_WEIGH(v[k], w);
+      if (it == 0) shift[k] = STRATA_DSELECT((STRATA_DLANE)0.0, dv, finite);
+      d[k] = STRATA_DSELECT((STRATA_DLANE)0.0, dv - shift[k], finite);
+      s1[k] += d[k];
+      s2[k] = fma(d[k], d[k], s2[k]);
+    }
+#if STRATA_CROSS
+    int q = 0;
+    for (int i = 0; i < STRATA_K; ++i)
+      for (int j = i + 1; j < STRATA_K; ++j, ++q) s12[q] = fma(d[i], d[j], s12[q]);
+#endif
+  }
+
+  // Over lanes, in lane order: the mean and M2 of each component, and the
+  // pairs' co-moments C_ij += Cb_ij + d_i d_j (n (nb / n')).
+  int n_l[STRATA_WIDTH];
+  STRATA_STORE(count, n_l);
+  double mean[STRATA_K], m2[STRATA_K];
+  for (int k = 0; k < STRATA_K; ++k) mean[k] = m2[k] = 0;
+#if STRATA_CROSS
+  double cross[STRATA_PAIRS];
+  for (int q = 0; q < STRATA_PAIRS; ++q) cross[q] = 0;
+  double s12_l[STRATA_WIDTH];
+#endif
+  double n = 0;
+  for (int l = 0; l < STRATA_WIDTH; ++l) {
+    const double nb = (double)n_l[l];
+    if (nb == 0) continue;
+    const double total = n + nb;
+    double k_l[STRATA_WIDTH], a_l[STRATA_WIDTH], b_l[STRATA_WIDTH];
+    double delta[STRATA_K], s1b[STRATA_K];
+    for (int k = 0; k < STRATA_K; ++k) {
+      STRATA_STORE(shift[k], k_l);
+      STRATA_STORE(s1[k], a_l);
+      STRATA_STORE(s2[k], b_l);
+      s1b[k] = a_l[l];
+      const double mb = k_l[l] + a_l[l] / nb;
+      const double m2b = fmax(b_l[l] - a_l[l] * a_l[l] / nb, 0.0);
+      delta[k] = mb - mean[k];
+      mean[k] += delta[k] * (nb / total);
+      m2[k] += m2b + delta[k] * delta[k] * (n * (nb / total));
+    }
+#if STRATA_CROSS
+    int q = 0;
+    for (int i = 0; i < STRATA_K; ++i)
+      for (int j = i + 1; j < STRATA_K; ++j, ++q) {
+        STRATA_STORE(s12[q], s12_l);
+        cross[q] += (s12_l[l] - s1b[i] * s1b[j] / nb) + delta[i] * delta[j] * (n * (nb / total));
+      }
+#endif
+    n = total;
+  }
+  int bad_l[STRATA_WIDTH];
+  STRATA_STORE(nonfinite, bad_l);
+  uint bad = 0;
+  for (int l = 0; l < STRATA_WIDTH; ++l) bad += (uint)bad_l[l];
+  const ulong stride = 2 * STRATA_K + (STRATA_CROSS ? STRATA_PAIRS : 0);
+  __global double* o = out_moments + stride * gid;
+  for (int k = 0; k < STRATA_K; ++k) {
+    o[k] = mean[k];
+    o[STRATA_K + k] = m2[k];
+  }
+#if STRATA_CROSS
+  for (int q = 0; q < STRATA_PAIRS; ++q) o[2 * STRATA_K + q] = cross[q];
+#endif
+  out_counts[2 * gid] = (uint)n;
+  out_counts[2 * gid + 1] = bad;
+#if STRATA_IMPORTANCE == STRATA_IMPORTANCE_REJECTION
+  uint tries_l[STRATA_WIDTH];
+  STRATA_STORE(tries, tries_l);
+  ulong all = 0;
+  for (int l = 0; l < STRATA_WIDTH; ++l) all += tries_l[l];
+  out_tries[gid] = all;
+#endif
+}
+#define STRATA_CHUNK_OF strata_chunk_k
+#else
+#define STRATA_CHUNK_OF strata_chunk
+#endif
 
 // Work-item w computes chunks w*per_item .. w*per_item + per_item - 1. The
 // host asks for more than one only when batches are smaller than a chunk, so
@@ -345,6 +520,7 @@ __kernel void strata_integrate(ulong first_sample, uint batch_size, uint chunks_
       job.reals = reals + point * reals_stride;
       if (common_random_numbers) from -= point * point_samples;
     }
-    strata_chunk(c, from, batch_size, chunks_per_batch, &job, out_moments, out_counts, out_tries);
+    STRATA_CHUNK_OF(c, from, batch_size, chunks_per_batch, &job, out_moments, out_counts,
+                    out_tries);
   }
 }

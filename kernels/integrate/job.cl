@@ -39,6 +39,7 @@ typedef struct {
 #define STRATA_WARP(u, x) strata_warp_simplex(u, x, DIMS)
 #endif
 
+#if STRATA_COMPONENTS == 1
 // The weighted integrand at the point u of the unit cube: the domain's map
 // (or the importance warp) from u to x, then f(x) times the weight.
 STRATA_INLINE real strata_value(real* u, const strata_job* job) {
@@ -71,3 +72,35 @@ STRATA_INLINE real strata_value(real* u, const strata_job* job) {
   return strata_integrand(x, job->reals, job->ints) * weight;
 #endif
 }
+#else
+// The same for an integrand of STRATA_COMPONENTS values, into out: every
+// component at the same x, weighed alike. A component the integrand does
+// not write stays NaN, so that its samples are counted as not finite
+// rather than read from stale memory.
+#if STRATA_IMPORTANCE == STRATA_IMPORTANCE_TABULATED
+#error "tabulated importance draws from one component's density"
+#endif
+STRATA_INLINE void strata_values(real* u, const strata_job* job, real* out) {
+  for (int k = 0; k < STRATA_COMPONENTS; ++k) out[k] = (real)NAN;
+#if STRATA_IMPORTANCE == STRATA_IMPORTANCE_INVERSE_CDF
+  real p = 1;
+  for (int i = 0; i < DIMS; ++i) {
+    const real t = strata_icdf(i, u[i], job->reals, job->ints);
+    p *= strata_pdf(i, t, job->reals, job->ints);
+    u[i] = t;
+  }
+  strata_integrand_k(u, out, job->reals, job->ints);
+  for (int k = 0; k < STRATA_COMPONENTS; ++k) out[k] /= p;
+#elif STRATA_DOMAIN == STRATA_DOMAIN_BOX
+#if !STRATA_UNIT_BOX
+  for (int i = 0; i < DIMS; ++i) u[i] = job->reals[i] + job->reals[DIMS + i] * u[i];
+#endif
+  strata_integrand_k(u, out, job->reals, job->ints);
+#else
+  real x[DIMS];
+  const real weight = STRATA_WARP(u, x);
+  strata_integrand_k(x, out, job->reals, job->ints);
+  for (int k = 0; k < STRATA_COMPONENTS; ++k) out[k] *= weight;
+#endif
+}
+#endif

@@ -42,11 +42,16 @@ const Job* pick_job(const std::vector<Job>& jobs, const std::string& name, std::
   const std::string render_why =
       "' is a render job: strata compare compares the samplers of integrate jobs (strata "
       "sweep --sampler independent,stratified,sobol compares a render's)";
-  const auto is_grid = [](const Job& j) { return !j.is_render() && !j.integral().grid.empty(); };
+  const auto is_grid = [](const Job& j) {
+    return !j.is_render() && (!j.integral().grid.empty() || j.integral().components > 1);
+  };
   const auto grid_why = [](const Job& j) {
     return j.file + ":" + std::to_string(j.line) + ": job '" + j.name +
-           "' is a grid of integrals, which strata compare does not take yet: compare one "
-           "point's job (its values in params)";
+           (j.integral().components > 1
+                ? "' is vector-valued, which strata compare does not take yet: compare a job of "
+                  "one of its components"
+                : "' is a grid of integrals, which strata compare does not take yet: compare "
+                  "one point's job (its values in params)");
   };
   if (!name.empty()) {
     for (const Job& j : jobs)

@@ -48,6 +48,20 @@ void print_outcome(std::ostream& out, const RunRequest& req, const Result& r,
     if (e.nonfinite) out << ", " << e.nonfinite << " NaN/Inf samples left out";
     return;
   }
+  if (r.components) {
+    // One line for the run, then one per component.
+    out << job.name << ": " << r.components->components.size() << " components, " << samples
+        << " samples in " << fmt("%.3f", r.seconds) << " s (" << fmt("%.3g", samples / r.seconds)
+        << "/s)";
+    if (req.shard) out << ", shard " << req.shard->str() << " (partial)";
+    if (e.nonfinite) out << ", " << e.nonfinite << " NaN/Inf samples left out";
+    for (std::size_t k = 0; k < r.components->components.size(); ++k) {
+      const Estimate& c = r.components->components[k];
+      out << "\n  [" << k << "] " << fmt("%.10g", c.estimate) << " ± "
+          << fmt("%.3g", c.standard_error);
+    }
+    return;
+  }
   out << job.name << ": " << fmt("%.10g", e.estimate) << " ± " << fmt("%.3g", e.standard_error);
   if (!job.is_render() && job.integral().exact) {
     out << " (error " << fmt("%.3g", e.estimate - *job.integral().exact);

@@ -57,7 +57,12 @@ int merge_command(const MergeRequest& req, std::ostream& out, std::ostream& err)
       if (!req.quiet) {
         auto value = [&](const char* k) { return r[k].is_number() ? r[k].get<double>() : NAN; };
         char buf[96];
-        std::snprintf(buf, sizeof buf, "%.10g ± %.3g", value("estimate"), value("stderr"));
+        if (m.result.components)
+          std::snprintf(buf, sizeof buf, "%zu components", m.result.components->components.size());
+        else if (m.result.grid)
+          std::snprintf(buf, sizeof buf, "a grid of %zu points", m.result.grid->points.size());
+        else
+          std::snprintf(buf, sizeof buf, "%.10g ± %.3g", value("estimate"), value("stderr"));
         out << name << ": " << buf << " from " << parts.runs.at(name).size() << " shards -> "
             << path.string() << "\n";
       }

@@ -21,6 +21,8 @@ const std::vector<std::string> kIntegrateKeys = {"name",
                                                  "lower",
                                                  "upper",
                                                  "integrand",
+                                                 "components",
+                                                 "covariance",
                                                  "params",
                                                  "grid",
                                                  "common_random_numbers",
@@ -208,11 +210,74 @@ int integrand_file_line(const Integral& in, int k) {
   return in.integrand_line + k;
 }
 
+// integrand = ["e0", "e1", ...]: one expression per component, as the body
+// `out[0] = (e0); out[1] = (e1); ...` with each line at its element's line.
+void read_integrand_array(const JobInput& in, const toml::array& a, Job& job) {
+  Integral& it = job.integral();
+  const std::string key = in.key("integrand");
+  if (a.empty()) {
+    in.c.error(line_of(a), key, "is an empty array; give one expression per component");
+    return;
+  }
+  if (a.size() > static_cast<std::size_t>(kMaxComponents)) {
+    in.c.error(line_of(a), key,
+               "has " + std::to_string(a.size()) + " expressions; the limit is " +
+                   std::to_string(kMaxComponents) + " components");
+    return;
+  }
+  if (in.t.get("components") && static_cast<std::size_t>(it.components) != a.size()) {
+    in.c.error(line_of(*in.t.get("components")), in.key("components"),
+               "is " + std::to_string(it.components) + " but the integrand is an array of " +
+                   std::to_string(a.size()) + " expressions, one per component: make them agree "
+                   "(or drop components)");
+    return;
+  }
+  std::string body;
+  std::vector<int> lines;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const std::string ek = key + "[" + std::to_string(k) + "]";
+    const auto* e = a[k].as_string();
+    if (!e) {
+      in.c.error(line_of(a[k]), ek, "must be a string holding an OpenCL C expression, got " +
+                                        type_name(a[k]));
+      return;
+    }
+    const std::string& text = e->get();
+    const int line = line_of(a[k]);
+    if (!check_user_code(in.c, ek, text, [&](int l) { return line + l; })) return;
+    const CText code = scan_c_text(text);
+    if (is_blank(code)) {
+      in.c.error(line, ek, "is empty; write an OpenCL C expression of x");
+      return;
+    }
+    if (code.code.find(';') != std::string::npos || has_word(code, "return")) {
+      in.c.error(line, ek,
+                 "must be an expression (no ';' or return): each element is one component's "
+                 "value; for statements write the body of `void f(const real *x, real *out)` "
+                 "as one string");
+      return;
+    }
+    body += "out[" + std::to_string(k) + "] = (" + text + ");\n";
+    const auto newlines = std::count(text.begin(), text.end(), '\n');
+    for (int l = 0; l <= newlines; ++l) lines.push_back(line + l);
+  }
+  it.integrand = body;
+  it.integrand_line = lines.front();
+  it.integrand_column = 1;
+  it.integrand_lines = lines;
+  it.integrand_lines.push_back(lines.back());  // the line the last '\n' opens
+  it.components = static_cast<int>(a.size());
+}
+
 void read_integrand(const JobInput& in, Job& job) {
   const toml::node* n = in.t.get("integrand");
   if (!n) {
     in.c.error(job.line, in.key("integrand"),
                "is missing; give the body of `real f(const real *x)` or an expression in x");
+    return;
+  }
+  if (const toml::array* a = n->as_array()) {
+    read_integrand_array(in, *a, job);
     return;
   }
   auto s = in.get_string("integrand");
@@ -229,6 +294,9 @@ void read_integrand(const JobInput& in, Job& job) {
   else if (is_blank(code))
     in.c.error(line_of(*n), in.key("integrand"),
                "holds only comments; write an OpenCL C expression or body");
+  else if (it.components > 1)
+    check_vector_body(in, code, [&](int k) { return integrand_file_line(it, k); },
+                      it.components);
   else if (!has_word(code, "return") && code.code.find(';') != std::string::npos)
     in.c.error(line_of(*n), in.key("integrand"),
                "has statements (a ';') but no return statement: a body must `return` the "
@@ -509,6 +577,7 @@ void read_integrate_keys(const JobInput& in, Job& job) {
   const bool dims_ok = read_dims(in, job);
   read_importance_keys(in.c, in.t.get("importance"), in.key("importance"), job);
   read_box(in, dims_ok, job);
+  read_component_keys(in, job);
   read_integrand(in, job);
   read_params(in, job);
   read_grid_keys(in, job);

@@ -241,6 +241,11 @@ nlohmann::json Job::resolved() const {
     j["grid"] = {{"names", integral().grid.names},
                  {"points", integral().grid.points},
                  {"common_random_numbers", integral().grid.common_random_numbers}};
+  // Only with components, so that scalar jobs keep their hashes.
+  if (integral().components > 1) {
+    j["components"] = integral().components;
+    j["covariance"] = integral().covariance;
+  }
   if (sampler == Sampler::Vegas)
     j["vegas"] = {{"iterations", integral().vegas.iterations},
                   {"warmup", integral().vegas.warmup},
@@ -296,6 +301,12 @@ Job job_from_resolved(const nlohmann::json& r) {
         if (p.size() != j.integral().grid.names.size())
           throw std::runtime_error("a grid point of " + std::to_string(p.size()) + " values for " +
                                    std::to_string(j.integral().grid.names.size()) + " names");
+    }
+    if (r.contains("components")) {
+      j.integral().components = r.at("components").get<int>();
+      j.integral().covariance = r.at("covariance").get<bool>();
+      if (j.integral().components < 2 || j.integral().components > kMaxComponents)
+        throw std::runtime_error("components outside 2.." + std::to_string(kMaxComponents));
     }
     if (r.contains("target_rel_error")) j.target_rel = r.at("target_rel_error").get<double>();
     if (r.contains("target_abs_error")) j.target_abs = r.at("target_abs_error").get<double>();

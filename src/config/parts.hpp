@@ -42,6 +42,17 @@ std::string param_name_problem(const std::string& name);
 // [job.grid] and common_random_numbers (grid_keys.cpp), after params: the
 // grid's parameters join them, at the first point's values.
 void read_grid_keys(const JobInput& in, Job& job);
+// components and covariance (component_keys.cpp), before the integrand,
+// whose reading depends on them.
+void read_component_keys(const JobInput& in, Job& job);
+struct CText;
+// A string integrand of `components` > 1 values: the body of `void f(const
+// real *x, real *out)`, that returns no value and writes out[0] ..
+// out[components - 1] (every literal subscript within them and, where all
+// are literal, each of them). Reports at line(k), the config's line of the
+// text's line k.
+void check_vector_body(const JobInput& in, const CText& code, const std::function<int(int)>& line,
+                       int components);
 
 // The keys every type of job shares but name and type: seed.
 void read_seed(const JobInput& in, Job& job);

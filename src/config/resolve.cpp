@@ -77,6 +77,52 @@ void check_grid_job(const JobInput& in, const Job& job) {
             "count");
 }
 
+// What a job of components cannot be given yet: vegas (one map for every
+// component), a grid, tabulated importance (its pilot histograms one |f|),
+// exact (one value), a sweep; and a covariance from the plain sampler's
+// per-lane co-moments of too many pairs. `out` is the components' array.
+void check_component_job(const JobInput& in, const Job& job) {
+  const Integral& it = job.integral();
+  Ctx& c = in.c;
+  if (it.covariance && it.components < 2 && c.ok)
+    c.error(line_of(*in.t.get("covariance")), in.key("covariance"),
+            "is the covariance between components, and the job has one (its variance is "
+            "reported already): drop covariance or set components");
+  if (it.components < 2) return;
+  const toml::node* cn = in.t.get("components");
+  const int line = cn ? line_of(*cn) : line_of(*in.t.get("integrand"));
+  const std::string key = cn ? in.key("components") : in.key("integrand");
+  for (const auto& p : it.params)
+    if (p.name == "out")
+      c.error(line_of(*in.t.get("params")), in.key("params.out"),
+              "'out' is the array the components are written to; rename the parameter");
+  if (job.sampler == Sampler::Vegas)
+    c.error(line, key,
+            "components run with the plain, stratified, latin and sobol samplers; vegas (one "
+            "map for every component) is not supported with them yet: set another sampler");
+  if (!it.grid.empty())
+    c.error(line, key, "a grid of vector-valued integrands is not supported yet: drop "
+                       "[job.grid] or components");
+  if (it.importance.method == Importance::Method::Tabulated)
+    c.error(line, key,
+            "tabulated importance trains one density on |f| from a pilot run, and components "
+            "have several: use another importance method");
+  if (it.exact)
+    c.error(line_of(*in.t.get("exact")), in.key("exact"),
+            "is the value of one integral, and the job has " + std::to_string(it.components) +
+                " components: drop exact");
+  if (!job.sweep_samples.empty())
+    c.error(line, key, "a job of components cannot be swept yet: drop [job.sweep]");
+  if (it.covariance && job.sampler == Sampler::Plain &&
+      it.components > kMaxPlainCovarianceComponents)
+    c.error(line_of(*in.t.get("covariance")), in.key("covariance"),
+            "with the plain sampler the covariance of " + std::to_string(it.components) +
+                " components keeps too many co-moments per sample (the limit is " +
+                std::to_string(kMaxPlainCovarianceComponents) +
+                " components): use sampler = \"stratified\", \"latin\" or \"sobol\", whose "
+                "covariance comes from their batches");
+}
+
 // A grid's `samples` are each point's (checked above as one job's): the
 // job's are all of them.
 void spread_grid(const JobInput& in, Job& job) {
@@ -166,6 +212,7 @@ void resolve_job(const JobInput& in, Job& job) {
   read_vegas_keys(in, job);
   check_vegas_job(in, job);
   check_grid_job(in, job);
+  check_component_job(in, job);
   fill_defaults(job);
   check_vegas_iterations(in, job);
   check_batches(in, job);

@@ -82,7 +82,13 @@ nlohmann::json records_json(const std::vector<BatchRecord>& records) {
     }
     nlohmann::json rows = nlohmann::json::array();
     for (const auto& t : r.tallies) rows.push_back(tally_row(t));
-    a.push_back(rows);
+    if (r.cross.empty()) {
+      a.push_back(rows);
+      continue;
+    }
+    nlohmann::json cross = nlohmann::json::array();
+    for (double c : r.cross) cross.push_back(double_bits(c));
+    a.push_back({{"tallies", rows}, {"cross", cross}});
   }
   return a;
 }
@@ -93,7 +99,12 @@ std::vector<BatchRecord> records_from_json(const nlohmann::json& j) {
   out.reserve(j.size());
   for (const auto& row : j) {
     BatchRecord r;
-    if (!row.empty() && row.is_array() && row[0].is_array())
+    if (row.is_object()) {
+      if (!row.contains("tallies") || !row.contains("cross") || !row.at("cross").is_array())
+        throw std::runtime_error("a batch record of components must be {tallies, cross}");
+      for (const auto& t : row.at("tallies")) r.tallies.push_back(tally_from_row(t));
+      for (const auto& c : row.at("cross")) r.cross.push_back(double_from_bits(c.get<std::string>()));
+    } else if (!row.empty() && row.is_array() && row[0].is_array())
       for (const auto& t : row) r.tallies.push_back(tally_from_row(t));
     else
       r.tallies.push_back(tally_from_row(row));

@@ -24,7 +24,8 @@ ReducerState reducer_state_from_json(const nlohmann::json& j);
 
 // A run of consecutive batch records, [first, first + records.size()): one
 // row [n, mean, m2, nonfinite(, attempts)] per batch of one tally, an array
-// of such rows per batch of several.
+// of such rows per batch of several, and {"tallies": rows, "cross": [...]}
+// where the batch carries co-moments of components (BatchRecord::cross).
 nlohmann::json records_json(const std::vector<BatchRecord>& records);
 std::vector<BatchRecord> records_from_json(const nlohmann::json& j);
 

@@ -18,6 +18,9 @@ struct TallyRecord {
 
 struct BatchRecord {
   std::vector<TallyRecord> tallies;
+  // A vector-valued integral's plain batch with covariance: the co-moments
+  // of its samples' pairs of components (core/comoments.hpp); else empty.
+  std::vector<double> cross;
 };
 
 }  // namespace strata

@@ -44,16 +44,16 @@ class BuiltJob : public PreparedJob {
   // after each launch. Returns the first batch not merged.
   std::uint64_t run_kernel(std::uint64_t first, std::uint64_t end, Reducer& reducer,
                            const Reduction& r, const BatchHooks& hooks,
-                           const std::function<void(std::uint64_t, const TallyRecord&)>& merged =
+                           const std::function<void(std::uint64_t, const BatchRecord&)>& merged =
                                nullptr) {
     RunOptions o;
     o.work_group_size = wg_;
     o.first_batch = first;
     o.end_batch = end;
-    BatchRecord last{{TallyRecord{}}};
+    BatchRecord last;
     std::uint64_t last_batch = 0, done = 0, total = 0;
-    o.on_batch = [&](std::uint64_t b, const TallyRecord& rec) {
-      last.tallies[0] = rec;
+    o.on_batch = [&](std::uint64_t b, const BatchRecord& rec) {
+      last = rec;
       last_batch = b;
       if (merged) merged(b, rec);
     };

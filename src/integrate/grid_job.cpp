@@ -135,7 +135,7 @@ class GridJob : public BuiltJob {
     // reducer, of every point's batches at once, is not the result).
     Reducer all;
     return run_kernel(first, end, all, g, hooks,
-                      [&](std::uint64_t b, const TallyRecord& rec) { g.add_batch(b, rec); });
+                      [&](std::uint64_t b, const BatchRecord& rec) { g.add_batch(b, rec.tallies[0]); });
   }
   std::uint64_t work(std::uint64_t first, std::uint64_t end) const override {
     end = std::min(end, batches());

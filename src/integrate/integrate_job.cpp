@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "cl/kernel_source.hpp"
+#include "core/comoments.hpp"
 #include "core/tallies.hpp"
 #include "integrate/built_job.hpp"
 #include "integrate/grid_job.hpp"
@@ -23,8 +24,9 @@ class IntegrateJob : public BuiltJob {
   Capabilities can() const override { return {true, true, true}; }
   std::string describe() const override {
     const Job& j = job();
+    const int k = j.integral().components;
     return std::to_string(j.samples) + " samples in " + std::to_string(j.batches()) + " batches" +
-           build_words();
+           (k > 1 ? " of " + std::to_string(k) + " components" : std::string()) + build_words();
   }
   void warm_up() override {
     strata::warm_up(device_, build_, wg_);
@@ -39,14 +41,25 @@ class IntegrateJob : public BuiltJob {
            std::to_string(j.batch) + ", which a " + to_string(j.sampler) +
            " job needs to estimate its error; lower batch or raise the sample count";
   }
-  std::unique_ptr<Reduction> start() const override { return std::make_unique<Tallies>(1); }
+  std::unique_ptr<Reduction> start() const override { return integrate_reduction(job()); }
   std::unique_ptr<Reduction> restore(const nlohmann::json& saved) const override {
-    return std::make_unique<Tallies>(Tallies::restore(saved, 1));
+    const Integral& it = job().integral();
+    const auto k = static_cast<std::size_t>(it.components);
+    if (it.covariance && k > 1)
+      return std::make_unique<Tallies>(
+          Tallies::restore_with_covariance(saved, k, integrate_cross(job())));
+    return std::make_unique<Tallies>(Tallies::restore(saved, k));
   }
   std::uint64_t run(std::uint64_t first, std::uint64_t end, Reduction& r,
                     const BatchHooks& hooks) override {
     Tallies& t = dynamic_cast<Tallies&>(r);
-    return run_kernel(first, end, t[0], t, hooks);
+    if (t.size() == 1) return run_kernel(first, end, t[0], t, hooks);
+    // Components: each batch's record into every tally (and the pairs'
+    // co-moments) as it merges; the integrator's own reducer, of the first
+    // component alone, is not the result.
+    Reducer first_component;
+    return run_kernel(first, end, first_component, t, hooks,
+                      [&](std::uint64_t, const BatchRecord& rec) { t.add(rec); });
   }
   std::uint64_t work(std::uint64_t first, std::uint64_t end) const override {
     const Job& j = job();
@@ -65,15 +78,49 @@ class IntegrateJob : public BuiltJob {
 }  // namespace
 
 bool integrate_target_met(const Job& job, const Reduction& r) {
-  return job.has_target() && job.integral().grid.empty() && target_met(job, dynamic_cast<const Tallies&>(r)[0]);
+  if (!job.has_target() || !job.integral().grid.empty()) return false;
+  // Every component at its target.
+  const Tallies& t = dynamic_cast<const Tallies&>(r);
+  for (std::size_t k = 0; k < t.size(); ++k)
+    if (!target_met(job, t[k])) return false;
+  return true;
 }
 
 std::unique_ptr<Reduction> integrate_reduction(const Job& job) {
   if (job.sampler == Sampler::Vegas)
     throw std::runtime_error("a vegas job's iterations are not replayed: it runs whole");
   if (!job.integral().grid.empty()) return grid_reduction(job);
-  return std::make_unique<Tallies>(1);
+  const auto k = static_cast<std::size_t>(job.integral().components);
+  if (k > 1 && job.integral().covariance)
+    return std::make_unique<Tallies>(Tallies::with_covariance(k, integrate_cross(job)));
+  return std::make_unique<Tallies>(k);
 }
+
+namespace {
+
+// A vector-valued integral's estimates, and their covariance when asked:
+// its diagonal the squared standard errors, the pairs' from the co-moments
+// of the same spread the errors come from (samples for plain, batch means
+// for the others) over the same degrees of freedom, divided by the samples.
+std::shared_ptr<const ComponentEstimates> component_estimates(const Job& j, const Tallies& t) {
+  auto c = std::make_shared<ComponentEstimates>();
+  std::vector<double> diagonal;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    c->components.push_back(t[k].finish(j.sampler, j.estimate_scale()));
+    diagonal.push_back(c->components.back().standard_error * c->components.back().standard_error);
+  }
+  if (!j.integral().covariance) return c;
+  const ReducerState& s = t[0].state();
+  const double n = s.samples.n, scale = j.estimate_scale();
+  const bool plain = !is_replicated(j.sampler);
+  const double dof = plain ? n - 1 : static_cast<double>(s.nonempty) - 1;
+  const double factor = n > 0 && dof > 0 ? scale * scale / (dof * n) : NAN;
+  c->covariance =
+      symmetric_matrix(diagonal, plain ? t.sample_comoments() : t.batch_comoments(), factor);
+  return c;
+}
+
+}  // namespace
 
 Result integrate_result(const Job& j, const Reduction& r) {
   if (!j.integral().grid.empty()) return grid_result(j, r);
@@ -81,11 +128,19 @@ Result integrate_result(const Job& j, const Reduction& r) {
   Result res;
   res.job = j;
   res.estimate = t[0].finish(j.sampler, j.estimate_scale());
+  if (t.size() > 1) {
+    // The components' estimates are the result; the shared counts stay.
+    res.components = component_estimates(j, t);
+    Estimate& e = res.estimate;
+    e.estimate = e.standard_error = e.variance = NAN;
+    e.ci95_lo = e.ci95_hi = NAN;
+  }
   res.next_batch = t.merged();
   res.converged = integrate_target_met(j, r);
   res.complete = res.converged || res.next_batch >= j.batches();
   res.sampler_params = sampler_params(j);
-  res.warnings = integrate_warnings(j, res.estimate, res.converged);
+  res.warnings = integrate_warnings(j, res.components ? res.components->components[0] : res.estimate,
+                                    res.converged);
   return res;
 }
 

@@ -83,7 +83,9 @@ std::string integrate_source(const Job& job, int width, bool positions) {
     << "\n"
     << "#define STRATA_REJECTION_MAX " << exponent_literal(job.integral().importance.max) << "\n"
     << "#define STRATA_SAMPLER " << static_cast<int>(job.sampler) << "\n"
-    << "#define STRATA_UNIT_BOX " << (job.unit_box() ? 1 : 0) << "\n";
+    << "#define STRATA_UNIT_BOX " << (job.unit_box() ? 1 : 0) << "\n"
+    << "#define STRATA_COMPONENTS " << job.integral().components << "\n"
+    << "#define STRATA_CROSS " << (integrate_cross(job) ? 1 : 0) << "\n";
   append_file(s, "common/lanes.cl");
   append_file(s, "common/philox.cl");
   append_file(s, "common/uniforms.cl");
@@ -139,8 +141,11 @@ std::string integrate_source(const Job& job, int width, bool positions) {
     s << "  return (\n#line " << line << " " << file << "\n"
       << job.integral().importance.pdf[0] << "\n);\n}\n";
   }
+  const bool vector = job.integral().components > 1;
   s << "#line 1 \"<strata prelude>\"\n"
-    << "STRATA_INLINE real strata_integrand(const real* x, " << args << ") {\n";
+    << (vector ? "STRATA_INLINE void strata_integrand_k(const real* x, real* out, "
+               : "STRATA_INLINE real strata_integrand(const real* x, ")
+    << args << ") {\n";
   params();
   // Positions: the #line of the config, with the first line padded to the
   // integrand's column, so compiler messages point into the file. Left out
@@ -152,7 +157,7 @@ std::string integrate_source(const Job& job, int width, bool positions) {
   const std::string pad(
       positions ? static_cast<std::size_t>(std::max(job.integral().integrand_column - 1, 0)) : 0,
       ' ');
-  if (integrand_is_body(job.integral().integrand)) {
+  if (vector || integrand_is_body(job.integral().integrand)) {
     append_integrand(s, job.integral(), file, line, pad, positions);
     s << "\n}\n";
   } else {
@@ -165,6 +170,16 @@ std::string integrate_source(const Job& job, int width, bool positions) {
   // program need not build it.
   append_file(s, job.sampler == Sampler::Vegas ? "integrate/vegas.cl" : "integrate/integrate.cl");
   return s.str();
+}
+
+bool integrate_cross(const Job& job) {
+  return job.integral().components > 1 && job.integral().covariance &&
+         job.sampler == Sampler::Plain;
+}
+
+std::size_t moments_per_chunk(const Job& job) {
+  const std::size_t k = static_cast<std::size_t>(job.integral().components);
+  return 2 * k + (integrate_cross(job) ? k * (k - 1) / 2 : 0);
 }
 
 std::size_t reals_per_point(const Job& job) {

@@ -1,7 +1,8 @@
 #pragma once
 // Turns an integrate job into OpenCL C: the numbers of kernels/common/shared.h, a few
 // #defines, the embedded kernel files, and the user's integrand wrapped as
-// `real strata_integrand(const real *x)` behind a #line directive, so
+// `real strata_integrand(const real *x)` (or, with components,
+// `void strata_integrand_k(const real *x, real *out)`) behind a #line directive, so
 // compiler messages name the config file and the integrand's own lines. What
 // varies between similar jobs (name, seed, bounds, parameter values) reaches
 // the kernel as arguments, so a batch of such jobs compiles once.
@@ -39,6 +40,13 @@ struct JobData {
 JobData job_data(const Job& job);
 // The reals of one row: 2 per axis and the real parameters.
 std::size_t reals_per_point(const Job& job);
+// Whether the kernel keeps the co-moments of every pair of components
+// (covariance from the plain sampler, whose error is its samples' spread;
+// the other samplers' covariance is their batch means').
+bool integrate_cross(const Job& job);
+// Doubles of one chunk's moments: K means, K M2, then with the co-moments
+// those of the pairs (i, j), i < j, in the order (0,1), (0,2), .., (1,2), ...
+std::size_t moments_per_chunk(const Job& job);
 // True when the integrand text is a body (has a return statement) rather
 // than a bare expression.
 bool integrand_is_body(std::string_view text);

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "cl/kernel_source.hpp"
+#include "core/comoments.hpp"
 #include "core/launch_pacer.hpp"
 #include "integrate/integrate_source.hpp"
 #include "integrate/vegas_integrator.hpp"
@@ -423,9 +424,10 @@ LaunchBuffers make_buffers(Device& device, const IntegrateBuild& pj, const Launc
   const bool rejection = job.integral().importance.method == Importance::Method::Rejection;
   const std::uint64_t chunks = plan.max_chunks;
   for (auto& s : b.slots) {
-    s.moments = cl::Buffer(device.context(), CL_MEM_WRITE_ONLY, chunks * 2 * sizeof(double));
+    const std::size_t m = moments_per_chunk(job);
+    s.moments = cl::Buffer(device.context(), CL_MEM_WRITE_ONLY, chunks * m * sizeof(double));
     s.counts = cl::Buffer(device.context(), CL_MEM_WRITE_ONLY, chunks * 2 * sizeof(cl_uint));
-    s.host_moments.resize(chunks * 2);
+    s.host_moments.resize(chunks * m);
     s.host_counts.resize(chunks * 2);
     s.sobol = cl::Buffer(device.context(), CL_MEM_READ_ONLY, plan.max_sobol * sizeof(cl_uint));
     // Candidates per chunk, which only rejection sampling writes.
@@ -492,8 +494,9 @@ void enqueue(Device& device, cl::Kernel& kernel, const Job& job, LaunchBuffers& 
   const std::uint64_t items = (l.units + a.per_item - 1) / a.per_item;
   enqueue_integrate(q, kernel, a, launch_group_size(device, wg, items), first);
   const std::uint64_t n = l.units;
-  q.enqueueReadBuffer(s.moments, CL_FALSE, first * 2 * sizeof(double), n * 2 * sizeof(double),
-                      s.host_moments.data() + first * 2);
+  const std::uint64_t m = moments_per_chunk(job);
+  q.enqueueReadBuffer(s.moments, CL_FALSE, first * m * sizeof(double), n * m * sizeof(double),
+                      s.host_moments.data() + first * m);
   if (job.integral().importance.method == Importance::Method::Rejection)
     q.enqueueReadBuffer(s.tries, CL_FALSE, first * sizeof(cl_ulong), n * sizeof(cl_ulong),
                         s.host_tries.data() + first);
@@ -505,12 +508,36 @@ void enqueue(Device& device, cl::Kernel& kernel, const Job& job, LaunchBuffers& 
 
 // Merges unit u of a finished launch (its index in the launch) into r, after
 // the units of its batch before it: so a batch's record is its chunks merged
-// in order, however launches split them.
-void merge_unit(const Slot& s, std::uint64_t u, bool rejection, TallyRecord& r) {
-  r.moments.merge(Moments{static_cast<double>(s.host_counts[2 * u]), s.host_moments[2 * u],
-                          s.host_moments[2 * u + 1]});
-  r.nonfinite += s.host_counts[2 * u + 1];
-  if (rejection) r.attempts += s.host_tries[u];
+// in order, however launches split them. A vector-valued integral's unit
+// holds its k components' means, then their M2, then (`cross`) the pairs'
+// co-moments; every component has the unit's count, and its nonfinite
+// samples and candidates are the first tally's.
+void merge_unit(const Slot& s, std::uint64_t u, bool rejection, bool cross, BatchRecord& r) {
+  const std::size_t k = r.tallies.size();
+  const double n = static_cast<double>(s.host_counts[2 * u]);
+  if (k == 1) {
+    r.tallies[0].moments.merge(Moments{n, s.host_moments[2 * u], s.host_moments[2 * u + 1]});
+  } else {
+    const std::size_t stride = 2 * k + (cross ? component_pairs(k) : 0);
+    const double* m = s.host_moments.data() + u * stride;
+    if (cross) {
+      std::vector<double> before(k);
+      for (std::size_t i = 0; i < k; ++i) before[i] = r.tallies[i].moments.mean;
+      merge_comoments(r.cross, m + 2 * k, k, before.data(), r.tallies[0].moments.n, m, n);
+    }
+    for (std::size_t i = 0; i < k; ++i) r.tallies[i].moments.merge(Moments{n, m[i], m[k + i]});
+  }
+  r.tallies[0].nonfinite += s.host_counts[2 * u + 1];
+  if (rejection) r.tallies[0].attempts += s.host_tries[u];
+}
+
+// A batch's record before its first unit merges.
+BatchRecord empty_record(const Job& job) {
+  BatchRecord r;
+  const std::size_t k = static_cast<std::size_t>(job.integral().components);
+  r.tallies.resize(k);
+  if (integrate_cross(job)) r.cross.assign(component_pairs(k), 0.0);
+  return r;
 }
 
 }  // namespace
@@ -532,7 +559,8 @@ IntegrateOutcome run_integrate(Device& device, const IntegrateBuild& pj, const R
     std::uint64_t done_samples = 0;
     bool go_on = true;
     // The batch whose first units are in and its last still to come.
-    TallyRecord pending;
+    const bool cross = integrate_cross(job);
+    BatchRecord pending = empty_record(job);
     // From a work-item per compute unit: however slow the integrand, the
     // run measures its rate before it commits to a long launch, and no
     // launch leaves a unit idle.
@@ -558,12 +586,13 @@ IntegrateOutcome run_integrate(Device& device, const IntegrateBuild& pj, const R
         done_samples += upb == 1 ? l.batch_size
                                  : std::min<std::uint64_t>(kChunk, l.batch_size - u % upb * kChunk);
       for (std::uint64_t u = l.first_unit; u < l.first_unit + l.units && !out.stopped; ++u) {
-        merge_unit(s, u, rejection, pending);
+        merge_unit(s, u, rejection, cross, pending);
         if ((u + 1) % upb != 0) continue;
-        reducer.add_batch(pending.moments, pending.nonfinite, pending.attempts);
+        const TallyRecord& first = pending.tallies[0];
+        reducer.add_batch(first.moments, first.nonfinite, first.attempts);
         const std::uint64_t b = l.first_batch + u / upb;
         if (opts.on_batch) opts.on_batch(b, pending);
-        pending = TallyRecord{};
+        pending = empty_record(job);
         out.next_batch = b + 1;
         if (opts.stop_after_batch && opts.stop_after_batch(reducer)) {
           out.stopped = true;

@@ -61,8 +61,9 @@ struct RunOptions {
   // there: the batches that launches already in flight finish are merged,
   // one they leave unfinished is not, and the outcome says where it stopped.
   std::function<bool(std::uint64_t next_batch, const Reducer& reducer)> after_launch;
-  // Called for every batch, in order, with what it contributed.
-  std::function<void(std::uint64_t batch, const TallyRecord&)> on_batch;
+  // Called for every batch, in order, with what it contributed (one tally
+  // per component; `reducer` merges the first).
+  std::function<void(std::uint64_t batch, const BatchRecord&)> on_batch;
   // Called after each batch is merged, in batch order; true ends the run
   // there: later batches, even those already computed, are not merged. So
   // where a run stops depends on the batches alone, never on how they were

@@ -4,8 +4,12 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/comoments.hpp"
 #include "core/exact_json.hpp"
 #include "core/tallies.hpp"
+#include "integrate/grid_job.hpp"
+#include "integrate/integrate_job.hpp"
+#include "integrate/integrate_source.hpp"
 #include "render/image_reduction.hpp"
 
 namespace strata {
@@ -49,18 +53,44 @@ std::string tallies_problem(const Job& job, const nlohmann::json& saved, std::ui
                             std::uint64_t next) {
   if (job.sampler == Sampler::Vegas) return "a vegas job's iterations are never saved";
   const Grid& g = job.integral().grid;
-  const std::size_t n = g.empty() ? 1 : g.size();
+  const auto k = static_cast<std::size_t>(job.integral().components);
+  const std::size_t n = g.empty() ? k : g.size();
   std::vector<ReducerState> states;
   try {
-    if (!saved.is_array() || saved.size() != n)
-      throw std::runtime_error(g.empty() ? "it does not hold the one tally of an integral"
-                                         : "it does not hold a tally for each of the grid's " +
-                                               str(n) + " points");
-    for (const auto& t : saved) states.push_back(reducer_state_from_json(t));
+    const bool covariance = k > 1 && job.integral().covariance;
+    if (covariance) Tallies::restore_with_covariance(saved, k, integrate_cross(job));
+    const nlohmann::json& tallies = covariance ? saved.at("tallies") : saved;
+    if (!tallies.is_array() || tallies.size() != n)
+      throw std::runtime_error(!g.empty() ? "it does not hold a tally for each of the grid's " +
+                                                str(n) + " points"
+                               : k > 1    ? "it does not hold a tally for each of the " + str(k) +
+                                             " components"
+                                          : "it does not hold the one tally of an integral");
+    for (const auto& t : tallies) states.push_back(reducer_state_from_json(t));
   } catch (const std::exception& e) {
     return std::string("its reduction is not an integral's (") + e.what() + ")";
   }
-  if (g.empty()) return tally_problem(job, states[0], first, next);
+  if (g.empty() && k == 1) return tally_problem(job, states[0], first, next);
+  if (g.empty()) {
+    // Components share their samples; the first counts the NaN or Inf ones
+    // and the candidates.
+    for (std::size_t c = 0; c < k; ++c) {
+      ReducerState s = states[c];
+      if (c > 0) {
+        if (s.nonfinite != 0 || s.attempts != 0)
+          return "component " + str(c) + ": its reduction counts NaN or Inf samples or "
+                 "candidates, which only the first component keeps";
+        if (s.samples.n != states[0].samples.n || s.count != states[0].count)
+          return "component " + str(c) + ": its reduction holds other samples than the first "
+                 "component's";
+        s.nonfinite = states[0].nonfinite;
+        s.attempts = states[0].attempts;
+      }
+      if (auto why = tally_problem(job, s, first, next); !why.empty())
+        return "component " + str(c) + ": " + why;
+    }
+    return "";
+  }
   // A grid's point p holds the batches of [first, next) among its own.
   const std::uint64_t per = g.point_samples / job.batch;
   for (std::size_t p = 0; p < n; ++p) {
@@ -158,9 +188,24 @@ std::string records_problem(const Job& job, std::uint64_t first,
   for (std::size_t i = 0; i < records.size(); ++i) {
     const std::uint64_t b = first + i;
     const std::string at = "the record of batch " + str(b) + " ";
-    if (records[i].tallies.size() != 1)
-      return at + "holds " + str(records[i].tallies.size()) + " tallies, an integral's one";
+    const auto k = static_cast<std::size_t>(job.integral().components);
+    if (records[i].tallies.size() != k)
+      return at + "holds " + str(records[i].tallies.size()) + " tallies, not the job's " +
+             (k == 1 ? std::string("one") : str(k) + " components");
+    if (records[i].cross.size() != (integrate_cross(job) ? component_pairs(k) : 0))
+      return at + "holds " + str(records[i].cross.size()) +
+             " co-moments of pairs of components, not the job's " +
+             str(integrate_cross(job) ? component_pairs(k) : 0);
     const TallyRecord& t = records[i].tallies[0];
+    for (std::size_t c = 1; c < k; ++c) {
+      const TallyRecord& o = records[i].tallies[c];
+      if (o.moments.n != t.moments.n || o.nonfinite != 0 || o.attempts != 0)
+        return at + "holds other samples for component " + str(c) + " than for the first";
+      if (auto why = moments_problem(o.moments); !why.empty())
+        return at + "component " + str(c) + " " + why;
+    }
+    for (double c : records[i].cross)
+      if (!std::isfinite(c)) return at + "has a co-moment of " + num(c);
     if (auto why = moments_problem(t.moments); !why.empty()) return at + why;
     const std::uint64_t drawn = samples_before(job, b + 1) - samples_before(job, b);
     const auto used = static_cast<std::uint64_t>(t.moments.n);
@@ -202,9 +247,15 @@ std::string checkpoint_problem(const Job& job, const Checkpoint& c) {
     return "it holds " + str(c.records.size()) + " batch records for batches [" +
            str(range.first) + ", " + str(c.next_batch) + ")";
   if (auto why = records_problem(job, range.first, c.records); !why.empty()) return why;
-  Tallies replay(1);
-  for (const auto& r : c.records) replay.add(r);
-  if (replay.save() != c.reduction) return "its batch records do not add up to its reduction";
+  // A grid's batches go to their points by their index in the whole grid.
+  const std::unique_ptr<Reduction> replay = integrate_reduction(job);
+  auto* grid = dynamic_cast<GridReduction*>(replay.get());
+  for (std::size_t i = 0; i < c.records.size(); ++i)
+    if (grid)
+      grid->add_batch(range.first + i, c.records[i].tallies[0]);
+    else
+      replay->add(c.records[i]);
+  if (replay->save() != c.reduction) return "its batch records do not add up to its reduction";
   return "";
 }
 

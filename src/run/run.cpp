@@ -106,6 +106,12 @@ std::string nonfinite_one(const Result& r, const Estimate& e) {
 }  // namespace
 
 std::string nonfinite_result(const Result& r) {
+  if (r.components) {
+    for (std::size_t k = 0; k < r.components->components.size(); ++k)
+      if (std::string why = nonfinite_one(r, r.components->components[k]); !why.empty())
+        return "component " + std::to_string(k) + ": " + why;
+    return "";
+  }
   if (!r.grid) return nonfinite_one(r, r.estimate);
   // A shard's points outside its batches have none to judge.
   for (std::size_t p = 0; p < r.grid->points.size(); ++p)
@@ -146,7 +152,12 @@ JobRun run_job(PreparedJob& whole, const RunSettings& s, const std::optional<Che
     return run;
   }
   if (run.result.estimate.used == 0 && o.end > o.first)
-    throw std::runtime_error("every sample was NaN or Inf; no estimate");
+    throw std::runtime_error(
+        run.result.components
+            ? "every sample had a NaN or Inf component; no estimate (a component the integrand "
+              "does not write reads NaN: set every out[0] .. out[" +
+                  std::to_string(run.result.components->components.size() - 1) + "])"
+            : "every sample was NaN or Inf; no estimate");
   if (const std::string why = nonfinite_result(run.result); !why.empty())
     throw std::runtime_error(why);
   // The images first: a result file says its images are there.

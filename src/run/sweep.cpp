@@ -50,6 +50,10 @@ std::optional<Plan> plan_for(const Job& job, const std::vector<std::uint64_t>& s
            "in params)";
     return std::nullopt;
   }
+  if (!job.is_render() && job.integral().components > 1) {
+    *why = "is vector-valued, which cannot be swept yet; sweep a job of one of its components";
+    return std::nullopt;
+  }
   if (job.has_target()) {
     *why =
         "has a target error, but a sweep sets its own sample counts; drop "

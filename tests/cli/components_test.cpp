@@ -1,0 +1,129 @@
+// Vector-valued jobs through `strata run`: the result's arrays per
+// component and its covariance, shards that merge to a whole run's bits,
+// and an integrand that disagrees with its components refused with exit
+// status 2 at its line, nothing written.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "core/checkpoint.hpp"
+
+#include "cli_support.hpp"
+
+namespace {
+
+using namespace strata::test;
+
+const char* kMoments = R"toml([[job]]
+name = "moments"
+dims = 1
+integrand = ["1", "x[0]", "x[0] * x[0]"]
+samples = 300000
+batch = 30000
+sampler = "plain"
+covariance = true
+)toml";
+
+TEST_F(Cli, AVectorJobWritesItsComponentsAndTheirCovariance) {
+  const auto cfg = write("m.toml", kMoments);
+  Proc r = run_strata("run " + cfg.string() + " --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("moments: 3 components, 300000 samples"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  [2] 0.333"), std::string::npos) << r.out;
+  const auto res = read_json(out / "moments.json");
+  EXPECT_EQ(res["components"], 3);
+  ASSERT_EQ(res["estimate"].size(), 3u);
+  ASSERT_EQ(res["stderr"].size(), 3u);
+  ASSERT_EQ(res["ci95"].size(), 3u);
+  const double exact[] = {1, 0.5, 1.0 / 3};
+  for (int k = 0; k < 3; ++k) {
+    const double est = res["estimate"][k].get<double>();
+    const double se = res["stderr"][k].get<double>();
+    EXPECT_LE(std::abs(est - exact[k]), 4 * se + 1e-12) << "component " << k;
+    EXPECT_LE(res["ci95"][k][0].get<double>(), est);
+  }
+  // Plain samples of x and x^2: their covariance is (E x^3 - E x E x^2) / N
+  // = (1/4 - 1/6) / N, to the spread of its estimate (a few percent here).
+  ASSERT_EQ(res["covariance"].size(), 3u);
+  const double c12 = res["covariance"][1][2].get<double>();
+  EXPECT_EQ(c12, res["covariance"][2][1].get<double>());
+  EXPECT_NEAR(c12 * 300000, 1.0 / 12, 0.01);
+  EXPECT_EQ(res["covariance"][0][1].get<double>(), 0);  // the constant has no spread
+  EXPECT_EQ(res["used"], 300000);
+}
+
+TEST_F(Cli, VectorShardsMergeToTheWholeRunsBits) {
+  for (const char* sampler : {"plain", "stratified"}) {
+    std::string toml = kMoments;
+    toml.replace(toml.find("\"plain\""), 7, std::string("\"") + sampler + "\"");
+    const auto cfg = write("m.toml", toml);
+    const auto whole = dir / (std::string("whole-") + sampler);
+    ASSERT_EQ(run_strata("run " + cfg.string() + " -q --out " + whole.string()).status, 0);
+    std::string parts;
+    for (int i = 0; i < 3; ++i) {
+      const auto d = dir / (std::string(sampler) + std::to_string(i));
+      Proc r = run_strata("run " + cfg.string() + " -q --shard " + std::to_string(i) + "/3 --out " +
+                          d.string());
+      ASSERT_EQ(r.status, 0) << r.err;
+      parts += d.string() + " ";
+    }
+    const auto merged = dir / (std::string("merged-") + sampler);
+    Proc m = run_strata("merge " + parts + "--out " + merged.string());
+    ASSERT_EQ(m.status, 0) << m.err;
+    EXPECT_NE(m.out.find("moments: 3 components from 3 shards"), std::string::npos) << m.out;
+    auto a = read_json(merged / "moments.json"), b = read_json(whole / "moments.json");
+    for (const char* k : {"estimate", "stderr", "variance", "ci95", "covariance", "used"})
+      EXPECT_EQ(a[k], b[k]) << sampler << " " << k;
+  }
+}
+
+TEST_F(Cli, AVectorJobStoppedAtItsTimeLimitResumesToTheWholeRunsBits) {
+  // A few seconds of sampling, stopped after a fraction of one with its
+  // checkpoint kept, then resumed: the checkpoint's K tallies and
+  // co-moments pass the integrity checks and go on to the same bits.
+  const auto cfg = write("long.toml", R"toml([[job]]
+name = "long"
+dims = 3
+integrand = ["x[0] * x[1]", "sin(x[2])", "x[0] * x[1] * sin(x[2])"]
+samples = 1.5e8
+batch = 1000000
+sampler = "plain"
+covariance = true
+)toml");
+  Proc t = run_strata("run " + cfg.string() + " --checkpoint-every 0.01 --time-limit 0.3 --out " +
+                      out.string());
+  ASSERT_EQ(t.status, 1) << t.err;
+  ASSERT_TRUE(std::filesystem::exists(strata::checkpoint_path(out, "long"))) << t.err;
+  EXPECT_FALSE(std::filesystem::exists(out / "long.json"));
+  Proc r = run_strata("run " + cfg.string() + " --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("resuming from its checkpoint"), std::string::npos) << r.out;
+  Proc w = run_strata("run " + cfg.string() + " -q --out " + (dir / "whole").string());
+  ASSERT_EQ(w.status, 0) << w.err;
+  auto a = read_json(out / "long.json"), b = read_json(dir / "whole" / "long.json");
+  for (const char* k : {"estimate", "stderr", "covariance", "used"}) EXPECT_EQ(a[k], b[k]) << k;
+  EXPECT_EQ(a["resumes"], 1);
+}
+
+TEST_F(Cli, AnIntegrandThatDisagreesWithItsComponentsIsRefusedAtItsLine) {
+  const auto cfg = write("bad.toml", "[[job]]\nname = \"bad\"\ndims = 1\nsamples = 1000\n"
+                                     "components = 2\nintegrand = \"\"\"\nout[0] = x[0];\n"
+                                     "out[3] = 1;\n\"\"\"\n");
+  Proc r = run_strata("run " + cfg.string() + " --out " + out.string());
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("bad.toml:8: job[0].integrand: writes out[3]"), std::string::npos) << r.err;
+  EXPECT_EQ(files_in_out(), 0u);
+}
+
+TEST_F(Cli, CompareAndSweepRefuseAVectorJobForNow) {
+  const auto cfg = write("m.toml", kMoments);
+  Proc c = run_strata("compare " + cfg.string());
+  EXPECT_NE(c.status, 0);
+  EXPECT_NE(c.err.find("is vector-valued"), std::string::npos) << c.err;
+  Proc s = run_strata("sweep " + cfg.string() + " --samples 1e4:1e5:x10 --out " + out.string());
+  EXPECT_NE(s.status, 0);
+  EXPECT_NE(s.err.find("cannot be swept yet"), std::string::npos) << s.err;
+}
+
+}  // namespace
