@@ -53,11 +53,6 @@ struct Image {
   std::uint64_t converged = 0;  // adaptive: pixels that met the target before the ceiling
 };
 
-// A grid job's estimates (Grid), one per point in the grid's order.
-struct GridEstimates {
-  std::vector<Estimate> points;
-};
-
 // A vector-valued integral's estimates (Integral::components), one per
 // component, all of the same samples; with covariance, the K x K covariance
 // of those estimates row by row (its diagonal their squared standard
@@ -65,6 +60,14 @@ struct GridEstimates {
 struct ComponentEstimates {
   std::vector<Estimate> components;
   std::vector<double> covariance;
+};
+
+// A grid job's estimates (Grid), one per point in the grid's order; of a
+// vector-valued integral, each point's components too (its Estimate then
+// holds only the counts).
+struct GridEstimates {
+  std::vector<Estimate> points;
+  std::vector<ComponentEstimates> components;  // per point, with components
 };
 
 struct Result {

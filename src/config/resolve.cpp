@@ -78,7 +78,7 @@ void check_grid_job(const JobInput& in, const Job& job) {
 }
 
 // What a job of components cannot be given yet: vegas (one map for every
-// component), a grid, tabulated importance (its pilot histograms one |f|),
+// component), tabulated importance (its pilot histograms one |f|),
 // exact (one value), a sweep; and a covariance from the plain sampler's
 // per-lane co-moments of too many pairs. `out` is the components' array.
 void check_component_job(const JobInput& in, const Job& job) {
@@ -100,9 +100,6 @@ void check_component_job(const JobInput& in, const Job& job) {
     c.error(line, key,
             "components run with the plain, stratified, latin and sobol samplers; vegas (one "
             "map for every component) is not supported with them yet: set another sampler");
-  if (!it.grid.empty())
-    c.error(line, key, "a grid of vector-valued integrands is not supported yet: drop "
-                       "[job.grid] or components");
   if (it.importance.method == Importance::Method::Tabulated)
     c.error(line, key,
             "tabulated importance trains one density on |f| from a pilot run, and components "

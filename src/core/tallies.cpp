@@ -79,7 +79,8 @@ nlohmann::json Tallies::save() const {
 
 Tallies Tallies::restore(const nlohmann::json& saved, std::size_t n) {
   if (!saved.is_array() || saved.size() != n)
-    throw std::runtime_error("its reduction does not hold " + std::to_string(n) + " tallies");
+    throw std::runtime_error(n == 1 ? std::string("it does not hold the one tally of an integral")
+                                    : "it does not hold " + std::to_string(n) + " tallies");
   Tallies t(0);
   for (const auto& s : saved) t.reducers_.emplace_back(reducer_state_from_json(s));
   return t;

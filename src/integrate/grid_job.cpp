@@ -11,43 +11,43 @@
 
 namespace strata {
 
-GridReduction::GridReduction(std::size_t points, std::uint64_t point_batches)
-    : points_(points), point_batches_(point_batches) {}
+GridReduction::GridReduction(const Job& job, std::size_t points, std::uint64_t point_batches)
+    : point_batches_(point_batches) {
+  points_.assign(points, integral_tallies(job));
+}
 
 std::uint64_t GridReduction::merged() const {
   std::uint64_t n = 0;
-  for (const auto& r : points_) n += r.state().count;
+  for (const auto& t : points_) n += t.merged();
   return n;
 }
 
-void GridReduction::add(const BatchRecord& record) {
-  if (record.tallies.size() != 1)
-    throw std::runtime_error("a batch record of " + std::to_string(record.tallies.size()) +
-                             " tallies for a grid job's batch of one point");
-  add_batch(merged(), record.tallies[0]);
-}
+void GridReduction::add(const BatchRecord& record) { add_batch(merged(), record); }
 
-void GridReduction::add_batch(std::uint64_t b, const TallyRecord& t) {
+void GridReduction::add_batch(std::uint64_t b, const BatchRecord& record) {
   if (b >= point_batches_ * points_.size())
     throw std::runtime_error("a batch record past the grid's last batch");
-  points_[b / point_batches_].add_batch(t.moments, t.nonfinite, t.attempts);
+  points_[b / point_batches_].add(record);
 }
 
 nlohmann::json GridReduction::save() const {
   nlohmann::json a = nlohmann::json::array();
-  for (const auto& r : points_) a.push_back(to_json(r.state()));
+  for (const auto& t : points_) a.push_back(t.size() == 1 ? to_json(t[0].state()) : t.save());
   return a;
 }
 
-GridReduction GridReduction::restore(const nlohmann::json& saved, std::size_t points,
-                                     std::uint64_t point_batches) {
+GridReduction GridReduction::restore(const Job& job, const nlohmann::json& saved,
+                                     std::size_t points, std::uint64_t point_batches) {
   if (!saved.is_array() || saved.size() != points)
     throw std::runtime_error("its reduction does not hold the grid's " + std::to_string(points) +
                              " points");
-  GridReduction g(0, point_batches);
-  for (const auto& s : saved) g.points_.emplace_back(reducer_state_from_json(s));
-  for (const auto& r : g.points_)
-    if (r.state().count > point_batches)
+  GridReduction g(job, 0, point_batches);
+  for (const auto& s : saved) {
+    const bool one = job.integral().components == 1;
+    g.points_.push_back(restore_integral_tallies(job, one ? nlohmann::json::array({s}) : s));
+  }
+  for (const auto& t : g.points_)
+    if (t.merged() > point_batches)
       throw std::runtime_error("its reduction has a grid point of more batches than a point has");
   return g;
 }
@@ -65,7 +65,7 @@ std::uint64_t point_batches(const Job& job) {
 }  // namespace
 
 std::unique_ptr<Reduction> grid_reduction(const Job& job) {
-  return std::make_unique<GridReduction>(job.integral().grid.size(), point_batches(job));
+  return std::make_unique<GridReduction>(job, job.integral().grid.size(), point_batches(job));
 }
 
 Result grid_result(const Job& j, const Reduction& r) {
@@ -77,7 +77,12 @@ Result grid_result(const Job& j, const Reduction& r) {
   all.estimate = all.standard_error = all.variance = NAN;
   all.ci95_lo = all.ci95_hi = all.ci95_factor = NAN;
   for (std::size_t p = 0; p < g.size(); ++p) {
-    const Estimate e = g[p].finish(j.sampler, j.estimate_scale());
+    Estimate e = g[p][0].finish(j.sampler, j.estimate_scale());
+    if (g[p].size() > 1) {
+      // The point's estimates are its components'; its counts stay.
+      points->components.push_back(*component_estimates(j, g[p]));
+      e.estimate = e.standard_error = e.variance = e.ci95_lo = e.ci95_hi = NAN;
+    }
     all.used += e.used;
     all.nonfinite += e.nonfinite;
     all.batches += e.batches;
@@ -126,7 +131,7 @@ class GridJob : public BuiltJob {
   std::unique_ptr<Reduction> start() const override { return grid_reduction(job()); }
   std::unique_ptr<Reduction> restore(const nlohmann::json& saved) const override {
     return std::make_unique<GridReduction>(
-        GridReduction::restore(saved, points(), point_batches(job())));
+        GridReduction::restore(job(), saved, points(), point_batches(job())));
   }
   std::uint64_t run(std::uint64_t first, std::uint64_t end, Reduction& r,
                     const BatchHooks& hooks) override {
@@ -135,7 +140,7 @@ class GridJob : public BuiltJob {
     // reducer, of every point's batches at once, is not the result).
     Reducer all;
     return run_kernel(first, end, all, g, hooks,
-                      [&](std::uint64_t b, const BatchRecord& rec) { g.add_batch(b, rec.tallies[0]); });
+                      [&](std::uint64_t b, const BatchRecord& rec) { g.add_batch(b, rec); });
   }
   std::uint64_t work(std::uint64_t first, std::uint64_t end) const override {
     end = std::min(end, batches());

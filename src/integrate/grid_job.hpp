@@ -12,32 +12,35 @@
 #include "cl/device.hpp"
 #include "core/kind.hpp"
 #include "core/reducer.hpp"
+#include "core/tallies.hpp"
 #include "integrate/integrator.hpp"
 
 namespace strata {
 
-// One Reducer per point; batch b of the grid is batch b % B of point b / B
-// (B the point's batches), and batches merge in order.
+// One integral's Tallies per point (one Reducer, or one per component);
+// batch b of the grid is batch b % B of point b / B (B the point's
+// batches), and batches merge in order. A point's saved state is its
+// reducer's (one component) or its Tallies' (several).
 class GridReduction : public Reduction {
  public:
-  GridReduction(std::size_t points, std::uint64_t point_batches);
+  GridReduction(const Job& job, std::size_t points, std::uint64_t point_batches);
   // Throws std::runtime_error on a saved state of another shape.
-  static GridReduction restore(const nlohmann::json& saved, std::size_t points,
+  static GridReduction restore(const Job& job, const nlohmann::json& saved, std::size_t points,
                                std::uint64_t point_batches);
 
   std::uint64_t merged() const override;
   // A record replayed in order from the grid's first batch (merge).
   void add(const BatchRecord& record) override;
   // Batch b of the grid (a shard's first is not the grid's).
-  void add_batch(std::uint64_t b, const TallyRecord& record);
+  void add_batch(std::uint64_t b, const BatchRecord& record);
   nlohmann::json save() const override;
   std::unique_ptr<Reduction> clone() const override;
 
-  const Reducer& operator[](std::size_t i) const { return points_[i]; }
+  const Tallies& operator[](std::size_t i) const { return points_[i]; }
   std::size_t size() const { return points_.size(); }
 
  private:
-  std::vector<Reducer> points_;
+  std::vector<Tallies> points_;
   std::uint64_t point_batches_;
 };
 

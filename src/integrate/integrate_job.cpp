@@ -43,12 +43,7 @@ class IntegrateJob : public BuiltJob {
   }
   std::unique_ptr<Reduction> start() const override { return integrate_reduction(job()); }
   std::unique_ptr<Reduction> restore(const nlohmann::json& saved) const override {
-    const Integral& it = job().integral();
-    const auto k = static_cast<std::size_t>(it.components);
-    if (it.covariance && k > 1)
-      return std::make_unique<Tallies>(
-          Tallies::restore_with_covariance(saved, k, integrate_cross(job())));
-    return std::make_unique<Tallies>(Tallies::restore(saved, k));
+    return std::make_unique<Tallies>(restore_integral_tallies(job(), saved));
   }
   std::uint64_t run(std::uint64_t first, std::uint64_t end, Reduction& r,
                     const BatchHooks& hooks) override {
@@ -90,18 +85,22 @@ std::unique_ptr<Reduction> integrate_reduction(const Job& job) {
   if (job.sampler == Sampler::Vegas)
     throw std::runtime_error("a vegas job's iterations are not replayed: it runs whole");
   if (!job.integral().grid.empty()) return grid_reduction(job);
-  const auto k = static_cast<std::size_t>(job.integral().components);
-  if (k > 1 && job.integral().covariance)
-    return std::make_unique<Tallies>(Tallies::with_covariance(k, integrate_cross(job)));
-  return std::make_unique<Tallies>(k);
+  return std::make_unique<Tallies>(integral_tallies(job));
 }
 
-namespace {
+Tallies integral_tallies(const Job& job) {
+  const auto k = static_cast<std::size_t>(job.integral().components);
+  if (k > 1 && job.integral().covariance) return Tallies::with_covariance(k, integrate_cross(job));
+  return Tallies(k);
+}
 
-// A vector-valued integral's estimates, and their covariance when asked:
-// its diagonal the squared standard errors, the pairs' from the co-moments
-// of the same spread the errors come from (samples for plain, batch means
-// for the others) over the same degrees of freedom, divided by the samples.
+Tallies restore_integral_tallies(const Job& job, const nlohmann::json& saved) {
+  const auto k = static_cast<std::size_t>(job.integral().components);
+  if (k > 1 && job.integral().covariance)
+    return Tallies::restore_with_covariance(saved, k, integrate_cross(job));
+  return Tallies::restore(saved, k);
+}
+
 std::shared_ptr<const ComponentEstimates> component_estimates(const Job& j, const Tallies& t) {
   auto c = std::make_shared<ComponentEstimates>();
   std::vector<double> diagonal;
@@ -119,8 +118,6 @@ std::shared_ptr<const ComponentEstimates> component_estimates(const Job& j, cons
       symmetric_matrix(diagonal, plain ? t.sample_comoments() : t.batch_comoments(), factor);
   return c;
 }
-
-}  // namespace
 
 Result integrate_result(const Job& j, const Reduction& r) {
   if (!j.integral().grid.empty()) return grid_result(j, r);

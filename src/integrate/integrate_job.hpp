@@ -10,6 +10,7 @@
 #include "cl/device.hpp"
 #include "cl/program_cache.hpp"
 #include "core/kind.hpp"
+#include "core/tallies.hpp"
 
 namespace strata {
 
@@ -24,6 +25,18 @@ std::unique_ptr<PreparedJob> prepare_integrate(Device& device, ProgramCache& cac
 std::unique_ptr<Reduction> integrate_reduction(const Job& job);
 bool integrate_target_met(const Job& job, const Reduction& r);
 Result integrate_result(const Job& job, const Reduction& r);
+
+// One integral's tallies (a grid's point's): one Reducer, or one per
+// component, with their co-moments when the job asks for the covariance;
+// and the same restored from a saved state (throws std::runtime_error on
+// another shape).
+Tallies integral_tallies(const Job& job);
+Tallies restore_integral_tallies(const Job& job, const nlohmann::json& saved);
+// A vector-valued integral's estimates, and their covariance when asked:
+// its diagonal the squared standard errors, the pairs' from the co-moments
+// of the same spread the errors come from (samples for plain, batch means
+// for the others) over the same degrees of freedom, divided by the samples.
+std::shared_ptr<const ComponentEstimates> component_estimates(const Job& job, const Tallies& t);
 
 // What the sampler made of the job's batches, for the result.
 nlohmann::json sampler_params(const Job& job);

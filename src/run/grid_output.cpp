@@ -25,15 +25,25 @@ std::string grid_json_name(const Job& job) { return job.name + ".grid.json"; }
 
 std::string grid_csv(const Job& job, const GridEstimates& g) {
   const Grid& grid = job.integral().grid;
+  const int k = job.integral().components;
   std::ostringstream out;
   for (const auto& n : grid.names) out << n << ",";
-  out << "estimate,stderr,samples,converged\n";
+  // With components, each one's estimate and error side by side.
+  if (k == 1)
+    out << "estimate,stderr,";
+  else
+    for (int c = 0; c < k; ++c) out << "estimate[" << c << "],stderr[" << c << "],";
+  out << "samples,converged\n";
   for (std::size_t p = 0; p < g.points.size(); ++p) {
     const Estimate& e = g.points[p];
     for (double v : grid.points[p]) out << number(v) << ",";
+    if (k == 1)
+      out << number(e.estimate) << "," << number(e.standard_error) << ",";
+    else
+      for (const Estimate& c : g.components[p].components)
+        out << number(c.estimate) << "," << number(c.standard_error) << ",";
     // converged: whether the point met its target; a grid has none yet.
-    out << number(e.estimate) << "," << number(e.standard_error) << "," << e.used + e.nonfinite
-        << ",\n";
+    out << e.used + e.nonfinite << ",\n";
   }
   return out.str();
 }
@@ -45,19 +55,22 @@ nlohmann::json grid_json(const Job& job, const GridEstimates& g) {
     const Estimate& e = g.points[p];
     nlohmann::json params = nlohmann::json::object();
     for (std::size_t i = 0; i < grid.names.size(); ++i) params[grid.names[i]] = grid.points[p][i];
-    points.push_back({{"params", params},
-                      {"estimate", num(e.estimate)},
-                      {"stderr", num(e.standard_error)},
-                      {"variance", num(e.variance)},
-                      {"ci95", {num(e.ci95_lo), num(e.ci95_hi)}},
-                      {"samples", e.used + e.nonfinite},
-                      {"nonfinite", e.nonfinite}});
+    nlohmann::json point = {{"params", params},
+                            {"estimate", num(e.estimate)},
+                            {"stderr", num(e.standard_error)},
+                            {"variance", num(e.variance)},
+                            {"ci95", {num(e.ci95_lo), num(e.ci95_hi)}},
+                            {"samples", e.used + e.nonfinite},
+                            {"nonfinite", e.nonfinite}};
+    if (!g.components.empty()) component_fields(g.components[p], point);
+    points.push_back(point);
   }
   nlohmann::json j = {{"name", job.name},
                       {"parameters", grid.names},
                       {"samples_per_point", grid.point_samples},
                       {"common_random_numbers", grid.common_random_numbers},
                       {"points", points}};
+  if (job.integral().components > 1) j["components"] = job.integral().components;
   if (grid.common_random_numbers)
     j["note"] =
         "every point drew the same sample points: the points' errors are correlated, and the "

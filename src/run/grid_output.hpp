@@ -1,7 +1,8 @@
 #pragma once
 // A grid job's estimates per point (Grid, GridEstimates), as the files
 // beside its result: <name>.grid.csv (a header, then a row per point: its
-// parameters under their names, estimate, stderr, samples, converged) and
+// parameters under their names, estimate, stderr (with components
+// estimate[k], stderr[k] for each in turn), samples, converged) and
 // <name>.grid.json (the same, with each point's variance and interval).
 // Both written atomically, before the result file that names them.
 #include <filesystem>

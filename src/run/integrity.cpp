@@ -49,54 +49,59 @@ std::string attempts_problem(const Job& job, std::uint64_t attempts, std::uint64
 std::string tally_problem(const Job& job, const ReducerState& s, std::uint64_t first,
                           std::uint64_t next);
 
+// One integral's saved tallies (a grid point's, or the job's), holding
+// batches [first, next) among its own: one reducer's state, or one per
+// component that share their samples (the first counts the NaN or Inf ones
+// and the candidates) with, for covariance, their pairs' co-moments.
+std::string integral_problem(const Job& job, const nlohmann::json& saved, std::uint64_t first,
+                             std::uint64_t next) {
+  const auto k = static_cast<std::size_t>(job.integral().components);
+  Tallies t;
+  try {
+    t = restore_integral_tallies(job, saved);
+  } catch (const std::exception& e) {
+    return std::string("its reduction is not an integral's (") + e.what() + ")";
+  }
+  if (k == 1) return tally_problem(job, t[0].state(), first, next);
+  for (std::size_t c = 0; c < k; ++c) {
+    ReducerState s = t[c].state();
+    if (c > 0) {
+      const ReducerState& s0 = t[0].state();
+      if (s.nonfinite != 0 || s.attempts != 0)
+        return "component " + str(c) + ": its reduction counts NaN or Inf samples or "
+               "candidates, which only the first component keeps";
+      if (s.samples.n != s0.samples.n || s.count != s0.count)
+        return "component " + str(c) + ": its reduction holds other samples than the first "
+               "component's";
+      s.nonfinite = s0.nonfinite;
+      s.attempts = s0.attempts;
+    }
+    if (auto why = tally_problem(job, s, first, next); !why.empty())
+      return "component " + str(c) + ": " + why;
+  }
+  for (const auto* v : {&t.batch_comoments(), &t.sample_comoments()})
+    for (double x : *v)
+      if (!std::isfinite(x)) return "its reduction has a co-moment of " + num(x);
+  return "";
+}
+
 std::string tallies_problem(const Job& job, const nlohmann::json& saved, std::uint64_t first,
                             std::uint64_t next) {
   if (job.sampler == Sampler::Vegas) return "a vegas job's iterations are never saved";
   const Grid& g = job.integral().grid;
-  const auto k = static_cast<std::size_t>(job.integral().components);
-  const std::size_t n = g.empty() ? k : g.size();
-  std::vector<ReducerState> states;
-  try {
-    const bool covariance = k > 1 && job.integral().covariance;
-    if (covariance) Tallies::restore_with_covariance(saved, k, integrate_cross(job));
-    const nlohmann::json& tallies = covariance ? saved.at("tallies") : saved;
-    if (!tallies.is_array() || tallies.size() != n)
-      throw std::runtime_error(!g.empty() ? "it does not hold a tally for each of the grid's " +
-                                                str(n) + " points"
-                               : k > 1    ? "it does not hold a tally for each of the " + str(k) +
-                                             " components"
-                                          : "it does not hold the one tally of an integral");
-    for (const auto& t : tallies) states.push_back(reducer_state_from_json(t));
-  } catch (const std::exception& e) {
-    return std::string("its reduction is not an integral's (") + e.what() + ")";
-  }
-  if (g.empty() && k == 1) return tally_problem(job, states[0], first, next);
-  if (g.empty()) {
-    // Components share their samples; the first counts the NaN or Inf ones
-    // and the candidates.
-    for (std::size_t c = 0; c < k; ++c) {
-      ReducerState s = states[c];
-      if (c > 0) {
-        if (s.nonfinite != 0 || s.attempts != 0)
-          return "component " + str(c) + ": its reduction counts NaN or Inf samples or "
-                 "candidates, which only the first component keeps";
-        if (s.samples.n != states[0].samples.n || s.count != states[0].count)
-          return "component " + str(c) + ": its reduction holds other samples than the first "
-                 "component's";
-        s.nonfinite = states[0].nonfinite;
-        s.attempts = states[0].attempts;
-      }
-      if (auto why = tally_problem(job, s, first, next); !why.empty())
-        return "component " + str(c) + ": " + why;
-    }
-    return "";
-  }
-  // A grid's point p holds the batches of [first, next) among its own.
+  if (g.empty()) return integral_problem(job, saved, first, next);
+  if (!saved.is_array() || saved.size() != g.size())
+    return "its reduction is not an integral's (it does not hold a tally for each of the "
+           "grid's " + str(g.size()) + " points)";
+  // A grid's point p holds the batches of [first, next) among its own; a
+  // point of one component saves its reducer's state alone.
   const std::uint64_t per = g.point_samples / job.batch;
-  for (std::size_t p = 0; p < n; ++p) {
+  const bool one = job.integral().components == 1;
+  for (std::size_t p = 0; p < g.size(); ++p) {
     const std::uint64_t lo = std::max<std::uint64_t>(first, p * per);
     const std::uint64_t hi = std::min<std::uint64_t>(next, (p + 1) * per);
-    if (auto why = tally_problem(job, states[p], lo, std::max(lo, hi)); !why.empty())
+    const nlohmann::json point = one ? nlohmann::json::array({saved[p]}) : saved[p];
+    if (auto why = integral_problem(job, point, lo, std::max(lo, hi)); !why.empty())
       return "grid point " + str(p) + ": " + why;
   }
   return "";
@@ -252,7 +257,7 @@ std::string checkpoint_problem(const Job& job, const Checkpoint& c) {
   auto* grid = dynamic_cast<GridReduction*>(replay.get());
   for (std::size_t i = 0; i < c.records.size(); ++i)
     if (grid)
-      grid->add_batch(range.first + i, c.records[i].tallies[0]);
+      grid->add_batch(range.first + i, c.records[i]);
     else
       replay->add(c.records[i]);
   if (replay->save() != c.reduction) return "its batch records do not add up to its reduction";

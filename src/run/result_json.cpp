@@ -13,6 +13,33 @@ namespace strata {
 
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
+void component_fields(const ComponentEstimates& c, nlohmann::json& r) {
+  // Per component, in the order the integrand writes them.
+  nlohmann::json est = nlohmann::json::array(), se = nlohmann::json::array(),
+                 var = nlohmann::json::array(), ci = nlohmann::json::array();
+  for (const Estimate& k : c.components) {
+    est.push_back(num(k.estimate));
+    se.push_back(num(k.standard_error));
+    var.push_back(num(k.variance));
+    ci.push_back({num(k.ci95_lo), num(k.ci95_hi)});
+  }
+  r["components"] = c.components.size();
+  r["estimate"] = est;
+  r["stderr"] = se;
+  r["variance"] = var;
+  r["ci95"] = ci;
+  r["ci95_factor"] = num(c.components[0].ci95_factor);
+  if (c.covariance.empty()) return;
+  const std::size_t k = c.components.size();
+  nlohmann::json m = nlohmann::json::array();
+  for (std::size_t i = 0; i < k; ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (std::size_t j = 0; j < k; ++j) row.push_back(num(c.covariance[i * k + j]));
+    m.push_back(row);
+  }
+  r["covariance"] = m;
+}
+
 namespace {
 
 nlohmann::json rgb(const std::array<double, 3>& v) { return {num(v[0]), num(v[1]), num(v[2])}; }
@@ -128,37 +155,13 @@ nlohmann::json result_json(const Result& res) {
     r.erase("efficiency");
   }
   if (res.components) {
-    // Per component, in the order the integrand writes them.
-    const ComponentEstimates& c = *res.components;
-    nlohmann::json est = nlohmann::json::array(), se = nlohmann::json::array(),
-                   var = nlohmann::json::array(), ci = nlohmann::json::array(),
-                   eff = nlohmann::json::array();
-    for (const Estimate& k : c.components) {
-      est.push_back(num(k.estimate));
-      se.push_back(num(k.standard_error));
-      var.push_back(num(k.variance));
-      ci.push_back({num(k.ci95_lo), num(k.ci95_hi)});
+    component_fields(*res.components, r);
+    nlohmann::json eff = nlohmann::json::array();
+    for (const Estimate& k : res.components->components)
       eff.push_back(res.seconds > 0 && k.standard_error > 0
                         ? num(1 / (k.standard_error * k.standard_error * res.seconds))
                         : nlohmann::json());
-    }
-    r["components"] = c.components.size();
-    r["estimate"] = est;
-    r["stderr"] = se;
-    r["variance"] = var;
-    r["ci95"] = ci;
-    r["ci95_factor"] = num(c.components[0].ci95_factor);
     r["efficiency"] = eff;
-    if (!c.covariance.empty()) {
-      const std::size_t k = c.components.size();
-      nlohmann::json m = nlohmann::json::array();
-      for (std::size_t i = 0; i < k; ++i) {
-        nlohmann::json row = nlohmann::json::array();
-        for (std::size_t j = 0; j < k; ++j) row.push_back(num(c.covariance[i * k + j]));
-        m.push_back(row);
-      }
-      r["covariance"] = m;
-    }
   }
   if (job.has_target()) {
     // samples is what ran; max_samples the ceiling it had.

@@ -10,6 +10,10 @@ namespace strata {
 
 // JSON has no NaN or Inf: such values become null.
 nlohmann::json num(double v);
+// A vector-valued integral's fields into r: components, then estimate,
+// stderr, variance and ci95 as arrays of one per component, ci95_factor,
+// and with covariance the K x K matrix as rows.
+void component_fields(const ComponentEstimates& c, nlohmann::json& r);
 
 // The fields of <name>.json for a result.
 nlohmann::json result_json(const Result& result);

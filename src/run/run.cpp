@@ -114,10 +114,19 @@ std::string nonfinite_result(const Result& r) {
   }
   if (!r.grid) return nonfinite_one(r, r.estimate);
   // A shard's points outside its batches have none to judge.
-  for (std::size_t p = 0; p < r.grid->points.size(); ++p)
-    if (std::string why = r.grid->points[p].batches ? nonfinite_one(r, r.grid->points[p]) : "";
-        !why.empty())
-      return "at grid point " + std::to_string(p) + ": " + why;
+  for (std::size_t p = 0; p < r.grid->points.size(); ++p) {
+    if (!r.grid->points[p].batches) continue;
+    if (r.grid->components.empty()) {
+      if (std::string why = nonfinite_one(r, r.grid->points[p]); !why.empty())
+        return "at grid point " + std::to_string(p) + ": " + why;
+      continue;
+    }
+    const auto& c = r.grid->components[p].components;
+    for (std::size_t k = 0; k < c.size(); ++k)
+      if (std::string why = nonfinite_one(r, c[k]); !why.empty())
+        return "at grid point " + std::to_string(p) + ", component " + std::to_string(k) + ": " +
+               why;
+  }
   return "";
 }
 

@@ -106,6 +106,44 @@ covariance = true
   EXPECT_EQ(a["resumes"], 1);
 }
 
+TEST_F(Cli, AGridOfVectorIntegralsWritesEachComponentsColumnsAndMergesToItsBits) {
+  const auto cfg = write("g.toml", R"toml([[job]]
+name = "gc"
+dims = 1
+integrand = ["exp(-a * x[0])", "x[0] * exp(-a * x[0])"]
+samples = 65536
+batch = 8192
+covariance = true
+[job.grid]
+a = [0.5, 1, 4]
+)toml");
+  const auto whole = dir / "whole";
+  Proc r = run_strata("run " + cfg.string() + " -q --out " + whole.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto rows = csv_rows(whole / "gc.grid.csv");
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"a", "estimate[0]", "stderr[0]", "estimate[1]",
+                                               "stderr[1]", "samples", "converged"}));
+  const auto g = read_json(whole / "gc.grid.json");
+  EXPECT_EQ(g["components"], 2);
+  ASSERT_EQ(g["points"][2]["estimate"].size(), 2u);
+  EXPECT_EQ(g["points"][2]["estimate"][1].get<double>(), std::stod(rows[3][3]));
+  EXPECT_EQ(g["points"][0]["covariance"].size(), 2u);
+  std::string parts;
+  for (int i = 0; i < 2; ++i) {
+    const auto d = dir / ("part" + std::to_string(i));
+    ASSERT_EQ(run_strata("run " + cfg.string() + " -q --shard " + std::to_string(i) + "/2 --out " +
+                         d.string())
+                  .status,
+              0);
+    parts += d.string() + " ";
+  }
+  Proc m = run_strata("merge " + parts + "--out " + (dir / "merged").string());
+  ASSERT_EQ(m.status, 0) << m.err;
+  EXPECT_EQ(read_text(dir / "merged" / "gc.grid.csv"), read_text(whole / "gc.grid.csv"));
+  EXPECT_EQ(read_json(dir / "merged" / "gc.grid.json"), g);
+}
+
 TEST_F(Cli, AnIntegrandThatDisagreesWithItsComponentsIsRefusedAtItsLine) {
   const auto cfg = write("bad.toml", "[[job]]\nname = \"bad\"\ndims = 1\nsamples = 1000\n"
                                      "components = 2\nintegrand = \"\"\"\nout[0] = x[0];\n"

@@ -61,6 +61,17 @@ Result run_components(const Job& job) {
                                        << exact;
 }
 
+Result run_components_grid(const Job& job) {
+  auto pj = prepare_job(test::device(), test::cache(), job);
+  pj->warm_up();
+  auto r = pj->start();
+  run_range(*pj, *r, 0, pj->batches());
+  Result res = pj->result(*r);
+  EXPECT_TRUE(res.complete);
+  EXPECT_TRUE(res.grid);
+  return res;
+}
+
 void expect_same_bits(const Estimate& a, const Estimate& b, const std::string& what) {
   EXPECT_EQ(double_bits(a.estimate), double_bits(b.estimate)) << what;
   EXPECT_EQ(double_bits(a.standard_error), double_bits(b.standard_error)) << what;
@@ -245,6 +256,62 @@ TEST(Components, ATargetErrorStopsWhenEveryComponentMeetsIt) {
   EXPECT_LT(res.estimate.used, 1u << 24);
   for (const Estimate& e : res.components->components)
     EXPECT_LE(e.standard_error, 1e-3 * std::abs(e.estimate));
+}
+
+TEST(Components, AGridOfVectorIntegralsIsWithinFourSigmaAtEveryPoint) {
+  // int_0^1 exp(-a x) = (1 - e^-a) / a, int_0^1 x exp(-a x) = (1 - e^-a (1 + a)) / a^2.
+  const std::string body = "integrand = [\"exp(-a * x[0])\", \"x[0] * exp(-a * x[0])\"]\n";
+  for (const char* sampler : {"plain", "stratified", "sobol"}) {
+    const Job job = test::job_from_toml(
+        std::string("[[job]]\nname = \"g\"\ndims = 1\n") + body +
+        "samples = 65536\nbatch = 8192\ncovariance = true\nsampler = \"" + sampler +
+        "\"\n[job.grid]\na = [0.5, 2, 8]\n");
+    const Result res = run_components_grid(job);
+    ASSERT_EQ(res.grid->components.size(), 3u);
+    for (std::size_t p = 0; p < 3; ++p) {
+      const double a = job.integral().grid.points[p][0];
+      const double exact[] = {(1 - std::exp(-a)) / a, (1 - std::exp(-a) * (1 + a)) / (a * a)};
+      const ComponentEstimates& c = res.grid->components[p];
+      ASSERT_EQ(c.covariance.size(), 4u);
+      for (std::size_t k = 0; k < 2; ++k) {
+        EXPECT_TRUE(within_4_sigma(c.components[k], exact[k]))
+            << sampler << " point " << p << " component " << k;
+        EXPECT_EQ(c.components[k].used, 65536u);
+      }
+    }
+  }
+}
+
+TEST(Components, AGridPointWithCommonRandomNumbersIsItsOwnVectorJob) {
+  // Bit for bit, covariance included; and a split, resumed grid is the
+  // whole one's.
+  const std::string body = "integrand = [\"exp(-a * x[0])\", \"x[0] * exp(-a * x[0])\"]\n";
+  const std::string head = "[[job]]\nname = \"g\"\ndims = 1\n" + body +
+                           "samples = 65536\nbatch = 8192\ncovariance = true\n";
+  const Job job = test::job_from_toml(head + "common_random_numbers = true\n[job.grid]\na = [0.5, 2]\n");
+  const Result whole = run_components_grid(job);
+  const Result alone = run_components(test::job_from_toml(head + "params = { a = 2.0 }\n"));
+  for (std::size_t k = 0; k < 2; ++k)
+    expect_same_bits(whole.grid->components[1].components[k], alone.components->components[k],
+                     "component " + std::to_string(k));
+  for (std::size_t i = 0; i < 4; ++i)
+    EXPECT_EQ(double_bits(whole.grid->components[1].covariance[i]),
+              double_bits(alone.components->covariance[i]));
+  auto pj = prepare_job(test::device(), test::cache(), job);
+  pj->warm_up();
+  std::unique_ptr<Reduction> r = pj->start();
+  std::uint64_t at = 0;
+  for (std::uint64_t cut : {std::uint64_t{5}, std::uint64_t{8}, std::uint64_t{16}}) {
+    run_range(*pj, *r, at, cut);
+    at = cut;
+    r = pj->restore(r->save());
+  }
+  const Result split = pj->result(*r);
+  for (std::size_t p = 0; p < 2; ++p)
+    for (std::size_t k = 0; k < 2; ++k)
+      expect_same_bits(split.grid->components[p].components[k],
+                       whole.grid->components[p].components[k],
+                       "point " + std::to_string(p) + " component " + std::to_string(k));
 }
 
 }  // namespace

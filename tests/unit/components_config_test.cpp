@@ -95,9 +95,6 @@ TEST(ComponentsConfig, CombinationsNotSupportedYetAreRefused) {
                             "tabulated importance");
   test::expect_config_issue(h + "[job.sweep]\nsamples = [1000, 10000]\n", "integrand",
                             "cannot be swept yet");
-  test::expect_config_issue(kHead + "integrand = [\"x[0] * s\", \"x[1]\"]\n[job.grid]\ns = [1, 2]\n",
-                            "integrand",
-                            "grid of vector-valued");
   test::expect_config_issue(h + "params = { out = 1.0 }\n", "params.out", "rename");
   // The plain sampler's covariance keeps every pair's co-moments per lane.
   std::string many = "integrand = [";

@@ -12,6 +12,7 @@
 #include "core/exact_json.hpp"
 #include "core/hash.hpp"
 #include "core/tallies.hpp"
+#include "integrate/grid_job.hpp"
 
 namespace strata {
 namespace {
@@ -107,6 +108,75 @@ TEST(Integrity, ACheckpointStandsWithinItsShardAndItsRecordsReplayToItsReduction
   c.reduction = nlohmann::json::array();
   EXPECT_NE(checkpoint_problem(j, c).find("its reduction is not an integral's"),
             std::string::npos);
+}
+
+TEST(Integrity, AGridShardsCheckpointReplaysItsRecordsIntoTheirPoints) {
+  // Two points of 5 batches of 100; shard 1/3 runs batches that span both,
+  // and its records replay into the points by their index in the grid.
+  Job j = plain_job();
+  j.samples = 1000;
+  j.integral().grid.names = {"a"};
+  j.integral().grid.points = {{1.0}, {2.0}};
+  j.integral().grid.point_samples = 500;
+  const Shard shard{1, 3};
+  const BatchRange range = batch_range(j, shard);
+  ASSERT_LT(range.first, 5u);
+  ASSERT_GT(range.end, 5u);
+  Checkpoint c;
+  c.name = j.name;
+  c.config_hash = j.hash();
+  c.shard = shard.str();
+  c.next_batch = range.end;
+  c.records = drawn(j, range.first, range.end);
+  GridReduction g(j, 2, 5);
+  for (std::uint64_t b = range.first; b < range.end; ++b) g.add_batch(b, c.records[b - range.first]);
+  c.reduction = g.save();
+  EXPECT_EQ(checkpoint_problem(j, c), "");
+  c.records[0].tallies[0].moments.mean = 0.75;
+  EXPECT_EQ(checkpoint_problem(j, c), "its batch records do not add up to its reduction");
+}
+
+TEST(Integrity, ComponentsShareTheirSamplesInRecordsAndReductions) {
+  Job j = plain_job();
+  j.integral().components = 3;
+  j.integral().covariance = true;  // plain: the records carry their co-moments
+  auto records = [&](std::uint64_t first, std::uint64_t end) {
+    std::vector<BatchRecord> rs = drawn(j, first, end);
+    for (auto& r : rs) {
+      r.tallies.push_back(TallyRecord{{r.tallies[0].moments.n, 0.25, 1.0}, 0, 0});
+      r.tallies.push_back(TallyRecord{{r.tallies[0].moments.n, 0.125, 0.5}, 0, 0});
+      r.cross = {0.1, 0.2, 0.3};
+    }
+    return rs;
+  };
+  EXPECT_EQ(records_problem(j, 0, records(0, 11)), "");
+  auto rs = records(0, 11);
+  rs[3].tallies[2].moments.n -= 1;
+  EXPECT_EQ(records_problem(j, 0, rs),
+            "the record of batch 3 holds other samples for component 2 than for the first");
+  rs = records(0, 11);
+  rs[4].cross.pop_back();
+  EXPECT_NE(records_problem(j, 0, rs).find("holds 2 co-moments of pairs of components"),
+            std::string::npos);
+  rs = records(0, 11);
+  rs[5].tallies.pop_back();
+  EXPECT_NE(records_problem(j, 0, rs).find("not the job's 3 components"), std::string::npos);
+  // A shard's checkpoint of them: its records replay to its reduction,
+  // co-moments included.
+  Checkpoint c;
+  c.name = j.name;
+  c.config_hash = j.hash();
+  c.shard = "1/2";
+  c.next_batch = 8;
+  c.records = records(5, 8);
+  Tallies t = Tallies::with_covariance(3, true);
+  for (const auto& r : c.records) t.add(r);
+  c.reduction = t.save();
+  EXPECT_EQ(checkpoint_problem(j, c), "");
+  c.records[1].cross[2] = 0.5;
+  EXPECT_EQ(checkpoint_problem(j, c), "its batch records do not add up to its reduction");
+  c.reduction = Tallies(3).save();  // without the co-moments covariance needs
+  EXPECT_NE(checkpoint_problem(j, c).find("not an integral's"), std::string::npos);
 }
 
 TEST(Integrity, APartCoversItsShardsBatchesAndNoOthers) {
