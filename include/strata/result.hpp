@@ -68,6 +68,8 @@ struct ComponentEstimates {
 struct GridEstimates {
   std::vector<Estimate> points;
   std::vector<ComponentEstimates> components;  // per point, with components
+  // With a target error: whether each point met it before its ceiling.
+  std::vector<bool> converged;
 };
 
 struct Result {

@@ -48,8 +48,7 @@ void check_vegas_job(const JobInput& in, Job& job) {
 }
 
 // What a grid job cannot be given yet: vegas (whose map would be one
-// point's), a target error (each point would stop on its own), tabulated
-// importance (its pilot's map would be one point's), a sweep.
+// point's), tabulated importance (its pilot's map would be one point's), a sweep.
 void check_grid_job(const JobInput& in, const Job& job) {
   if (job.integral().grid.empty()) return;
   Ctx& c = in.c;
@@ -59,10 +58,6 @@ void check_grid_job(const JobInput& in, const Job& job) {
     c.error(line, key,
             "a grid runs with the plain, stratified, latin and sobol samplers; vegas (a map "
             "per point) is not supported yet: set another sampler");
-  if (job.has_target())
-    c.error(line, key,
-            "a grid job runs every point at `samples`; a target error per point is not "
-            "supported yet: drop target_rel_error/target_abs_error");
   if (job.integral().importance.method == Importance::Method::Tabulated)
     c.error(line, key,
             "tabulated importance trains one density from a pilot run, which would be one "

@@ -89,13 +89,30 @@ Result grid_result(const Job& j, const Reduction& r) {
     all.attempts += e.attempts;
     points->points.push_back(e);
   }
+  // With a target, a point is done when it meets it or reaches its ceiling.
+  const std::uint64_t per = point_batches(j);
+  std::size_t done = 0, met = 0;
+  for (std::size_t p = 0; p < g.size(); ++p) {
+    const bool m = tallies_target_met(j, g[p]);
+    if (j.has_target()) points->converged.push_back(m);
+    met += m;
+    done += m || g[p].merged() >= per;
+  }
   res.grid = points;
   res.next_batch = g.merged();
-  res.complete = res.next_batch >= j.batches();
+  res.complete = done == g.size();
+  res.converged = j.has_target() && met == g.size();
   res.sampler_params = sampler_params(j);
   // The warnings of a whole job, over the grid's samples (NaN or Inf ones,
-  // rounding).
-  res.warnings = integrate_warnings(j, all, false);
+  // rounding); a target's, over its points.
+  res.warnings = integrate_warnings(j, all, true);
+  if (j.has_target() && met < g.size())
+    res.warnings.push_back(std::to_string(g.size() - met) + " of the grid's " +
+                           std::to_string(g.size()) +
+                           " points did not reach the target error within " +
+                           std::to_string(j.integral().grid.point_samples) +
+                           " samples (their converged is false); raise samples (the ceiling of "
+                           "each point) or loosen the target");
   return res;
 }
 
@@ -105,7 +122,8 @@ class GridJob : public BuiltJob {
  public:
   using BuiltJob::BuiltJob;
   std::uint64_t batches() const override { return job().batches(); }
-  Capabilities can() const override { return {true, true, false}; }
+  // A target is each point's: the job stops when every point has met it.
+  Capabilities can() const override { return {true, true, true}; }
   std::string describe() const override {
     const Job& j = job();
     return "a grid of " + std::to_string(points()) + " points of " +
@@ -139,14 +157,49 @@ class GridJob : public BuiltJob {
     // Each batch into its point's tally, as it merges (the integrator's own
     // reducer, of every point's batches at once, is not the result).
     Reducer all;
-    return run_kernel(first, end, all, g, hooks,
-                      [&](std::uint64_t b, const BatchRecord& rec) { g.add_batch(b, rec); });
+    auto merge = [&](std::uint64_t b, const BatchRecord& rec) { g.add_batch(b, rec); };
+    if (!job().has_target()) return run_kernel(first, end, all, g, hooks, merge);
+    // With a target, point by point: each runs until it meets its target
+    // (checked after every batch, so where it stops depends on its batches
+    // alone) or its ceiling, and a point already met is passed over.
+    const std::uint64_t per = point_batches(job());
+    end = std::min(end, batches());
+    std::uint64_t b = first, before = 0;
+    while (b < end) {
+      const std::uint64_t p = b / per, point_end = std::min(end, (p + 1) * per);
+      if (tallies_target_met(job(), g[p])) {
+        b = (p + 1) * per;
+        continue;
+      }
+      bool stop = false;
+      std::uint64_t done = 0;
+      BatchHooks h;
+      h.batch = [&](std::uint64_t bb, const BatchRecord& rec, const Reduction& red) {
+        stop = hooks.batch && hooks.batch(bb, rec, red);
+        return stop || tallies_target_met(job(), g[p]);
+      };
+      h.launch = [&](std::uint64_t d, std::uint64_t total) {
+        done = d;
+        stop = hooks.launch && !hooks.launch(before + d, total);
+        return !stop;
+      };
+      const std::uint64_t next = run_kernel(b, point_end, all, g, h, merge);
+      before += done;
+      if (stop) return next;
+      b = tallies_target_met(job(), g[p]) ? (p + 1) * per : next;
+    }
+    return end;
   }
   std::uint64_t work(std::uint64_t first, std::uint64_t end) const override {
     end = std::min(end, batches());
     return first < end ? (end - first) * job().batch : 0;
   }
-  bool target_met(const Reduction&) const override { return false; }
+  bool target_met(const Reduction& r) const override {
+    const auto& g = dynamic_cast<const GridReduction&>(r);
+    for (std::size_t p = 0; p < g.size(); ++p)
+      if (!tallies_target_met(job(), g[p])) return false;
+    return job().has_target();
+  }
   Result result(const Reduction& r) const override {
     Result res = grid_result(job(), r);
     add_provenance(res);

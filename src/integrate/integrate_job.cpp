@@ -74,8 +74,11 @@ class IntegrateJob : public BuiltJob {
 
 bool integrate_target_met(const Job& job, const Reduction& r) {
   if (!job.has_target() || !job.integral().grid.empty()) return false;
-  // Every component at its target.
-  const Tallies& t = dynamic_cast<const Tallies&>(r);
+  return tallies_target_met(job, dynamic_cast<const Tallies&>(r));
+}
+
+bool tallies_target_met(const Job& job, const Tallies& t) {
+  if (!job.has_target()) return false;
   for (std::size_t k = 0; k < t.size(); ++k)
     if (!target_met(job, t[k])) return false;
   return true;

@@ -32,6 +32,9 @@ Result integrate_result(const Job& job, const Reduction& r);
 // another shape).
 Tallies integral_tallies(const Job& job);
 Tallies restore_integral_tallies(const Job& job, const nlohmann::json& saved);
+// Whether one integral's tallies meet the job's target (every component
+// its own; false without a target).
+bool tallies_target_met(const Job& job, const Tallies& t);
 // A vector-valued integral's estimates, and their covariance when asked:
 // its diagonal the squared standard errors, the pairs' from the co-moments
 // of the same spread the errors come from (samples for plain, batch means

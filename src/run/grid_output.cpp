@@ -42,8 +42,9 @@ std::string grid_csv(const Job& job, const GridEstimates& g) {
     else
       for (const Estimate& c : g.components[p].components)
         out << number(c.estimate) << "," << number(c.standard_error) << ",";
-    // converged: whether the point met its target; a grid has none yet.
-    out << e.used + e.nonfinite << ",\n";
+    // converged: whether the point met its target (empty without one).
+    out << e.used + e.nonfinite << ","
+        << (g.converged.empty() ? "" : g.converged[p] ? "true" : "false") << "\n";
   }
   return out.str();
 }
@@ -63,6 +64,7 @@ nlohmann::json grid_json(const Job& job, const GridEstimates& g) {
                             {"samples", e.used + e.nonfinite},
                             {"nonfinite", e.nonfinite}};
     if (!g.components.empty()) component_fields(g.components[p], point);
+    if (!g.converged.empty()) point["converged"] = static_cast<bool>(g.converged[p]);
     points.push_back(point);
   }
   nlohmann::json j = {{"name", job.name},

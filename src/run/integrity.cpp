@@ -101,7 +101,17 @@ std::string tallies_problem(const Job& job, const nlohmann::json& saved, std::ui
     const std::uint64_t lo = std::max<std::uint64_t>(first, p * per);
     const std::uint64_t hi = std::min<std::uint64_t>(next, (p + 1) * per);
     const nlohmann::json point = one ? nlohmann::json::array({saved[p]}) : saved[p];
-    if (auto why = integral_problem(job, point, lo, std::max(lo, hi)); !why.empty())
+    std::uint64_t upto = std::max(lo, hi);
+    if (job.has_target()) {
+      // A point that met its target stopped there, before its ceiling.
+      try {
+        const Tallies t = restore_integral_tallies(job, point);
+        if (t.merged() < upto - lo && tallies_target_met(job, t)) upto = lo + t.merged();
+      } catch (const std::exception&) {
+        // integral_problem says what is wrong with it
+      }
+    }
+    if (auto why = integral_problem(job, point, lo, upto); !why.empty())
       return "grid point " + str(p) + ": " + why;
   }
   return "";

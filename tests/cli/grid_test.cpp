@@ -109,6 +109,44 @@ w = [1, 2, 3, 4]
   EXPECT_EQ(read_text(out / "long.grid.csv"), read_text(dir / "whole" / "long.grid.csv"));
 }
 
+TEST_F(Cli, AGridWithATargetStopsEachPointAndResumesPastThoseThatMetIt) {
+  // The first point meets its target in a few million samples; the second
+  // runs on to its ceiling. Stopped at its time limit inside the second,
+  // the checkpoint holds a first point of fewer batches than its ceiling,
+  // which resumes (and is not run again) to the whole run's bits.
+  const auto cfg = write("target.toml", R"toml([[job]]
+name = "t"
+dims = 1
+integrand = "exp(-a * x[0])"
+samples = 6e8
+batch = 100000
+sampler = "plain"
+target_rel_error = 1e-4
+[job.grid]
+a = [0.5, 64]
+)toml");
+  Proc t = run_strata("run " + cfg.string() + " --checkpoint-every 0.01 --time-limit 0.4 --out " +
+                      out.string());
+  ASSERT_EQ(t.status, 1) << t.err;
+  Proc r = run_strata("run " + cfg.string() + " --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("resuming from its checkpoint"), std::string::npos) << r.out;
+  Proc w = run_strata("run " + cfg.string() + " -q --out " + (dir / "whole").string());
+  ASSERT_EQ(w.status, 0) << w.err;
+  EXPECT_EQ(read_text(out / "t.grid.csv"), read_text(dir / "whole" / "t.grid.csv"));
+  const auto rows = csv_rows(out / "t.grid.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[1][4], "true");
+  EXPECT_EQ(rows[2][4], "false");
+  EXPECT_LT(std::stod(rows[1][3]), 6e8);
+  EXPECT_EQ(rows[2][3], "600000000");
+  const auto res = read_json(out / "t.json");
+  EXPECT_EQ(res["converged"], false);
+  EXPECT_NE(res["warnings"].dump().find("1 of the grid's 2 points did not reach the target"),
+            std::string::npos)
+      << res["warnings"];
+}
+
 TEST_F(Cli, AGridFromACsvFileRunsItsRows) {
   write("points.csv", "b, a\n1, 0.5\n2,4\n");
   const auto cfg =

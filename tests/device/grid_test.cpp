@@ -166,5 +166,55 @@ TEST(Grid, SplitAndResumedRunsGiveTheBitsOfOneRun) {
   }
 }
 
+TEST(Grid, WithATargetEachPointStopsOnItsOwn) {
+  // Plain sampling of exp(-a x): the relative error per sample grows with
+  // a, so the points stop after different numbers of batches, each at its
+  // target; with common random numbers a point stops where a job of its
+  // values alone with the same target does, to the bit.
+  const std::string extra =
+      "batch = 4096\ntarget_rel_error = 2e-3\ncommon_random_numbers = true\n";
+  const Job job = grid_job("plain", "a = [0.5, 4, 32]\nb = [0]\n", 9, 1 << 22, extra);
+  const GridEstimates g = run_grid(job);
+  ASSERT_EQ(g.converged.size(), 3u);
+  for (std::size_t p = 0; p < 3; ++p) {
+    EXPECT_TRUE(g.converged[p]) << "point " << p;
+    EXPECT_LE(g.points[p].standard_error, 2e-3 * std::abs(g.points[p].estimate)) << "point " << p;
+    EXPECT_LT(test::z_score(g.points[p], exact(job.integral().grid.points[p][0])), 4);
+    EXPECT_LT(g.points[p].used, 1u << 22) << "point " << p;
+  }
+  EXPECT_LT(g.points[0].used, g.points[1].used);
+  EXPECT_LT(g.points[1].used, g.points[2].used);
+  std::ostringstream s;
+  s << "[[job]]\nname = \"g\"\ndims = 2\nintegrand = \"exp(-a * x[0]) * (1 + b * x[1])\"\n"
+    << "samples = " << (1 << 22) << "\nsampler = \"plain\"\nseed = 9\nbatch = 4096\n"
+    << "target_rel_error = 2e-3\nparams = { a = 4.0, b = 0.0 }\n";
+  const Job alone = test::job_from_toml(s.str());
+  auto pj = prepare_job(test::device(), test::cache(), alone);
+  pj->warm_up();
+  auto r = pj->start();
+  BatchHooks stop;
+  stop.batch = [&](std::uint64_t, const BatchRecord&, const Reduction& red) {
+    return pj->target_met(red);
+  };
+  pj->run(0, pj->batches(), *r, stop);
+  expect_same_bits(g.points[1], pj->result(*r).estimate, "point 1");
+  // Split and resumed, it stops at the same batches with the same bits.
+  auto gj = prepare_job(test::device(), test::cache(), job);
+  gj->warm_up();
+  std::unique_ptr<Reduction> red = gj->start();
+  const std::uint64_t per = (1u << 22) / 4096;
+  std::uint64_t at = 0;
+  for (std::uint64_t cut : {std::uint64_t{5}, per + 3, 2 * per + 40, 3 * per}) {
+    at = gj->run(at, cut, *red, {});
+    red = gj->restore(red->save());
+  }
+  EXPECT_EQ(at, 3 * per);
+  const Result res = gj->result(*red);
+  EXPECT_TRUE(res.complete);
+  EXPECT_TRUE(res.converged);
+  for (std::size_t p = 0; p < 3; ++p)
+    expect_same_bits(res.grid->points[p], g.points[p], "split point " + std::to_string(p));
+}
+
 }  // namespace
 }  // namespace strata

@@ -95,8 +95,6 @@ TEST(GridConfig, BadGridsNameTheirKey) {
   test::expect_config_issue(h + "common_random_numbers = 1\n", "common_random_numbers",
                             "true or false");
   test::expect_config_issue(h + "exact = 1.0\n[job.grid]\na = [1]\n", "grid", "drop exact");
-  test::expect_config_issue(h + "target_rel_error = 0.01\n[job.grid]\na = [1]\n", "grid",
-                            "target error per point");
   test::expect_config_issue(
       h + "importance = { method = \"tabulated\" }\n[job.grid]\na = [1]\n", "grid",
       "tabulated importance");
