@@ -9,6 +9,11 @@
 // Every kernel function is STRATA_INLINE: without always_inline PoCL keeps
 // some as calls, and the vectorizer gives up on the whole sample loop.
 #define STRATA_INLINE inline __attribute__((always_inline))
+// Where a job's reals live: the constant buffer, or (a grid's rows of
+// reals, which may outgrow it) global memory.
+#ifndef STRATA_REALS_SPACE
+#define STRATA_REALS_SPACE __constant
+#endif
 #define STRATA_CAT_(a, b) a##b
 #define STRATA_CAT(a, b) STRATA_CAT_(a, b)
 #if STRATA_WIDTH == 1

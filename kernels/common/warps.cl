@@ -70,8 +70,8 @@ STRATA_INLINE real strata_warp_simplex(const real* u, real* x, const int n) {
 // the box of corner `lower` and widths `width`. In place: u becomes x.
 STRATA_INLINE real strata_warp_tabulated(real* u, const int n, const int bins,
                                          __global const strata_scalar* table,
-                                         __constant strata_scalar* lower,
-                                         __constant strata_scalar* width) {
+                                         STRATA_REALS_SPACE strata_scalar* lower,
+                                         STRATA_REALS_SPACE strata_scalar* width) {
   real w = 1;
   for (int d = 0; d < n; ++d) {
     const real t = u[d] * (strata_scalar)bins;

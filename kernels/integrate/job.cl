@@ -13,7 +13,7 @@
 
 typedef struct {
   uint key0, key1, stream;
-  __constant strata_scalar* reals;
+  STRATA_REALS_SPACE strata_scalar* reals;
   __constant long* ints;
   __constant uint* layout;
   __constant double* inv;

@@ -178,7 +178,7 @@ STRATA_INLINE void strata_vegas_end(STRATA_ULANE h, STRATA_DLANE cnt, STRATA_DLA
 __kernel void strata_vegas(ulong first_sample, uint first_part, uint parts, uint nstrat,
                            uint strat_axes, uint bins, uint want_sigma, uint train, uint key0,
                            uint key1, uint stream, uint H, uint listed, uint k, uint r,
-                           uint groups_per_part, __constant strata_scalar* reals,
+                           uint groups_per_part, STRATA_REALS_SPACE strata_scalar* reals,
                            __constant long* ints, __global const ulong* grid,
                            __global const uint* order, __global const uint* start,
                            __global const uint* count, __global const uint* groups,

@@ -71,6 +71,7 @@ std::vector<Found> enumerate() {
       i.fp64 = devices[d].getInfo<CL_DEVICE_DOUBLE_FP_CONFIG>() != 0;
       i.compute_units = devices[d].getInfo<CL_DEVICE_MAX_COMPUTE_UNITS>();
       i.max_constant_bytes = devices[d].getInfo<CL_DEVICE_MAX_CONSTANT_BUFFER_SIZE>();
+      i.max_alloc_bytes = devices[d].getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>();
       out.push_back({i, devices[d]});
     }
   }

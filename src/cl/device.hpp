@@ -21,6 +21,7 @@ struct DeviceInfo {
   bool fp64 = false;
   std::size_t compute_units = 0;
   std::uint64_t max_constant_bytes = 0;  // of one __constant buffer
+  std::uint64_t max_alloc_bytes = 0;     // of one buffer
   std::string id() const { return std::to_string(platform) + ":" + std::to_string(index); }
 };
 

@@ -214,16 +214,16 @@ class GridJob : public BuiltJob {
 
 std::unique_ptr<PreparedJob> make_grid_job(Device& device, IntegrateBuild build,
                                            std::size_t work_group_size) {
-  // Every point's row of reals is one __constant buffer of the kernel.
+  // Every point's row of reals is one global buffer of the kernel.
   const Job& job = build.job;
   const std::uint64_t row = reals_per_point(job) *
                             (job.integral().precision == Precision::Single ? 4 : 8);
-  const std::uint64_t most = device.info().max_constant_bytes;
+  const std::uint64_t most = device.info().max_alloc_bytes;
   if (most > 0 && row * job.integral().grid.size() > most)
     throw std::runtime_error(
         "the grid's " + std::to_string(job.integral().grid.size()) + " points need " +
         std::to_string(row * job.integral().grid.size()) +
-        " bytes of parameters, more than the device's constant buffer holds (" +
+        " bytes of parameters, more than one buffer of the device holds (" +
         std::to_string(most) + " bytes): split the grid into jobs of at most " +
         std::to_string(most / row) + " points");
   return std::make_unique<GridJob>(device, std::move(build), work_group_size);

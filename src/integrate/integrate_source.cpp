@@ -71,6 +71,10 @@ void append_integrand(std::ostringstream& s, const Integral& in, const std::stri
 
 std::string integrate_source(const Job& job, int width, bool positions) {
   std::ostringstream s;
+  // A grid's rows of reals, one per point, in global memory: a constant
+  // buffer (64 KiB on many GPUs, 512 KiB on PoCL's CPU device) would cap
+  // its points.
+  if (!job.integral().grid.empty()) s << "#define STRATA_REALS_SPACE __global const\n";
   append_file(s, "common/shared.h");
   s << "#line 1 \"<strata prelude>\"\n"
     << "#define STRATA_WIDTH " << width << "\n"
@@ -104,7 +108,8 @@ std::string integrate_source(const Job& job, int width, bool positions) {
         s << "  const strata_scalar " << p.name << " = strata_reals[" << reals++ << "];\n";
     }
   };
-  const std::string args = "__constant strata_scalar* strata_reals, __constant long* strata_ints";
+  const std::string args =
+      "STRATA_REALS_SPACE strata_scalar* strata_reals, __constant long* strata_ints";
   if (job.integral().importance.method == Importance::Method::InverseCdf) {
     // The user's density and its inverse CDF, per axis: a function of axis
     // strata_d and of t (the pdf) or u (the inverse CDF).

@@ -175,16 +175,25 @@ TEST_F(Cli, CompareAndSweepRefuseAGridForNow) {
   EXPECT_NE(s.err.find("cannot be swept yet"), std::string::npos) << s.err;
 }
 
-TEST_F(Cli, AGridTooLargeForTheDevicesConstantBufferIsRefusedSayingHowToSplitIt) {
-  // 100 000 points of 3 doubles: 2.4 MB, over PoCL's 512 KiB.
+TEST_F(Cli, AGridLargerThanTheDevicesConstantBufferRunsFromGlobalMemory) {
+  // 100 000 points of 3 doubles: 2.4 MB, over PoCL's 512 KiB of constant
+  // buffer; its rows of reals go to global memory, every point its own.
   const auto cfg = write("big.toml", "[[job]]\nname = \"big\"\ndims = 1\n"
-                                     "integrand = \"exp(-a * x[0])\"\nsamples = 64\n"
+                                     "integrand = \"exp(-a * x[0])\"\nsamples = 256\n"
                                      "sampler = \"plain\"\n[job.grid]\na = \"1:100000:+1\"\n");
-  Proc r = run_strata("run " + cfg.string() + " --out " + out.string());
-  // Refused as it is prepared, before anything runs.
-  EXPECT_EQ(r.status, 2) << r.err;
-  EXPECT_NE(r.err.find("split the grid into jobs of at most"), std::string::npos) << r.err;
-  EXPECT_FALSE(std::filesystem::exists(out / "big.grid.csv"));
+  Proc r = run_strata("run " + cfg.string() + " -q --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto rows = csv_rows(out / "big.grid.csv");
+  ASSERT_EQ(rows.size(), 100001u);
+  EXPECT_EQ(std::stod(rows[100000][0]), 100000);
+  // Where 256 samples resolve exp(-a x) (it narrows to 1/a).
+  for (std::size_t p : {std::size_t{0}, std::size_t{1}, std::size_t{9}}) {
+    const double a = std::stod(rows[p + 1][0]);
+    EXPECT_EQ(a, static_cast<double>(p + 1));
+    const double exact = (1 - std::exp(-a)) / a;
+    EXPECT_LT(std::abs(std::stod(rows[p + 1][1]) - exact), 5 * std::stod(rows[p + 1][2]))
+        << "a = " << a;
+  }
 }
 
 struct BadGrid {
