@@ -161,6 +161,8 @@ struct Integral {
   int components = 1;
   // Report the K x K covariance of the component estimates.
   bool covariance = false;
+  // With components: the true value of each (exact's array), else empty.
+  std::vector<double> exact_components;
 };
 
 struct Job {

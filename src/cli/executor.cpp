@@ -59,6 +59,13 @@ void print_outcome(std::ostream& out, const RunRequest& req, const Result& r,
       const Estimate& c = r.components->components[k];
       out << "\n  [" << k << "] " << fmt("%.10g", c.estimate) << " ± "
           << fmt("%.3g", c.standard_error);
+      const std::vector<double>& exact = job.integral().exact_components;
+      if (k < exact.size()) {
+        out << " (error " << fmt("%.3g", c.estimate - exact[k]);
+        if (c.standard_error > 0)
+          out << ", " << fmt("%.2f", std::abs(c.estimate - exact[k]) / c.standard_error) << " σ";
+        out << ")";
+      }
     }
     return;
   }

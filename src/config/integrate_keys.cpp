@@ -446,10 +446,23 @@ void read_seed_and_checks(const JobInput& in, Job& job) {
   Ctx& c = in.c;
   read_seed(in, job);
   if (const toml::node* n = in.t.get("exact")) {
-    if (auto v = as_number(*n); v && std::isfinite(*v))
+    if (const toml::array* a = n->as_array()) {
+      // One per component (check_component_job holds it to their count).
+      for (std::size_t k = 0; k < a->size(); ++k) {
+        const auto v = as_number((*a)[k]);
+        if (!v || !std::isfinite(*v)) {
+          c.error(line_of((*a)[k]), in.key("exact") + "[" + std::to_string(k) + "]",
+                  "must be a finite number, got " + type_name((*a)[k]));
+          return;
+        }
+        job.integral().exact_components.push_back(*v);
+      }
+      if (a->empty()) c.error(line_of(*n), in.key("exact"), "is an empty array");
+    } else if (auto v = as_number(*n); v && std::isfinite(*v)) {
       job.integral().exact = *v;
-    else
+    } else {
       c.error(line_of(*n), in.key("exact"), "must be a finite number, got " + type_name(*n));
+    }
   }
   for (const char* k : {"target_rel_error", "target_abs_error"})
     if (const toml::node* n = in.t.get(k)) {

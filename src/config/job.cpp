@@ -245,6 +245,7 @@ nlohmann::json Job::resolved() const {
   if (integral().components > 1) {
     j["components"] = integral().components;
     j["covariance"] = integral().covariance;
+    if (!integral().exact_components.empty()) j["exact"] = integral().exact_components;
   }
   if (sampler == Sampler::Vegas)
     j["vegas"] = {{"iterations", integral().vegas.iterations},
@@ -290,7 +291,10 @@ Job job_from_resolved(const nlohmann::json& r) {
     j.integral().precision =
         r.at("precision").get<std::string>() == "single" ? Precision::Single : Precision::Double;
     j.seed = r.at("seed").get<std::uint64_t>();
-    if (r.contains("exact")) j.integral().exact = r.at("exact").get<double>();
+    if (r.contains("exact") && r.at("exact").is_array())
+      j.integral().exact_components = r.at("exact").get<std::vector<double>>();
+    else if (r.contains("exact"))
+      j.integral().exact = r.at("exact").get<double>();
     if (r.contains("grid")) {
       const auto& g = r.at("grid");
       j.integral().grid.names = g.at("names").get<std::vector<std::string>>();

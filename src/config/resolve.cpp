@@ -62,7 +62,7 @@ void check_grid_job(const JobInput& in, const Job& job) {
     c.error(line, key,
             "tabulated importance trains one density from a pilot run, which would be one "
             "point's: use another importance method with a grid");
-  if (job.integral().exact)
+  if (job.integral().exact || !job.integral().exact_components.empty())
     c.error(line, key,
             "exact is the value of one integral, and a grid is many: drop exact (the grid's "
             "files hold each point's estimate to compare)");
@@ -74,11 +74,14 @@ void check_grid_job(const JobInput& in, const Job& job) {
 
 // What a job of components cannot be given yet: vegas (one map for every
 // component), tabulated importance (its pilot histograms one |f|),
-// exact (one value), a sweep; and a covariance from the plain sampler's
+// a sweep; and a covariance from the plain sampler's
 // per-lane co-moments of too many pairs. `out` is the components' array.
 void check_component_job(const JobInput& in, const Job& job) {
   const Integral& it = job.integral();
   Ctx& c = in.c;
+  if (!it.exact_components.empty() && it.components < 2)
+    c.error(line_of(*in.t.get("exact")), in.key("exact"),
+            "is an array, but the job has one component: give one number");
   if (it.covariance && it.components < 2 && c.ok)
     c.error(line_of(*in.t.get("covariance")), in.key("covariance"),
             "is the covariance between components, and the job has one (its variance is "
@@ -102,7 +105,13 @@ void check_component_job(const JobInput& in, const Job& job) {
   if (it.exact)
     c.error(line_of(*in.t.get("exact")), in.key("exact"),
             "is the value of one integral, and the job has " + std::to_string(it.components) +
-                " components: drop exact");
+                " components: give an array of " + std::to_string(it.components) +
+                " values, one per component");
+  else if (!it.exact_components.empty() &&
+           it.exact_components.size() != static_cast<std::size_t>(it.components))
+    c.error(line_of(*in.t.get("exact")), in.key("exact"),
+            "has " + std::to_string(it.exact_components.size()) + " values for " +
+                std::to_string(it.components) + " components: give one per component");
   if (!job.sweep_samples.empty())
     c.error(line, key, "a job of components cannot be swept yet: drop [job.sweep]");
   if (it.covariance && job.sampler == Sampler::Plain &&

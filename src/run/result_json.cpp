@@ -185,6 +185,13 @@ nlohmann::json result_json(const Result& res) {
     r["acceptance"] =
         e.attempts ? num(static_cast<double>(e.used + e.nonfinite) / e.attempts) : nlohmann::json();
   }
+  if (res.components && !job.integral().exact_components.empty()) {
+    nlohmann::json err = nlohmann::json::array();
+    for (std::size_t k = 0; k < res.components->components.size(); ++k)
+      err.push_back(num(res.components->components[k].estimate - job.integral().exact_components[k]));
+    r["exact"] = job.integral().exact_components;
+    r["error"] = err;
+  }
   if (job.integral().exact) {
     r["exact"] = *job.integral().exact;
     r["error"] = num(e.estimate - *job.integral().exact);

@@ -258,12 +258,20 @@ TEST_F(Cli, ShippedConfigsRun) {
   EXPECT_GE(n, 1);
   ASSERT_TRUE(fs::exists(out));
   for (const auto& e : fs::directory_iterator(out)) {
+    if (e.path().extension() != ".json") continue;
     std::ifstream in(e.path());
     auto j = nlohmann::json::parse(in);
-    if (j.contains("exact"))
+    if (j.contains("exact") && j["exact"].is_array()) {
+      // One per component.
+      for (std::size_t k = 0; k < j["exact"].size(); ++k)
+        EXPECT_LE(std::abs(j["error"][k].get<double>()),
+                  4 * j["stderr"][k].get<double>() + 1e-12 * std::abs(j["exact"][k].get<double>()))
+            << e.path() << " component " << k;
+    } else if (j.contains("exact")) {
       EXPECT_LE(std::abs(j["error"].get<double>()),
                 4 * j["stderr"].get<double>() + 1e-12 * std::abs(j["exact"].get<double>()))
           << e.path();
+    }
   }
 }
 

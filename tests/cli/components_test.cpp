@@ -23,6 +23,7 @@ samples = 300000
 batch = 30000
 sampler = "plain"
 covariance = true
+exact = [1, 0.5, 0.3333333333333333]
 )toml";
 
 TEST_F(Cli, AVectorJobWritesItsComponentsAndTheirCovariance) {
@@ -51,6 +52,9 @@ TEST_F(Cli, AVectorJobWritesItsComponentsAndTheirCovariance) {
   EXPECT_NEAR(c12 * 300000, 1.0 / 12, 0.01);
   EXPECT_EQ(res["covariance"][0][1].get<double>(), 0);  // the constant has no spread
   EXPECT_EQ(res["used"], 300000);
+  ASSERT_EQ(res["error"].size(), 3u);
+  EXPECT_EQ(res["error"][1].get<double>(), res["estimate"][1].get<double>() - 0.5);
+  EXPECT_NE(r.out.find(" σ)"), std::string::npos) << r.out;
 }
 
 TEST_F(Cli, VectorShardsMergeToTheWholeRunsBits) {

@@ -28,7 +28,13 @@ using namespace strata::test;
 const fs::path kSource = STRATA_SOURCE_DIR;
 const fs::path kGolden = kSource / "tests" / "golden" / "bits.json";
 
+// A number's bits; a vector's, each component's in turn.
 std::string bits_of(const nlohmann::json& v) {
+  if (v.is_array()) {
+    std::string s;
+    for (const auto& x : v) s += (s.empty() ? "" : ",") + bits_of(x);
+    return s;
+  }
   return v.is_number() ? strata::double_bits(v.get<double>()) : "null";
 }
 
@@ -74,6 +80,13 @@ class Golden : public Cli {
       const std::string name = r["name"];
       if (!only.empty() && std::find(only.begin(), only.end(), name) == only.end()) continue;
       observe(prefix + name, r["estimate"], r["stderr"], how);
+      // A grid's points, each under its index.
+      if (r.contains("grid")) {
+        const auto g = read_json(out_dir / r["grid"]["json"].get<std::string>());
+        for (std::size_t p = 0; p < g["points"].size(); ++p)
+          observe(prefix + name + "/" + std::to_string(p), g["points"][p]["estimate"],
+                  g["points"][p]["stderr"], how);
+      }
       ++n;
     }
     EXPECT_GT(n, 0) << "no results in " << out_dir;

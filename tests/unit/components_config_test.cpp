@@ -44,9 +44,11 @@ TEST(ComponentsConfig, ABodyWritesEveryComponent) {
 }
 
 TEST(ComponentsConfig, TheDescriptionRoundTripsAndScalarJobsKeepTheirHashes) {
-  const Job j = job("integrand = [\"x[0]\", \"x[1]\"]\ncovariance = true\nsampler = \"plain\"\n");
+  const Job j = job(
+      "integrand = [\"x[0]\", \"x[1]\"]\ncovariance = true\nsampler = \"plain\"\nexact = [0.5, 0.5]\n");
   const Job back = job_from_resolved(j.resolved());
   EXPECT_EQ(back.integral().components, 2);
+  EXPECT_EQ(back.integral().exact_components, (std::vector<double>{0.5, 0.5}));
   EXPECT_TRUE(back.integral().covariance);
   EXPECT_EQ(back.hash(), j.hash());
   EXPECT_TRUE(integrate_cross(j));
@@ -90,7 +92,11 @@ TEST(ComponentsConfig, IntegrandsThatDisagreeWithTheirCountAreRefused) {
 TEST(ComponentsConfig, CombinationsNotSupportedYetAreRefused) {
   const std::string h = kHead + "integrand = [\"x[0]\", \"x[1]\"]\n";
   test::expect_config_issue(h + "sampler = \"vegas\"\n", "integrand", "vegas");
-  test::expect_config_issue(h + "exact = 1.0\n", "exact", "drop exact");
+  test::expect_config_issue(h + "exact = 1.0\n", "exact", "give an array of 2 values");
+  test::expect_config_issue(h + "exact = [1.0, 2.0, 3.0]\n", "exact", "3 values for 2 components");
+  test::expect_config_issue(kHead + "integrand = \"x[0]\"\nexact = [1.0]\n", "exact",
+                            "one component");
+  test::expect_config_issue(h + "exact = [1.0, \"a\"]\n", "exact[1]", "finite number");
   test::expect_config_issue(h + "importance = { method = \"tabulated\" }\n", "integrand",
                             "tabulated importance");
   test::expect_config_issue(h + "[job.sweep]\nsamples = [1000, 10000]\n", "integrand",
