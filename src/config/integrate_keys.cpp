@@ -234,6 +234,8 @@ void read_integrand_array(const JobInput& in, const toml::array& a, Job& job) {
   }
   std::string body;
   std::vector<int> lines;
+  // One expression is a scalar integrand (below, as a string's would be).
+  const bool one = a.size() == 1;
   for (std::size_t k = 0; k < a.size(); ++k) {
     const std::string ek = key + "[" + std::to_string(k) + "]";
     const auto* e = a[k].as_string();
@@ -257,7 +259,7 @@ void read_integrand_array(const JobInput& in, const toml::array& a, Job& job) {
                  "as one string");
       return;
     }
-    body += "out[" + std::to_string(k) + "] = (" + text + ");\n";
+    body += one ? text : "out[" + std::to_string(k) + "] = (" + text + ");\n";
     const auto newlines = std::count(text.begin(), text.end(), '\n');
     for (int l = 0; l <= newlines; ++l) lines.push_back(line + l);
   }
@@ -265,7 +267,7 @@ void read_integrand_array(const JobInput& in, const toml::array& a, Job& job) {
   it.integrand_line = lines.front();
   it.integrand_column = 1;
   it.integrand_lines = lines;
-  it.integrand_lines.push_back(lines.back());  // the line the last '\n' opens
+  if (!one) it.integrand_lines.push_back(lines.back());  // the line the last '\n' opens
   it.components = static_cast<int>(a.size());
 }
 

@@ -172,19 +172,19 @@ class GridJob : public BuiltJob {
         continue;
       }
       bool stop = false;
-      std::uint64_t done = 0;
       BatchHooks h;
       h.batch = [&](std::uint64_t bb, const BatchRecord& rec, const Reduction& red) {
-        stop = hooks.batch && hooks.batch(bb, rec, red);
+        // A stop asked for stays asked for: batches of launches in flight
+        // after it still merge, and may meet the point's target.
+        stop = (hooks.batch && hooks.batch(bb, rec, red)) || stop;
         return stop || tallies_target_met(job(), g[p]);
       };
       h.launch = [&](std::uint64_t d, std::uint64_t total) {
-        done = d;
-        stop = hooks.launch && !hooks.launch(before + d, total);
+        stop = (hooks.launch && !hooks.launch(before + d, total)) || stop;
         return !stop;
       };
       const std::uint64_t next = run_kernel(b, point_end, all, g, h, merge);
-      before += done;
+      before += (next - b) * job().batch;  // the samples of the batches merged
       if (stop) return next;
       b = tallies_target_met(job(), g[p]) ? (p + 1) * per : next;
     }
@@ -195,8 +195,10 @@ class GridJob : public BuiltJob {
     return first < end ? (end - first) * job().batch : 0;
   }
   bool target_met(const Reduction& r) const override {
+    // From the last point, which runs last: one point's check while the
+    // grid runs, however many points it has.
     const auto& g = dynamic_cast<const GridReduction&>(r);
-    for (std::size_t p = 0; p < g.size(); ++p)
+    for (std::size_t p = g.size(); p-- > 0;)
       if (!tallies_target_met(job(), g[p])) return false;
     return job().has_target();
   }

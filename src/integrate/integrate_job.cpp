@@ -1,5 +1,6 @@
 #include "integrate/integrate_job.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -141,6 +142,11 @@ Result integrate_result(const Job& j, const Reduction& r) {
   res.sampler_params = sampler_params(j);
   res.warnings = integrate_warnings(j, res.components ? res.components->components[0] : res.estimate,
                                     res.converged);
+  // Another component's own (single precision's resolution), once each.
+  for (std::size_t k = 1; res.components && k < res.components->components.size(); ++k)
+    for (std::string& w : integrate_warnings(j, res.components->components[k], res.converged))
+      if (std::find(res.warnings.begin(), res.warnings.end(), w) == res.warnings.end())
+        res.warnings.push_back(std::move(w));
   return res;
 }
 

@@ -24,6 +24,11 @@ TEST(ComponentsConfig, AnArrayOfExpressionsIsOneComponentEach) {
   EXPECT_EQ(j.integral().integrand, "out[0] = (1);\nout[1] = (x[0]);\nout[2] = (x[0] * x[1]);\n");
   // Each line of the body is its expression's line of the file.
   EXPECT_EQ(j.integral().integrand_lines.front(), 5);
+  // An array of one is the scalar integrand of its expression.
+  const Job one = job("integrand = [\"x[0] * x[1]\"]\n");
+  EXPECT_EQ(one.integral().components, 1);
+  EXPECT_EQ(one.integral().integrand, "x[0] * x[1]");
+  EXPECT_EQ(one.hash(), job("integrand = \"x[0] * x[1]\"\n").hash());
   // The kernel takes the vector form.
   const std::string src = integrate_source(j, 1);
   EXPECT_NE(src.find("#define STRATA_COMPONENTS 3"), std::string::npos);
