@@ -95,6 +95,9 @@ batch = 1000000
 sampler = "plain"
 covariance = true
 )toml");
+  // Built (and cached) first: the time limit bounds a build too, and a cold
+  // compile on a busy machine takes longer than it.
+  ASSERT_EQ(run_strata("check " + cfg.string()).status, 0);
   Proc t = run_strata("run " + cfg.string() + " --checkpoint-every 0.01 --time-limit 0.3 --out " +
                       out.string());
   ASSERT_EQ(t.status, 1) << t.err;

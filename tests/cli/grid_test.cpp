@@ -125,6 +125,9 @@ target_rel_error = 1e-4
 [job.grid]
 a = [0.5, 64]
 )toml");
+  // Built (and cached) first: the time limit bounds a build too, and a cold
+  // compile on a busy machine takes longer than it.
+  ASSERT_EQ(run_strata("check " + cfg.string()).status, 0);
   Proc t = run_strata("run " + cfg.string() + " --checkpoint-every 0.01 --time-limit 0.4 --out " +
                       out.string());
   ASSERT_EQ(t.status, 1) << t.err;
