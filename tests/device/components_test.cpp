@@ -39,14 +39,11 @@ void run_range(PreparedJob& pj, Reduction& r, std::uint64_t first, std::uint64_t
   ASSERT_EQ(next, std::min(end, pj.batches()));
 }
 
+// The whole run: a vector's components, or a grid's points of them.
 Result run_components(const Job& job) {
-  auto pj = prepare_job(test::device(), test::cache(), job);
-  pj->warm_up();
-  auto r = pj->start();
-  run_range(*pj, *r, 0, pj->batches());
-  Result res = pj->result(*r);
+  Result res = test::run_whole(job);
   EXPECT_TRUE(res.complete);
-  EXPECT_TRUE(res.components);
+  EXPECT_TRUE(job.integral().grid.empty() ? res.components != nullptr : res.grid != nullptr);
   return res;
 }
 
@@ -59,17 +56,6 @@ Result run_components(const Job& job) {
     return ::testing::AssertionSuccess();
   return ::testing::AssertionFailure() << e.estimate << " +- " << e.standard_error << " vs "
                                        << exact;
-}
-
-Result run_components_grid(const Job& job) {
-  auto pj = prepare_job(test::device(), test::cache(), job);
-  pj->warm_up();
-  auto r = pj->start();
-  run_range(*pj, *r, 0, pj->batches());
-  Result res = pj->result(*r);
-  EXPECT_TRUE(res.complete);
-  EXPECT_TRUE(res.grid);
-  return res;
 }
 
 void expect_same_bits(const Estimate& a, const Estimate& b, const std::string& what) {
@@ -227,11 +213,7 @@ TEST(Components, AComponentLeftUnwrittenIsCountedNotFinite) {
   // out[2] reads NaN, so every sample is left out of every component.
   const Job job = components_job(
       "plain", 1, 1 << 14, "components = 3\nintegrand = \"for (int k = 0; k < 2; ++k) out[k] = x[k];\"\n");
-  auto pj = prepare_job(test::device(), test::cache(), job);
-  pj->warm_up();
-  auto r = pj->start();
-  run_range(*pj, *r, 0, pj->batches());
-  const Result res = pj->result(*r);
+  const Result res = test::run_whole(job);
   ASSERT_TRUE(res.components);
   EXPECT_EQ(res.components->components[0].used, 0u);
   EXPECT_EQ(res.components->components[0].nonfinite, 1u << 14);
@@ -266,7 +248,7 @@ TEST(Components, AGridOfVectorIntegralsIsWithinFourSigmaAtEveryPoint) {
         std::string("[[job]]\nname = \"g\"\ndims = 1\n") + body +
         "samples = 65536\nbatch = 8192\ncovariance = true\nsampler = \"" + sampler +
         "\"\n[job.grid]\na = [0.5, 2, 8]\n");
-    const Result res = run_components_grid(job);
+    const Result res = run_components(job);
     ASSERT_EQ(res.grid->components.size(), 3u);
     for (std::size_t p = 0; p < 3; ++p) {
       const double a = job.integral().grid.points[p][0];
@@ -289,7 +271,7 @@ TEST(Components, AGridPointWithCommonRandomNumbersIsItsOwnVectorJob) {
   const std::string head = "[[job]]\nname = \"g\"\ndims = 1\n" + body +
                            "samples = 65536\nbatch = 8192\ncovariance = true\n";
   const Job job = test::job_from_toml(head + "common_random_numbers = true\n[job.grid]\na = [0.5, 2]\n");
-  const Result whole = run_components_grid(job);
+  const Result whole = run_components(job);
   const Result alone = run_components(test::job_from_toml(head + "params = { a = 2.0 }\n"));
   for (std::size_t k = 0; k < 2; ++k)
     expect_same_bits(whole.grid->components[1].components[k], alone.components->components[k],

@@ -37,11 +37,7 @@ void run_range(PreparedJob& pj, Reduction& r, std::uint64_t first, std::uint64_t
 }
 
 GridEstimates run_grid(const Job& job) {
-  auto pj = prepare_job(test::device(), test::cache(), job);
-  pj->warm_up();
-  auto r = pj->start();
-  run_range(*pj, *r, 0, pj->batches());
-  const Result res = pj->result(*r);
+  const Result res = test::run_whole(job);
   EXPECT_TRUE(res.complete);
   EXPECT_TRUE(res.grid);
   return *res.grid;

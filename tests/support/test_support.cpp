@@ -35,6 +35,12 @@ Estimate integrate(const Job& job, std::size_t work_group_size, int* lanes) {
   return run_batches(*p, {}).result.estimate;
 }
 
+Result run_whole(const Job& job) {
+  auto p = prepare_job(device(), cache(), job);
+  p->warm_up();
+  return run_batches(*p, {}).result;
+}
+
 void expect_honest_over_seeds(const std::function<Job(int seed)>& job_for, double exact, int K) {
   double sum_z2 = 0, sum_var = 0;
   Moments spread;

@@ -21,6 +21,9 @@ ProgramCache& cache();
 // Builds and runs a job on the test device (vegas jobs through run_vegas);
 // *lanes (if given) receives the build's lanes per work-item.
 Estimate integrate(const Job& job, std::size_t work_group_size = 0, int* lanes = nullptr);
+// The same, through the batch loop, for the whole result (a grid's points,
+// a vector's components).
+Result run_whole(const Job& job);
 
 // |estimate - exact| in units of the reported standard error.
 double z_score(const Estimate& e, double exact);
