@@ -489,6 +489,13 @@ double vegas_map_movement(const VegasMap& before, const VegasMap& after) {
   return worst;
 }
 
+bool vegas_iterations_done_training(double movement, bool frozen, bool on_variances,
+                                    const std::vector<VegasIteration>& averaged) {
+  if (movement <= kVegasSettledMap || frozen || on_variances) return true;
+  const std::size_t k = averaged.size();
+  return k >= 2 && !(averaged[k - 1].standard_error < averaged[k - 2].standard_error);
+}
+
 double vegas_net_gain(const VegasIteration& last, std::uint64_t last_samples, double net_estimate,
                       double net_error, std::uint64_t net_samples) {
   const double a = last.standard_error, b = net_error;

@@ -239,11 +239,12 @@ VegasHypercubes uniform_vegas_hypercubes(std::uint64_t n, int dims);
 // (Owen), so on smooth integrands, and on peaks that the map flattens,
 // nets through the map (or through none) have orders of magnitude less
 // variance than any iteration. Where f steps or peaks off the map's axes,
-// the VEGAS+ iterations win. So after the first averaged iteration a
-// probe of kVegasProbeNets nets through the map as that iteration left it,
-// and as many through the uniform one, is set against that iteration at
-// equal samples (the warm-up's last, on a map still converging, can be
-// thousands of times worse than the averaged ones: a narrow 10-d peak).
+// the VEGAS+ iterations win. So after the first averaged iteration that
+// is done training the map (vegas_iterations_done_training) a probe of
+// kVegasProbeNets nets through the map as that iteration left it, and as
+// many through the uniform one, is set against that iteration at equal
+// samples (the warm-up's last, on a map still converging, can be thousands
+// of times worse than the averaged ones: a narrow 10-d peak).
 // Nets take the rest of the averaged samples only when their variance per
 // sample is below the iteration's by kVegasNetsMargin (the probe's
 // variance rests on 31 degrees of freedom, and a net's error is
@@ -258,8 +259,8 @@ constexpr std::uint64_t kVegasNets = 16;
 // total variation distance between the two maps' densities of x (half the
 // integral of |p_after - p_before|; 0 the same map, 1 disjoint). Nets
 // freeze the map, and the iterations after them would go on training it:
-// where the first averaged iteration's refinement still moves the map by
-// more than kVegasSettledMap, it has not settled, and no probe runs. (On
+// where an averaged iteration's refinement still moves the map by more
+// than kVegasSettledMap, it has not settled, and no probe runs yet. (On
 // the narrow 10-d peaks of the tuning batteries the refinement moved an
 // axis by about 0.2, and the iterations after it cut the variance a
 // thousandfold; on every other integrand there by 0.003-0.022.)
@@ -276,6 +277,16 @@ double vegas_map_movement(const VegasMap& before, const VegasMap& after);
 constexpr double kVegasLostError = 0.5;
 bool vegas_still_improving(const std::vector<VegasIteration>& its);
 constexpr double kVegasSettledMap = 0.05;
+// Whether the averaged iterations are done training the map, so nets
+// through it freeze nothing the iterations would still improve: the last
+// refinement moved it by at most kVegasSettledMap, or the map is frozen (an
+// iteration on a refined map did worse, kVegasWorseMap), or the last
+// averaged iteration's error is no smaller than the one's before it (they
+// have equal samples and hypercubes). A map trained on hypercube variances
+// after a step moves by their noise, by more than kVegasSettledMap however
+// long it trains, while its iterations no longer improve.
+bool vegas_iterations_done_training(double movement, bool frozen, bool on_variances,
+                                    const std::vector<VegasIteration>& averaged);
 constexpr double kVegasNetsMargin = 4;
 // `count` nets of `net` points each, net a power of two (each is then a
 // whole (t, m, d)-net).

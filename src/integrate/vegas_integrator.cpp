@@ -455,6 +455,7 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
     // frozen (kVegasWorseMap).
     std::optional<VegasMap> last_map;
     bool frozen = false, uniform = false;
+    bool probed = false;  // the probe runs once, where the iterations stop training
     std::vector<VegasIteration> warmed;  // the warm-up's, unit cube
     const auto plan = [&](int i) -> const VegasHypercubes& {
       return i < W ? warm : uniform ? flat : main;
@@ -625,16 +626,25 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
         finish_with_nets(map, uniform ? "uniform" : "adaptive");
         return stopped();
       }
-      if (it == W && !uniform && last_map) out.map_movement = vegas_map_movement(*last_map, map);
-      if (it == W && it + 1 < T && use_nets && points == VegasPoints::Auto &&
-          out.map_movement <= kVegasSettledMap) {
-        // The probe: nets through the map as the first averaged iteration
+      const double movement = it >= W && !uniform && !frozen && last_map
+                                  ? vegas_map_movement(*last_map, map)
+                                  : 0;
+      if (it == W) out.map_movement = movement;
+      // Whether the averaged iterations train the map on their hypercubes'
+      // variances (each hypercube inside one interval per axis).
+      const bool on_variances = out.hypercubes.axes == U && out.hypercubes.per_axis >= B &&
+                                out.hypercubes.per_axis % B == 0;
+      if (!probed && it >= W && it + 1 < T && use_nets && points == VegasPoints::Auto &&
+          vegas_iterations_done_training(movement, frozen, on_variances, averaged)) {
+        probed = true;
+        // The probe: nets through the map as the last averaged iteration
         // left it and through the uniform one, each against that iteration
         // (vegas_net_gain), a random one on about the same map with all its
         // samples: the warm-up's last, on a map still converging, can be
-        // thousands of times worse (a narrow 10-d peak). Not where the map
-        // still moves (vegas_map_movement): the iterations would go on
-        // improving on it, and nets would freeze it.
+        // thousands of times worse (a narrow 10-d peak). Not while the
+        // iterations still train the map (vegas_iterations_done_training):
+        // nets would freeze what they go on improving. Once only, and not
+        // after the last averaged iteration, which leaves nets no samples.
         const VegasNets probe{vegas_probe_net(job.integral().vegas.warmup_samples),
                               kVegasProbeNets};
         struct Candidate {

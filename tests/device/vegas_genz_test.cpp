@@ -229,19 +229,53 @@ TEST(VegasGenz, FindsAStepAndTrainsTheMapOnTheHypercubesThere) {
   }
 }
 
+TEST(VegasGenz, AStepHandsItsSamplesToNetsOnceTheIterationsStopImprovingTheMap) {
+  // Trained on hypercube variances after a step, the map moves by their
+  // noise (vegas_map_movement above kVegasSettledMap) while its averaged
+  // iterations no longer improve: the probe waits for that
+  // (vegas_iterations_done_training), and nets through the map take the
+  // rest of the samples. Steps at x0 = 0.7 and x1 = 0.3 (no dyadic
+  // fractions, on which nets would be exact): on 5 of 6 seeds nets take
+  // over with less than a third of the iterations' error, and no seed's
+  // error is more than a quarter above theirs.
+  Genz disc = genz("discontinuous", 3, 4);
+  disc.u[0] = 0.7;
+  disc.u[1] = 0.3;
+  int took = 0;
+  for (int seed = 1; seed <= 6; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    IntegrateBuild p = prepare(test::device(), test::cache(), genz_job(disc, "vegas", 1 << 22, seed));
+    const VegasOutcome a = run_vegas(test::device(), p, {});
+    IntegrateBuild q =
+        prepare(test::device(), test::cache(), genz_job(disc, "vegas", 1 << 22, seed, "random"));
+    const VegasOutcome r = run_vegas(test::device(), q, {});
+    EXPECT_GE(a.step_axis, 0);
+    EXPECT_GT(a.map_movement, kVegasSettledMap);
+    EXPECT_GT(a.probe_samples, 0u);
+    EXPECT_LT(test::z_score(a.estimate, exact(disc)), 4);
+    EXPECT_LT(a.estimate.standard_error, 1.25 * r.estimate.standard_error);
+    if (a.points == "sobol" && a.estimate.standard_error < r.estimate.standard_error / 3) ++took;
+  }
+  EXPECT_GE(took, 5);
+}
+
 TEST(VegasGenz, ErrorsAreHonestOverSixtyFourSeeds) {
-  // A discontinuity (with too few samples to look for its step, and with
-  // enough), a corner peak and an oscillation (which falls back to the
+  // A discontinuity (with too few samples to look for its step, with
+  // enough, and with enough for nets to take over), a corner peak and an oscillation (which falls back to the
   // uniform map): the spread over 64 seeds matches the reported sigma.
+  // At 2^22 nets take the step's samples on most seeds and leave them to
+  // the iterations on the others, with ten times the sigma: a mixture,
+  // judged by its z^2 alone (test::expect_honest_over_seeds).
   for (const auto& [family, d, h, n] : std::vector<std::tuple<std::string, int, double, int>>{
            {"discontinuous", 3, 4, 1 << 17},
            {"discontinuous", 3, 4, 1 << 20},
+           {"discontinuous", 3, 4, 1 << 22},
            {"corner_peak", 5, 2, 1 << 17},
            {"oscillatory", 6, 9, 1 << 17}}) {
     SCOPED_TRACE(family + " at " + std::to_string(n));
     const Genz g = genz(family, d, h);
     test::expect_honest_over_seeds([&](int seed) { return genz_job(g, "vegas", n, seed); },
-                                   exact(g), 64);
+                                   exact(g), 64, n == 1 << 22);
   }
 }
 

@@ -41,18 +41,21 @@ Result run_whole(const Job& job) {
   return run_batches(*p, {}).result;
 }
 
-void expect_honest_over_seeds(const std::function<Job(int seed)>& job_for, double exact, int K) {
+void expect_honest_over_seeds(const std::function<Job(int seed)>& job_for, double exact, int K,
+                              bool mixed) {
   double sum_z2 = 0, sum_var = 0;
   Moments spread;
   for (int seed = 1; seed <= K; ++seed) {
     const Estimate e = integrate(job_for(seed));
     const double z = (e.estimate - exact) / e.standard_error;
+    if (mixed) EXPECT_LT(std::abs(z), 5) << "seed " << seed;
     sum_z2 += z * z;
     sum_var += e.standard_error * e.standard_error;
     spread.add(e.estimate - exact);
   }
   EXPECT_GT(sum_z2 / K, 0.5) << "reported sigma too large";
   EXPECT_LT(sum_z2 / K, 1.6) << "reported sigma too small";
+  if (mixed) return;
   // Against the root mean square sigma: a variance estimate is unbiased,
   // its root is not, and where it is skewed (the spread of a few scrambled
   // nets' means) the mean sigma falls well below the spread it estimates.

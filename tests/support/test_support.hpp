@@ -36,7 +36,13 @@ double z_score(const Estimate& e, double exact);
 // The spread is taken about the exact value's neighbourhood by Welford's
 // updates, since a tiny spread of a large value cancels in sum-of-squares
 // form.
+// `mixed`: the seeds' runs may take different paths whose sigmas differ
+// many times over (vegas's nets on some seeds, its iterations on others).
+// The spread of the estimates is then that of the few runs with the larger
+// sigma, too few to set against the root mean square; only the mean z^2,
+// which weighs every run by its own sigma, is checked, and that no |z|
+// exceeds 5.
 void expect_honest_over_seeds(const std::function<Job(int seed)>& job_for, double exact,
-                              int K = 32);
+                              int K = 32, bool mixed = false);
 
 }  // namespace strata::test

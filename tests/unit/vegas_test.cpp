@@ -498,6 +498,20 @@ TEST(VegasNets, TheProbeTakesNetsOnlyWhenTheyAgreeAndGainByTheMargin) {
   EXPECT_EQ(vegas_net_gain(last, 10000, 1.0, NAN, 10000), 0);
 }
 
+TEST(VegasNets, TheIterationsAreDoneTrainingWhereTheMapSettlesFreezesOrStopsImproving) {
+  const std::vector<VegasIteration> one{{1.0, 0.01, 10000, 0}};
+  const std::vector<VegasIteration> better{{1.0, 0.02, 10000, 0}, {1.0, 0.01, 10000, 0}};
+  const std::vector<VegasIteration> worse{{1.0, 0.01, 10000, 0}, {1.0, 0.011, 10000, 0}};
+  EXPECT_TRUE(vegas_iterations_done_training(kVegasSettledMap, false, false, one));
+  EXPECT_TRUE(vegas_iterations_done_training(0.2, true, false, one));  // frozen
+  // Still moving: done only once an iteration fails to improve on the last.
+  EXPECT_FALSE(vegas_iterations_done_training(0.2, false, false, one));
+  EXPECT_FALSE(vegas_iterations_done_training(0.2, false, false, better));
+  EXPECT_TRUE(vegas_iterations_done_training(0.2, false, false, worse));
+  EXPECT_TRUE(vegas_iterations_done_training(0.2, false, false, {{1.0, 0.01, 10000, 0}, {1.0, 0.01, 10000, 0}}));
+  EXPECT_TRUE(vegas_iterations_done_training(0.2, false, false, {{1.0, 0.01, 10000, 0}, {1.0, NAN, 10000, 0}}));
+}
+
 TEST(VegasNets, DoubtsNameTheirReason) {
   const VegasIteration last{1.0, 0.01, 10000, 0};
   EXPECT_TRUE(vegas_net_doubts(1.0, 0.0003, last, 0).empty());
