@@ -135,6 +135,7 @@ add_library(strata_core STATIC
   src/run/result_json.cpp
   src/run/run.cpp
   src/run/sweep.cpp
+  src/run/values_sweep.cpp
   ${STRATA_EMBEDDED})
 target_include_directories(strata_core PUBLIC
   ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)

@@ -225,7 +225,8 @@ struct Job {
     return vegas.warmup ? std::max(batch, vegas.warmup_samples) : batch;
   }
   // The job at `n` samples in batches of `batch`, rounded as a config's
-  // would be (a vegas job: its iterations split afresh from n, batch unused).
+  // would be (a vegas job: its iterations split afresh from n, batch unused;
+  // a grid: n at each of its points).
   void resize(std::uint64_t n, std::uint64_t batch);
   // A replicated sampler's batches must be alike for their spread to be its
   // error (a short last batch of a Sobol' job is no net at all), so its

@@ -42,16 +42,11 @@ const Job* pick_job(const std::vector<Job>& jobs, const std::string& name, std::
   const std::string render_why =
       "' is a render job: strata compare compares the samplers of integrate jobs (strata "
       "sweep --sampler independent,stratified,sobol compares a render's)";
-  const auto is_grid = [](const Job& j) {
-    return !j.is_render() && (!j.integral().grid.empty() || j.integral().components > 1);
-  };
+  const auto is_grid = [](const Job& j) { return !j.is_render() && !j.integral().grid.empty(); };
   const auto grid_why = [](const Job& j) {
     return j.file + ":" + std::to_string(j.line) + ": job '" + j.name +
-           (j.integral().components > 1
-                ? "' is vector-valued, which strata compare does not take yet: compare a job of "
-                  "one of its components"
-                : "' is a grid of integrals, which strata compare does not take yet: compare "
-                  "one point's job (its values in params)");
+           "' is a grid of integrals, which strata compare does not take yet: compare one "
+           "point's job (its values in params)";
   };
   if (!name.empty()) {
     for (const Job& j : jobs)
@@ -173,6 +168,11 @@ class CompareWork : public Work {
     rep.samples = r.vegas ? job.samples : r.estimate.used + r.estimate.nonfinite;
     rep.estimate = r.estimate.estimate;
     rep.standard_error = r.estimate.standard_error;
+    if (r.components)
+      for (const Estimate& c : r.components->components) {
+        rep.estimates.push_back(c.estimate);
+        rep.errors.push_back(c.standard_error);
+      }
     if (r.vegas) {
       rep.chi2_dof = r.vegas->chi2_dof;
       rep.reliable = r.vegas->reliable;
@@ -300,13 +300,17 @@ int compare_command(const CompareRequest& req, std::ostream& out, std::ostream& 
   }
   exec.reset();  // the worker's last lines come before the table
   rank_rows(rows);
-  const std::optional<double> exact = job.integral().exact;
+  const CompareExact exact{job.integral().exact, job.integral().exact_components};
   if (req.json) {
     out << compare_json(rows, exact).dump(1) << "\n";
   } else {
     const std::uint64_t asked = job.requested_samples ? job.requested_samples : job.samples;
     out << job.name << " (" << job.file << "): " << asked << " samples, seed " << job.seed << ", "
-        << to_string(job.integral().precision) << " precision\n";
+        << to_string(job.integral().precision) << " precision";
+    if (job.integral().components > 1)
+      out << ", " << job.integral().components
+          << " components (efficiency: the median over them, with the least and the most)";
+    out << "\n";
     print_compare_table(out, rows, exact);
   }
   out.flush();

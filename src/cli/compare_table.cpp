@@ -34,6 +34,66 @@ std::optional<double> error_sigmas(const JobReport& p, std::optional<double> exa
   return (p.estimate - *exact) / p.standard_error;
 }
 
+bool is_vector(const CompareRow& r) { return !r.report.errors.empty(); }
+
+// Component k's 1 / (sigma_k^2 t), NaN where it has none.
+double component_merit(const CompareRow& r, std::size_t k) {
+  const JobReport& p = r.report;
+  if (!finished(r) || k >= p.errors.size() || !(p.errors[k] > 0) || !(p.seconds > 0)) return NAN;
+  const double m = 1 / (p.errors[k] * p.errors[k] * p.seconds);
+  return std::isfinite(m) ? m : NAN;
+}
+
+// Component k's error in its sigmas, NaN where there is no exact value or
+// no sigma.
+double component_sigmas(const JobReport& p, const CompareExact& exact, std::size_t k) {
+  if (k >= exact.components.size() || k >= p.errors.size() || !(p.errors[k] > 0)) return NAN;
+  return (p.estimates[k] - exact.components[k]) / p.errors[k];
+}
+
+double median_of(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t h = v.size() / 2;
+  return v.size() % 2 ? v[h] : (v[h - 1] + v[h]) / 2;
+}
+
+// The least and the most of the finite values.
+std::pair<double, double> range_of(const std::vector<double>& v) {
+  double lo = NAN, hi = NAN;
+  for (double x : v)
+    if (std::isfinite(x)) {
+      lo = std::isnan(lo) ? x : std::min(lo, x);
+      hi = std::isnan(hi) ? x : std::max(hi, x);
+    }
+  return {lo, hi};
+}
+
+std::string efficiency_text(double e) {
+  return !std::isfinite(e) ? "-" : e < 1000 ? fmt("%.2f", e) : fmt("%.3g", e);
+}
+
+// A vector job's rows: against plain's, component by component.
+void rank_vector_rows(std::vector<CompareRow>& rows) {
+  const CompareRow* plain = nullptr;
+  for (const CompareRow& r : rows)
+    if (r.sampler == Sampler::Plain && finished(r)) plain = &r;
+  CompareRow* best = nullptr;
+  std::size_t ranked = 0;
+  for (CompareRow& r : rows) {
+    if (!plain || !finished(r)) continue;
+    for (std::size_t k = 0; k < r.report.errors.size(); ++k)
+      r.efficiencies.push_back(component_merit(r, k) / component_merit(*plain, k));
+    const double m = median_of(r.efficiencies);
+    if (!std::isfinite(m)) continue;
+    r.efficiency = m;
+    ++ranked;
+    if (!best || m > *best->efficiency) best = &r;
+  }
+  if (best && ranked >= 2) best->best = true;
+}
+
 // What became of a row that did not finish, for the table.
 std::string outcome(const JobReport& p) {
   return p.why.empty() ? p.status : p.status + ": " + p.why;
@@ -49,14 +109,18 @@ std::size_t width(const std::string& s) {
 }  // namespace
 
 void rank_rows(std::vector<CompareRow>& rows) {
+  for (CompareRow& r : rows) {
+    r.best = false;
+    r.efficiency.reset();
+    r.efficiencies.clear();
+  }
+  if (std::any_of(rows.begin(), rows.end(), is_vector)) return rank_vector_rows(rows);
   std::optional<double> plain;
   for (const CompareRow& r : rows)
     if (r.sampler == Sampler::Plain) plain = merit(r);
   std::size_t with_merit = 0;
   CompareRow* best = nullptr;
   for (CompareRow& r : rows) {
-    r.best = false;
-    r.efficiency.reset();
     const std::optional<double> m = merit(r);
     if (!m) continue;
     if (plain) r.efficiency = *m / *plain;
@@ -68,10 +132,15 @@ void rank_rows(std::vector<CompareRow>& rows) {
 }
 
 void print_compare_table(std::ostream& out, const std::vector<CompareRow>& rows,
-                         std::optional<double> exact) {
-  std::vector<std::string> heads = {"",        "sampler",    "samples", "estimate", "stderr",
-                                    "seconds", "efficiency", "χ²/dof",  "reliable"};
-  if (exact) heads.push_back("error/σ");
+                         const CompareExact& exact) {
+  const bool vec = std::any_of(rows.begin(), rows.end(), is_vector) || !exact.components.empty();
+  std::vector<std::string> heads =
+      vec ? std::vector<std::string>{"", "sampler", "samples", "seconds", "efficiency", "least",
+                                     "most"}
+          : std::vector<std::string>{"",        "sampler",    "samples", "estimate", "stderr",
+                                     "seconds", "efficiency", "χ²/dof",  "reliable"};
+  if (vec && !exact.components.empty()) heads.push_back("max |error|/σ");
+  if (!vec && exact.value) heads.push_back("error/σ");
   const std::size_t cols = heads.size();
   // Columns 2 on are a finished row's numbers; a row that did not finish
   // says what became of it there instead.
@@ -80,6 +149,23 @@ void print_compare_table(std::ostream& out, const std::vector<CompareRow>& rows,
     std::vector<std::string> c = {r.best ? "*" : "", to_string(r.sampler)};
     if (!finished(r)) {
       c.push_back(outcome(p));
+      return c;
+    }
+    if (vec) {
+      c.push_back(std::to_string(p.samples));
+      c.push_back(fmt("%.3g", p.seconds));
+      c.push_back(efficiency_text(r.efficiency ? *r.efficiency : NAN));
+      const auto [lo, hi] = range_of(r.efficiencies);
+      c.push_back(efficiency_text(lo));
+      c.push_back(efficiency_text(hi));
+      if (!exact.components.empty()) {
+        double worst = NAN;
+        for (std::size_t k = 0; k < p.errors.size(); ++k) {
+          const double z = std::abs(component_sigmas(p, exact, k));
+          if (std::isfinite(z)) worst = std::isnan(worst) ? z : std::max(worst, z);
+        }
+        c.push_back(std::isfinite(worst) ? fmt("%.2f", worst) : "-");
+      }
       return c;
     }
     c.push_back(std::to_string(p.samples));
@@ -92,8 +178,8 @@ void print_compare_table(std::ostream& out, const std::vector<CompareRow>& rows,
                                        : fmt("%.3g", *r.efficiency));
     c.push_back(p.chi2_dof && std::isfinite(*p.chi2_dof) ? fmt("%.2f", *p.chi2_dof) : "-");
     c.push_back(!p.reliable || *p.reliable ? "yes" : "no");
-    if (exact) {
-      const std::optional<double> e = error_sigmas(p, exact);
+    if (exact.value) {
+      const std::optional<double> e = error_sigmas(p, exact.value);
       c.push_back(e ? fmt("%+.2f", *e) : "-");
     }
     return c;
@@ -113,7 +199,7 @@ void print_compare_table(std::ostream& out, const std::vector<CompareRow>& rows,
       const std::string pad(k < cols && width(c[k]) < w[k] ? w[k] - width(c[k]) : 0, ' ');
       // The sampler and the words of a row that did not finish on the
       // left, numbers on the right (the star's column is one wide).
-      const bool left = k <= 1 || c.size() < cols || k == 8;
+      const bool left = k <= 1 || c.size() < cols || (!vec && k == 8);
       const bool last = k + 1 == c.size();
       s += left ? c[k] + (last ? "" : pad) : pad + c[k];
       if (!last) s += "  ";
@@ -122,17 +208,48 @@ void print_compare_table(std::ostream& out, const std::vector<CompareRow>& rows,
   };
   line(heads);
   for (const CompareRow& r : rows) line(cells(r));
-  if (star) out << "* most efficient: the largest 1 / (stderr² · seconds)\n";
+  if (star)
+    out << (vec ? "* most efficient: the largest median over the components of 1 / (stderr² · "
+                  "seconds)\n"
+                : "* most efficient: the largest 1 / (stderr² · seconds)\n");
 }
 
-json compare_json(const std::vector<CompareRow>& rows, std::optional<double> exact) {
+json compare_json(const std::vector<CompareRow>& rows, const CompareExact& exact) {
   auto num = [](std::optional<double> v) {
     return v && std::isfinite(*v) ? json(*v) : json(nullptr);
+  };
+  auto nums = [&](const std::vector<double>& v) {
+    json a = json::array();
+    for (double x : v) a.push_back(num(x));
+    return a;
   };
   json a = json::array();
   for (const CompareRow& r : rows) {
     const JobReport& p = r.report;
     const bool ok = finished(r);
+    if (is_vector(r) || (!ok && !exact.components.empty())) {
+      std::vector<double> err, sig;
+      for (std::size_t k = 0; ok && k < exact.components.size() && k < p.errors.size(); ++k) {
+        err.push_back(p.estimates[k] - exact.components[k]);
+        sig.push_back(component_sigmas(p, exact, k));
+      }
+      json j = {{"sampler", to_string(r.sampler)},
+                {"status", p.status},
+                {"why", p.why.empty() ? json(nullptr) : json(p.why)},
+                {"samples", ok ? json(p.samples) : json(nullptr)},
+                {"estimate", ok ? nums(p.estimates) : json(nullptr)},
+                {"stderr", ok ? nums(p.errors) : json(nullptr)},
+                {"seconds", num(ok ? std::optional(p.seconds) : std::nullopt)},
+                {"efficiency", num(r.efficiency)},
+                {"efficiencies", ok ? nums(r.efficiencies) : json(nullptr)},
+                {"chi2_dof", num(ok ? p.chi2_dof : std::nullopt)},
+                {"reliable", ok ? json(!p.reliable || *p.reliable) : json(nullptr)},
+                {"error", ok && !err.empty() ? nums(err) : json(nullptr)},
+                {"error_sigmas", ok && !sig.empty() ? nums(sig) : json(nullptr)},
+                {"best", r.best}};
+      a.push_back(j);
+      continue;
+    }
     json j = {{"sampler", to_string(r.sampler)},
               {"status", p.status},
               {"why", p.why.empty() ? json(nullptr) : json(p.why)},
@@ -143,8 +260,9 @@ json compare_json(const std::vector<CompareRow>& rows, std::optional<double> exa
               {"efficiency", num(r.efficiency)},
               {"chi2_dof", num(ok ? p.chi2_dof : std::nullopt)},
               {"reliable", ok ? json(!p.reliable || *p.reliable) : json(nullptr)},
-              {"error", num(ok && exact ? std::optional(p.estimate - *exact) : std::nullopt)},
-              {"error_sigmas", num(ok ? error_sigmas(p, exact) : std::nullopt)},
+              {"error", num(ok && exact.value ? std::optional(p.estimate - *exact.value)
+                                              : std::nullopt)},
+              {"error_sigmas", num(ok ? error_sigmas(p, exact.value) : std::nullopt)},
               {"best", r.best}};
     a.push_back(j);
   }

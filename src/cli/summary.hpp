@@ -27,6 +27,9 @@ struct JobReport {
   // result is reliable; none for the other samplers.
   std::optional<double> chi2_dof;
   std::optional<bool> reliable;
+  // A finished vector-valued job's estimates and errors, per component
+  // (estimate and standard_error are then NaN); empty for one integral.
+  std::vector<double> estimates, errors;
 };
 
 void print_summary(std::ostream& out, const std::vector<JobReport>& reports);

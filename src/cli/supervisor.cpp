@@ -61,6 +61,11 @@ bool read_line(int fd, std::string& buf, std::string& line) {
 // in-process one does.
 json report_json(const JobReport& r) {
   auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  auto nums = [&](const std::vector<double>& v) {
+    json a = json::array();
+    for (double x : v) a.push_back(num(x));
+    return a;
+  };
   return {{"name", r.name},
           {"status", r.status},
           {"estimate", num(r.estimate)},
@@ -69,7 +74,9 @@ json report_json(const JobReport& r) {
           {"seconds", r.seconds},
           {"why", r.why},
           {"chi2_dof", r.chi2_dof ? num(*r.chi2_dof) : json(nullptr)},
-          {"reliable", r.reliable ? json(*r.reliable) : json(nullptr)}};
+          {"reliable", r.reliable ? json(*r.reliable) : json(nullptr)},
+          {"estimates", nums(r.estimates)},
+          {"errors", nums(r.errors)}};
 }
 
 JobReport report_of(const json& j) {
@@ -80,6 +87,8 @@ JobReport report_of(const json& j) {
   r.why = j.at("why").get<std::string>();
   if (!j.at("chi2_dof").is_null()) r.chi2_dof = num(j.at("chi2_dof"));
   if (!j.at("reliable").is_null()) r.reliable = j.at("reliable").get<bool>();
+  for (const auto& v : j.at("estimates")) r.estimates.push_back(num(v));
+  for (const auto& v : j.at("errors")) r.errors.push_back(num(v));
   return r;
 }
 

@@ -38,6 +38,11 @@ void print_sweep(std::ostream& out, const Plan& plan, const WrittenSweep& w,
     std::snprintf(buf, sizeof buf, "%+.3f ± %.3f", sl.fit.slope, sl.fit.slope_stderr);
     out << job.name << " [" << sl.sampler << "]: " << sl.figure << " slope " << buf << " over "
         << sl.fit.points << " points";
+    if (sl.values > 1) {
+      // The median's slope, and how far the values' own slopes spread.
+      std::snprintf(buf, sizeof buf, "%+.3f to %+.3f", sl.low, sl.high);
+      out << " (of " << sl.values << " " << sl.value_name << "; each one's from " << buf << ")";
+    }
     if (sl.expected) {
       std::snprintf(buf, sizeof buf, "%+g", *sl.expected);
       out << " (expected " << buf << ")";

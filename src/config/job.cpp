@@ -79,6 +79,16 @@ void Job::resize(std::uint64_t n, std::uint64_t b) {
     return;
   }
   batch = b;
+  if (!integral().grid.empty()) {
+    // n is each point's, in whole batches.
+    Grid& g = integral().grid;
+    const std::uint64_t per = n > b ? n - n % b : n;
+    if (per < n) requested_samples = n * g.size();
+    if (per < b) batch = per;
+    g.point_samples = per;
+    samples = per * g.size();
+    return;
+  }
   round_to_batches();
 }
 

@@ -1,5 +1,6 @@
 // What takes several parts of a job at once: the defaults that follow from
 // its sampler, samples and importance, and the checks across them.
+#include <algorithm>
 #include <limits>
 
 #include "config/parts.hpp"
@@ -48,7 +49,7 @@ void check_vegas_job(const JobInput& in, Job& job) {
 }
 
 // What a grid job cannot be given yet: vegas (whose map would be one
-// point's), tabulated importance (its pilot's map would be one point's), a sweep.
+// point's), tabulated importance (its pilot's map would be one point's).
 void check_grid_job(const JobInput& in, const Job& job) {
   if (job.integral().grid.empty()) return;
   Ctx& c = in.c;
@@ -62,19 +63,19 @@ void check_grid_job(const JobInput& in, const Job& job) {
     c.error(line, key,
             "tabulated importance trains one density from a pilot run, which would be one "
             "point's: use another importance method with a grid");
+  if (std::find(job.sweep_samplers.begin(), job.sweep_samplers.end(), Sampler::Vegas) !=
+      job.sweep_samplers.end())
+    c.error(line_of(*in.t.get("sweep")), in.key("sweep.samplers"),
+            "vegas does not run a grid yet: sweep the other samplers");
   if (job.integral().exact || !job.integral().exact_components.empty())
     c.error(line, key,
             "exact is the value of one integral, and a grid is many: drop exact (the grid's "
             "files hold each point's estimate to compare)");
-  if (!job.sweep_samples.empty())
-    c.error(line, key,
-            "a grid job cannot be swept yet: drop [job.sweep], or run the grid at each sample "
-            "count");
 }
 
 // What a job of components cannot be given yet: vegas (one map for every
-// component), tabulated importance (its pilot histograms one |f|),
-// a sweep; and a covariance from the plain sampler's
+// component, also in a sweep), tabulated importance (its pilot histograms
+// one |f|); and a covariance from the plain sampler's
 // per-lane co-moments of too many pairs. `out` is the components' array.
 void check_component_job(const JobInput& in, const Job& job) {
   const Integral& it = job.integral();
@@ -112,8 +113,10 @@ void check_component_job(const JobInput& in, const Job& job) {
     c.error(line_of(*in.t.get("exact")), in.key("exact"),
             "has " + std::to_string(it.exact_components.size()) + " values for " +
                 std::to_string(it.components) + " components: give one per component");
-  if (!job.sweep_samples.empty())
-    c.error(line, key, "a job of components cannot be swept yet: drop [job.sweep]");
+  if (std::find(job.sweep_samplers.begin(), job.sweep_samplers.end(), Sampler::Vegas) !=
+      job.sweep_samplers.end())
+    c.error(line_of(*in.t.get("sweep")), in.key("sweep.samplers"),
+            "vegas does not run a job of components yet: sweep the other samplers");
   if (it.covariance && job.sampler == Sampler::Plain &&
       it.components > kMaxPlainCovarianceComponents)
     c.error(line_of(*in.t.get("covariance")), in.key("covariance"),

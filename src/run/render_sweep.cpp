@@ -71,7 +71,7 @@ void run_render_points(PreparedJob& pj, const Plan& plan, Sampler s, const Progr
   // The point of `job` (the run `strata run --spp N` does) from the image
   // its samples made.
   auto point = [&](const Job& job, const Reduction& r, double seconds) {
-    Point p{s, job.samples, job.batch, result_of(job, r).estimate, seconds, {}};
+    Point p{s, job.samples, job.batch, result_of(job, r).estimate, seconds, {}, {}, {}};
     p.e.batches = job.batches();  // as that run counts its passes
     p.image = image_figures(dynamic_cast<const ImageReduction&>(r), ref);
     return p;
@@ -166,7 +166,14 @@ WrittenSweep write_render_sweep(const fs::path& out_dir, const Plan& plan,
     auto fit = [&](const char* key, const char* figure, const std::vector<double>& y,
                    double expected) {
       const SlopeFit sf = fit_loglog(x, y);
-      if (figure) out.slopes.push_back({name, figure, sf, expected});
+      if (figure) {
+        SweepSlope sl;
+        sl.sampler = name;
+        sl.figure = figure;
+        sl.fit = sf;
+        sl.expected = expected;
+        out.slopes.push_back(sl);
+      }
       f[key] = fit_json(sf);
       f[key]["expected_slope"] = expected;
     };

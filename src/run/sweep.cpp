@@ -22,6 +22,7 @@
 #include "run/render_sweep.hpp"
 #include "run/result_json.hpp"
 #include "run/run.hpp"
+#include "run/values_sweep.hpp"
 #include "strata/config.hpp"
 #include "strata/error.hpp"
 #include "strata/version.hpp"
@@ -45,13 +46,10 @@ std::optional<Plan> plan_for(const Job& job, const std::vector<std::uint64_t>& s
     *why = "is a render, whose sweeps cannot be sharded yet; run it whole, without --shard";
     return std::nullopt;
   }
-  if (!job.is_render() && !job.integral().grid.empty()) {
-    *why = "is a grid of integrals, which cannot be swept yet; sweep one point's job (its values "
-           "in params)";
-    return std::nullopt;
-  }
-  if (!job.is_render() && job.integral().components > 1) {
-    *why = "is vector-valued, which cannot be swept yet; sweep a job of one of its components";
+  if (sweeps_many_values(job) &&
+      std::find(samplers.begin(), samplers.end(), Sampler::Vegas) != samplers.end()) {
+    *why = std::string("is ") + (job.integral().grid.empty() ? "vector-valued" : "a grid") +
+           ", which vegas does not run yet: sweep the other samplers";
     return std::nullopt;
   }
   if (job.has_target()) {
@@ -111,9 +109,15 @@ SlopeFit fit_of(const std::vector<Point>& pts, Sampler s, const std::optional<do
 
 }  // namespace
 
+Point sweep_point(Sampler s, std::uint64_t samples, std::uint64_t batch, const Result& r,
+                  double seconds) {
+  return Point{s, samples, batch, r.estimate, seconds, {}, r.components, r.grid};
+}
+
 WrittenSweep write_sweep(const fs::path& out_dir, const Plan& plan, const std::vector<Point>& pts,
                          const std::string& device) {
   if (plan.base.is_render()) return write_render_sweep(out_dir, plan, pts, device);
+  if (sweeps_many_values(plan.base)) return write_values_sweep(out_dir, plan, pts, device);
   const Job& job = plan.base;
   WrittenSweep out;
   std::ostringstream csv;
@@ -144,7 +148,11 @@ WrittenSweep write_sweep(const fs::path& out_dir, const Plan& plan, const std::v
   plot.reference_slope = -0.5;
   for (auto s : plan.samplers) {
     const SlopeFit se_fit = fit_of(pts, s, std::nullopt);
-    out.slopes.push_back({to_string(s), "stderr", se_fit, std::nullopt});
+    SweepSlope sl;
+    sl.sampler = to_string(s);
+    sl.figure = "stderr";
+    sl.fit = se_fit;
+    out.slopes.push_back(sl);
     nlohmann::json f = fit_json(se_fit);
     if (job.integral().exact) f["error"] = fit_json(fit_of(pts, s, job.integral().exact));
     fits[to_string(s)] = f;
@@ -188,6 +196,8 @@ void check_finite_points(const Plan& plan, const std::vector<Point>& pts, std::s
     Result r;
     r.job = plan.at(pts[k].sampler, pts[k].samples);
     r.estimate = pts[k].e;
+    r.components = pts[k].components;
+    r.grid = pts[k].grid;
     if (const std::string why = nonfinite_result(r); !why.empty())
       throw std::runtime_error("its " + plan.sampler_name(pts[k].sampler) + " point at " +
                                std::to_string(pts[k].samples) + " samples: " + why);
@@ -207,17 +217,18 @@ void run_points(PreparedJob& pj, const Plan& plan, Sampler s, const Progress& pr
     if (progress) progress(d, t);
   };
   if (!plan.extends(s)) {
+    // Progress in the samples the points run (a grid's: all its points').
     std::uint64_t total = 0, done = 0;
-    for (auto n : plan.ns) total += n;
+    for (auto n : plan.ns) total += plan.at(s, n).samples;
     for (const std::uint64_t n : plan.ns) {
       auto at = pj.rebind(plan.at(s, n));
       LoopOptions lo;
       lo.progress = [&](std::uint64_t d, std::uint64_t) { bar_update(done + d, total); };
       const LoopOutcome o = run_batches(*at, lo);
-      pts.push_back(
-          {s, at->job().samples, at->job().batch, o.result.estimate, o.result.seconds, {}});
+      pts.push_back(sweep_point(s, sweep_samples_of(at->job()), at->job().batch, o.result,
+                                o.result.seconds));
       check_finite_points(plan, pts, pts.size() - 1);
-      done += n;
+      done += at->job().samples;
     }
     return;
   }
@@ -239,15 +250,14 @@ void run_points(PreparedJob& pj, const Plan& plan, Sampler s, const Progress& pr
     reduction = std::move(o.reduction);
     done_full = full;
     seconds += o.result.seconds;
-    Point p{s, m, plan.batch, o.result.estimate, seconds, {}};
     if (m % plan.batch) {
       LoopOptions lt;
       lt.first = full;
       const LoopOutcome t = run_batches(*at, lt, reduction.get());
-      p.e = t.result.estimate;
-      p.seconds = seconds + t.result.seconds;
+      pts.push_back(sweep_point(s, m, plan.batch, t.result, seconds + t.result.seconds));
+    } else {
+      pts.push_back(sweep_point(s, m, plan.batch, o.result, seconds));
     }
-    pts.push_back(p);
     check_finite_points(plan, pts, pts.size() - 1);
   }
 }
@@ -323,7 +333,7 @@ std::vector<Point> replay(const Plan& plan, Sampler s, const std::vector<BatchRe
     for (const std::uint64_t full = n / plan.batch; at < full; ++at) reduction->add(records[at]);
     std::unique_ptr<Reduction> r = reduction->clone();
     if (job.samples % plan.batch) r->add(tails.at(n));
-    pts.push_back({s, job.samples, plan.batch, result_of(job, *r).estimate, NAN, {}});
+    pts.push_back(sweep_point(s, job.samples, plan.batch, result_of(job, *r), NAN));
   }
   return pts;
 }
@@ -444,7 +454,7 @@ std::vector<Point> merge_sweep_parts(
         std::unique_ptr<Reduction> r = start_reduction(job);
         for (const auto& rec : join_parts(parts_of(s, "point", n), 0, job.batches(), true))
           r->add(rec);
-        pts.push_back({s, job.samples, job.batch, result_of(job, *r).estimate, NAN, {}});
+        pts.push_back(sweep_point(s, sweep_samples_of(job), job.batch, result_of(job, *r), NAN));
       }
       continue;
     }

@@ -25,6 +25,7 @@
 #include "run/image_output.hpp"
 #include "strata/config.hpp"
 #include "strata/job.hpp"
+#include "strata/result.hpp"
 
 namespace strata {
 
@@ -37,7 +38,9 @@ namespace strata {
 // config fixes the batch, in which case those extend too. A render's
 // independent and sobol samples do not depend on its spp, so their points
 // extend one another whatever the passes; its stratified points, whose
-// strata are cut from spp, are each their own run.
+// strata are cut from spp, are each their own run. A grid's counts are
+// each grid point's, and its points too are each their own run, since a
+// grid lays its batches out point after point.
 struct Plan {
   Job base;
   std::vector<std::uint64_t> ns;
@@ -50,7 +53,8 @@ struct Plan {
   std::string sampler_name(Sampler s) const;
 
   bool extends(Sampler s) const {
-    return base.is_render() ? s != Sampler::Stratified : batches_extend(s, base.batch_given);
+    if (base.is_render()) return s != Sampler::Stratified;
+    return base.integral().grid.empty() && batches_extend(s, base.batch_given);
   }
   // The batch `strata run --samples n` runs with (a render's passes do not
   // change its bits, so its points take run's spp_per_pass).
@@ -80,12 +84,20 @@ struct Plan {
 
 struct Point {
   Sampler sampler;
-  std::uint64_t samples = 0;  // run: N, or N rounded down to whole batches
+  std::uint64_t samples = 0;  // run: N, or N rounded down to whole batches (a grid's: each point's)
   std::uint64_t batch = 0;
   Estimate e;
   double seconds = NAN;               // sampling time to reach this N; unknown after a merge
   std::optional<ImageFigures> image;  // a render's
+  // A vector-valued job's components, a grid's points (Result's).
+  std::shared_ptr<const ComponentEstimates> components;
+  std::shared_ptr<const GridEstimates> grid;
 };
+
+// The point of sampler s at `samples` (a grid's: each point's) whose run
+// gave r.
+Point sweep_point(Sampler s, std::uint64_t samples, std::uint64_t batch, const Result& r,
+                  double seconds);
 
 // A slope a written sweep fitted, for printing: of one sampler's `figure`
 // ("stderr"; a render's "relative variance", "RMSE") against N.
@@ -93,6 +105,11 @@ struct SweepSlope {
   std::string sampler, figure;
   SlopeFit fit;
   std::optional<double> expected;  // where the theory fixes it
+  // Of a job of many values (components, grid points): `fit` is of their
+  // median, and each value's own slope lies in [low, high].
+  std::size_t values = 1;
+  std::string value_name;  // "components", "grid points"
+  double low = NAN, high = NAN;
 };
 struct WrittenSweep {
   nlohmann::json json;  // <name>.sweep.json's

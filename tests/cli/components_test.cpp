@@ -161,14 +161,124 @@ TEST_F(Cli, AnIntegrandThatDisagreesWithItsComponentsIsRefusedAtItsLine) {
   EXPECT_EQ(files_in_out(), 0u);
 }
 
-TEST_F(Cli, CompareAndSweepRefuseAVectorJobForNow) {
+TEST_F(Cli, CompareRanksTheSamplersOfAVectorJobByTheirComponents) {
+  const auto cfg = write("m.toml", R"toml([[job]]
+name = "moments"
+dims = 2
+integrand = ["1", "exp(x[0] + x[1])", "x[0] * x[1] * x[1]"]
+samples = 100000
+exact = [1, 2.9524924420125593, 0.16666666666666666]
+)toml");
+  Proc t = run_strata("compare " + cfg.string() + " --samples 1e5");
+  ASSERT_EQ(t.status, 0) << t.err;
+  EXPECT_NE(t.out.find("3 components (efficiency: the median over them"), std::string::npos)
+      << t.out;
+  EXPECT_NE(t.out.find("max |error|/σ"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("* most efficient: the largest median"), std::string::npos) << t.out;
+  // vegas's row says why it cannot run the job.
+  EXPECT_NE(t.out.find("vegas (one map for every component) is not supported"),
+            std::string::npos)
+      << t.out;
+
+  Proc j = run_strata("compare " + cfg.string() + " --samples 1e5 --json");
+  ASSERT_EQ(j.status, 0) << j.err;
+  const auto rows = nlohmann::json::parse(j.out);
+  std::size_t ran = 0, best = 0;
+  for (const auto& r : rows) {
+    if (r["status"] != "ok") {
+      EXPECT_EQ(r["sampler"], "vegas") << r.dump();
+      continue;
+    }
+    ++ran;
+    best += r["best"].get<bool>();
+    ASSERT_EQ(r["estimate"].size(), 3u) << r.dump();
+    ASSERT_EQ(r["stderr"].size(), 3u);
+    ASSERT_EQ(r["efficiencies"].size(), 3u);
+    EXPECT_TRUE(r["efficiencies"][0].is_null());  // the constant has no error
+    ASSERT_EQ(r["error_sigmas"].size(), 3u);
+    for (int k = 1; k < 3; ++k) {
+      EXPECT_LT(std::abs(r["error_sigmas"][k].get<double>()), 5) << r.dump();
+      EXPECT_GT(r["efficiencies"][k].get<double>(), 0);
+    }
+    // The row's efficiency is the median of its components'.
+    const double e1 = r["efficiencies"][1].get<double>(), e2 = r["efficiencies"][2].get<double>();
+    EXPECT_NEAR(r["efficiency"].get<double>(), (e1 + e2) / 2, 1e-9 * (e1 + e2));
+    if (r["sampler"] == "plain") EXPECT_NEAR(r["efficiency"].get<double>(), 1, 1e-12);
+  }
+  EXPECT_EQ(ran, 4u);  // plain, stratified, latin, sobol
+  EXPECT_EQ(best, 1u);
+}
+
+TEST_F(Cli, AVectorSweepHasEachComponentAtEachCountWithARunsBits) {
   const auto cfg = write("m.toml", kMoments);
-  Proc c = run_strata("compare " + cfg.string());
-  EXPECT_NE(c.status, 0);
-  EXPECT_NE(c.err.find("is vector-valued"), std::string::npos) << c.err;
-  Proc s = run_strata("sweep " + cfg.string() + " --samples 1e4:1e5:x10 --out " + out.string());
-  EXPECT_NE(s.status, 0);
-  EXPECT_NE(s.err.find("cannot be swept yet"), std::string::npos) << s.err;
+  const std::string args =
+      "sweep " + cfg.string() + " --samples 6e4,3e5,3e6 --sampler plain,stratified -q";
+  Proc s = run_strata(args + " --out " + out.string());
+  ASSERT_EQ(s.status, 0) << s.err;
+  const auto rows = csv_rows(out / "moments.sweep.csv");
+  ASSERT_EQ(rows.size(), 7u);  // a header, two samplers at three counts
+  const std::vector<std::string> head = {"sampler",  "samples",     "batch",     "batches",
+                                         "estimate[0]", "stderr[0]", "error[0]", "estimate[1]"};
+  for (std::size_t i = 0; i < head.size(); ++i) EXPECT_EQ(rows[0][i], head[i]);
+  EXPECT_EQ(rows[0].back(), "seconds");
+  const auto j = read_json(out / "moments.sweep.json");
+  EXPECT_EQ(j["components"], 3);
+  ASSERT_EQ(j["points"].size(), 6u);
+  for (const auto& p : j["points"]) {
+    ASSERT_EQ(p["estimate"].size(), 3u);
+    ASSERT_EQ(p["error"].size(), 3u);
+    ASSERT_EQ(p["covariance"].size(), 3u);
+  }
+  // The median error over the components falls as N^-1/2; each
+  // component's own slope is given (the constant's error is 0: no slope).
+  for (const char* sm : {"plain", "stratified"}) {
+    const auto& f = j["fits"][sm];
+    EXPECT_NEAR(f["slope"].get<double>(), -0.5, 0.1) << sm;
+    ASSERT_EQ(f["values"].size(), 3u);
+    EXPECT_EQ(f["values"][0]["points"], 0) << sm;
+    EXPECT_NEAR(f["values"][2]["slope"].get<double>(), -0.5, 0.1) << sm;
+    EXPECT_TRUE(f.contains("error"));
+  }
+  // Each point has the bits of a run at its count.
+  Proc r = run_strata("run " + cfg.string() + " --samples 300000 --sampler stratified -q --out " +
+                      (dir / "run").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto res = read_json(dir / "run" / "moments.json");
+  const auto& p = j["points"][4];
+  ASSERT_EQ(p["sampler"], "stratified");
+  ASSERT_EQ(p["samples"], 300000);
+  EXPECT_EQ(p["estimate"], res["estimate"]);
+  EXPECT_EQ(p["stderr"], res["stderr"]);
+  EXPECT_EQ(p["covariance"], res["covariance"]);
+  Proc printed = run_strata(args.substr(0, args.size() - 3) + " --out " + (dir / "p").string());
+  EXPECT_NE(printed.out.find("(of 3 components; each one's from"), std::string::npos)
+      << printed.out;
+
+  // Sharded, then merged: the same points.
+  std::string parts;
+  for (int i = 0; i < 2; ++i) {
+    const fs::path d = dir / ("part" + std::to_string(i));
+    Proc sh = run_strata(args + " --shard " + std::to_string(i) + "/2 --out " + d.string());
+    ASSERT_EQ(sh.status, 0) << sh.err;
+    parts += d.string() + " ";
+  }
+  Proc m = run_strata("merge " + parts + "--out " + (dir / "merged").string());
+  ASSERT_EQ(m.status, 0) << m.err;
+  const auto b = read_json(dir / "merged" / "moments.sweep.json");
+  ASSERT_EQ(b["points"].size(), j["points"].size());
+  for (std::size_t i = 0; i < j["points"].size(); ++i)
+    for (const char* k : {"sampler", "samples", "batches", "estimate", "stderr", "covariance"})
+      EXPECT_EQ(j["points"][i][k], b["points"][i][k]) << i << " " << k;
+}
+
+TEST_F(Cli, VegasIsNoSamplerOfAVectorSweep) {
+  const auto cfg = write("m.toml", kMoments);
+  Proc s = run_strata("sweep " + cfg.string() + " --samples 1e4:1e5:x10 --sampler plain,vegas --out " +
+                      out.string());
+  EXPECT_EQ(s.status, 2);
+  EXPECT_NE(s.err.find("is vector-valued, which vegas does not run yet"), std::string::npos)
+      << s.err;
+  EXPECT_EQ(files_in_out(), 0u);
 }
 
 }  // namespace

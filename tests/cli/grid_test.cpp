@@ -166,16 +166,58 @@ TEST_F(Cli, AGridFromACsvFileRunsItsRows) {
   EXPECT_EQ(std::stod(rows[2][1]), 2);
 }
 
-TEST_F(Cli, CompareAndSweepRefuseAGridForNow) {
+TEST_F(Cli, CompareRefusesAGridForNow) {
   const auto cfg = write("grid.toml", kGrid);
   Proc c = run_strata("compare " + cfg.string());
   EXPECT_NE(c.status, 0);
   EXPECT_NE(c.err.find("is a grid of integrals, which strata compare does not take yet"),
             std::string::npos)
       << c.err;
-  Proc s = run_strata("sweep " + cfg.string() + " --samples 1e4:1e5:x10 --out " + out.string());
-  EXPECT_NE(s.status, 0);
-  EXPECT_NE(s.err.find("cannot be swept yet"), std::string::npos) << s.err;
+}
+
+TEST_F(Cli, AGridSweepHasEveryPointAtEachCountWithARunsBits) {
+  const auto cfg = write("g.toml", "[[job]]\nname = \"g\"\ndims = 1\n"
+                                   "integrand = \"exp(-a * x[0])\"\nsamples = 1000\n"
+                                   "[job.grid]\na = [0.5, 1, 4]\n");
+  const std::size_t g = 3;
+  const std::string args = "sweep " + cfg.string() + " --samples 16384,131072,1048576 --sampler plain,sobol -q";
+  Proc s = run_strata(args + " --out " + out.string());
+  ASSERT_EQ(s.status, 0) << s.err;
+  const auto j = read_json(out / "g.sweep.json");
+  const std::size_t points = j["grid_points"].get<std::size_t>();
+  ASSERT_EQ(points, g);
+  const auto rows = csv_rows(out / "g.sweep.csv");
+  ASSERT_EQ(rows.size(), 1 + 2 * 3 * points);  // samplers, counts, grid points
+  EXPECT_EQ(rows[0][4], "a");
+  EXPECT_EQ(rows[0][5], "estimate");
+  ASSERT_EQ(j["points"].size(), 6u);
+  EXPECT_EQ(j["points"][5]["grid"].size(), points);
+  // The median error over the points falls as N^-1/2 under plain.
+  EXPECT_NEAR(j["fits"]["plain"]["slope"].get<double>(), -0.5, 0.15);
+  ASSERT_EQ(j["fits"]["plain"]["values"].size(), points);
+  // A point of the sweep is `strata run --samples N` of the grid.
+  Proc r = run_strata("run " + cfg.string() + " --samples 131072 --sampler sobol -q --out " +
+                      (dir / "run").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto grid = read_json(dir / "run" / "g.grid.json");
+  const auto& p = j["points"][4];
+  ASSERT_EQ(p["sampler"], "sobol");
+  ASSERT_EQ(p["samples"], 131072);
+  EXPECT_EQ(p["grid"], grid["points"]);
+
+  std::string parts;
+  for (int i = 0; i < 3; ++i) {
+    const fs::path d = dir / ("part" + std::to_string(i));
+    Proc sh = run_strata(args + " --shard " + std::to_string(i) + "/3 --out " + d.string());
+    ASSERT_EQ(sh.status, 0) << sh.err;
+    parts += d.string() + " ";
+  }
+  Proc m = run_strata("merge " + parts + "--out " + (dir / "merged").string());
+  ASSERT_EQ(m.status, 0) << m.err;
+  const auto b = read_json(dir / "merged" / "g.sweep.json");
+  ASSERT_EQ(b["points"].size(), j["points"].size());
+  for (std::size_t i = 0; i < j["points"].size(); ++i)
+    EXPECT_EQ(j["points"][i]["grid"], b["points"][i]["grid"]) << i;
 }
 
 TEST_F(Cli, AGridLargerThanTheDevicesConstantBufferRunsFromGlobalMemory) {

@@ -104,8 +104,9 @@ TEST(ComponentsConfig, CombinationsNotSupportedYetAreRefused) {
   test::expect_config_issue(h + "exact = [1.0, \"a\"]\n", "exact[1]", "finite number");
   test::expect_config_issue(h + "importance = { method = \"tabulated\" }\n", "integrand",
                             "tabulated importance");
-  test::expect_config_issue(h + "[job.sweep]\nsamples = [1000, 10000]\n", "integrand",
-                            "cannot be swept yet");
+  test::expect_config_issue(
+      h + "[job.sweep]\nsamples = [1000, 10000]\nsamplers = [\"vegas\", \"sobol\"]\n",
+      "sweep.samplers", "vegas does not run a job of components yet");
   test::expect_config_issue(h + "params = { out = 1.0 }\n", "params.out", "rename");
   // The plain sampler's covariance keeps every pair's co-moments per lane.
   std::string many = "integrand = [";

@@ -99,8 +99,9 @@ TEST(GridConfig, BadGridsNameTheirKey) {
       h + "importance = { method = \"tabulated\" }\n[job.grid]\na = [1]\n", "grid",
       "tabulated importance");
   test::expect_config_issue(
-      h + "[job.sweep]\nsamples = [1000, 10000]\n[job.grid]\na = [1]\n", "grid",
-      "cannot be swept yet");
+      h + "[job.sweep]\nsamples = [1000, 10000]\nsamplers = [\"plain\", \"vegas\"]\n"
+          "[job.grid]\na = [1]\n",
+      "sweep.samplers", "vegas does not run a grid yet");
 }
 
 }  // namespace
