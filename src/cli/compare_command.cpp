@@ -300,9 +300,10 @@ int compare_command(const CompareRequest& req, std::ostream& out, std::ostream& 
   }
   exec.reset();  // the worker's last lines come before the table
   rank_rows(rows);
-  const CompareExact exact{job.integral().exact, job.integral().exact_components};
+  const CompareJob facts{job.integral().components, job.integral().exact,
+                         job.integral().exact_components};
   if (req.json) {
-    out << compare_json(rows, exact).dump(1) << "\n";
+    out << compare_json(rows, facts).dump(1) << "\n";
   } else {
     const std::uint64_t asked = job.requested_samples ? job.requested_samples : job.samples;
     out << job.name << " (" << job.file << "): " << asked << " samples, seed " << job.seed << ", "
@@ -311,7 +312,7 @@ int compare_command(const CompareRequest& req, std::ostream& out, std::ostream& 
       out << ", " << job.integral().components
           << " components (efficiency: the median over them, with the least and the most)";
     out << "\n";
-    print_compare_table(out, rows, exact);
+    print_compare_table(out, rows, facts);
   }
   out.flush();
   // Rows refused by their sampler are the comparison's answer, not a failure.

@@ -46,9 +46,9 @@ double component_merit(const CompareRow& r, std::size_t k) {
 
 // Component k's error in its sigmas, NaN where there is no exact value or
 // no sigma.
-double component_sigmas(const JobReport& p, const CompareExact& exact, std::size_t k) {
-  if (k >= exact.components.size() || k >= p.errors.size() || !(p.errors[k] > 0)) return NAN;
-  return (p.estimates[k] - exact.components[k]) / p.errors[k];
+double component_sigmas(const JobReport& p, const CompareJob& job, std::size_t k) {
+  if (k >= job.exact_components.size() || k >= p.errors.size() || !(p.errors[k] > 0)) return NAN;
+  return (p.estimates[k] - job.exact_components[k]) / p.errors[k];
 }
 
 double median_of(std::vector<double> v) {
@@ -132,15 +132,15 @@ void rank_rows(std::vector<CompareRow>& rows) {
 }
 
 void print_compare_table(std::ostream& out, const std::vector<CompareRow>& rows,
-                         const CompareExact& exact) {
-  const bool vec = std::any_of(rows.begin(), rows.end(), is_vector) || !exact.components.empty();
+                         const CompareJob& job) {
+  const bool vec = job.components > 1;
   std::vector<std::string> heads =
       vec ? std::vector<std::string>{"", "sampler", "samples", "seconds", "efficiency", "least",
                                      "most"}
           : std::vector<std::string>{"",        "sampler",    "samples", "estimate", "stderr",
                                      "seconds", "efficiency", "χ²/dof",  "reliable"};
-  if (vec && !exact.components.empty()) heads.push_back("max |error|/σ");
-  if (!vec && exact.value) heads.push_back("error/σ");
+  if (vec && !job.exact_components.empty()) heads.push_back("max |error|/σ");
+  if (!vec && job.exact) heads.push_back("error/σ");
   const std::size_t cols = heads.size();
   // Columns 2 on are a finished row's numbers; a row that did not finish
   // says what became of it there instead.
@@ -158,10 +158,10 @@ void print_compare_table(std::ostream& out, const std::vector<CompareRow>& rows,
       const auto [lo, hi] = range_of(r.efficiencies);
       c.push_back(efficiency_text(lo));
       c.push_back(efficiency_text(hi));
-      if (!exact.components.empty()) {
+      if (!job.exact_components.empty()) {
         double worst = NAN;
         for (std::size_t k = 0; k < p.errors.size(); ++k) {
-          const double z = std::abs(component_sigmas(p, exact, k));
+          const double z = std::abs(component_sigmas(p, job, k));
           if (std::isfinite(z)) worst = std::isnan(worst) ? z : std::max(worst, z);
         }
         c.push_back(std::isfinite(worst) ? fmt("%.2f", worst) : "-");
@@ -178,8 +178,8 @@ void print_compare_table(std::ostream& out, const std::vector<CompareRow>& rows,
                                        : fmt("%.3g", *r.efficiency));
     c.push_back(p.chi2_dof && std::isfinite(*p.chi2_dof) ? fmt("%.2f", *p.chi2_dof) : "-");
     c.push_back(!p.reliable || *p.reliable ? "yes" : "no");
-    if (exact.value) {
-      const std::optional<double> e = error_sigmas(p, exact.value);
+    if (job.exact) {
+      const std::optional<double> e = error_sigmas(p, job.exact);
       c.push_back(e ? fmt("%+.2f", *e) : "-");
     }
     return c;
@@ -209,12 +209,12 @@ void print_compare_table(std::ostream& out, const std::vector<CompareRow>& rows,
   line(heads);
   for (const CompareRow& r : rows) line(cells(r));
   if (star)
-    out << (vec ? "* most efficient: the largest median over the components of 1 / (stderr² · "
-                  "seconds)\n"
+    out << (vec ? "* most efficient: the largest median over the components of the efficiency "
+                  "against plain\n"
                 : "* most efficient: the largest 1 / (stderr² · seconds)\n");
 }
 
-json compare_json(const std::vector<CompareRow>& rows, const CompareExact& exact) {
+json compare_json(const std::vector<CompareRow>& rows, const CompareJob& job) {
   auto num = [](std::optional<double> v) {
     return v && std::isfinite(*v) ? json(*v) : json(nullptr);
   };
@@ -227,11 +227,11 @@ json compare_json(const std::vector<CompareRow>& rows, const CompareExact& exact
   for (const CompareRow& r : rows) {
     const JobReport& p = r.report;
     const bool ok = finished(r);
-    if (is_vector(r) || (!ok && !exact.components.empty())) {
+    if (job.components > 1) {
       std::vector<double> err, sig;
-      for (std::size_t k = 0; ok && k < exact.components.size() && k < p.errors.size(); ++k) {
-        err.push_back(p.estimates[k] - exact.components[k]);
-        sig.push_back(component_sigmas(p, exact, k));
+      for (std::size_t k = 0; ok && k < job.exact_components.size() && k < p.errors.size(); ++k) {
+        err.push_back(p.estimates[k] - job.exact_components[k]);
+        sig.push_back(component_sigmas(p, job, k));
       }
       json j = {{"sampler", to_string(r.sampler)},
                 {"status", p.status},
@@ -260,9 +260,9 @@ json compare_json(const std::vector<CompareRow>& rows, const CompareExact& exact
               {"efficiency", num(r.efficiency)},
               {"chi2_dof", num(ok ? p.chi2_dof : std::nullopt)},
               {"reliable", ok ? json(!p.reliable || *p.reliable) : json(nullptr)},
-              {"error", num(ok && exact.value ? std::optional(p.estimate - *exact.value)
+              {"error", num(ok && job.exact ? std::optional(p.estimate - *job.exact)
                                               : std::nullopt)},
-              {"error_sigmas", num(ok ? error_sigmas(p, exact.value) : std::nullopt)},
+              {"error_sigmas", num(ok ? error_sigmas(p, job.exact) : std::nullopt)},
               {"best", r.best}};
     a.push_back(j);
   }

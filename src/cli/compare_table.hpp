@@ -34,10 +34,12 @@ struct CompareRow {
   bool best = false;
 };
 
-// The exact value the job's config gives: one, or one per component.
-struct CompareExact {
-  std::optional<double> value;
-  std::vector<double> components;
+// What the rows need of the job: its components, and the exact value its
+// config gives (one, or one per component).
+struct CompareJob {
+  int components = 1;
+  std::optional<double> exact;
+  std::vector<double> exact_components;
 };
 
 // Fills each finished row's efficiency against plain's (none when plain did
@@ -53,7 +55,7 @@ void rank_rows(std::vector<CompareRow>& rows);
 // efficiency and the least and most of a component, and with `exact` the
 // largest error of a component in its sigmas.
 void print_compare_table(std::ostream& out, const std::vector<CompareRow>& rows,
-                         const CompareExact& exact);
+                         const CompareJob& job);
 
 // An array of one object per row: sampler, status, why, samples, estimate,
 // stderr, seconds, efficiency, chi2_dof, reliable, error, error_sigmas,
@@ -61,6 +63,6 @@ void print_compare_table(std::ostream& out, const std::vector<CompareRow>& rows,
 // vector-valued job's estimate, stderr, error and error_sigmas are arrays
 // of one per component, and efficiencies follows efficiency.
 nlohmann::ordered_json compare_json(const std::vector<CompareRow>& rows,
-                                    const CompareExact& exact);
+                                    const CompareJob& job);
 
 }  // namespace strata

@@ -260,7 +260,8 @@ constexpr std::uint64_t kVegasNets = 16;
 // integral of |p_after - p_before|; 0 the same map, 1 disjoint). Nets
 // freeze the map, and the iterations after them would go on training it:
 // where an averaged iteration's refinement still moves the map by more
-// than kVegasSettledMap, it has not settled, and no probe runs yet. (On
+// than kVegasSettledMap, it has not settled, and no probe runs yet unless
+// vegas_iterations_done_training finds them done otherwise. (On
 // the narrow 10-d peaks of the tuning batteries the refinement moved an
 // axis by about 0.2, and the iterations after it cut the variance a
 // thousandfold; on every other integrand there by 0.003-0.022.)
@@ -300,8 +301,8 @@ struct VegasNets {
 // than kMinVegasNet points.
 VegasNets plan_vegas_nets(std::uint64_t n, std::uint64_t at_least);
 // Whether the probe chooses nets: the probe's variance per sample against
-// the first averaged iteration's, `last` (its error, over the unit cube,
-// at `last_samples`), and the
+// that of the averaged iteration on the map the nets run through, `last`
+// (its error, over the unit cube, at `last_samples`), and the
 // probe's estimate and error against the iteration's (see above). Returns
 // the gain (the iteration's variance per sample over the nets'), or 0 when
 // the nets do not qualify.
@@ -309,7 +310,7 @@ double vegas_net_gain(const VegasIteration& last, std::uint64_t last_samples, do
                       double net_error, std::uint64_t net_samples);
 // The reasons the nets' estimate (its error `error`, over the unit cube)
 // should not be trusted, empty if none: an estimate that disagrees with the
-// iteration before them, `last` (the first averaged one, or the warm-up's
+// iteration before them, `last` (the last averaged one, or the warm-up's
 // last), beyond 4 combined sigma (the nets, or the
 // iteration, missed part of the integrand), samples that were NaN or Inf.
 // No test of one net against the others: a scrambled net's error is

@@ -471,9 +471,9 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
     const bool use_nets = pj.nets && vegas_may_use_nets(job);
     // The rest of the averaged samples as Sobol' nets through m
     // (VegasPoints): all of them after the warm-up ("sobol"), or those
-    // after the first averaged iteration and the probe ("auto"), whose
-    // estimate is then the inverse-variance weighted mean of the nets' and
-    // that iteration's. False when stopped.
+    // after the averaged iterations before the probe and the probe
+    // ("auto"), whose estimate is then the inverse-variance weighted mean
+    // of the nets' and those iterations'. False when stopped.
     const auto finish_with_nets = [&](const VegasMap& m, const char* map_name) {
       const std::uint64_t rest = per_iteration * (vs.iterations - averaged.size()) +
                                  job.integral().vegas.probe_samples - out.probe_samples;
@@ -638,7 +638,8 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
           vegas_iterations_done_training(movement, frozen, on_variances, averaged)) {
         probed = true;
         // The probe: nets through the map as the last averaged iteration
-        // left it and through the uniform one, each against that iteration
+        // left it and through the uniform one, each against the iteration
+        // on that map
         // (vegas_net_gain), a random one on about the same map with all its
         // samples: the warm-up's last, on a map still converging, can be
         // thousands of times worse (a narrow 10-d peak). Not while the
@@ -655,6 +656,10 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
         std::vector<Candidate> candidates;
         if (!uniform) candidates.push_back({map, "adaptive", 1});
         candidates.push_back({VegasMap(U, 1), "uniform", 2});
+        // The iteration on the map the nets run through: where this one's
+        // map was reverted, the one before it.
+        const VegasIteration& baseline =
+            revert && averaged.size() >= 2 ? averaged[averaged.size() - 2] : averaged.back();
         int pick = -1;
         for (std::size_t c = 0; c < candidates.size(); ++c) {
           const NetsOut po = run_nets(device, pj, candidates[c].map, probe, candidates[c].which,
@@ -662,7 +667,7 @@ VegasOutcome run_vegas(Device& device, const IntegrateBuild& pj, const RunOption
           if (po.stopped) return stopped();
           first_sample += probe.samples();
           out.probe_samples += probe.samples();
-          const double g = vegas_net_gain(averaged.back(), per_iteration, po.estimate.estimate / volume,
+          const double g = vegas_net_gain(baseline, per_iteration, po.estimate.estimate / volume,
                                           po.estimate.standard_error / volume, probe.samples());
           if (g > out.net_gain) {
             out.net_gain = g;

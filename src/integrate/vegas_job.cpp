@@ -126,7 +126,7 @@ class VegasJob : public BuiltJob {
       res.sampler_params["net_map"] = o.net_map;
       res.sampler_params["nets"] = o.nets.count;
       res.sampler_params["net_samples"] = o.nets.net;
-      // The random iterations averaged in: the first, where a probe ran.
+      // The random iterations averaged in: those before the probe, where one ran.
       res.sampler_params["iterations"] = o.iterations.size() - o.warmup;
       if (o.iterations.size() == static_cast<std::size_t>(o.warmup))
         res.sampler_params.erase("samples_per_iteration");

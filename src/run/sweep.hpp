@@ -61,6 +61,9 @@ struct Plan {
   std::uint64_t batch_for(Sampler s, std::uint64_t n) const {
     if (base.is_render())
       return base.batch_given ? base.batch : default_spp_per_pass(n, base.render().pixels());
+    // A grid's points are each their own run, with the config's batch if
+    // it gives one.
+    if (!base.integral().grid.empty()) return base.batch_given ? batch : default_batch(n, s);
     return extends(s) ? batch : default_batch(n, s);
   }
   Job at(Sampler s, std::uint64_t n) const {

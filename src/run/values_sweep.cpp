@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 #include "core/atomic_file.hpp"
 #include "core/fit.hpp"
@@ -52,8 +53,11 @@ std::vector<double> exact_values(const Job& job) {
   return x;
 }
 
+// Of the positive values: an error of 0 (a constant component's) has no
+// slope to fit, and would pull the median down at every count.
 double median(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double y) { return !std::isfinite(y); }), v.end());
+  v.erase(std::remove_if(v.begin(), v.end(), [](double y) { return !(y > 0) || !std::isfinite(y); }),
+          v.end());
   if (v.empty()) return NAN;
   const std::size_t h = v.size() / 2;
   std::nth_element(v.begin(), v.begin() + h, v.end());
@@ -74,9 +78,14 @@ Series series_of(const std::vector<Point>& pts, Sampler s, const std::vector<dou
   for (const Point& p : pts) {
     if (p.sampler != s) continue;
     const auto v = values_of(p);
-    if (out.y.empty()) out.y.resize(v.size());
+    if (out.x.empty()) out.y.resize(v.size());
+    if (v.size() != out.y.size())
+      throw std::runtime_error("its " + std::string(to_string(s)) + " point at " +
+                               std::to_string(p.samples) + " samples has " +
+                               std::to_string(v.size()) + " values, not " +
+                               std::to_string(out.y.size()));
     out.x.push_back(static_cast<double>(p.samples));
-    for (std::size_t i = 0; i < v.size() && i < out.y.size(); ++i)
+    for (std::size_t i = 0; i < v.size(); ++i)
       out.y[i].push_back(exact.empty() ? v[i]->standard_error
                                        : std::abs(v[i]->estimate - exact[i]));
   }
@@ -134,7 +143,7 @@ WrittenSweep write_values_sweep(const fs::path& out_dir, const Plan& plan,
   const int K = job.integral().components;
   const std::vector<double> exact = exact_values(job);
   const std::size_t V = (grid.empty() ? 1 : grid.size()) * static_cast<std::size_t>(K);
-  const std::string value_name = grid.empty() ? "components" : "grid points";
+  const std::string value_name = grid.empty() ? "components" : K == 1 ? "grid points" : "values";
 
   std::ostringstream csv;
   csv << "sampler,samples,batch,batches,";
@@ -149,10 +158,11 @@ WrittenSweep write_values_sweep(const fs::path& out_dir, const Plan& plan,
   for (const Point& p : pts) {
     const auto v = values_of(p);
     const std::string head = std::string(to_string(p.sampler)) + "," + std::to_string(p.samples) +
-                             "," + std::to_string(p.batch) + "," + std::to_string(p.e.batches) + ",";
+                             "," + std::to_string(p.batch) + ",";
     const std::size_t rows_of = grid.empty() ? 1 : grid.size();
     for (std::size_t g = 0; g < rows_of && (g + 1) * K <= v.size(); ++g) {
-      csv << head;
+      // A grid's row: its point's batches, as samples and batch are its.
+      csv << head << (p.grid ? p.grid->points[g].batches : p.e.batches) << ",";
       if (!grid.empty())
         for (double x : grid.points[g]) csv << csv_number(x) << ",";
       for (int k = 0; k < K; ++k) {
@@ -165,7 +175,10 @@ WrittenSweep write_values_sweep(const fs::path& out_dir, const Plan& plan,
     nlohmann::json row = {{"sampler", to_string(p.sampler)},
                           {"samples", p.samples},
                           {"batch", p.batch},
-                          {"batches", p.e.batches},
+                          // a grid's: each point's
+                          {"batches", p.grid && !p.grid->points.empty()
+                                          ? p.grid->points.front().batches
+                                          : p.e.batches},
                           {"nonfinite", p.e.nonfinite},
                           {"seconds", num(p.seconds)}};
     if (p.grid) {

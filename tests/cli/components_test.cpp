@@ -212,7 +212,7 @@ exact = [1, 2.9524924420125593, 0.16666666666666666]
 TEST_F(Cli, AVectorSweepHasEachComponentAtEachCountWithARunsBits) {
   const auto cfg = write("m.toml", kMoments);
   const std::string args =
-      "sweep " + cfg.string() + " --samples 6e4,3e5,3e6 --sampler plain,stratified -q";
+      "sweep " + cfg.string() + " --samples 3e5,3e6,3e7 --sampler plain,stratified -q";
   Proc s = run_strata(args + " --out " + out.string());
   ASSERT_EQ(s.status, 0) << s.err;
   const auto rows = csv_rows(out / "moments.sweep.csv");
@@ -244,7 +244,7 @@ TEST_F(Cli, AVectorSweepHasEachComponentAtEachCountWithARunsBits) {
                       (dir / "run").string());
   ASSERT_EQ(r.status, 0) << r.err;
   const auto res = read_json(dir / "run" / "moments.json");
-  const auto& p = j["points"][4];
+  const auto& p = j["points"][3];
   ASSERT_EQ(p["sampler"], "stratified");
   ASSERT_EQ(p["samples"], 300000);
   EXPECT_EQ(p["estimate"], res["estimate"]);

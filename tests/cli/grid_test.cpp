@@ -220,6 +220,22 @@ TEST_F(Cli, AGridSweepHasEveryPointAtEachCountWithARunsBits) {
     EXPECT_EQ(j["points"][i]["grid"], b["points"][i]["grid"]) << i;
 }
 
+TEST_F(Cli, AGridSweepKeepsTheConfigsBatch) {
+  const auto cfg = write("gb.toml", "[[job]]\nname = \"gb\"\ndims = 1\n"
+                                    "integrand = \"exp(-a * x[0])\"\nsamples = 8192\n"
+                                    "batch = 4096\nsampler = \"stratified\"\n"
+                                    "[job.grid]\na = [1, 2]\n");
+  Proc s = run_strata("sweep " + cfg.string() + " --samples 8192,65536 -q --out " + out.string());
+  ASSERT_EQ(s.status, 0) << s.err;
+  const auto j = read_json(out / "gb.sweep.json");
+  ASSERT_EQ(j["points"].size(), 2u);
+  for (const auto& p : j["points"]) EXPECT_EQ(p["batch"], 4096) << p.dump();
+  EXPECT_EQ(j["points"][1]["batches"], 16);  // each point's
+  Proc r = run_strata("run " + cfg.string() + " --samples 65536 -q --out " + (dir / "run").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(j["points"][1]["grid"], read_json(dir / "run" / "gb.grid.json")["points"]);
+}
+
 TEST_F(Cli, AGridLargerThanTheDevicesConstantBufferRunsFromGlobalMemory) {
   // 100 000 points of 3 doubles: 2.4 MB, over PoCL's 512 KiB of constant
   // buffer; its rows of reals go to global memory, every point its own.

@@ -229,12 +229,12 @@ TEST(VegasGenz, FindsAStepAndTrainsTheMapOnTheHypercubesThere) {
   }
 }
 
-TEST(VegasGenz, AStepHandsItsSamplesToNetsOnceTheIterationsStopImprovingTheMap) {
+TEST(VegasGenz, AStepsMapOnHypercubeVariancesHandsTheSamplesToNets) {
   // Trained on hypercube variances after a step, the map moves by their
   // noise (vegas_map_movement above kVegasSettledMap) while its averaged
-  // iterations no longer improve: the probe waits for that
-  // (vegas_iterations_done_training), and nets through the map take the
-  // rest of the samples. Steps at x0 = 0.7 and x1 = 0.3 (no dyadic
+  // iterations no longer improve: such a map is done training
+  // (vegas_iterations_done_training), the probe runs, and nets through the
+  // map take the rest of the samples. Steps at x0 = 0.7 and x1 = 0.3 (no dyadic
   // fractions, on which nets would be exact): on 5 of 6 seeds nets take
   // over with less than a third of the iterations' error, and no seed's
   // error is more than a quarter above theirs.

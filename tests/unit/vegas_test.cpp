@@ -504,6 +504,9 @@ TEST(VegasNets, TheIterationsAreDoneTrainingWhereTheMapSettlesFreezesOrStopsImpr
   const std::vector<VegasIteration> worse{{1.0, 0.01, 10000, 0}, {1.0, 0.011, 10000, 0}};
   EXPECT_TRUE(vegas_iterations_done_training(kVegasSettledMap, false, false, one));
   EXPECT_TRUE(vegas_iterations_done_training(0.2, true, false, one));  // frozen
+  // Trained on hypercube variances: moved by their noise, done however far.
+  EXPECT_TRUE(vegas_iterations_done_training(0.2, false, true, one));
+  EXPECT_TRUE(vegas_iterations_done_training(0.2, false, true, better));
   // Still moving: done only once an iteration fails to improve on the last.
   EXPECT_FALSE(vegas_iterations_done_training(0.2, false, false, one));
   EXPECT_FALSE(vegas_iterations_done_training(0.2, false, false, better));
