@@ -166,9 +166,20 @@ TEST_F(Isolation, AnIllegalInstructionCrashesOnlyItsJob) {
   EXPECT_NE(p.err.find("illegal instruction"), std::string::npos) << p.err;
 }
 
+// Builds the kernels of cfg's jobs into the program cache, with no time
+// limit: a job's limit bounds its build too, and a cold compile on a busy
+// machine outlasts a limit meant for the run.
+void build_first(const fs::path& cfg, const std::string& text) {
+  const std::string saved = read_text(cfg);
+  std::ofstream(cfg) << text;
+  ASSERT_EQ(run_strata("check " + cfg.string()).status, 0);
+  std::ofstream(cfg) << saved;
+}
+
 TEST_F(Isolation, AnEndlessIntegrandTimesOutAndTheJobsAfterItRun) {
   const auto cfg = write("c.toml", job("endless", kEndless, "time_limit = 0.5") +
                                        job("after", "x[0] + x[1]"));
+  build_first(cfg, job("endless", kEndless) + job("after", "x[0] + x[1]"));
   Proc p = run_strata("run " + cfg.string() + " --out " + out.string());
   EXPECT_EQ(p.status, 1) << p.out << p.err;
   EXPECT_NE(row(p.out, "endless").find("timed out"), std::string::npos) << p.out;
@@ -181,6 +192,7 @@ TEST_F(Isolation, ATimeLimitStopsAJobWithItsCheckpointAndARerunResumes) {
   // The limit is run policy: a rerun with another one resumes the same job.
   const std::string long_job = strata::test::kLongJob;
   const auto cfg = write("long.toml", long_job + "time_limit = 0.3\n");
+  build_first(cfg, long_job);
   Proc p = run_strata("run " + cfg.string() + " --checkpoint-every 0.05 --out " + out.string());
   EXPECT_EQ(p.status, 1) << p.out << p.err;
   EXPECT_NE(p.err.find("long: timed out (time limit 0.3 s) at batch"), std::string::npos) << p.err;
@@ -403,6 +415,7 @@ TEST_F(Isolation, ASweepBuildCrashRunsNothingOrWithKeepGoingTheOthers) {
 TEST_F(Isolation, AnEndlessSweepTimesOutAndTheSweepsAfterItRun) {
   const auto cfg = write("c.toml", job("endless", kEndless, "time_limit = 0.5") +
                                        job("after", "x[0] + x[1]"));
+  build_first(cfg, job("endless", kEndless) + job("after", "x[0] + x[1]"));
   double took = 0;
   Proc p = wait_at_most(
       start_strata("sweep " + cfg.string() + " --samples 1e3,1e4 --out " + out.string(), dir), 60,
