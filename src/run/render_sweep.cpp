@@ -5,7 +5,6 @@
 #include <sstream>
 
 #include "config/render_names.hpp"
-#include "core/atomic_file.hpp"
 #include "core/plot.hpp"
 #include "render/image_reduction.hpp"
 #include "run/batch_loop.hpp"
@@ -120,7 +119,7 @@ WrittenSweep write_render_sweep(const fs::path& out_dir, const Plan& plan,
   const Job& job = plan.base;
   const Render& rd = job.render();
   const bool ref = plan.reference != nullptr;
-  WrittenSweep out;
+  std::vector<SweepSlope> slopes;
   std::ostringstream csv;
   csv << "sampler,spp,spp_per_pass,estimate,stderr,rel_variance,variance,rmse,seconds\n";
   nlohmann::json rows = nlohmann::json::array();
@@ -172,7 +171,7 @@ WrittenSweep write_render_sweep(const fs::path& out_dir, const Plan& plan,
         sl.figure = figure;
         sl.fit = sf;
         sl.expected = expected;
-        out.slopes.push_back(sl);
+        slopes.push_back(sl);
       }
       f[key] = fit_json(sf);
       f[key]["expected_slope"] = expected;
@@ -201,12 +200,8 @@ WrittenSweep write_render_sweep(const fs::path& out_dir, const Plan& plan,
                       {"fits", fits},
                       {"device", device},
                       {"strata_version", kVersion}};
-  const fs::path base = out_dir / (job.name + ".sweep");
-  write_file_atomic(base.string() + ".csv", csv.str());
-  write_file_atomic(base.string() + ".svg", render_loglog_svg(plot));
-  write_file_atomic(base.string() + ".json", j.dump(2) + "\n");
-  out.json = std::move(j);
-  return out;
+  return write_sweep_files(out_dir, job.name, csv.str(), plot, std::move(j),
+                           std::move(slopes));
 }
 
 }  // namespace strata

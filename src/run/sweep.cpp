@@ -119,7 +119,7 @@ WrittenSweep write_sweep(const fs::path& out_dir, const Plan& plan, const std::v
   if (plan.base.is_render()) return write_render_sweep(out_dir, plan, pts, device);
   if (sweeps_many_values(plan.base)) return write_values_sweep(out_dir, plan, pts, device);
   const Job& job = plan.base;
-  WrittenSweep out;
+  std::vector<SweepSlope> slopes;
   std::ostringstream csv;
   csv << "sampler,samples,batch,batches,estimate,stderr,error,seconds\n";
   nlohmann::json rows = nlohmann::json::array();
@@ -152,7 +152,7 @@ WrittenSweep write_sweep(const fs::path& out_dir, const Plan& plan, const std::v
     sl.sampler = to_string(s);
     sl.figure = "stderr";
     sl.fit = se_fit;
-    out.slopes.push_back(sl);
+    slopes.push_back(sl);
     nlohmann::json f = fit_json(se_fit);
     if (job.integral().exact) f["error"] = fit_json(fit_of(pts, s, job.integral().exact));
     fits[to_string(s)] = f;
@@ -170,25 +170,37 @@ WrittenSweep write_sweep(const fs::path& out_dir, const Plan& plan, const std::v
     plot.series.push_back(se);
     if (job.integral().exact) plot.series.push_back(er);
   }
-  nlohmann::json j = {{"name", job.name},
-                      {"config", job.file},
-                      {"config_hash", job.hash()},
-                      {"sweep_hash", plan.hash()},
-                      {"dims", job.integral().dims},
-                      {"seed", job.seed},
-                      {"precision", to_string(job.integral().precision)},
-                      {"samples", plan.ns},
-                      {"points", rows},
-                      {"fits", fits},
-                      {"device", device},
-                      {"strata_version", kVersion}};
+  nlohmann::json j = integral_sweep_json(plan, std::move(rows), std::move(fits), device);
   if (job.integral().exact) j["exact"] = *job.integral().exact;
-  const fs::path base = out_dir / (job.name + ".sweep");
-  write_file_atomic(base.string() + ".csv", csv.str());
+  return write_sweep_files(out_dir, job.name, csv.str(), plot, std::move(j),
+                           std::move(slopes));
+}
+
+nlohmann::json integral_sweep_json(const Plan& plan, nlohmann::json rows, nlohmann::json fits,
+                                   const std::string& device) {
+  const Job& job = plan.base;
+  return {{"name", job.name},
+          {"config", job.file},
+          {"config_hash", job.hash()},
+          {"sweep_hash", plan.hash()},
+          {"dims", job.integral().dims},
+          {"seed", job.seed},
+          {"precision", to_string(job.integral().precision)},
+          {"samples", plan.ns},
+          {"points", std::move(rows)},
+          {"fits", std::move(fits)},
+          {"device", device},
+          {"strata_version", kVersion}};
+}
+
+WrittenSweep write_sweep_files(const fs::path& out_dir, const std::string& name,
+                               const std::string& csv, const LogLogPlot& plot, nlohmann::json j,
+                               std::vector<SweepSlope> slopes) {
+  const fs::path base = out_dir / (name + ".sweep");
+  write_file_atomic(base.string() + ".csv", csv);
   write_file_atomic(base.string() + ".svg", render_loglog_svg(plot));
   write_file_atomic(base.string() + ".json", j.dump(2) + "\n");
-  out.json = std::move(j);
-  return out;
+  return {std::move(j), std::move(slopes)};
 }
 
 void check_finite_points(const Plan& plan, const std::vector<Point>& pts, std::size_t first) {

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "core/fit.hpp"
+#include "core/plot.hpp"
 #include "core/kind.hpp"
 #include "core/shard.hpp"
 #include "render/image_figures.hpp"
@@ -179,5 +180,16 @@ bool is_sweep_partial(const nlohmann::json& j);
 // the CSV has it ("" when not finite).
 nlohmann::json fit_json(const SlopeFit& f);
 std::string csv_number(double v);
+
+// The fields an integral's sweep JSON opens with: the job, the plan, the
+// points, the fits, the device and the version.
+nlohmann::json integral_sweep_json(const Plan& plan, nlohmann::json rows, nlohmann::json fits,
+                                   const std::string& device);
+
+// Writes <out_dir>/<name>.sweep.{csv,svg,json}, each atomically; the JSON
+// is moved into the returned sweep.
+WrittenSweep write_sweep_files(const std::filesystem::path& out_dir, const std::string& name,
+                               const std::string& csv, const LogLogPlot& plot, nlohmann::json j,
+                               std::vector<SweepSlope> slopes);
 
 }  // namespace strata

@@ -5,12 +5,10 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "core/atomic_file.hpp"
 #include "core/fit.hpp"
 #include "core/plot.hpp"
 #include "run/grid_output.hpp"
 #include "run/result_json.hpp"
-#include "strata/version.hpp"
 
 namespace strata {
 
@@ -194,7 +192,7 @@ WrittenSweep write_values_sweep(const fs::path& out_dir, const Plan& plan,
     rows.push_back(row);
   }
 
-  WrittenSweep out;
+  std::vector<SweepSlope> slopes;
   nlohmann::json fits = nlohmann::json::object();
   LogLogPlot plot;
   plot.title = job.name + ": error against samples, the median over " + std::to_string(V) + " " +
@@ -214,7 +212,7 @@ WrittenSweep write_values_sweep(const fs::path& out_dir, const Plan& plan,
     sl.value_name = value_name;
     sl.low = f.low;
     sl.high = f.high;
-    out.slopes.push_back(sl);
+    slopes.push_back(sl);
     nlohmann::json fj = fits_json(f, V, "stderr");
     PlotSeries ps{std::string(to_string(s)) + ": median stderr", se.x, medians(se), false, true};
     plot.series.push_back(ps);
@@ -226,19 +224,8 @@ WrittenSweep write_values_sweep(const fs::path& out_dir, const Plan& plan,
     }
     fits[to_string(s)] = fj;
   }
-  nlohmann::json j = {{"name", job.name},
-                      {"config", job.file},
-                      {"config_hash", job.hash()},
-                      {"sweep_hash", plan.hash()},
-                      {"dims", job.integral().dims},
-                      {"seed", job.seed},
-                      {"precision", to_string(job.integral().precision)},
-                      {"samples", plan.ns},
-                      {"values", V},
-                      {"points", rows},
-                      {"fits", fits},
-                      {"device", device},
-                      {"strata_version", kVersion}};
+  nlohmann::json j = integral_sweep_json(plan, std::move(rows), std::move(fits), device);
+  j["values"] = V;
   if (K > 1) j["components"] = K;
   if (!grid.empty()) {
     j["parameters"] = grid.names;
@@ -246,12 +233,8 @@ WrittenSweep write_values_sweep(const fs::path& out_dir, const Plan& plan,
     j["common_random_numbers"] = grid.common_random_numbers;
   }
   if (!exact.empty()) j["exact"] = exact;
-  const fs::path base = out_dir / (job.name + ".sweep");
-  write_file_atomic(base.string() + ".csv", csv.str());
-  write_file_atomic(base.string() + ".svg", render_loglog_svg(plot));
-  write_file_atomic(base.string() + ".json", j.dump(2) + "\n");
-  out.json = std::move(j);
-  return out;
+  return write_sweep_files(out_dir, job.name, csv.str(), plot, std::move(j),
+                           std::move(slopes));
 }
 
 }  // namespace strata

@@ -255,14 +255,7 @@ TEST_F(Cli, AVectorSweepHasEachComponentAtEachCountWithARunsBits) {
       << printed.out;
 
   // Sharded, then merged: the same points.
-  std::string parts;
-  for (int i = 0; i < 2; ++i) {
-    const fs::path d = dir / ("part" + std::to_string(i));
-    Proc sh = run_strata(args + " --shard " + std::to_string(i) + "/2 --out " + d.string());
-    ASSERT_EQ(sh.status, 0) << sh.err;
-    parts += d.string() + " ";
-  }
-  Proc m = run_strata("merge " + parts + "--out " + (dir / "merged").string());
+  Proc m = shard_and_merge(args, 2, dir, dir / "merged");
   ASSERT_EQ(m.status, 0) << m.err;
   const auto b = read_json(dir / "merged" / "moments.sweep.json");
   ASSERT_EQ(b["points"].size(), j["points"].size());

@@ -205,14 +205,7 @@ TEST_F(Cli, AGridSweepHasEveryPointAtEachCountWithARunsBits) {
   ASSERT_EQ(p["samples"], 131072);
   EXPECT_EQ(p["grid"], grid["points"]);
 
-  std::string parts;
-  for (int i = 0; i < 3; ++i) {
-    const fs::path d = dir / ("part" + std::to_string(i));
-    Proc sh = run_strata(args + " --shard " + std::to_string(i) + "/3 --out " + d.string());
-    ASSERT_EQ(sh.status, 0) << sh.err;
-    parts += d.string() + " ";
-  }
-  Proc m = run_strata("merge " + parts + "--out " + (dir / "merged").string());
+  Proc m = shard_and_merge(args, 3, dir, dir / "merged");
   ASSERT_EQ(m.status, 0) << m.err;
   const auto b = read_json(dir / "merged" / "g.sweep.json");
   ASSERT_EQ(b["points"].size(), j["points"].size());

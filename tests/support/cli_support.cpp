@@ -83,6 +83,19 @@ nlohmann::json numbers_of(const nlohmann::json& r) {
 
 Proc run_strata(const std::string& args) { return run_strata_in("", args); }
 
+Proc shard_and_merge(const std::string& args, int shards, const fs::path& dir,
+                     const fs::path& merged) {
+  std::string parts;
+  for (int i = 0; i < shards; ++i) {
+    const fs::path d = dir / ("part" + std::to_string(i));
+    const Proc sh = run_strata(args + " --shard " + std::to_string(i) + "/" +
+                               std::to_string(shards) + " --out " + d.string());
+    EXPECT_EQ(sh.status, 0) << "shard " << i << ": " << sh.err;
+    parts += d.string() + " ";
+  }
+  return run_strata("merge " + parts + "--out " + merged.string());
+}
+
 Proc run_strata_in(const fs::path& cwd, const std::string& args) {
   // Per process: ctest runs tests in parallel.
   const fs::path tmp =

@@ -28,6 +28,12 @@ Proc run_strata(const std::string& args);
 // Runs `strata ARGS` to the end in the working directory `cwd`.
 Proc run_strata_in(const fs::path& cwd, const std::string& args);
 
+// Runs `strata ARGS --shard i/N --out DIR/part<i>` for i = 0 .. N-1 (a shard
+// that fails fails the test), then `strata merge` of their out dirs into
+// `merged`; returns the merge.
+Proc shard_and_merge(const std::string& args, int shards, const fs::path& dir,
+                     const fs::path& merged);
+
 // Starts `strata ARGS` in the background; wait_for() collects it.
 struct Child {
   pid_t pid = -1;
