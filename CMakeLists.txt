@@ -95,6 +95,7 @@ add_library(strata_core STATIC
   src/core/exact_json.cpp
   src/core/files.cpp
   src/core/fit.cpp
+  src/core/median.cpp
   src/core/hash.cpp
   src/core/interrupt.cpp
   src/core/job_lock.cpp

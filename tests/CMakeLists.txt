@@ -19,6 +19,7 @@ set(STRATA_UNIT_TESTS
   unit/image_figures_test.cpp
   unit/integrity_test.cpp
   unit/limits_test.cpp
+  unit/median_test.cpp
   unit/moments_test.cpp
   unit/obj_test.cpp
   unit/philox_test.cpp

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <ostream>
 
+#include "core/median.hpp"
+
 namespace strata {
 namespace {
 
@@ -51,14 +53,6 @@ double component_sigmas(const JobReport& p, const CompareJob& job, std::size_t k
   return (p.estimates[k] - job.exact_components[k]) / p.errors[k];
 }
 
-double median_of(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const std::size_t h = v.size() / 2;
-  return v.size() % 2 ? v[h] : (v[h - 1] + v[h]) / 2;
-}
-
 // The least and the most of the finite values.
 std::pair<double, double> range_of(const std::vector<double>& v) {
   double lo = NAN, hi = NAN;
@@ -85,7 +79,7 @@ void rank_vector_rows(std::vector<CompareRow>& rows) {
     if (!plain || !finished(r)) continue;
     for (std::size_t k = 0; k < r.report.errors.size(); ++k)
       r.efficiencies.push_back(component_merit(r, k) / component_merit(*plain, k));
-    const double m = median_of(r.efficiencies);
+    const double m = median_of_positive(r.efficiencies);
     if (!std::isfinite(m)) continue;
     r.efficiency = m;
     ++ranked;

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "core/fit.hpp"
+#include "core/median.hpp"
 #include "core/plot.hpp"
 #include "run/grid_output.hpp"
 #include "run/result_json.hpp"
@@ -51,19 +52,6 @@ std::vector<double> exact_values(const Job& job) {
   return x;
 }
 
-// Of the positive values: an error of 0 (a constant component's) has no
-// slope to fit, and would pull the median down at every count.
-double median(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double y) { return !(y > 0) || !std::isfinite(y); }),
-          v.end());
-  if (v.empty()) return NAN;
-  const std::size_t h = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + h, v.end());
-  if (v.size() % 2) return v[h];
-  const double hi = v[h];
-  return (*std::max_element(v.begin(), v.begin() + h) + hi) / 2;
-}
-
 // One sampler's series: x the samples of its points, y[i] value i's figure
 // at each (its stderr, or |estimate - exact|).
 struct Series {
@@ -96,7 +84,7 @@ std::vector<double> medians(const Series& s) {
   for (std::size_t k = 0; k < s.x.size(); ++k) {
     std::vector<double> at;
     for (const auto& y : s.y) at.push_back(y[k]);
-    m.push_back(median(at));
+    m.push_back(median_of_positive(at));
   }
   return m;
 }
